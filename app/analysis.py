@@ -1,0 +1,111 @@
+"""Analytic read-outs of the closed loop, eq. 14 (a constant).
+
+Inside the sphere the end-point obeys  M dẌ + B dẊ + K dX = F̃  with the sums
+M = M_e + M_o, B = B_e + B_o, K = K_e + K_o. Per axis (diagonal terms):
+ω_n = √(K/M), ζ = B / (2√(KM)). A fixed object at distance d < r from X_d
+along an axis gives the static balance K_e dX = K_o (d − dX − r), i.e.
+dX = K_o (d − r) / (K_e + K_o).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .impedance import adaptive_impedance
+from .params import ControlParams
+
+
+class AxisReadout(NamedTuple):
+    """Eq. 14 for one axis: totals M (kg), B (N s/m), K (N/m); ω_n (rad/s), ζ (nan if K·M ≤ 0)."""
+
+    M: float
+    B: float
+    K: float
+    omega_n: float
+    zeta: float
+
+
+class Readout(NamedTuple):
+    """Both axes inside the sphere, with the warnings a user should see."""
+
+    x: AxisReadout
+    y: AxisReadout
+    warnings: tuple[str, ...]
+
+
+def totals(params: ControlParams, depth: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M_e + M_o, B_e + B_o, K_e + K_o (2×2) inside the sphere; ``depth`` = |dX_o| for adaptive mode."""
+    endpoint = params.endpoint
+    if params.virtual.adaptive is not None:
+        m_o, b_o, k_o = adaptive_impedance(depth, params)
+    else:
+        m_o, b_o, k_o = params.mo, params.bo, params.ko
+    as_matrix = lambda m: np.array(m, dtype=float).reshape(2, 2)
+    return endpoint.M + as_matrix(m_o), endpoint.B + as_matrix(b_o), endpoint.K + as_matrix(k_o)
+
+
+def axis_readout(m: float, b: float, k: float) -> AxisReadout:
+    if m > 0 and k > 0:
+        return AxisReadout(m, b, k, math.sqrt(k / m), b / (2.0 * math.sqrt(k * m)))
+    return AxisReadout(m, b, k, math.nan, math.nan)
+
+
+def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
+    """Eq. 14 per axis, and warnings: a total ≤ 0 (unstable or no spring) or ω_n·dt too large."""
+    m, b, k = totals(params, depth)
+    axes = [axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])) for i in range(2)]
+    warnings = []
+    for name, axis in zip("xy", axes):
+        for label, value in (("M", axis.M), ("B", axis.B), ("K", axis.K)):
+            if value <= 0.0:
+                warnings.append(f"{label}_e + {label}_o = {value:.3g} <= 0 on {name}: "
+                                + ("no restoring spring inside the sphere" if label == "K" else "unstable inside the sphere"))
+        if math.isfinite(axis.omega_n) and axis.omega_n * dt > 0.2:
+            warnings.append(f"omega_n*dt = {axis.omega_n * dt:.2f} on {name}: the 1-step integrator is too coarse")
+    endpoint_wn = math.sqrt(max(float(np.max(np.diag(params.endpoint.K) / np.diag(params.endpoint.M))), 0.0))
+    if endpoint_wn * dt > 0.2:
+        warnings.append(f"endpoint omega_n*dt = {endpoint_wn * dt:.2f}: the 1-step integrator is too coarse")
+    return Readout(axes[0], axes[1], tuple(warnings))
+
+
+def static_displacement_axis(k_e: float, k_o: float, d: float, r: float) -> float:
+    """dX for a fixed object at distance d (< r) from X_d along one principal axis."""
+    return k_o * (d - r) / (k_e + k_o)
+
+
+def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations: int = 60) -> np.ndarray:
+    """Equilibrium dX = X − X_d of eq. 9 for a fixed object at X_d + ``x_obj_rel`` (any direction, any φ).
+
+    Solves K_e dX = R(φ) K_o dX_o(dX) by damped fixed-point iteration; dX_o = X_r − r a.
+    Returns zeros when the object does not reach the sphere at X_d.
+    """
+    k_e = params.endpoint.K
+    dx = np.zeros(2)
+    for _ in range(iterations):
+        x_r = x_obj_rel - dx
+        dist = float(np.hypot(*x_r))
+        if dist >= params.virtual.r or dist == 0.0:
+            f = np.zeros(2)
+        else:
+            depth = params.virtual.r - dist
+            k_o = totals(params, depth)[2] - k_e
+            f = k_o @ (x_r * (1.0 - params.virtual.r / dist))
+        dx = 0.5 * dx + 0.5 * np.linalg.solve(k_e, f)
+    return dx
+
+
+def step_response(t: np.ndarray, axis: AxisReadout, final: float) -> np.ndarray:
+    """Analytic response of M ẍ + B ẋ + K x = K·final, x(0) = ẋ(0) = 0 (the overlay for Figs. 5, 9)."""
+    wn, z = axis.omega_n, axis.zeta
+    if not math.isfinite(wn):
+        return np.full_like(t, np.nan)
+    if z < 1.0 - 1e-9:
+        wd = wn * math.sqrt(1.0 - z * z)
+        return final * (1.0 - np.exp(-z * wn * t) * (np.cos(wd * t) + z * wn / wd * np.sin(wd * t)))
+    if z <= 1.0 + 1e-9:
+        return final * (1.0 - np.exp(-wn * t) * (1.0 + wn * t))
+    s1, s2 = -wn * (z - math.sqrt(z * z - 1.0)), -wn * (z + math.sqrt(z * z - 1.0))
+    return final * (1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2))

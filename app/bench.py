@@ -1,0 +1,74 @@
+"""``vbic-demo bench``: cost of one control + physics step, against one bare ``pin.aba``.
+
+Timed in one process, each figure the median of several repeats of a long
+loop, so that ratios are comparable on a noisy machine. Prints, per robot, µs
+per step; then the wall time to run every preset's every case headless; and as
+its last line ``ratio_to_aba R`` (the worst robot's step cost / bare ABA).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from . import preset, runner
+from .objects import OscillateMotion
+from .params import ControlParams, EndpointImpedance, VirtualImpedance
+from .resources import preset_names
+from .robot import Robot
+from .simulation import Simulation
+
+REPEATS = 7
+
+
+def _median_us(fn, n: int) -> float:
+    samples = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        samples.append((time.perf_counter() - t0) / n * 1e6)
+    return statistics.median(samples)
+
+
+def _bench_simulation(robot: Robot) -> Simulation:
+    """The object oscillates through the sphere, so both branches of eq. 8 are timed."""
+    diag = lambda a, b: np.diag([a, b])
+    params = ControlParams(EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0)),
+                           VirtualImpedance(0.3, diag(0.5, 0.5), diag(10.0, 10.0), diag(50.0, 50.0)))
+    x0 = robot.tip_position(robot.q0)
+    motion = OscillateMotion((x0[0] + 0.3, x0[1]), 0.3, 2.0, (1.0, 0.0))
+    return Simulation(robot, params, motion, dt=0.001)
+
+
+def bench_physics(steps: int = 4000) -> int:
+    ratios = []
+    for name in ("planar4", "kobelco3"):
+        robot = Robot(name)
+        sim = _bench_simulation(robot)
+        q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
+        model, data = robot.model, robot.data
+        aba_us = _median_us(lambda: pin.aba(model, data, q, v, tau), steps)
+
+        def step() -> None:
+            if sim.steps >= 8000:
+                sim.reset()
+            sim.step()
+
+        step_us = _median_us(step, steps)
+        ratios.append(step_us / aba_us)
+        print(f"{name:9s} step {step_us:6.1f} us  (control + physics + X_v, dt 1 ms)   "
+              f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}")
+    t0 = time.perf_counter()
+    n_cases = n_steps = 0
+    for name in preset_names():
+        for case in preset.load(name).cases:
+            n_steps += len(runner.run_case(case).data)
+            n_cases += 1
+    wall = time.perf_counter() - t0
+    print(f"presets   {n_cases} cases, {n_steps} steps headless in {wall:.2f} s (target <= 3 s)")
+    print(f"ratio_to_aba {max(ratios):.1f}")
+    return 0

@@ -1,0 +1,80 @@
+"""Vision-based impedance control law, eqs. 3-5 and 10, as one pure function.
+
+With the model exact (M̂ = M, ĥ = h, ĝ = g), Λ = M_x = (J M⁻¹ Jᵀ)⁻¹ and
+J̄ = M⁻¹ Jᵀ Λ (eq. 5's generalized inverse), the torque
+
+    τ = Jᵀ [ Λ (Ẍ* − J̇θ̇) − F_ext ] + (J̄ J)ᵀ h + g + τ_null             (3-5, 10)
+
+with Ẍ* from eqs. 8-9 (``task_law``) makes the arm's end-point obey eq. 9.
+τ_null = (I − Jᵀ J̄ᵀ) τ₀, τ₀ = −D_n θ̇ − K_n (θ − θ₀), adds posture damping
+without touching the task dynamics. Collecting terms (J̄ᵀ = Λ J M⁻¹):
+
+    τ = g + τ₀ + Jᵀ [ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)) − F_ext ]
+
+which is what ``control_torque`` evaluates (one 2-vector through Jᵀ).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .mat2 import Mat2, Vec2, inv
+from .objects import ObjectState
+from .params import ControlParams
+from .robot import TaskDynamics
+from .task_law import TaskAcceleration, task_acceleration
+
+# Damped inverse when λ_min/λ_max of Λ⁻¹ = J M⁻¹ Jᵀ drops below this (σ_min/σ_max of J ≈ 3e-3).
+SINGULAR_RATIO = 1e-5
+
+
+class ControlOutput(NamedTuple):
+    """One evaluation of the control law.
+
+    tau:           joint torque τ, N m (n,)
+    task:          Ẍ* (commanded end-point acceleration), F_o and the sphere contact
+    near_singular: Λ was computed with a damped inverse (the arm is near a singular posture)
+    """
+
+    tau: np.ndarray
+    task: TaskAcceleration
+    near_singular: bool
+
+
+def operational_inertia(jac: np.ndarray, m_inv: np.ndarray) -> tuple[Mat2, np.ndarray, bool]:
+    """Λ = (J M⁻¹ Jᵀ)⁻¹ and M⁻¹Jᵀ; a damped inverse (Λ⁻¹ + ε tr(Λ⁻¹) I)⁻¹ near singular postures."""
+    m_inv_jt = m_inv @ jac.T
+    (p, q), (r, s) = (jac @ m_inv_jt).tolist()
+    trace = p + s
+    near_singular = p * s - q * r < SINGULAR_RATIO * trace * trace
+    if near_singular:
+        p, s = p + SINGULAR_RATIO * trace, s + SINGULAR_RATIO * trace
+    return inv((p, q, r, s)), m_inv_jt, near_singular
+
+
+def control_torque(dyn: TaskDynamics, q: np.ndarray, v: np.ndarray, x_desired: Vec2, q_rest: np.ndarray,
+                   obj_measured: ObjectState, params: ControlParams, f_ext: Vec2) -> ControlOutput:
+    """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object.
+
+    x_desired: X_d, world, m; q_rest: θ₀ for the null-space stiffness; f_ext: F_ext, N.
+    """
+    task = task_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext)
+    lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
+    nullspace = params.nullspace
+    tau0 = None
+    if nullspace.active:
+        tau0 = -nullspace.damping * v
+        if nullspace.stiffness:
+            tau0 -= nullspace.stiffness * (q - q_rest)
+    bias = ((dyn.h if tau0 is None else dyn.h - tau0) @ m_inv_jt).tolist()
+    ax = task.xdd[0] - dyn.jdot_qdot[0] + bias[0]
+    ay = task.xdd[1] - dyn.jdot_qdot[1] + bias[1]
+    f_cmd = np.array((lam[0] * ax + lam[1] * ay - f_ext[0], lam[2] * ax + lam[3] * ay - f_ext[1]))
+    tau = f_cmd @ dyn.jac
+    if tau0 is not None:
+        tau += tau0
+    if dyn.g is not None:
+        tau += dyn.g
+    return ControlOutput(tau, task, near_singular)

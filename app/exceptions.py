@@ -1,0 +1,42 @@
+"""Typed errors. Every message is one line, fit to show a user as it is."""
+
+
+class VbicError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class PresetError(VbicError):
+    """A preset file (or an override of one of its keys) is invalid.
+
+    The message names the file and the dotted key, e.g.
+    ``fig4.toml: virtual.K: expected [a, b] or [[a, b], [c, d]]``.
+    """
+
+    def __init__(self, source: str, key: str, problem: str) -> None:
+        self.source, self.key, self.problem = source, key, problem
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {problem}")
+
+
+class ParameterError(VbicError):
+    """A parameter combination the control law cannot use (e.g. M_e + M_o singular)."""
+
+    def __init__(self, key: str, problem: str) -> None:
+        self.key, self.problem = key, problem
+        super().__init__(f"{key}: {problem}")
+
+
+class RobotError(VbicError):
+    """A robot model is missing or unusable."""
+
+
+class DivergenceError(VbicError):
+    """The simulation left any physical range; the message says why."""
+
+    def __init__(self, t: float, cause: str) -> None:
+        self.t, self.cause = t, cause
+        super().__init__(f"simulation diverged at t = {t:.3f} s: {cause}")
+
+
+class UsageError(VbicError):
+    """A command-line flag or value is wrong."""

@@ -1,0 +1,34 @@
+"""The ideal trajectory X_v (Fig. 9b): eq. 9 with eq. 8 integrated on its own in task space.
+
+No arm, no joints: a point of inertia M_e under B_e, K_e and the same virtual
+force rule. e = X − X_v measures how exactly the arm realizes the designed
+impedance. Same integrator as the plant (semi-implicit Euler, same substeps).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from .mat2 import Vec2
+from .objects import ObjectState
+from .params import ControlParams
+from .task_law import task_acceleration
+
+
+class TaskState(NamedTuple):
+    """X_v, m and Ẋ_v, m/s, world frame."""
+
+    x: Vec2
+    xd: Vec2
+
+
+def ideal_step(state: TaskState, x_desired: Vec2, obj: ObjectState, params: ControlParams,
+               dt: float, substeps: int = 1) -> TaskState:
+    """Advance X_v by ``dt``; the object is held over the period as the controller sees it."""
+    (x0, x1), (v0, v1) = state
+    h = dt / substeps
+    for _ in range(substeps):
+        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params).xdd
+        v0, v1 = v0 + a0 * h, v1 + a1 * h
+        x0, x1 = x0 + v0 * h, x1 + v1 * h
+    return TaskState((x0, x1), (v0, v1))

@@ -1,0 +1,71 @@
+"""2-D algebra on plain floats: the task space of the paper's planar arms is R² (l = 2).
+
+On the 1 ms loop a numpy call on a 2-vector costs ~0.5 µs and ``np.linalg`` ~3-11 µs,
+while a float multiply costs ~30 ns; so task-space quantities are ``Vec2`` tuples and
+2×2 matrices row-major ``Mat2`` tuples ``(a, b, c, d)`` = [[a, b], [c, d]].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+Vec2 = tuple[float, float]
+Mat2 = tuple[float, float, float, float]
+
+ZERO2: Vec2 = (0.0, 0.0)
+ZERO22: Mat2 = (0.0, 0.0, 0.0, 0.0)
+
+
+def rotation(phi_rad: float) -> np.ndarray:
+    """R(φ) = [[cos φ, −sin φ], [sin φ, cos φ]] (Fig. 5)."""
+    c, s = math.cos(phi_rad), math.sin(phi_rad)
+    return np.array([[c, -s], [s, c]])
+
+
+def flat(a: np.ndarray) -> Mat2:
+    """A 2×2 numpy matrix as a row-major float tuple."""
+    return tuple(float(v) for v in np.asarray(a, dtype=float).reshape(4))  # type: ignore[return-value]
+
+
+def mv(m: Mat2, v: Vec2) -> Vec2:
+    """m @ v."""
+    return (m[0] * v[0] + m[1] * v[1], m[2] * v[0] + m[3] * v[1])
+
+
+def add(u: Vec2, v: Vec2) -> Vec2:
+    return (u[0] + v[0], u[1] + v[1])
+
+
+def sub(u: Vec2, v: Vec2) -> Vec2:
+    return (u[0] - v[0], u[1] - v[1])
+
+
+def madd(m: Mat2, n: Mat2) -> Mat2:
+    return (m[0] + n[0], m[1] + n[1], m[2] + n[2], m[3] + n[3])
+
+
+def inv(m: Mat2) -> Mat2:
+    """Inverse by the adjugate; ZeroDivisionError if singular."""
+    det = m[0] * m[3] - m[1] * m[2]
+    return (m[3] / det, -m[1] / det, -m[2] / det, m[0] / det)
+
+
+def diag(m: Mat2) -> Vec2:
+    return (m[0], m[3])
+
+
+def sym_eigs(a: np.ndarray) -> tuple[float, float]:
+    """Eigenvalues (min, max) of the symmetric part of a 2×2 matrix."""
+    p, s = float(a[0, 0]), float(a[1, 1])
+    q = 0.5 * float(a[0, 1] + a[1, 0])
+    mean, rad = 0.5 * (p + s), math.hypot(0.5 * (p - s), q)
+    return mean - rad, mean + rad
+
+
+def frozen(a) -> np.ndarray:
+    """A read-only float copy, fit for a frozen dataclass field."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out

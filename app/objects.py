@@ -1,0 +1,136 @@
+"""Object motions X_o(t) (the LED of the paper), world frame, as ``mat2.Vec2`` floats.
+
+Each motion answers ``state(t)`` with position, velocity and acceleration; the
+controller never reads these directly but through ``app.sensor``.
+``DraggedObject`` follows a target set by the user (the web app's LED) through a
+critically damped filter, so a drag has finite velocity and acceleration.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from .mat2 import ZERO2, Vec2
+
+
+class ObjectState(NamedTuple):
+    """X_o (m), Ẋ_o (m/s), Ẍ_o (m/s²) in the world frame."""
+
+    position: Vec2
+    velocity: Vec2
+    acceleration: Vec2
+
+
+def vec2(v) -> Vec2:
+    return (float(v[0]), float(v[1]))
+
+
+def at_rest(position) -> ObjectState:
+    return ObjectState(vec2(position), ZERO2, ZERO2)
+
+
+class Motion(Protocol):
+    def state(self, t: float) -> ObjectState: ...
+
+
+@dataclass(frozen=True)
+class StepMotion:
+    """The object sits at ``position`` from t = 0 (Figs. 5, 9: a step input)."""
+
+    position: Vec2
+
+    def state(self, t: float) -> ObjectState:
+        return ObjectState(self.position, ZERO2, ZERO2)
+
+
+@dataclass(frozen=True)
+class OscillateMotion:
+    """X_o(t) = c + A sin(2π t / T + φ₀) u, u = direction / |direction| (Figs. 4, 6)."""
+
+    center: Vec2
+    amplitude: float
+    period: float
+    direction: Vec2
+    phase_rad: float = 0.0
+
+    def state(self, t: float) -> ObjectState:
+        w = 2.0 * math.pi / self.period
+        norm = math.hypot(*self.direction)
+        ux, uy = self.direction[0] / norm, self.direction[1] / norm
+        a = self.amplitude
+        s, c = math.sin(w * t + self.phase_rad), math.cos(w * t + self.phase_rad)
+        return ObjectState((self.center[0] + a * s * ux, self.center[1] + a * s * uy),
+                           (a * w * c * ux, a * w * c * uy), (-a * w * w * s * ux, -a * w * w * s * uy))
+
+
+@dataclass(frozen=True)
+class PathMotion:
+    """Piecewise-linear path through ``waypoints`` at constant ``speed`` (Fig. 10's hand-held LED).
+
+    With ``loop`` the path closes back to the first waypoint and repeats; without,
+    the object stops at the last one. Acceleration is zero along each segment.
+    """
+
+    waypoints: tuple[Vec2, ...]
+    speed: float
+    loop: bool = True
+    _starts: list[float] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        points = list(self.waypoints) + ([self.waypoints[0]] if self.loop else [])
+        lengths = [math.dist(p, q) for p, q in zip(points, points[1:])]
+        object.__setattr__(self, "_points", points)
+        object.__setattr__(self, "_starts", [0.0, *np.cumsum(lengths).tolist()])
+
+    def state(self, t: float) -> ObjectState:
+        points, starts = self._points, self._starts
+        total, s = starts[-1], self.speed * t
+        if total <= 0.0 or (not self.loop and s >= total):
+            return at_rest(points[-1])
+        s %= total
+        i = min(bisect.bisect_right(starts, s) - 1, len(points) - 2)
+        (x0, y0), (x1, y1) = points[i], points[i + 1]
+        length = starts[i + 1] - starts[i]
+        if length <= 0.0:
+            return at_rest(points[i])
+        ux, uy = (x1 - x0) / length, (y1 - y0) / length
+        f = s - starts[i]
+        return ObjectState((x0 + ux * f, y0 + uy * f), (ux * self.speed, uy * self.speed), ZERO2)
+
+
+class DraggedObject:
+    """An object the user moves: X_o follows ``target`` as  Ẍ_o = ω² (target − X_o) − 2 ω Ẋ_o.
+
+    A critically damped filter (ω in rad/s), so that a jump of the target gives a
+    smooth X_o with bounded Ẋ_o, Ẍ_o, as a hand moving the LED would. Mutable:
+    owned by the loop; ``state(t)`` integrates (semi-implicit Euler) up to ``t``.
+    """
+
+    def __init__(self, position, omega: float = 25.0, dt_max: float = 0.001) -> None:
+        self.omega, self.dt_max = omega, dt_max
+        self.place(position)
+
+    def place(self, position) -> None:
+        """Teleport (a click on the plane = a step input): the object sits there at rest."""
+        self.target = vec2(position)
+        self._state = at_rest(position)
+        self._t: float | None = None
+
+    def state(self, t: float) -> ObjectState:
+        if self._t is None or t < self._t:
+            self._t = t
+        while t - self._t > 1e-12:
+            h = min(self.dt_max, t - self._t)
+            (px, py), (vx, vy), _ = self._state
+            w = self.omega
+            ax = w * w * (self.target[0] - px) - 2.0 * w * vx
+            ay = w * w * (self.target[1] - py) - 2.0 * w * vy
+            vx, vy = vx + ax * h, vy + ay * h
+            self._state = ObjectState((px + vx * h, py + vy * h), (vx, vy), (ax, ay))
+            self._t += h
+        return self._state

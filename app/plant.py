@@ -1,0 +1,36 @@
+"""The arm itself: eq. 1 with joint friction, integrated by semi-implicit Euler.
+
+The controller's torque is held over the control period (zero-order hold) and
+the plant may take ``substeps`` shorter steps within it, as a real sampled
+controller would see (Fig. 9's 2.6 ms sampling).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .robot import Robot
+
+
+class JointState(NamedTuple):
+    """θ, rad (n,) and θ̇, rad/s (n,)."""
+
+    q: np.ndarray
+    v: np.ndarray
+
+
+def plant_step(robot: Robot, state: JointState, tau: np.ndarray, dt: float, substeps: int = 1,
+               tau_ext: np.ndarray | None = None) -> JointState:
+    """Advance eq. 1 by ``dt`` with τ held: v ← v + θ̈ h, θ ← θ + v h, h = dt / substeps.
+
+    tau_ext: Jᵀ F_ext, the external force mapped to joints (None: no contact).
+    """
+    q, v = state
+    tau_total = tau if tau_ext is None else tau + tau_ext
+    h = dt / substeps
+    for _ in range(substeps):
+        v = v + robot.forward_dynamics(q, v, tau_total) * h
+        q = q + v * h
+    return JointState(q, v)

@@ -1,0 +1,211 @@
+"""Preset files (``presets/*.toml``, DESIGN §4): load, validate every key, expand sweeps.
+
+A ``Preset`` is one runnable case; a ``PresetFile`` holds the base case and one
+case per ``[[sweep]]`` entry (each entry's dotted keys override the file, and
+the result is validated again). ``--set`` overrides apply to the raw file
+before anything is read. Positions are relative to the initial end-point X(0).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .exceptions import ParameterError, PresetError
+from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
+from .params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from .resources import preset_names, presets_dir, robot_names
+from .robot import default_posture
+from .toml_reader import Table
+
+MOTIONS = ("step", "oscillate", "path")
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """Object motion from the ``[object]`` table; positions relative to X(0), m.
+
+    step: ``position``. oscillate: ``center``, ``amplitude`` (m), ``period`` (s),
+    ``direction``, ``phase_deg``. path: ``waypoints``, ``speed`` (m/s), ``loop``.
+    """
+
+    motion: str
+    position: np.ndarray | None = None
+    center: np.ndarray | None = None
+    amplitude: float = 0.0
+    period: float = 1.0
+    direction: np.ndarray | None = None
+    phase_deg: float = 0.0
+    waypoints: np.ndarray | None = None
+    speed: float = 0.2
+    loop: bool = True
+
+    def build(self, x0_world: np.ndarray) -> Motion:
+        """The motion in the world frame, for an arm whose end-point starts at ``x0_world``."""
+        if self.motion == "step":
+            return StepMotion(vec2(x0_world + self.position))
+        if self.motion == "oscillate":
+            return OscillateMotion(vec2(x0_world + self.center), self.amplitude, self.period,
+                                   vec2(self.direction), math.radians(self.phase_deg))
+        return PathMotion(tuple(vec2(x0_world + p) for p in self.waypoints), self.speed, self.loop)
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One runnable case: robot, posture, timing, control parameters and object."""
+
+    title: str
+    figure: str
+    description: str
+    robot: str
+    q0: np.ndarray
+    duration: float
+    dt: float
+    params: ControlParams
+    obj: ObjectSpec
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class PresetFile:
+    """A preset file and its sweep cases (one case when it has no ``[[sweep]]``)."""
+
+    name: str
+    source: str
+    base: Preset
+    cases: tuple[Preset, ...]
+    raw: dict
+
+
+def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFile:
+    """Read a preset by name (``presets/NAME.toml``) or path, apply ``overrides``, validate all."""
+    path = resolve(name_or_path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise PresetError(path.name, "", f"not valid TOML ({err})") from None
+    return from_dict(raw, path.name, path.stem, overrides)
+
+
+def resolve(name_or_path: str) -> Path:
+    path = Path(name_or_path)
+    if path.suffix == ".toml":
+        if not path.is_file():
+            raise PresetError(str(path), "", "no such file")
+        return path
+    candidate = presets_dir() / f"{name_or_path}.toml"
+    if not candidate.is_file():
+        raise PresetError(f"{name_or_path}", "", f"no such preset (have: {', '.join(preset_names())})")
+    return candidate
+
+
+def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] | None = None) -> PresetFile:
+    raw = copy.deepcopy(raw)
+    for key, value in (overrides or {}).items():
+        set_dotted(raw, key, value, source)
+    sweep = raw.pop("sweep", [])
+    if not isinstance(sweep, list) or not all(isinstance(e, dict) for e in sweep):
+        raise PresetError(source, "sweep", "expected [[sweep]] tables")
+    base = parse(raw, source)
+    cases = []
+    for i, entry in enumerate(sweep):
+        entry = dict(entry)
+        label = entry.pop("label", f"case {i}")
+        if not isinstance(label, str):
+            raise PresetError(source, f"sweep[{i}].label", "expected a string")
+        case_raw = copy.deepcopy(raw)
+        for key, value in entry.items():
+            set_dotted(case_raw, key, value, f"{source} sweep[{i}]")
+        for key, value in (overrides or {}).items():  # --set wins over sweep entries
+            set_dotted(case_raw, key, value, source)
+        cases.append(parse(case_raw, f"{source} sweep[{i}]", label))
+    return PresetFile(name or source, source, base, tuple(cases) or (base,), raw)
+
+
+def set_dotted(raw: dict, key: str, value: Any, source: str) -> None:
+    """raw["a"]["b"] = value for key "a.b" (tables created as needed)."""
+    parts = key.split(".")
+    table = raw
+    for part in parts[:-1]:
+        table = table.setdefault(part, {})
+        if not isinstance(table, dict):
+            raise PresetError(source, key, f"'{part}' is not a table")
+    table[parts[-1]] = value
+
+
+def parse(raw: dict, source: str, label: str = "") -> Preset:
+    top = Table(raw, source)
+    title = top.take_str("title", Path(source.split()[0]).stem)
+    figure = top.take_str("figure", "")
+    description = top.take_str("description", "")
+    robot = top.take_str("robot")
+    if robot not in robot_names():
+        top.fail("robot", f"unknown robot '{robot}' (have: {', '.join(robot_names())})")
+    default_q0 = default_posture(robot)
+    q0 = top.take_vector("q0", len(default_q0), list(default_q0))
+    duration = top.take_float("duration", lo=0.0, hi=3600.0, lo_open=True)
+    dt = top.take_float("dt", 0.001, lo=1e-5, hi=0.02)
+    params = _control(top, source)
+    obj = _object(top.take_table("object", required=True))
+    top.finish()
+    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title)
+
+
+def _control(top: Table, source: str) -> ControlParams:
+    ep = top.take_table("endpoint", required=True)
+    endpoint = EndpointImpedance(ep.take_matrix("M"), ep.take_matrix("B"), ep.take_matrix("K"),
+                                 ep.take_vector("Xd", 2, [0.0, 0.0]))
+    ep.finish()
+    vt = top.take_table("virtual", required=True)
+    ad = vt.take_table("adaptive")
+    adaptive = None
+    if ad is not None:
+        adaptive = AdaptiveGains(ad.take_vector("zeta", 2), ad.take_vector("omega_n", 2), ad.take_vector("M_max", 2))
+        ad.finish()
+    zero = [0.0, 0.0]
+    required = adaptive is None  # eqs. 21-23 replace M, B, K: then they may be omitted
+    virtual = VirtualImpedance(
+        vt.take_float("r", lo=0.0, hi=5.0, lo_open=True),
+        *(vt.take_matrix(k) if required else vt.take_matrix(k, zero) for k in ("M", "B", "K")),
+        phi_deg=vt.take_float("phi_deg", 0.0, lo=-360.0, hi=360.0),
+        adaptive=adaptive)
+    vt.finish()
+    ns = top.take_table("nullspace") or Table({}, source, "nullspace")
+    nullspace = NullSpace(ns.take_bool("enabled", True), ns.take_float("damping", 5.0, lo=0.0),
+                          ns.take_float("stiffness", 0.0, lo=0.0))
+    ns.finish()
+    try:
+        return ControlParams(endpoint, virtual, nullspace)
+    except ParameterError as err:
+        raise PresetError(source, err.key, err.problem) from None
+
+
+def _object(ob: Table) -> ObjectSpec:
+    motion = ob.take_str("motion", choices=MOTIONS)
+    if motion == "step":
+        spec = ObjectSpec("step", position=ob.take_vector("position", 2))
+    elif motion == "oscillate":
+        direction = ob.take_vector("direction", 2, [1.0, 0.0])
+        if math.hypot(*direction) == 0.0:
+            ob.fail("direction", "must not be [0, 0]")
+        spec = ObjectSpec("oscillate", center=ob.take_vector("center", 2, [0.0, 0.0]),
+                          amplitude=ob.take_float("amplitude", lo=0.0, hi=5.0),
+                          period=ob.take_float("period", lo=0.0, hi=3600.0, lo_open=True),
+                          direction=direction, phase_deg=ob.take_float("phase_deg", 0.0, lo=-360.0, hi=360.0))
+    else:
+        spec = ObjectSpec("path", waypoints=ob.take_points("waypoints"),
+                          speed=ob.take_float("speed", 0.2, lo=0.0, hi=10.0, lo_open=True),
+                          loop=ob.take_bool("loop", True))
+    for name in ob.data:
+        if name not in ob.used:
+            ob.fail(name, f"not used by motion '{motion}'" if name in _OBJECT_KEYS else "unknown key")
+    return spec
+
+
+_OBJECT_KEYS = ("position", "center", "amplitude", "period", "direction", "phase_deg", "waypoints", "speed", "loop")

@@ -1,0 +1,36 @@
+"""Where the robot models and presets live, installed or in a checkout.
+
+``pip install .`` puts ``robots/`` and ``presets/`` inside the package as
+``app/robots`` and ``app/presets``; an editable install or a plain checkout
+keeps them beside ``app/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .exceptions import RobotError
+
+
+def _data_dir(name: str) -> Path:
+    here = Path(__file__).resolve().parent
+    for candidate in (here / name, here.parent / name):
+        if candidate.is_dir():
+            return candidate
+    raise RobotError(f"data folder '{name}/' not found beside {here}")
+
+
+def robots_dir() -> Path:
+    return _data_dir("robots")
+
+
+def presets_dir() -> Path:
+    return _data_dir("presets")
+
+
+def robot_names() -> list[str]:
+    return sorted(p.stem for p in robots_dir().glob("*.urdf"))
+
+
+def preset_names() -> list[str]:
+    return sorted(p.stem for p in presets_dir().glob("*.toml"))

@@ -1,0 +1,138 @@
+"""A planar arm loaded from ``robots/<name>.urdf`` with Pinocchio.
+
+The URDF carries links, inertias and joint friction (``<dynamics damping>``);
+``robots/<name>.toml`` carries the tip frame and the paper's initial posture.
+Pinocchio's ABA ignores URDF damping, so friction is applied here, by the
+plant (``forward_dynamics``) and in the model the controller compensates
+(``task_dynamics``: ``h`` includes it, eq. 1 and 5).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import RobotError
+from .mat2 import Vec2
+from .resources import robot_names, robots_dir
+
+_WORLD = pin.LOCAL_WORLD_ALIGNED
+
+
+class TaskDynamics(NamedTuple):
+    """Everything the control law needs at one state (world frame, plane x-y).
+
+    x_ee_world:  X, end-point position, m
+    xd_ee_world: Ẋ = J θ̇, m/s
+    jac:         J, task Jacobian ∂X/∂θ (2, n)
+    jdot_qdot:   J̇ θ̇, end-point acceleration at θ̈ = 0, m/s²
+    m_inv:       M(θ)⁻¹ (n, n)
+    h:           Coriolis/centrifugal + joint friction torque, N m (n,)  (eq. 1)
+    g:           gravity torque, N m (n,); None for an arm in the horizontal plane (g ≡ 0)
+    """
+
+    x_ee_world: Vec2
+    xd_ee_world: Vec2
+    jac: np.ndarray
+    jdot_qdot: Vec2
+    m_inv: np.ndarray
+    h: np.ndarray
+    g: np.ndarray | None
+
+
+@dataclass(frozen=True)
+class LinkPose:
+    """Pose of one body for drawing: world position (3,) and rotation about z (rad)."""
+
+    name: str
+    position: np.ndarray
+    yaw: float
+
+
+class Robot:
+    """Pinocchio model + data of one arm. Not thread-safe: one per simulation."""
+
+    def __init__(self, name: str) -> None:
+        if name not in robot_names():
+            raise RobotError(f"unknown robot '{name}' (have: {', '.join(robot_names())})")
+        self.name = name
+        self.urdf_path = robots_dir() / f"{name}.urdf"
+        meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
+        self.description: str = meta.get("description", name)
+        self.model = pin.buildModelFromUrdf(str(self.urdf_path))
+        self.data = self.model.createData()
+        self.nq: int = self.model.nq
+        if not self.model.existFrame(meta["tip_frame"]):
+            raise RobotError(f"{name}.urdf: no frame '{meta['tip_frame']}'")
+        self.tip_frame_id: int = self.model.getFrameId(meta["tip_frame"])
+        self.q0 = np.array(meta["q0"], dtype=float)
+        self.friction = np.array(self.model.damping, dtype=float)  # N m s/rad
+        self.has_friction = bool(np.any(self.friction))
+        self._zero = np.zeros(self.nq)
+        self.reach: float = self._reach()
+        self.gravity_free = self._gravity_free()
+
+    def _gravity_free(self) -> bool:
+        """True when gravity does no work on the joints (every axis along gravity: g(θ) ≡ 0)."""
+        rng = np.random.default_rng(0)
+        return all(np.allclose(pin.computeGeneralizedGravity(self.model, self.data, q), 0.0, atol=1e-12)
+                   for q in rng.uniform(-np.pi, np.pi, (8, self.nq)))
+
+    def _reach(self) -> float:
+        placements = [self.model.jointPlacements[j].translation for j in range(2, self.model.njoints)]
+        tip = self.model.frames[self.tip_frame_id].placement.translation
+        return float(sum(np.linalg.norm(p[:2]) for p in placements) + np.linalg.norm(tip[:2]))
+
+    def tip_position(self, q: np.ndarray) -> Vec2:
+        """X(θ), m."""
+        pin.forwardKinematics(self.model, self.data, q)
+        x = pin.updateFramePlacement(self.model, self.data, self.tip_frame_id).translation
+        return (float(x[0]), float(x[1]))
+
+    def task_dynamics(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
+        """Evaluate eq. 1's terms and the end-point kinematics at (θ, θ̇)."""
+        model, data, fid = self.model, self.data, self.tip_frame_id
+        pin.forwardKinematics(model, data, q, v, self._zero)
+        x = pin.updateFramePlacement(model, data, fid).translation.tolist()
+        xd = pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist()
+        jdot_qdot = pin.getFrameClassicalAcceleration(model, data, fid, _WORLD).linear.tolist()
+        jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)[:2]
+        m_inv = pin.computeMinverse(model, data, q)
+        h = pin.nonLinearEffects(model, data, q, v)  # C θ̇ + g
+        g = None
+        if not self.gravity_free:
+            g = pin.computeGeneralizedGravity(model, data, q)
+            h = h - g
+        if self.has_friction:
+            h = h + self.friction * v
+        return TaskDynamics((x[0], x[1]), (xd[0], xd[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """θ̈ from eq. 1 with joint friction: M θ̈ = τ − h − g (ABA)."""
+        return pin.aba(self.model, self.data, q, v, tau - self.friction * v if self.has_friction else tau)
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        return pin.crba(self.model, self.data, q).copy()
+
+    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        return float(0.5 * v @ self.mass_matrix(q) @ v)
+
+    def link_poses(self, q: np.ndarray) -> list[LinkPose]:
+        """World pose of every joint's body, base to tip, for drawing."""
+        pin.forwardKinematics(self.model, self.data, q)
+        poses = []
+        for j in range(1, self.model.njoints):
+            placement = self.data.oMi[j]
+            yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
+            poses.append(LinkPose(self.model.names[j], placement.translation.copy(), yaw))
+        return poses
+
+
+def default_posture(name: str) -> np.ndarray:
+    """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad."""
+    meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
+    return np.array(meta["q0"], dtype=float)

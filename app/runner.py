@@ -1,0 +1,84 @@
+"""Headless runs of a preset's cases, and the CSV of DESIGN §5.
+
+Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn
+(SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
+t = 0 to the duration; ``every`` keeps every N-th.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .preset import Preset
+from .robot import Robot
+from .simulation import Simulation
+
+BASE_COLUMNS = ("t", "x", "y", "xo", "yo", "xv", "yv", "fo_x", "fo_y", "mo_x", "mo_y",
+                "bo_x", "bo_y", "ko_x", "ko_y", "inside")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn).
+
+    near_singular_steps: steps on which the damped inverse was used.
+    """
+
+    label: str
+    columns: tuple[str, ...]
+    data: np.ndarray
+    near_singular_steps: int
+
+    def column(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+
+def make_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
+    robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
+    x0_world = np.array(robot.tip_position(case.q0))
+    return Simulation(robot, case.params, case.obj.build(x0_world), dt=case.dt, q0=case.q0)
+
+
+def run_case(case: Preset, duration: float | None = None, robot: Robot | None = None,
+             progress: Callable[[float], None] | None = None) -> RunResult:
+    """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up."""
+    sim = make_simulation(case, robot)
+    n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
+    nq = sim.robot.nq
+    data = np.empty((n_steps + 1, len(BASE_COLUMNS) + nq))
+    for k in range(n_steps + 1):
+        s = sim.step()
+        row = data[k]
+        row[0] = s.t
+        row[1:3], row[3:5], row[5:7], row[7:9] = s.x_ee_world, s.x_obj_world, s.x_ideal_world, s.f_virtual
+        row[9:11], row[11:13], row[13:15] = s.mo_diag, s.bo_diag, s.ko_diag
+        row[15] = s.inside
+        row[16:] = s.q
+        if progress is not None and k % 500 == 0:
+            progress(k / n_steps if n_steps else 1.0)
+    columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq))
+    return RunResult(case.label, columns, data, sim.near_singular_steps)
+
+
+def write_csv(path: Path | str, results: Iterable[RunResult], every: int = 1) -> int:
+    """Write the CSV contract; returns the number of data rows written."""
+    results = list(results)
+    width = max(len(r.columns) for r in results)
+    n_q = width - len(BASE_COLUMNS)
+    header = ("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q))
+    rows = 0
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        for case_index, result in enumerate(results):
+            for row in result.data[::every]:
+                values = [f"{v:.9g}" for v in row]
+                values[len(BASE_COLUMNS) - 1] = str(int(row[len(BASE_COLUMNS) - 1]))
+                writer.writerow([case_index, *values])
+                rows += 1
+    return rows

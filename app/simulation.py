@@ -1,0 +1,122 @@
+"""One simulated run: object → sensor → controller → plant, and the ideal X_v alongside.
+
+``Simulation`` owns the mutable state; everything it calls is a pure function
+(``control_torque``, ``plant_step``, ``ideal_step``) or a motion/sensor object.
+Callers may swap ``params`` or ``motion`` between steps (the web app's sliders).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .analysis import readout
+from .controller import control_torque
+from .exceptions import DivergenceError
+from .ideal import TaskState, ideal_step
+from .mat2 import ZERO2, Vec2, diag
+from .objects import Motion
+from .params import ControlParams
+from .plant import JointState, plant_step
+from .robot import Robot
+from .sensor import ObjectSensor, PerfectSensor
+
+MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
+MAX_TASK_SPEED = 100.0   # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
+PLANT_DT_MAX = 0.001     # s: the plant substeps a longer control period to at most this
+
+
+class StepSample(NamedTuple):
+    """What one control step saw and did, at time t (before the step's integration).
+
+    x_ee_world, x_obj_world, x_ideal_world: X, X_o (true), X_v, m
+    f_virtual: F_o, N; inside: object in the sphere; q: θ, rad (n,)
+    mo_diag, bo_diag, ko_diag: diagonal of the virtual impedance in force (0 outside)
+    near_singular: the damped inverse was used
+    """
+
+    t: float
+    x_ee_world: Vec2
+    x_obj_world: Vec2
+    x_ideal_world: Vec2
+    f_virtual: Vec2
+    inside: bool
+    q: np.ndarray
+    mo_diag: Vec2
+    bo_diag: Vec2
+    ko_diag: Vec2
+    near_singular: bool
+
+
+class Simulation:
+    """The arm, an object motion and a sensor under one set of control parameters."""
+
+    def __init__(self, robot: Robot, params: ControlParams, motion: Motion, dt: float = 0.001,
+                 q0: np.ndarray | None = None, sensor: ObjectSensor | None = None) -> None:
+        self.robot, self.params, self.motion = robot, params, motion
+        self.dt = dt
+        self.substeps = max(1, math.ceil(dt / PLANT_DT_MAX - 1e-9))
+        self.sensor: ObjectSensor = sensor or PerfectSensor()
+        self.q0 = robot.q0.copy() if q0 is None else np.array(q0, dtype=float)
+        self.x0_world: Vec2 = robot.tip_position(self.q0)
+        self.f_ext: Vec2 = ZERO2  # F_ext, N: the channel for contact (none yet)
+        self.reset()
+
+    @property
+    def x_desired_world(self) -> Vec2:
+        """X_d = X(0) + the preset's offset, m."""
+        offset = self.params.endpoint.xd_offset
+        return (self.x0_world[0] + float(offset[0]), self.x0_world[1] + float(offset[1]))
+
+    def reset(self) -> None:
+        self.t = 0.0
+        self.steps = 0
+        self.joints = JointState(self.q0.copy(), np.zeros(self.robot.nq))
+        self.ideal = TaskState(self.x0_world, ZERO2)
+        self.near_singular_steps = 0
+        self.sensor.reset()
+
+    def step(self) -> StepSample:
+        """One control period: measure, control, integrate the arm and X_v."""
+        params, dt, x_d = self.params, self.dt, self.x_desired_world
+        obj_true = self.motion.state(self.t)
+        obj_seen = self.sensor.measure(obj_true, self.t)
+        q, v = self.joints
+        dyn = self.robot.task_dynamics(q, v)
+        self._check(dyn.xd_ee_world, v)
+        out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
+        tau_ext = None if self.f_ext == ZERO2 else np.asarray(self.f_ext) @ dyn.jac
+        contact = out.task.contact
+        sample = StepSample(self.t, dyn.x_ee_world, obj_true.position, self.ideal.x, out.task.f_virtual,
+                            contact.inside, q, diag(contact.M), diag(contact.B), diag(contact.K),
+                            out.near_singular)
+        self.joints = plant_step(self.robot, self.joints, out.tau, dt, self.substeps, tau_ext)
+        self.ideal = ideal_step(self.ideal, x_d, obj_seen, params, dt, self.substeps)
+        self.near_singular_steps += out.near_singular
+        self.steps += 1
+        self.t = self.steps * dt
+        return sample
+
+    def _check(self, xd_ee: Vec2, v: np.ndarray) -> None:
+        """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.
+
+        Checked every step on floats already at hand (end-point and X_v speeds; NaN fails
+        the comparisons), and on the joint speeds every 64th step (null-space runaway).
+        """
+        ideal_xd = self.ideal.xd
+        speed = abs(xd_ee[0]) + abs(xd_ee[1]) + abs(ideal_xd[0]) + abs(ideal_xd[1])
+        if speed < MAX_TASK_SPEED and (self.steps & 63 or float(v @ v) < MAX_JOINT_SPEED ** 2):
+            return
+        t, cause = self.t, self.diagnose()
+        self.reset()
+        raise DivergenceError(t, cause)
+
+    def diagnose(self) -> str:
+        """Name the likely cause of a blow-up from eq. 14's totals."""
+        warnings = [w for w in readout(self.params, self.dt).warnings if "<= 0" in w or "omega_n*dt" in w]
+        if warnings:
+            return warnings[0]
+        return f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
+

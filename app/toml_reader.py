@@ -1,0 +1,118 @@
+"""Typed, range-checked reading of one TOML table, naming the dotted key on error.
+
+``Table.take_*`` consume keys; ``finish()`` rejects any key left unread, so an
+unknown or misspelt key is an error, not a silent default.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .exceptions import PresetError
+
+REQUIRED = object()
+
+
+class Table:
+    """A view of one TOML table at ``prefix`` (e.g. ``virtual.adaptive``) of the file ``source``."""
+
+    def __init__(self, data: Any, source: str, prefix: str = "") -> None:
+        self.source, self.prefix = source, prefix
+        if not isinstance(data, dict):
+            self.fail("", f"expected a table, got {_kind(data)}")
+        self.data, self.used = data, set()
+
+    def key(self, name: str) -> str:
+        return f"{self.prefix}.{name}" if self.prefix and name else (self.prefix or name)
+
+    def fail(self, name: str, problem: str):
+        raise PresetError(self.source, self.key(name), problem)
+
+    def has(self, name: str) -> bool:
+        return name in self.data
+
+    def _get(self, name: str, default: Any) -> Any:
+        self.used.add(name)
+        if name in self.data:
+            return self.data[name]
+        if default is REQUIRED:
+            self.fail(name, "missing (required)")
+        return default
+
+    def take_table(self, name: str, required: bool = False) -> "Table | None":
+        value = self._get(name, REQUIRED if required else None)
+        return None if value is None else Table(value, self.source, self.key(name))
+
+    def take_str(self, name: str, default: Any = REQUIRED, choices: tuple[str, ...] = ()) -> str:
+        value = self._get(name, default)
+        if not isinstance(value, str):
+            self.fail(name, f"expected a string, got {_kind(value)}")
+        if choices and value not in choices:
+            self.fail(name, f"'{value}' is not one of {', '.join(choices)}")
+        return value
+
+    def take_bool(self, name: str, default: Any = REQUIRED) -> bool:
+        value = self._get(name, default)
+        if not isinstance(value, bool):
+            self.fail(name, f"expected true or false, got {_kind(value)}")
+        return value
+
+    def take_float(self, name: str, default: Any = REQUIRED, lo: float = -math.inf, hi: float = math.inf,
+                   lo_open: bool = False) -> float:
+        value = self._get(name, default)
+        number = _number(value)
+        if number is None:
+            self.fail(name, f"expected a number, got {_kind(value)}")
+        if number < lo or number > hi or (lo_open and number == lo):
+            bound = f"{'>' if lo_open else '>='} {lo:g}" if number <= lo else f"<= {hi:g}"
+            self.fail(name, f"{number:g} out of range (must be {bound})")
+        return number
+
+    def take_vector(self, name: str, length: int, default: Any = REQUIRED) -> np.ndarray:
+        value = self._get(name, default)
+        numbers = [_number(v) for v in value] if isinstance(value, list) else None
+        if numbers is None or len(numbers) != length or any(n is None for n in numbers):
+            self.fail(name, f"expected a list of {length} numbers, got {_show(value)}")
+        return np.array(numbers, dtype=float)
+
+    def take_points(self, name: str, default: Any = REQUIRED) -> np.ndarray:
+        value = self._get(name, default)
+        ok = isinstance(value, list) and len(value) >= 2 and all(
+            isinstance(p, list) and len(p) == 2 and all(_number(c) is not None for c in p) for p in value)
+        if not ok:
+            self.fail(name, f"expected at least two points [[x, y], ...], got {_show(value)}")
+        return np.array(value, dtype=float)
+
+    def take_matrix(self, name: str, default: Any = REQUIRED) -> np.ndarray:
+        """A 2×2 matrix written as its diagonal ``[a, b]`` or in full ``[[a, b], [c, d]]``."""
+        value = self._get(name, default)
+        if isinstance(value, list) and len(value) == 2 and all(_number(v) is not None for v in value):
+            return np.diag(np.array(value, dtype=float))
+        if isinstance(value, list) and len(value) == 2 and all(
+                isinstance(row, list) and len(row) == 2 and all(_number(v) is not None for v in row) for row in value):
+            return np.array(value, dtype=float)
+        self.fail(name, f"expected [a, b] (diagonal) or [[a, b], [c, d]], got {_show(value)}")
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            self.fail(unknown[0], "unknown key")
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    number = float(value)
+    return number if math.isfinite(number) else None
+
+
+def _kind(value: Any) -> str:
+    return {bool: "a boolean", str: "a string", list: "a list", dict: "a table"}.get(type(value), repr(value))
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."

@@ -1,0 +1,1 @@
+"""The browser app: a viser server, one simulation per tab (or one shared)."""
