@@ -121,16 +121,16 @@ class Robot:
     def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
         return float(0.5 * v @ self.mass_matrix(q) @ v)
 
-    def link_poses(self, q: np.ndarray) -> list[LinkPose]:
-        """World pose of every joint's body, base to tip, for drawing."""
-        pin.forwardKinematics(self.model, self.data, q)
+    def body_poses(self, q: np.ndarray) -> list[LinkPose]:
+        """World pose of every URDF link (body frame), base to tip, for drawing."""
+        pin.framesForwardKinematics(self.model, self.data, q)
         poses = []
-        for j in range(1, self.model.njoints):
-            placement = self.data.oMi[j]
-            yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
-            poses.append(LinkPose(self.model.names[j], placement.translation.copy(), yaw))
+        for frame_id, frame in enumerate(self.model.frames):
+            if frame.type == pin.FrameType.BODY:
+                placement = self.data.oMf[frame_id]
+                yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
+                poses.append(LinkPose(frame.name, placement.translation.copy(), yaw))
         return poses
-
 
 def default_posture(name: str) -> np.ndarray:
     """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable, Iterable, TextIO
 
 import numpy as np
 
@@ -65,20 +65,21 @@ def run_case(case: Preset, duration: float | None = None, robot: Robot | None = 
     return RunResult(case.label, columns, data, sim.near_singular_steps)
 
 
-def write_csv(path: Path | str, results: Iterable[RunResult], every: int = 1) -> int:
-    """Write the CSV contract; returns the number of data rows written."""
+def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: int = 1) -> int:
+    """Write the CSV contract to a path or an open text stream; returns the number of data rows."""
+    if not hasattr(target, "write"):
+        with open(target, "w", newline="") as f:
+            return write_csv(f, results, every)
     results = list(results)
-    width = max(len(r.columns) for r in results)
-    n_q = width - len(BASE_COLUMNS)
-    header = ("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q))
+    n_q = max(len(r.columns) for r in results) - len(BASE_COLUMNS)
+    writer = csv.writer(target)
+    writer.writerow(("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q)))
+    inside_col = len(BASE_COLUMNS) - 1
     rows = 0
-    with open(path, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        for case_index, result in enumerate(results):
-            for row in result.data[::every]:
-                values = [f"{v:.9g}" for v in row]
-                values[len(BASE_COLUMNS) - 1] = str(int(row[len(BASE_COLUMNS) - 1]))
-                writer.writerow([case_index, *values])
-                rows += 1
+    for case_index, result in enumerate(results):
+        for row in result.data[::every]:
+            values = [f"{v:.9g}" for v in row]
+            values[inside_col] = str(int(row[inside_col]))
+            writer.writerow([case_index, *values])
+            rows += 1
     return rows

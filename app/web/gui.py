@@ -1,0 +1,182 @@
+"""The control panel of one view: folders of sliders, buttons and read-outs.
+
+``build_gui`` creates every control and returns a ``GuiHandles``; each
+callback only posts an event (kind, payload) to the session's queue. The loop
+reads slider values and writes them back (``write_values``) — never a callback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import viser
+
+from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
+from .plots import LivePlots
+
+MOTIONS = ("drag", "step", "oscillate", "path")
+Post = Callable[[str, object], None]
+
+
+@dataclass
+class GuiHandles:
+    preset: viser.GuiDropdownHandle
+    description: viser.GuiMarkdownHandle
+    case: viser.GuiDropdownHandle
+    reproduce: viser.GuiButtonHandle
+    progress: viser.GuiProgressBarHandle
+    figure_plot: viser.GuiUplotHandle
+    download: viser.GuiButtonHandle
+    motion: viser.GuiDropdownHandle
+    amplitude: viser.GuiSliderHandle
+    period: viser.GuiSliderHandle
+    direction_deg: viser.GuiSliderHandle
+    anisotropic: viser.GuiCheckboxHandle
+    pairs: dict[str, tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]]
+    r: viser.GuiSliderHandle
+    phi_deg: viser.GuiSliderHandle
+    adaptive: viser.GuiCheckboxHandle
+    ns_enabled: viser.GuiCheckboxHandle
+    dn: viser.GuiSliderHandle
+    kn: viser.GuiSliderHandle
+    play: viser.GuiButtonHandle
+    single_step: viser.GuiButtonHandle
+    reset: viser.GuiButtonHandle
+    speed: viser.GuiSliderHandle
+    reset_view: viser.GuiButtonHandle
+    status: viser.GuiMarkdownHandle
+    readout: viser.GuiMarkdownHandle
+    plots: LivePlots
+
+
+def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
+    x = gui.add_slider(s.label, s.lo, s.hi, s.step, s.lo, hint=f"{s.label} (x; y too unless anisotropic)")
+    y = gui.add_slider(s.label.replace(" (", " y ("), s.lo, s.hi, s.step, s.lo, visible=False,
+                       hint=f"{s.label} along y")
+    x.on_update(lambda _: post("values", s.key))
+    y.on_update(lambda _: post("values", s.key))
+    return x, y
+
+
+def _slider(gui, label, lo, hi, step, value, post: Post, hint: str) -> viser.GuiSliderHandle:
+    handle = gui.add_slider(label, lo, hi, step, value, hint=hint)
+    handle.on_update(lambda _: post("values", label))
+    return handle
+
+
+def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHandles:
+    """Every folder of the panel; events go to ``post(kind, payload)``."""
+    with gui.add_folder("Paper figure"):
+        preset = gui.add_dropdown("Preset", preset_titles, initial_value=preset_titles[0])
+        description = gui.add_markdown("")
+        case = gui.add_dropdown("Sweep case", ["-"])
+        reproduce = gui.add_button("Reproduce figure", icon=viser.Icon.PLAYER_PLAY,
+                                   hint="Run every sweep case headless and overlay the curves")
+        progress = gui.add_progress_bar(0.0, visible=False)
+        figure_plot = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "-"}),
+                                    title="Figure (run 'Reproduce figure')", aspect=1.6, visible=False)
+        download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
+    preset.on_update(lambda e: post("preset", e.target.value))
+    case.on_update(lambda e: post("case", e.target.value))
+    reproduce.on_click(lambda _: post("reproduce", None))
+    download.on_click(lambda e: post("download", e.client))
+
+    with gui.add_folder("Simulation"):
+        status = gui.add_markdown("")
+        play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+        single_step = gui.add_button("Single step (1 control period)", icon=viser.Icon.PLAYER_TRACK_NEXT)
+        reset = gui.add_button("Reset to preset", icon=viser.Icon.REFRESH)
+        speed = gui.add_slider("Speed (x real time)", 0.1, 2.0, 0.1, 1.0)
+        reset_view = gui.add_button("Reset view", icon=viser.Icon.CAMERA)
+    play.on_click(lambda _: post("play", None))
+    single_step.on_click(lambda _: post("single_step", None))
+    reset.on_click(lambda _: post("reset", None))
+    speed.on_update(lambda _: post("speed", None))
+    reset_view.on_click(lambda e: post("reset_view", e.client))
+
+    with gui.add_folder("Object (LED)"):
+        gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
+        motion = gui.add_dropdown("Motion", MOTIONS, initial_value="drag")
+        amplitude = gui.add_slider("Amplitude (m)", 0.0, 0.6, 0.01, 0.3)
+        period = gui.add_slider("Period (s)", 0.2, 10.0, 0.1, 2.0)
+        direction_deg = gui.add_slider("Direction (deg from x)", -180.0, 180.0, 5.0, 0.0)
+    motion.on_update(lambda e: post("motion", e.target.value))
+    for handle in (amplitude, period, direction_deg):
+        handle.on_update(lambda _: post("motion", None))
+
+    with gui.add_folder("Analysis (eq. 14)"):
+        readout = gui.add_markdown("")
+
+    pairs = {}
+    with gui.add_folder("End-point impedance (eq. 2)"):
+        anisotropic = gui.add_checkbox("Anisotropic (x, y apart)", False,
+                                       hint="Unticked, each y value follows its x value")
+        anisotropic.on_update(lambda _: post("values", "anisotropic"))
+        for s in ENDPOINT_SLIDERS:
+            pairs[s.key] = _pair(gui, s, post)
+    with gui.add_folder("Virtual impedance (eqs. 6-8)"):
+        r = _slider(gui, "r (m)", 0.02, 0.8, 0.01, 0.3, post, "radius of the virtual sphere")
+        phi_deg = _slider(gui, "phi (deg)", -180.0, 180.0, 1.0, 0.0, post, "R(phi) turns the virtual force (Fig. 5)")
+        for s in VIRTUAL_SLIDERS:
+            pairs[s.key] = _pair(gui, s, post)
+    with gui.add_folder("Adaptive impedance (eqs. 21-23)", expand_by_default=False):
+        adaptive = gui.add_checkbox("Adaptive (replaces M_o, B_o, K_o)", False)
+        adaptive.on_update(lambda _: post("values", "adaptive"))
+        for s in ADAPTIVE_SLIDERS:
+            pairs[s.key] = _pair(gui, s, post)
+    with gui.add_folder("Null space", expand_by_default=False):
+        ns_enabled = gui.add_checkbox("Null-space damping on", True,
+                                      hint="Off = the paper's law exactly (posture drifts)")
+        ns_enabled.on_update(lambda _: post("values", "ns_enabled"))
+        dn = _slider(gui, "D_n (N m s/rad)", 0.0, 50.0, 0.5, 5.0, post, "null-space joint damping")
+        kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
+    with gui.add_folder("Live plots (last 10 s)"):
+        plots = LivePlots.build(gui)
+    assert set(pairs) == {s.key for s in PAIRED}
+    return GuiHandles(preset, description, case, reproduce, progress, figure_plot, download, motion,
+                      amplitude, period, direction_deg, anisotropic, pairs, r, phi_deg, adaptive, ns_enabled,
+                      dn, kn, play, single_step, reset, speed, reset_view, status, readout, plots)
+
+
+def read_values(h: GuiHandles) -> dict:
+    """The slider state as the dict ``controls.params_from_values`` reads (y follows x unless anisotropic)."""
+    values = {"r": h.r.value, "phi_deg": h.phi_deg.value, "adaptive": h.adaptive.value,
+              "ns_enabled": h.ns_enabled.value, "dn": h.dn.value, "kn": h.kn.value,
+              "anisotropic": h.anisotropic.value}
+    for key, (x, y) in h.pairs.items():
+        values[key] = (x.value, y.value if h.anisotropic.value else x.value)
+    return values
+
+
+def write_values(h: GuiHandles, values: dict) -> None:
+    """Show ``values`` in the sliders (widening a range when a preset is beyond it)."""
+    for key, (x, y) in h.pairs.items():
+        for handle, value in zip((x, y), values[key]):
+            _set_slider(handle, value)
+    for key in ("r", "phi_deg", "dn", "kn"):
+        _set_slider(getattr(h, key), values[key])
+    h.adaptive.value = values["adaptive"]
+    h.ns_enabled.value = values["ns_enabled"]
+    h.anisotropic.value = values["anisotropic"]
+    show_layout(h)
+
+
+def _set_slider(handle: viser.GuiSliderHandle, value: float) -> None:
+    if value < handle.min:
+        handle.min = value
+    if value > handle.max:
+        handle.max = value
+    handle.value = value
+
+
+def show_layout(h: GuiHandles) -> None:
+    """y sliders only when anisotropic; constant or adaptive sliders by the mode."""
+    adaptive = h.adaptive.value
+    for key, (x, y) in h.pairs.items():
+        in_mode = key in ("zeta", "omega_n", "m_max") if adaptive else key not in ("zeta", "omega_n", "m_max")
+        x.disabled = not in_mode and key in ("mo", "bo", "ko")
+        y.visible = h.anisotropic.value
+        if not h.anisotropic.value and y.value != x.value:
+            y.value = x.value

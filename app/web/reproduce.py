@@ -1,0 +1,48 @@
+"""'Reproduce figure': run a preset's sweep cases off the live loop, overlay one curve per case.
+
+Pure apart from the progress callback: returns the overlay (common time base,
+the displacement along the axis the figure is about) and the CSV bytes.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..preset import PresetFile
+from ..robot import Robot
+from ..runner import RunResult, run_case, write_csv
+
+
+@dataclass(frozen=True)
+class FigureRun:
+    """One curve per sweep case: ``curves[i]`` is the displacement X − X(0) along ``axis``, m."""
+
+    title: str
+    labels: tuple[str, ...]
+    t: np.ndarray
+    axis: str
+    curves: tuple[np.ndarray, ...]
+    object_curve: np.ndarray
+    csv_bytes: bytes
+
+
+def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> FigureRun:
+    results: list[RunResult] = []
+    robot = None
+    n = len(presets.cases)
+    for i, case in enumerate(presets.cases):
+        robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
+        results.append(run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n)))
+    progress(1.0)
+    axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
+    t = results[0].column("t")
+    curves = tuple(np.interp(t, r.column("t"), r.column(axis) - r.column(axis)[0]) for r in results)
+    obj = results[0].column(axis + "o") - results[0].column(axis)[0]
+    buffer = io.StringIO()
+    write_csv(buffer, results)
+    return FigureRun(presets.base.title, tuple(r.label for r in results), t, axis, curves, obj,
+                     buffer.getvalue().encode())

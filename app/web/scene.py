@@ -1,0 +1,161 @@
+"""The 3-D scene of one view: arm (from its URDF), X_d, virtual sphere, LED, F_o, trails.
+
+``build_scene`` creates the nodes once and returns their handles; ``draw`` sets
+their poses from a ``SceneFrame`` (the loop calls it inside one atomic batch
+per rendered frame, never per 1 ms step). Callbacks here only forward the
+user's drag or click to the session through the callables it passes in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import viser
+
+from ..robot import LinkPose, Robot
+from .urdf_visuals import link_visuals
+
+SPHERE_OUT_RGB = (70, 130, 230)
+SPHERE_IN_RGB = (245, 140, 40)
+LED_RGB = (255, 40, 30)
+FORCE_SCALE = 0.005  # m of arrow per N of F_o
+RING_POINTS = 96
+
+
+@dataclass(frozen=True)
+class SceneFrame:
+    """What one rendered frame shows (world frame, m; the plane of the arm is z = 0)."""
+
+    bodies: list[LinkPose]
+    x_ee: tuple[float, float]
+    x_obj: tuple[float, float]
+    x_desired: tuple[float, float]
+    f_virtual: tuple[float, float]
+    inside: bool
+    r: float
+    trail_ee: np.ndarray   # (N, 2)
+    trail_obj: np.ndarray  # (N, 2)
+    gizmo_follows: bool    # move the drag gizmo onto the object (not while the user drags it)
+
+
+@dataclass
+class SceneHandles:
+    bodies: dict[str, viser.FrameHandle]
+    end_point: viser.IcosphereHandle
+    desired: viser.CylinderHandle
+    virtual: viser.FrameHandle
+    sphere: viser.IcosphereHandle
+    ring: viser.LineSegmentsHandle
+    led: viser.FrameHandle
+    gizmo: viser.TransformControlsHandle
+    force: viser.ArrowsHandle
+    trail_ee: viser.LineSegmentsHandle
+    trail_obj: viser.LineSegmentsHandle
+    last_inside: list[bool]
+
+
+def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
+    return (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+
+
+def _xyz(p, z: float = 0.0) -> tuple[float, float, float]:
+    return (float(p[0]), float(p[1]), z)
+
+
+def _segments(points_xy: np.ndarray, z: float) -> np.ndarray:
+    """(N, 2) polyline → (N−1, 2, 3) segments for add_line_segments (at least one)."""
+    if len(points_xy) < 2:
+        points_xy = np.zeros((2, 2)) if len(points_xy) == 0 else np.vstack([points_xy, points_xy])
+    pts = np.column_stack([points_xy, np.full(len(points_xy), z)]).astype(np.float32)
+    return np.stack([pts[:-1], pts[1:]], axis=1)
+
+
+def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
+                on_drag: Callable[[tuple[float, float]], None],
+                on_click: Callable[[tuple[float, float]], None]) -> SceneHandles:
+    """Create every node of the view; ``on_drag``/``on_click`` receive plane points (x, y)."""
+    span = robot.reach
+    scene.add_grid("/grid", width=2.5 * span, height=2.5 * span, plane="xy", cell_size=0.1,
+                   section_size=0.5, position=(0.0, 0.0, -0.031))
+    bodies = {}
+    for link, visuals in link_visuals(robot.urdf_path).items():
+        bodies[link] = scene.add_frame(f"/arm/{link}", show_axes=False)
+        for k, vis in enumerate(visuals):
+            name = f"/arm/{link}/visual{k}"
+            if vis.shape == "box":
+                scene.add_box(name, color=vis.rgb, dimensions=vis.size, position=vis.origin_xyz)
+            else:
+                scene.add_cylinder(name, radius=vis.size[0], height=vis.size[1], color=vis.rgb,
+                                   position=vis.origin_xyz)
+    x_ee = robot.tip_position(q)
+    end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=_xyz(x_ee, 0.02))
+    desired = scene.add_cylinder("/desired", radius=0.025, height=0.004, color=(40, 170, 80),
+                                 position=_xyz(x_ee, 0.012), opacity=0.8)
+    scene.add_label("/desired/label", "X_d", font_screen_scale=0.8, position=(0.03, 0.03, 0.0))
+    virtual = scene.add_frame("/virtual", show_axes=False, position=_xyz(x_ee))
+    sphere = scene.add_icosphere("/virtual/sphere", radius=1.0, color=SPHERE_OUT_RGB, opacity=0.15, scale=0.3)
+    angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
+    ring = scene.add_line_segments("/virtual/ring", _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
+                                   colors=np.array(SPHERE_OUT_RGB, np.uint8), thickness=3.0,
+                                   thickness_units="screen", scale=0.3)
+    led = scene.add_frame("/led", show_axes=False, position=_xyz(x_ee, 0.0))
+    scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
+    scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
+    gizmo = scene.add_transform_controls("/led_gizmo", scale=0.25, disable_rotations=True,
+                                         active_axes=(True, True, False), depth_test=False,
+                                         position=_xyz(x_ee))
+
+    @gizmo.on_update
+    def _(event) -> None:
+        on_drag(tuple(float(v) for v in event.target.position[:2]))
+
+    @scene.on_click()
+    def _(event) -> None:
+        origin, direction = np.asarray(event.ray_origin), np.asarray(event.ray_direction)
+        if abs(direction[2]) > 1e-9 and -origin[2] / direction[2] > 0:
+            hit = origin + direction * (-origin[2] / direction[2])
+            on_click((float(hit[0]), float(hit[1])))
+
+    force = scene.add_arrows("/force", np.zeros((1, 2, 3), np.float32), colors=(200, 30, 200),
+                             shaft_radius=0.006, head_radius=0.015, head_length=0.03, visible=False)
+    trail_ee = scene.add_line_segments("/trail_ee", _segments(np.zeros((0, 2)), 0.005),
+                                       colors=np.array((40, 40, 40), np.uint8), thickness=2.0,
+                                       thickness_units="screen")
+    trail_obj = scene.add_line_segments("/trail_obj", _segments(np.zeros((0, 2)), 0.005),
+                                        colors=np.array(LED_RGB, np.uint8), thickness=2.0,
+                                        thickness_units="screen")
+    return SceneHandles(bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force,
+                        trail_ee, trail_obj, [False])
+
+
+def draw(handles: SceneHandles, frame: SceneFrame) -> None:
+    """Move every node to the frame's state (call inside one ``atomic()`` block)."""
+    for pose in frame.bodies:
+        body = handles.bodies.get(pose.name)
+        if body is not None:
+            body.position = (float(pose.position[0]), float(pose.position[1]), 0.0)
+            body.wxyz = _yaw_wxyz(pose.yaw)
+    handles.end_point.position = _xyz(frame.x_ee, 0.02)
+    handles.desired.position = _xyz(frame.x_desired, 0.012)
+    handles.virtual.position = _xyz(frame.x_ee)
+    handles.sphere.scale = frame.r
+    handles.ring.scale = frame.r
+    if frame.inside != handles.last_inside[0]:
+        rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
+        handles.sphere.color = rgb
+        handles.ring.colors = np.array(rgb, np.uint8)
+        handles.last_inside[0] = frame.inside
+    handles.led.position = _xyz(frame.x_obj)
+    if frame.gizmo_follows:
+        handles.gizmo.position = _xyz(frame.x_obj)
+    fx, fy = frame.f_virtual
+    handles.force.visible = frame.inside and math.hypot(fx, fy) > 1e-6
+    if handles.force.visible:
+        start = _xyz(frame.x_ee, 0.03)
+        end = (start[0] + FORCE_SCALE * fx, start[1] + FORCE_SCALE * fy, 0.03)
+        handles.force.points = np.array([[start, end]], np.float32)
+    handles.trail_ee.points = _segments(frame.trail_ee, 0.005)
+    handles.trail_obj.points = _segments(frame.trail_obj, 0.005)

@@ -1,0 +1,114 @@
+"""``vbic-demo``: the viser server, one Session per browser tab (or one for all with ``--shared``)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import socket
+import threading
+import time
+
+import viser
+
+from .. import preset as preset_io
+from ..exceptions import UsageError, VbicError
+from ..resources import preset_names
+from .session import Session
+from .view import View
+
+
+def check_port(host: str, port: int) -> None:
+    """UsageError if nothing can listen on host:port (viser itself would silently take port+1)."""
+    probe = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        probe.bind((host, port))
+    except OSError as err:
+        if err.errno in (98, 48):  # EADDRINUSE (Linux, macOS)
+            raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server") from None
+        raise UsageError(f"cannot listen on {host}:{port}: {err.strerror}") from None
+    finally:
+        probe.close()
+
+
+def preset_catalogue() -> tuple[list[str], list[str]]:
+    """Names and titles of every preset that loads (a broken user preset is left out, with a warning)."""
+    names, titles = [], []
+    for name in preset_names():
+        try:
+            titles.append(preset_io.load(name).base.title)
+            names.append(name)
+        except VbicError as err:
+            print(f"warning: preset left out: {err}")
+    return names, titles
+
+
+class DemoServer:
+    """The web app: a viser server and the live sessions it serves."""
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 8080, preset: str = "fig4", shared: bool = False) -> None:
+        self.names, self.titles = preset_catalogue()
+        if preset not in self.names:
+            preset_io.load(preset)  # raises the precise PresetError
+        self.preset, self.shared = preset, shared
+        check_port(host, port)
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        if self.server.get_port() != port:
+            self.close()
+            raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
+        self.server.gui.configure_theme(control_layout="fixed", control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
+        self.host, self.port = host, port
+        self.sessions: dict[int, Session] = {}
+        self._lock = threading.Lock()
+        if shared:
+            self.sessions[-1] = Session(View.of_server(self.server), preset, self.names, self.titles)
+            self.sessions[-1].start()
+        self.server.on_client_connect(self._connect)
+        self.server.on_client_disconnect(self._disconnect)
+
+    @property
+    def url(self) -> str:
+        host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0", "::") else self.host
+        return f"http://{host}:{self.port}"
+
+    def _connect(self, client: viser.ClientHandle) -> None:
+        if self.shared:
+            self.sessions[-1].aim(client)
+            return
+        session = Session(View.of_client(client), self.preset, self.names, self.titles)
+        session.aim(client)
+        with self._lock:
+            self.sessions[client.client_id] = session
+        session.start()
+
+    def _disconnect(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            session = self.sessions.pop(client.client_id, None)
+        if session is not None:
+            session.stop()
+
+    def close(self) -> None:
+        for session in list(self.sessions.values()):
+            session.stop()
+        self.sessions.clear()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+
+
+def serve(host: str, port: int, preset: str, shared: bool) -> int:
+    t0 = time.perf_counter()
+    app = DemoServer(host, port, preset, shared)
+    mode = "one simulation shared by every tab" if shared else "one simulation per browser tab"
+    print(f"vbic-demo: serving {app.url}  ({mode}; ready in {time.perf_counter() - t0:.2f} s; Ctrl-C stops)")
+    if host == "0.0.0.0":
+        print("vbic-demo: listening on every interface: students open http://<this machine's address>:"
+              f"{port}")
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        app.close()
+    return 0

@@ -1,0 +1,389 @@
+"""One live simulation with its panel and scene: the loop thread owns all state.
+
+GUI and scene callbacks only ``post`` events to a queue. Each frame (~30 Hz)
+the loop drains the queue, advances the physics by wall time × speed in 1 ms
+control steps, and publishes the scene in one atomic batch (plots at ~10 Hz).
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+
+from .. import preset as preset_io
+from ..analysis import readout, static_displacement
+from ..exceptions import DivergenceError, ParameterError, VbicError
+from ..objects import DraggedObject, Motion, ObjectState, OscillateMotion, PathMotion, StepMotion
+from ..params import ControlParams
+from ..preset import Preset, PresetFile
+from ..robot import Robot
+from ..simulation import Simulation, StepSample
+from . import gui as gui_mod
+from .controls import params_from_values, values_from_params
+from .plots import History
+from .reproduce import FigureRun, run_figure
+from .scene import SceneFrame, build_scene, draw
+from .view import View, aim_camera
+
+FRAME_HZ = 30.0
+PLOT_EVERY_FRAMES = 3        # plots at 10 Hz
+HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
+TRAIL_SECONDS = 3.0
+MAX_CATCH_UP = 0.25          # s of simulated time one frame may run; beyond it the loop drops time
+
+
+class Delayed:
+    """A motion started at ``t0``: ``state(t) = motion.state(t − t0)``."""
+
+    def __init__(self, motion: Motion, t0: float) -> None:
+        self.motion, self.t0 = motion, t0
+
+    def state(self, t: float) -> ObjectState:
+        return self.motion.state(t - self.t0)
+
+
+@dataclass
+class Pacing:
+    """Wall-clock pacing and the real-time factor over the last ~2 s."""
+
+    speed: float = 1.0
+    playing: bool = True
+    budget: float = 0.0
+    rtf: float = 0.0
+    window_wall: float = 0.0
+    window_sim: float = 0.0
+
+    def measure(self, wall: float, sim: float) -> None:
+        self.window_wall += wall
+        self.window_sim += sim
+        if self.window_wall >= 2.0:
+            self.rtf = self.window_sim / self.window_wall
+            self.window_wall = self.window_sim = 0.0
+
+
+class Session:
+    """A simulation bound to one View (a tab, or all tabs with ``--shared``)."""
+
+    def __init__(self, view: View, preset_name: str, preset_names: list[str], titles: list[str]) -> None:
+        self.view = view
+        self.names, self.titles = preset_names, titles
+        self.events: queue.SimpleQueue = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self._loop_thread: threading.Thread | None = None
+        self._writer: threading.Thread | None = None
+        self.pacing = Pacing()
+        self.history = History(int(HISTORY_SECONDS * HISTORY_HZ))
+        self.figure: FigureRun | None = None
+        self.last_sample: StepSample | None = None
+        self.error: str | None = None
+        self.gui = gui_mod.build_gui(view.gui, titles, self.post)
+        self.robot: Robot | None = None
+        self.scene = None
+        self._load_preset(preset_name, draggable=True)
+
+    # ----- events (any thread) -----
+    def post(self, kind: str, payload: object = None) -> None:
+        if threading.current_thread() is self._writer:
+            return  # the echo of our own write to a control (viser fires on_update synchronously)
+        self.events.put((kind, payload))
+
+    @contextmanager
+    def _quiet(self):
+        """Write controls without their callbacks posting events back to us."""
+        self._writer = threading.current_thread()
+        try:
+            yield
+        finally:
+            self._writer = None
+
+    # ----- lifecycle -----
+    def start(self) -> None:
+        self._loop_thread = threading.Thread(target=self._run, name="vbic-session", daemon=True)
+        self._loop_thread.start()
+
+    def stop(self, timeout: float = 2.0) -> None:
+        self._stop.set()
+        if self._loop_thread is not None and self._loop_thread is not threading.current_thread():
+            self._loop_thread.join(timeout)
+
+    @property
+    def alive(self) -> bool:
+        return self._loop_thread is not None and self._loop_thread.is_alive()
+
+    # ----- preset and parameters (loop thread) -----
+    def _load_preset(self, name: str, draggable: bool = False, case_index: int = 0) -> None:
+        self.preset_file: PresetFile = preset_io.load(name)
+        self.case: Preset = self.preset_file.cases[case_index]
+        robot_changed = self.robot is None or self.robot.name != self.case.robot
+        if robot_changed:
+            self.robot = Robot(self.case.robot)
+        self.sim = Simulation(self.robot, self.case.params, StepMotion((0.0, 0.0)), dt=self.case.dt, q0=self.case.q0)
+        self.motion_mode = "drag" if draggable else self.case.obj.motion
+        if robot_changed:
+            self._build_scene()
+        self._write_gui()
+        self._restart()
+
+    def _write_gui(self) -> None:
+        g, case = self.gui, self.case
+        with self._quiet():
+            g.preset.value = self.titles[self.names.index(self.preset_file.name)]
+            g.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
+            labels = [c.label for c in self.preset_file.cases]
+            g.case.options = labels
+            g.case.value = case.label
+            g.case.visible = len(labels) > 1
+            gui_mod.write_values(g, values_from_params(case.params))
+            obj = case.obj
+            g.motion.value = self.motion_mode
+            if obj.motion == "oscillate":
+                g.amplitude.value = obj.amplitude
+                g.period.value = obj.period
+                g.direction_deg.value = math.degrees(math.atan2(obj.direction[1], obj.direction[0]))
+        self._update_readout()
+
+    def _apply_values(self) -> None:
+        g = self.gui
+        with self._quiet():
+            gui_mod.show_layout(g)
+        try:
+            self.sim.params = params_from_values(gui_mod.read_values(g), self.case.params)
+        except (ParameterError, ZeroDivisionError) as err:
+            self.view.notify("Parameters not applied", f"{err}. The previous values stay in force.")
+            with self._quiet():
+                gui_mod.write_values(g, values_from_params(self.sim.params))
+        self._update_readout()
+
+    def _rebuild_motion(self, initial: bool = False) -> None:
+        """The object's motion for the current mode; positions follow the preset, from X(0)."""
+        x0, obj, g = np.array(self.sim.x0_world), self.case.obj, self.gui
+        current = self.sim.motion.state(self.sim.t).position if not initial else None
+        mode = self.motion_mode
+        if mode == "drag":
+            start = current if current is not None else obj.build(x0).state(0.0).position
+            self.dragged = DraggedObject(start)
+            self.sim.motion = self.dragged
+        elif mode == "step":
+            position = obj.position if obj.motion == "step" else np.array([0.15, 0.0])
+            self.sim.motion = StepMotion(tuple((x0 + position).tolist()))
+        elif mode == "oscillate":
+            center = obj.center if obj.motion == "oscillate" else np.array([0.45, 0.0])
+            phase = math.radians(obj.phase_deg) if obj.motion == "oscillate" else math.pi / 2
+            angle = math.radians(g.direction_deg.value)
+            self.sim.motion = Delayed(OscillateMotion(tuple((x0 + center).tolist()), g.amplitude.value,
+                                                      max(g.period.value, 0.2), (math.cos(angle), math.sin(angle)),
+                                                      phase), self.sim.t)
+        else:
+            points = obj.waypoints if obj.motion == "path" else np.array(
+                [[0.0, 0.3], [0.0, 0.12], [0.12, 0.12], [0.12, -0.12], [-0.12, -0.12], [-0.12, 0.12], [0.0, 0.12]])
+            speed = obj.speed if obj.motion == "path" else 0.1
+            self.sim.motion = Delayed(PathMotion(tuple(tuple(p) for p in (x0 + points).tolist()), speed), self.sim.t)
+
+    def _restart(self) -> None:
+        self.sim.reset()
+        self.history.clear()
+        self.error = None
+        self._rebuild_motion(initial=True)
+        start = self.sim.motion.state(0.0).position
+        self.scene.gizmo.position = (start[0], start[1], 0.0)
+        self.last_sample = None
+        self.pacing.budget = 0.0
+
+    # ----- scene -----
+    def _build_scene(self) -> None:
+        self.view.scene.reset()
+        self.scene = build_scene(self.view.scene, self.robot, self.case.q0,
+                                 on_drag=lambda p: self.post("drag", p), on_click=lambda p: self.post("click", p))
+        for client in self.view.clients():
+            self.aim(client)
+
+    def aim(self, client) -> None:
+        x0 = self.robot.tip_position(self.case.q0)
+        aim_camera(client, (0.6 * x0[0], 0.6 * x0[1]), 1.5 * self.robot.reach)
+
+    # ----- the loop -----
+    def _run(self) -> None:
+        frame_period = 1.0 / FRAME_HZ
+        last = time.perf_counter()
+        frame = 0
+        while not self._stop.is_set():
+            start = time.perf_counter()
+            wall, last = start - last, start
+            try:
+                self._drain()
+                advanced = self._advance(min(wall, 0.5)) if self.pacing.playing else 0.0
+                if self.pacing.playing:
+                    self.pacing.measure(min(wall, 0.5), advanced)
+                self._publish(frame)
+            except VbicError as err:  # a bad preset or input: say so, keep serving
+                self.view.notify("Error", str(err))
+            frame += 1
+            self._stop.wait(max(0.0, frame_period - (time.perf_counter() - start)))
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                kind, payload = self.events.get_nowait()
+            except queue.Empty:
+                return
+            self._handle(kind, payload)
+
+    def _handle(self, kind: str, payload: object) -> None:
+        g = self.gui
+        if kind == "values":
+            self._apply_values()
+        elif kind == "preset":
+            self._load_preset(self.names[self.titles.index(payload)])
+        elif kind == "case":
+            labels = [c.label for c in self.preset_file.cases]
+            if payload in labels and payload != self.case.label:
+                self._load_preset(self.preset_file.name, case_index=labels.index(payload))
+        elif kind == "motion":
+            if payload is not None:
+                self.motion_mode = payload
+            self._rebuild_motion()
+        elif kind in ("drag", "click"):
+            if self.motion_mode != "drag":
+                self.motion_mode = "drag"
+                self._rebuild_motion()
+                with self._quiet():
+                    g.motion.value = "drag"
+            if kind == "click":
+                self.dragged.place(payload)
+                self.scene.gizmo.position = (payload[0], payload[1], 0.0)
+            else:
+                self.dragged.target = payload
+        elif kind == "play":
+            self.pacing.playing = not self.pacing.playing
+            g.play.label = "Pause" if self.pacing.playing else "Play"
+            g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
+        elif kind == "single_step":
+            self._set_playing(False)
+            self._steps(1)
+        elif kind == "reset":
+            self._load_preset(self.preset_file.name, draggable=self.motion_mode == "drag",
+                              case_index=[c.label for c in self.preset_file.cases].index(self.case.label))
+            self._set_playing(True)
+        elif kind == "speed":
+            self.pacing.speed = float(g.speed.value)
+        elif kind == "reset_view" and payload is not None:
+            self.aim(payload)
+        elif kind == "reproduce":
+            threading.Thread(target=self._reproduce, args=(self.preset_file,), daemon=True).start()
+        elif kind == "figure_done":
+            self._show_figure(payload)
+        elif kind == "download" and self.figure is not None:
+            for client in ([payload] if payload is not None else self.view.clients()):
+                client.send_file_download(f"{self.preset_file.name}.csv", self.figure.csv_bytes)
+
+    def _set_playing(self, playing: bool) -> None:
+        if self.pacing.playing != playing:
+            self._handle("play", None)
+
+    def _advance(self, wall: float) -> float:
+        """Run the control steps wall × speed owes; returns the simulated seconds advanced."""
+        dt = self.sim.dt
+        self.pacing.budget = min(self.pacing.budget + wall * self.pacing.speed, MAX_CATCH_UP)
+        n = int(self.pacing.budget / dt + 1e-9)
+        self.pacing.budget -= n * dt
+        return self._steps(n) * dt
+
+    def _steps(self, n: int) -> int:
+        every = max(1, round(1.0 / (HISTORY_HZ * self.sim.dt)))
+        sim = self.sim
+        done = 0
+        try:
+            for _ in range(n):
+                sample = sim.step()
+                done += 1
+                if sim.steps % every == 0:
+                    self.history.push(sample)
+            if done:
+                self.last_sample = sample
+        except DivergenceError as err:
+            self.error = str(err)
+            self._set_playing(False)
+            self.history.clear()
+            self.last_sample = None
+            self.view.notify("Simulation paused", f"{err}. Change the parameters, or press 'Reset to preset'.")
+        return done
+
+    # ----- publishing -----
+    def _frame(self) -> SceneFrame:
+        sim, s = self.sim, self.last_sample
+        q = sim.joints.q
+        x_ee = sim.robot.tip_position(q)
+        obj = sim.motion.state(sim.t).position
+        f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0, 0.0), False)
+        return SceneFrame(sim.robot.body_poses(q), x_ee, obj, sim.x_desired_world, f_virtual, inside,
+                          sim.params.virtual.r, self.history.trail(TRAIL_SECONDS, "x", "y"),
+                          self.history.trail(TRAIL_SECONDS, "xo", "yo"), gizmo_follows=self.motion_mode != "drag")
+
+    def _publish(self, frame: int) -> None:
+        scene_frame = self._frame()
+        with self.view.atomic():
+            draw(self.scene, scene_frame)
+            if frame % PLOT_EVERY_FRAMES == 0:
+                self.gui.plots.publish(self.history)
+            if frame % 8 == 0:
+                self._update_status(scene_frame)
+            if frame % 15 == 0 and scene_frame.inside:
+                self._update_readout()
+
+    def _update_status(self, f: SceneFrame) -> None:
+        p = self.pacing
+        state = "paused" if not p.playing else f"playing at {p.speed:.1f}x"
+        inside = "object **inside** the sphere" if f.inside else "object outside the sphere"
+        lines = [f"t = {self.sim.t:6.2f} s · {state} · RTF {p.rtf:.2f}", inside]
+        if self.error:
+            lines.append(f"**Paused:** {self.error}")
+        self.gui.status.content = "  \n".join(lines)
+
+    def _update_readout(self) -> None:
+        params = self.sim.params
+        obj = np.array(self.sim.motion.state(self.sim.t).position)
+        x_d = np.array(self.sim.x_desired_world)
+        depth = max(0.0, params.virtual.r - float(np.hypot(*(obj - np.array(self.sim.robot.tip_position(self.sim.joints.q))))))
+        info = readout(params, self.sim.dt, depth)
+        rows = ["| axis | M kg | B N s/m | K N/m | ζ | ω_n rad/s |", "|---|---|---|---|---|---|"]
+        for name, a in (("x", info.x), ("y", info.y)):
+            rows.append(f"| {name} | {a.M:.3g} | {a.B:.3g} | {a.K:.3g} | {a.zeta:.3g} | {a.omega_n:.3g} |")
+        static = static_displacement(params, obj - x_d)
+        rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
+        rows += [f"\n⚠ {w}" for w in info.warnings]
+        self.gui.readout.content = "\n".join(rows)
+
+    # ----- reproduce figure (its own thread) -----
+    def _reproduce(self, presets: PresetFile) -> None:
+        g = self.gui
+        g.reproduce.disabled = True
+        g.progress.visible = True
+        try:
+            run = run_figure(presets, lambda f: setattr(g.progress, "value", 100.0 * f))
+            self.post("figure_done", run)
+        except VbicError as err:
+            self.view.notify("Reproduce figure failed", str(err))
+        finally:
+            g.reproduce.disabled = False
+            g.progress.visible = False
+
+    def _show_figure(self, run: FigureRun) -> None:
+        self.figure = run
+        palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+        series = [{"label": "t (s)"}] + [{"label": label, "stroke": palette[i % len(palette)], "width": 2}
+                                         for i, label in enumerate(run.labels)]
+        series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
+        plot = self.gui.figure_plot
+        with self.view.atomic():
+            plot.series = tuple(series)
+            plot.data = (run.t, *run.curves, run.object_curve)
+            plot.title = f"{run.title}: {run.axis} - {run.axis}(0), m"
+            plot.visible = True
+            self.gui.download.disabled = False

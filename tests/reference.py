@@ -1,0 +1,103 @@
+"""Independent reference formulas for the tests (never the app's own code).
+
+The robot data are DESIGN §3's table (the paper's Sec. IV and Table 1), typed
+in again here; the formulas are the textbook ones for a planar serial arm
+whose joint axes are all along z, and the paper's eqs. 8-9, 14.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# DESIGN §3 / paper Sec. IV (planar4) and Table 1 (kobelco3).
+# L: link length (m), m: mass (kg), c: CoM distance from the link's joint (m),
+# I: inertia about the CoM (kg m^2), D: viscous joint friction (N m s/rad).
+ROBOTS = {
+    "planar4": dict(L=[0.4, 0.4, 0.4, 0.4], m=[3.75, 3.75, 3.75, 3.75], c=[0.2, 0.2, 0.2, 0.2],
+                    I=[0.8, 0.8, 0.8, 0.8], D=[0.0, 0.0, 0.0, 0.0]),
+    "kobelco3": dict(L=[0.25, 0.25, 0.125], m=[20.8, 13.2, 8.84], c=[0.064, 0.065, 0.031],
+                     I=[0.334, 0.196, 0.0851], D=[2.69, 1.88, 0.0634]),
+}
+
+
+def _frames(q, L):
+    """Unit vectors of each link (cumulative angle) and the joint positions p_1..p_n."""
+    phi = np.cumsum(q)
+    u = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+    ends = np.cumsum(np.asarray(L)[:, None] * u, axis=0)
+    joints = np.vstack([np.zeros(2), ends[:-1]])
+    return u, joints, ends[-1]
+
+
+def tip(q, robot: str) -> np.ndarray:
+    """X(θ) = Σ_k L_k [cos φ_k, sin φ_k], φ_k = θ_1 + … + θ_k."""
+    return _frames(q, ROBOTS[robot]["L"])[2]
+
+
+def mass_matrix(q, robot: str) -> np.ndarray:
+    """M(θ) = Σ_k m_k J_vkᵀ J_vk + I_k J_ωkᵀ J_ωk, J_vk col i = ẑ × (c_k − p_i), J_ωk col i = 1 (i ≤ k)."""
+    data = ROBOTS[robot]
+    n = len(q)
+    u, joints, _ = _frames(q, data["L"])
+    M = np.zeros((n, n))
+    for k in range(n):
+        c_k = joints[k] + data["c"][k] * u[k]
+        jv = np.zeros((2, n))
+        jw = np.zeros(n)
+        for i in range(k + 1):
+            d = c_k - joints[i]
+            jv[:, i] = (-d[1], d[0])  # ẑ × d
+            jw[i] = 1.0
+        M += data["m"][k] * jv.T @ jv + data["I"][k] * np.outer(jw, jw)
+    return M
+
+
+def kinetic_energy(q, v, robot: str) -> float:
+    """T = ½ θ̇ᵀ M(θ) θ̇."""
+    return 0.5 * float(v @ mass_matrix(q, robot) @ v)
+
+
+def bias_torque(q, v, robot: str, eps: float = 1e-6) -> np.ndarray:
+    """h(θ, θ̇) of eq. 1 from Lagrange: h_i = Σ_jk (∂_k M_ij − ½ ∂_i M_jk) θ̇_j θ̇_k + D_i θ̇_i.
+
+    ∂M/∂θ by central differences of the closed-form M (no gravity: horizontal plane).
+    """
+    n = len(q)
+    dM = np.empty((n, n, n))  # dM[k] = ∂M/∂θ_k
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = eps
+        dM[k] = (mass_matrix(q + e, robot) - mass_matrix(q - e, robot)) / (2 * eps)
+    coriolis = np.einsum("kij,j,k->i", dM, v, v) - 0.5 * np.einsum("ijk,j,k->i", dM, v, v)
+    return coriolis + np.asarray(ROBOTS[robot]["D"]) * v
+
+
+def step_response(t: np.ndarray, M: float, B: float, K: float, final: float) -> np.ndarray:
+    """x(t) of M ẍ + B ẋ + K x = K·final, x(0) = ẋ(0) = 0 (eq. 14 with a step input).
+
+    x = final · (1 + (s₂ e^{s₁t} − s₁ e^{s₂t}) / (s₁ − s₂)), s₁,₂ the roots of M s² + B s + K
+    (complex for ζ < 1; the formula is real-valued either way).
+    """
+    disc = complex(B * B - 4.0 * M * K)
+    s1 = (-B + disc ** 0.5) / (2.0 * M)
+    s2 = (-B - disc ** 0.5) / (2.0 * M)
+    return final * (1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2)).real
+
+
+def zeta_omega(M: float, B: float, K: float) -> tuple[float, float]:
+    """Eq. 14 per axis: ζ = B / (2√(KM)), ω_n = √(K/M)."""
+    return B / (2.0 * math.sqrt(K * M)), math.sqrt(K / M)
+
+
+def endpoint_error(result) -> float:
+    """max_t |X − X_v| (Fig. 9b), m."""
+    return float(np.max(np.hypot(result.column("x") - result.column("xv"),
+                                 result.column("y") - result.column("yv"))))
+
+
+def peak_displacement(result) -> float:
+    """max_t |X(t) − X(0)|, m."""
+    x, y = result.column("x"), result.column("y")
+    return float(np.max(np.hypot(x - x[0], y - y[0])))

@@ -1,0 +1,69 @@
+"""Eq. 14 with a fixed object (a step): a second-order system with the summed impedance.
+
+Fig. 9: kobelco3, object 0.2 m from X(0) along y, r = 0.3 m, M_e 25, B_e 200, K_e 400,
+M_o 4, K_o 400, B_o ∈ {20, 100, 200}. Along y, a = −ŷ stays constant and eqs. 8-9 give
+    (M_e + M_o) dÿ + (B_e + B_o) dẏ + (K_e + K_o) dy = K_o (d − r),   dy(0) = dẏ(0) = 0.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import reference as ref
+
+M_E, B_E, K_E = 25.0, 200.0, 400.0
+M_O, K_O = 4.0, 400.0
+D, R = 0.2, 0.3
+FINAL = K_O * (D - R) / (K_E + K_O)  # = 400 (0.2 − 0.3) / 800 = −0.05 m
+FIG9_B_O = [20.0, 100.0, 200.0]       # sweep cases 0, 1, 2
+
+
+def displacement(result):
+    x, y = result.column("x"), result.column("y")
+    return result.column("t"), x - x[0], y - y[0]
+
+
+@pytest.mark.parametrize("case", [0, 1, 2])
+def test_fig9_final_displacement_is_the_static_balance(simulate, case):
+    _, dx, dy = displacement(simulate("fig9", case=case))
+    assert dy[-1] == pytest.approx(FINAL, abs=0.0005)
+    assert np.max(np.abs(dx)) < 0.0005  # the push is along y only
+
+
+def test_fig9_underdamped_overshoot_and_peak_time(simulate):
+    t, _, dy = displacement(simulate("fig9", case=0))
+    M, B, K = M_E + M_O, B_E + FIG9_B_O[0], K_E + K_O  # 29, 220, 800
+    zeta, omega_n = ref.zeta_omega(M, B, K)             # ζ ≈ 0.72
+    overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2))  # ≈ 3.8 %
+    peak_time = math.pi / (omega_n * math.sqrt(1 - zeta ** 2))       # π / ω_d ≈ 0.86 s
+    k = int(np.argmin(dy))  # FINAL < 0: the peak is the most negative point
+    assert dy[k] / FINAL - 1.0 == pytest.approx(overshoot, abs=0.01)
+    assert t[k] == pytest.approx(peak_time, rel=0.05)
+
+
+@pytest.mark.parametrize("case", [1, 2])
+def test_fig9_critical_and_overdamped_cases_do_not_overshoot(simulate, case):
+    # B_o = 100: ζ ≈ 0.98 (overshoot e^{-πζ/√(1-ζ²)} ~ 1e-8); B_o = 200: ζ ≈ 1.31.
+    _, _, dy = displacement(simulate("fig9", case=case))
+    assert np.min(dy) / FINAL - 1.0 < 0.005
+
+
+@pytest.mark.parametrize("case", [0, 1, 2])
+def test_fig9_whole_response_is_the_second_order_solution(simulate, case):
+    t, _, dy = displacement(simulate("fig9", case=case))
+    expected = ref.step_response(t, M_E + M_O, B_E + FIG9_B_O[case], K_E + K_O, FINAL)
+    assert np.max(np.abs(dy - expected)) < 0.01 * abs(FINAL)
+
+
+def test_fig9_initial_virtual_force(simulate):
+    # At t = 0 (at rest at X_d): (M_e + M_o) Ÿ = K_o (d − r) and F_o = M_e Ÿ (eq. 9) = −34.5 N.
+    fo_y = simulate("fig9", case=0).column("fo_y")
+    assert fo_y[0] == pytest.approx(M_E * K_O * (D - R) / (M_E + M_O), rel=1e-9)
+
+
+def test_fig5_unrotated_static_displacement(simulate):
+    # Fig. 5, φ = 0 (sweep case 2): object 0.15 m along x; K_o (d − r) / (K_e + K_o) = 50 (0.15 − 0.3) / 150.
+    _, dx, dy = displacement(simulate("fig5", case=2))
+    assert dx[-1] == pytest.approx(50.0 * (0.15 - 0.3) / 150.0, abs=0.0005)
+    assert abs(dy[-1]) < 0.0005
