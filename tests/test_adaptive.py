@@ -38,7 +38,7 @@ def diag(m) -> tuple[float, float]:
 
 def test_zero_inertia_at_the_surface(params):
     # Exactly on the surface the object is not inside: no virtual impedance at all.
-    on_surface = virtual_contact((0.0, 0.0), (R * 0.6, R * 0.8), params)
+    on_surface = virtual_contact((0.0, 0.0), (0.0, R), params)  # |X_r| = r exactly
     assert not on_surface.inside
     assert on_surface.M == on_surface.B == on_surface.K == (0.0, 0.0, 0.0, 0.0)
     m, _, _ = adaptive_impedance(0.0, params)

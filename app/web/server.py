@@ -57,7 +57,9 @@ class DemoServer:
         if self.server.get_port() != port:
             self.close()
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
-        self.server.gui.configure_theme(control_layout="fixed", control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
+        self.server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False,
+                                        show_share_button=False)
+        self.server.gui.main_panel.dock_right()
         self.host, self.port = host, port
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()

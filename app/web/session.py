@@ -220,7 +220,7 @@ class Session:
                 self._drain()
                 advanced = self._advance(min(wall, 0.5)) if self.pacing.playing else 0.0
                 if self.pacing.playing:
-                    self.pacing.measure(min(wall, 0.5), advanced)
+                    self.pacing.measure(wall, advanced)
                 self._publish(frame)
             except VbicError as err:  # a bad preset or input: say so, keep serving
                 self.view.notify("Error", str(err))

@@ -1,0 +1,79 @@
+"""A headless stand-in for a browser tab, speaking viser's websocket protocol.
+
+For the session benchmark and the server tests: it connects, announces a camera
+(which makes viser call ``on_client_connect``), reads every frame, remembers
+GUI controls by label, and can move a slider or drag a transform control as
+the page would. No rendering.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import msgspec
+import viser
+import websockets
+import zstandard
+
+CAMERA = {"type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [0.5, 0.2, 3.0],
+          "fov": 1.0, "near": 0.01, "far": 1000.0, "image_height": 720, "image_width": 1280,
+          "look_at": [0.5, 0.3, 0.0], "up_direction": [0.0, 0.0, 1.0]}
+
+
+def decode(frame: bytes) -> list[dict]:
+    """Messages of one server → client frame: [u64 size][u64 compressed size][zstd(msgpack)]…"""
+    size, compressed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
+    body = zstandard.ZstdDecompressor().decompress(frame[16:16 + compressed], max_output_size=size)
+    return msgspec.msgpack.decode(body)["messages"]
+
+
+class HeadlessClient:
+    """One fake tab. Use ``async with HeadlessClient(port) as tab: await tab.read_for(1.0)``."""
+
+    def __init__(self, port: int, host: str = "127.0.0.1") -> None:
+        self.url = f"ws://{host}:{port}"
+        self.controls: dict[str, str] = {}  # label → uuid
+        self.owner = ""
+        self.frames = 0
+        self.bytes = 0
+        self.ws = None
+
+    async def __aenter__(self) -> "HeadlessClient":
+        self.ws = await websockets.connect(self.url, subprotocols=[f"viser-v{viser.__version__}"],
+                                           max_size=None, open_timeout=10)
+        await self.send(CAMERA)
+        return self
+
+    async def __aexit__(self, *exc) -> None:
+        await self.ws.close()
+
+    async def send(self, message: dict) -> None:
+        await self.ws.send(msgspec.msgpack.encode(message))
+
+    async def read_for(self, seconds: float) -> None:
+        """Read and account every frame for ``seconds``."""
+        end = time.perf_counter() + seconds
+        while (left := end - time.perf_counter()) > 0:
+            try:
+                frame = await asyncio.wait_for(self.ws.recv(), timeout=left)
+            except asyncio.TimeoutError:
+                return
+            self.frames += 1
+            self.bytes += len(frame)
+            for message in decode(frame):
+                props = message.get("props")
+                if message["type"].startswith("Gui") and isinstance(props, dict) and "label" in props:
+                    self.controls[props["label"]] = message["uuid"]
+                if message["type"] == "TransformControlsMessage":
+                    self.owner = message.get("owner", "")
+
+    async def set_control(self, label: str, value) -> None:
+        await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
+
+    async def drag(self, name: str, x: float, y: float) -> None:
+        """Drag a transform control to (x, y, 0) as a mouse drag would: start, update, end."""
+        await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": self.owner})
+        await self.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0],
+                         "position": [float(x), float(y), 0.0], "owner": self.owner})
+        await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": self.owner})

@@ -1,0 +1,196 @@
+"""One real-browser test: headless Chromium opens the app, sees the scene and panel, and drags the LED.
+
+The LED is dragged with the mouse on the viser transform-controls gizmo (its x arrow); the
+server's own state says whether the drag arrived and whether the end-point was pushed away.
+The screen position of scene points comes from projecting them with the camera the browser
+reports to the server, cross-checked against the LED's red pixels in a screenshot.
+Writes docs/screenshot.png (the arm pushed, the LED inside the orange sphere).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import shutil
+import socket
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+if not os.environ.get("CI") and not shutil.which("chromium") and not os.path.exists("/usr/bin/chromium"):
+    pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
+
+from PIL import Image  # noqa: E402  (a dependency of viser, through imageio)
+from playwright.sync_api import sync_playwright  # noqa: E402
+from viser import transforms as tf  # noqa: E402
+
+from app.web.scene import LED_RGB, SPHERE_IN_RGB  # noqa: E402
+from app.web.server import DemoServer  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SCREENSHOT = ROOT / "docs" / "screenshot.png"
+VIEWPORT = {"width": 1400, "height": 900}
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync", "--no-first-run", "--use-gl=angle", "--use-angle=swiftshader",
+                 "--enable-unsafe-swiftshader"]
+DRAG_M = 0.6  # how far left the LED is dragged (m): from 0.75 m to 0.15 m ahead of X(0)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait(predicate, timeout: float, what: str, period: float = 0.05):
+    """Poll predicate() until it returns something truthy; fail with `what` after `timeout` s."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(period)
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
+
+def _near(img: np.ndarray, rgb, tol: int) -> np.ndarray:
+    return np.all(np.abs(img - np.array(rgb, np.int16)) <= tol, axis=-1)
+
+
+@pytest.fixture
+def app():
+    srv = DemoServer(host="127.0.0.1", port=_free_port(), preset="fig4")
+    try:
+        yield srv
+    finally:
+        srv.close()
+
+
+@pytest.fixture
+def page(app):
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(f"chromium not found at {CHROMIUM}")
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        try:
+            pg = browser.new_page(viewport=VIEWPORT)
+            errors: list[str] = []
+            pg.on("pageerror", lambda err: errors.append(str(err)))
+            pg.goto(app.url)
+            yield pg
+            assert not errors, f"JavaScript errors in the page: {errors}"
+        finally:
+            browser.close()
+
+
+def test_browser_drag_led_pushes_end_point(app, page):
+    # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
+    _wait(lambda: len(app.sessions) == 1, 20, "the browser's session")
+    (client_id, session), = app.sessions.items()
+    client = app.server.get_clients()[client_id]
+    cam = client.camera
+    sim = session.sim
+    # read the state from the loop's last StepSample (immutable, swapped in whole): calling the
+    # robot's kinematics from this thread would share its pinocchio data with the loop thread
+    first = _wait(lambda: session.last_sample, 10, "the simulation to step")
+    x0 = np.array(sim.x0_world)
+    height = 1.5 * session.robot.reach
+    aimed = np.array([0.6 * x0[0], 0.6 * x0[1] - 0.02 * height, height])
+    _wait(lambda: cam._state.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3), 15,
+          "the browser to report the top-down camera")
+    led0 = np.array(first.x_obj_world)
+    r = sim.params.virtual.r
+    assert np.allclose(x0, (0.966, 0.4), atol=0.01)
+    assert np.allclose(first.x_ee_world, x0, atol=1e-3)
+    assert np.hypot(*(led0 - x0)) > r + 0.3, "fig4 should open with the LED well outside the sphere"
+
+    # 3. the panel: its main controls are shown
+    for text in ("Reproduce figure", "K_o (N/m)", "M_e (kg)", "r (m)", "phi (deg)", "Pause"):
+        page.get_by_text(text, exact=True).first.wait_for(state="visible", timeout=10_000)
+    # viser's own "Software WebGL rendering detected" toast covers the scene's top-left: close it
+    toast = page.get_by_text("Software WebGL rendering detected")
+    if toast.count():
+        page.locator(".mantine-Notification-closeButton").first.click()
+        toast.wait_for(state="hidden", timeout=5_000)
+
+    # 2. the 3-D canvas is rendered, not blank
+    canvas = page.locator("canvas").first
+    box = canvas.bounding_box()
+    assert box and box["width"] > 600 and box["height"] > 600, f"scene canvas too small: {box}"
+    time.sleep(0.5)  # a few frames after the camera settled
+    img = _pixels(canvas.screenshot())
+    background = np.median(img.reshape(-1, 3), axis=0)
+    non_background = np.mean(np.any(np.abs(img - background) > 12, axis=-1))
+    colours = len(np.unique((img // 8).reshape(-1, 3), axis=0))
+    assert colours > 50 and non_background > 0.02, (
+        f"the scene looks blank: {colours} colours, {100 * non_background:.1f}% non-background pixels")
+
+    def project(p) -> np.ndarray:
+        """World point → page pixel (CSS px), with the camera the browser reported (OpenCV convention)."""
+        R = tf.SO3(np.asarray(cam.wxyz)).as_matrix()
+        pc = R.T @ (np.array([p[0], p[1], p[2] if len(p) > 2 else 0.0]) - np.asarray(cam.position))
+        w, h = cam._state.image_width, cam._state.image_height
+        f = 0.5 * h / math.tan(0.5 * cam.fov)
+        u, v = 0.5 * w + f * pc[0] / pc[2], 0.5 * h + f * pc[1] / pc[2]
+        return np.array([box["x"] + u * box["width"] / w, box["y"] + v * box["height"] / h])
+
+    led_px = project(led0)
+    px_per_m = np.linalg.norm(project((0.0, 0.0)) - project(x0)) / np.linalg.norm(x0)
+    assert 100 < px_per_m < 1000, f"implausible scale {px_per_m:.0f} px/m"
+    # cross-check the projection: the LED (and the gizmo's origin, drawn on it) is red where we project it
+    cx, cy = (led_px - (box["x"], box["y"])).round().astype(int)
+    patch = img[cy - 8:cy + 9, cx - 8:cx + 9]
+    red = (patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)
+    assert red.sum() >= 10, f"no red LED pixels at the projected LED ({cx}, {cy}) px"
+
+    # 4. static push: K_o = 100 N/m (the slider posts its own "values" event; post again to be sure)
+    session.gui.pairs["ko"][0].value = 100.0
+    session.post("values", None)
+    _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, 5, "K_o = 100 N/m to be applied")
+
+    # drag with the mouse: press on the gizmo's x arrow (0.15 m along +x from the LED), move left 0.6 m
+    grab = led_px + (0.15 * px_per_m, 0.0)
+    page.mouse.move(*grab)
+    page.mouse.down()
+    steps = 15
+    for k in range(1, steps + 1):
+        page.mouse.move(grab[0] - DRAG_M * px_per_m * k / steps, grab[1])
+        time.sleep(0.02)
+    time.sleep(0.2)
+    page.mouse.up()
+
+    # 5. the server saw the drag: the LED is inside the sphere; the end-point is pushed away from it
+    target = np.array(session.dragged.target)
+    assert abs(target[0] - (led0[0] - DRAG_M)) < 0.08 and abs(target[1] - led0[1]) < 0.03, (
+        f"the drag moved the LED's target to {target}, expected about {led0 - (DRAG_M, 0.0)}")
+
+    def pushed():
+        sample = session.last_sample
+        x, obj = np.array(sample.x_ee_world), np.array(sample.x_obj_world)
+        away = float((x - x0) @ (obj - x0)) < 0.0  # displaced against the object's side
+        done = sample.inside and np.hypot(*(obj - x)) < r and x0[0] - x[0] > 0.01 and away
+        return sample if done else None
+
+    sample = _wait(pushed, 6, "the end-point to be pushed away from the LED inside the sphere")
+    assert np.hypot(*(np.array(sample.x_obj_world) - sample.x_ee_world)) < r
+    assert x0[0] - sample.x_ee_world[0] > 0.01
+
+    # the scene shows it: the sphere turned orange ("inside")
+    def orange():
+        return _near(_pixels(canvas.screenshot()), SPHERE_IN_RGB, 30).sum() > 200
+    _wait(orange, 5, "the sphere to be drawn orange (object inside)", period=0.2)
+
+    # 6. the picture for the docs: the arm pushed, the LED in the orange sphere, the panel
+    time.sleep(1.5)  # let the push settle towards its static displacement (about 75 mm)
+    SCREENSHOT.parent.mkdir(exist_ok=True)
+    page.screenshot(path=str(SCREENSHOT), full_page=True)
+    assert SCREENSHOT.stat().st_size > 10_000

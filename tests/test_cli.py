@@ -1,0 +1,104 @@
+"""The headless CLI (DESIGN §5) end to end, run from an empty folder so the installed data must be found."""
+
+import csv
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from app.resources import presets_dir
+
+HEADER_START = "case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1,q2,q3"
+FIG9_ROWS = round(3.0 / 0.0026) + 1  # t = 0 … 3 s at the 2.6 ms sampling period
+
+
+def vbic(cwd, *args):
+    return subprocess.run([sys.executable, "-m", "app", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=120)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def rows_per_case(rows) -> list[int]:
+    cases = [int(r[0]) for r in rows]
+    return [cases.count(c) for c in sorted(set(cases))]
+
+
+@pytest.fixture(scope="module")
+def fig9_csv(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("cli")
+    done = vbic(cwd, "run", "fig9", "--out", "X.csv")
+    assert done.returncode == 0, done.stderr
+    return read_csv(cwd / "X.csv")
+
+
+def test_run_writes_the_csv_contract(fig9_csv):
+    header, rows = fig9_csv
+    assert ",".join(header).startswith(HEADER_START)
+    assert rows_per_case(rows) == [FIG9_ROWS] * 3
+    assert all(len(r) == len(header) for r in rows)
+    t = [float(r[1]) for r in rows if r[0] == "0"]
+    assert t == pytest.approx([k * 0.0026 for k in range(FIG9_ROWS)], abs=1e-9)  # one row per sample
+    assert abs(t[-1] - 3.0) <= 0.0026 / 2  # the nearest sample to the 3 s duration
+    assert {r[header.index("inside")] for r in rows} <= {"0", "1"}
+
+
+def test_every_keeps_every_nth_row(tmp_path):
+    done = vbic(tmp_path, "run", "fig9", "--every", "10", "--out", "X.csv")
+    assert done.returncode == 0, done.stderr
+    _, rows = read_csv(tmp_path / "X.csv")
+    assert rows_per_case(rows) == [len(range(0, FIG9_ROWS, 10))] * 3
+
+
+def test_duration_shortens_the_run(tmp_path):
+    done = vbic(tmp_path, "run", "fig9", "--duration", "1", "--out", "X.csv")
+    assert done.returncode == 0, done.stderr
+    _, rows = read_csv(tmp_path / "X.csv")
+    assert rows_per_case(rows) == [round(1.0 / 0.0026) + 1] * 3
+
+
+def test_set_overrides_a_key_for_every_case(tmp_path):
+    done = vbic(tmp_path, "run", "fig9", "--duration", "1", "--set", "virtual.K=[70,70]", "--out", "X.csv")
+    assert done.returncode == 0, done.stderr
+    header, rows = read_csv(tmp_path / "X.csv")
+    ko_x, inside = header.index("ko_x"), header.index("inside")
+    assert any(r[inside] == "1" for r in rows)
+    assert all(float(r[ko_x]) == (70.0 if r[inside] == "1" else 0.0) for r in rows)
+    assert set(r[0] for r in rows) == {"0", "1", "2"}
+
+
+BAD_INPUT = {
+    "unknown flag": ["run", "fig9", "--bogus", "1", "--out", "X.csv"],
+    "bad --set value": ["run", "fig9", "--set", "virtual.K=abc", "--out", "X.csv"],
+    "--set without =": ["run", "fig9", "--set", "virtual.K", "--out", "X.csv"],
+    "--set out of range": ["run", "fig9", "--set", "virtual.r=-1", "--out", "X.csv"],
+    "unknown preset": ["run", "nosuch", "--out", "X.csv"],
+    "missing --out": ["run", "fig9"],
+    "--every 0": ["run", "fig9", "--every", "0", "--out", "X.csv"],
+    "--duration not a number": ["run", "fig9", "--duration", "soon", "--out", "X.csv"],
+}
+
+
+@pytest.mark.parametrize("args", BAD_INPUT.values(), ids=BAD_INPUT.keys())
+def test_bad_input_exits_2_with_one_line(tmp_path, args):
+    done = vbic(tmp_path, *args)
+    assert done.returncode == 2
+    assert len(done.stderr.splitlines()) == 1, done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "X.csv").exists()  # nothing ran
+
+
+def test_presets_lists_every_file_with_its_title(tmp_path):
+    done = vbic(tmp_path, "presets")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    files = sorted(presets_dir().glob("*.toml"))
+    assert len(files) >= 5
+    for path in files:
+        title = tomllib.loads(path.read_text())["title"]
+        assert any(line.split()[0] == path.stem and title in line for line in lines), (path.stem, lines)

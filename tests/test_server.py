@@ -1,0 +1,137 @@
+"""The web app at server level: headless tabs over viser's websocket protocol, no browser."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import time
+
+import numpy as np
+import pytest
+
+from app.exceptions import UsageError
+from app.web.bench_sessions import free_port
+from app.web.server import DemoServer, check_port
+from app.web.ws_client import HeadlessClient
+
+
+@pytest.fixture
+def server():
+    srv = DemoServer(port=free_port(), preset="fig4")
+    yield srv
+    srv.close()
+
+
+def wait_for(predicate, timeout: float = 5.0) -> bool:
+    end = time.perf_counter() + timeout
+    while time.perf_counter() < end:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return predicate()
+
+
+async def open_tab(srv: DemoServer) -> HeadlessClient:
+    tab = HeadlessClient(srv.port)
+    await tab.__aenter__()
+    await tab.read_for(0.6)
+    return tab
+
+
+def test_tab_gets_its_own_session_and_closing_frees_it(server):
+    async def scenario():
+        first, second = await open_tab(server), await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 2)
+        sessions = list(server.sessions.values())
+        assert sessions[0] is not sessions[1] and sessions[0].sim is not sessions[1].sim
+        assert all(s.alive for s in sessions)
+        await first.__aexit__(None, None, None)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        assert wait_for(lambda: not sessions[0].alive)
+        await second.__aexit__(None, None, None)
+        assert wait_for(lambda: len(server.sessions) == 0)
+
+    asyncio.run(scenario())
+
+
+def test_shared_mode_serves_one_simulation_to_every_tab():
+    srv = DemoServer(port=free_port(), preset="fig4", shared=True)
+    try:
+        async def scenario():
+            tabs = [await open_tab(srv), await open_tab(srv)]
+            assert len(srv.sessions) == 1
+            for tab in tabs:
+                await tab.__aexit__(None, None, None)
+            assert len(srv.sessions) == 1  # the lecture's simulation outlives any one tab
+
+        asyncio.run(scenario())
+    finally:
+        srv.close()
+
+
+def test_busy_port_is_a_one_line_error(server):
+    with pytest.raises(UsageError, match=f"port {server.port} on 127.0.0.1 is busy"):
+        check_port("127.0.0.1", server.port)
+
+
+def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14(server):
+    """K_o = 100 N/m, K_e = 100 N/m, object held d = 0.15 m from X_d along x, r = 0.3 m:
+    static balance K_e dX = K_o (d − dX − r)  →  dX = K_o (d − r) / (K_e + K_o) = −0.075 m."""
+
+    async def scenario():
+        tab = await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        session = next(iter(server.sessions.values()))
+        await tab.set_control("K_o (N/m)", 100.0)
+        assert wait_for(lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko[0] == 100.0)
+        x_d = np.array(session.sim.x_desired_world)
+        await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
+        await tab.read_for(2.5)
+        x = np.array(session.sim.robot.tip_position(session.sim.joints.q))
+        led = np.array(session.sim.motion.state(session.sim.t).position)
+        await tab.__aexit__(None, None, None)
+        return x - x_d, led - x_d
+
+    dx, led = asyncio.run(scenario())
+    np.testing.assert_allclose(led, [0.15, 0.0], atol=1e-4)
+    expected = 100.0 * (0.15 - 0.3) / (100.0 + 100.0)
+    assert dx[0] == pytest.approx(expected, abs=2e-3)
+    assert abs(dx[1]) < 2e-3
+
+
+def test_unusable_slider_combination_is_refused_and_the_loop_lives(server):
+    """M_o = −1 kg with M_e = 1 kg makes M_e + M_o singular: refused, previous M_o kept."""
+
+    async def scenario():
+        tab = await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        session = next(iter(server.sessions.values()))
+        before = session.sim.params.virtual.M[0, 0]
+        await tab.set_control("M_o (kg)", -1.0)
+        await tab.read_for(0.5)
+        assert session.sim.params.virtual.M[0, 0] == before
+        assert session.alive
+        await tab.__aexit__(None, None, None)
+
+    asyncio.run(scenario())
+
+
+def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
+    """B_o = −200 N s/m with B_e = 20: B_e + B_o = −180 < 0 inside the sphere → unstable (eq. 14)."""
+
+    async def scenario():
+        tab = await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        session = next(iter(server.sessions.values()))
+        await tab.set_control("B_o (N s/m)", -200.0)
+        x_d = session.sim.x_desired_world
+        await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
+        assert wait_for(lambda: session.error is not None, timeout=10.0)
+        assert not session.pacing.playing
+        q = session.sim.joints.q
+        await tab.__aexit__(None, None, None)
+        return session.error, q
+
+    error, q = asyncio.run(scenario())
+    assert "B_e + B_o" in error
+    assert np.all(np.isfinite(q))
