@@ -50,6 +50,8 @@ class PresetsOptions:
     pass
 
 
+MAX_DURATION = 3600.0  # s, as the preset key ``duration``
+
 COMMANDS = {"run": RunOptions, "presets": PresetsOptions, "bench": BenchOptions}
 
 
@@ -88,14 +90,14 @@ def parse(argv: Sequence[str]) -> Any:
             raise UsageError("run needs --out FILE.csv")
         if values.get("every", 1) < 1:
             raise UsageError(f"--every must be >= 1, got {values['every']}")
-        if values.get("duration") is not None and values["duration"] <= 0:
-            raise UsageError(f"--duration must be > 0 s, got {values['duration']}")
+        if values.get("duration") is not None and not 0 < values["duration"] <= MAX_DURATION:
+            raise UsageError(f"--duration must be in (0, {MAX_DURATION:g}] s, got {values['duration']}")
     elif positional:
         raise UsageError(f"unexpected argument '{positional[0]}' (see vbic-demo --help)")
     if command is None and not 0 < values.get("port", 8080) < 65536:
         raise UsageError(f"--port must be 1-65535, got {values['port']}")
-    if command == "bench" and (values.get("sessions", 0) < 0 or values.get("seconds", 5.0) <= 0):
-        raise UsageError("--sessions must be >= 0 and --seconds > 0")
+    if command == "bench" and not (0 <= values.get("sessions", 0) <= 100 and 0 < values.get("seconds", 5.0) <= 600):
+        raise UsageError("--sessions must be 0-100 and --seconds in (0, 600]")
     return options_type(**values)
 
 

@@ -45,8 +45,8 @@ class ControlOutput(NamedTuple):
 
 def operational_inertia(jac: np.ndarray, m_inv: np.ndarray) -> tuple[Mat2, np.ndarray, bool]:
     """Λ = (J M⁻¹ Jᵀ)⁻¹ and M⁻¹Jᵀ; a damped inverse (Λ⁻¹ + ε tr(Λ⁻¹) I)⁻¹ near singular postures."""
-    m_inv_jt = m_inv @ jac.T
-    (p, q), (r, s) = (jac @ m_inv_jt).tolist()
+    m_inv_jt = np.dot(m_inv, jac.T)  # np.dot: ~0.5 µs on these sizes, `@` ~0.9-1.7 µs
+    (p, q), (r, s) = np.dot(jac, m_inv_jt).tolist()
     trace = p + s
     near_singular = p * s - q * r < SINGULAR_RATIO * trace * trace
     if near_singular:
@@ -68,11 +68,11 @@ def control_torque(dyn: TaskDynamics, q: np.ndarray, v: np.ndarray, x_desired: V
         tau0 = -nullspace.damping * v
         if nullspace.stiffness:
             tau0 -= nullspace.stiffness * (q - q_rest)
-    bias = ((dyn.h if tau0 is None else dyn.h - tau0) @ m_inv_jt).tolist()
+    bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt).tolist()
     ax = task.xdd[0] - dyn.jdot_qdot[0] + bias[0]
     ay = task.xdd[1] - dyn.jdot_qdot[1] + bias[1]
     f_cmd = np.array((lam[0] * ax + lam[1] * ay - f_ext[0], lam[2] * ax + lam[3] * ay - f_ext[1]))
-    tau = f_cmd @ dyn.jac
+    tau = np.dot(f_cmd, dyn.jac)
     if tau0 is not None:
         tau += tau0
     if dyn.g is not None:

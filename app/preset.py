@@ -87,7 +87,9 @@ def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFi
     """Read a preset by name (``presets/NAME.toml``) or path, apply ``overrides``, validate all."""
     path = resolve(name_or_path)
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise PresetError(path.name, "", "not UTF-8 text (TOML files must be UTF-8)") from None
     except tomllib.TOMLDecodeError as err:
         raise PresetError(path.name, "", f"not valid TOML ({err})") from None
     return from_dict(raw, path.name, path.stem, overrides)
@@ -112,7 +114,8 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
     sweep = raw.pop("sweep", [])
     if not isinstance(sweep, list) or not all(isinstance(e, dict) for e in sweep):
         raise PresetError(source, "sweep", "expected [[sweep]] tables")
-    base = parse(raw, source)
+    title = Path(source).stem
+    base = parse(raw, source, default_title=title)
     cases = []
     for i, entry in enumerate(sweep):
         entry = dict(entry)
@@ -124,7 +127,7 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
             set_dotted(case_raw, key, value, f"{source} sweep[{i}]")
         for key, value in (overrides or {}).items():  # --set wins over sweep entries
             set_dotted(case_raw, key, value, source)
-        cases.append(parse(case_raw, f"{source} sweep[{i}]", label))
+        cases.append(parse(case_raw, f"{source} sweep[{i}]", label, default_title=title))
     return PresetFile(name or source, source, base, tuple(cases) or (base,), raw)
 
 
@@ -139,9 +142,10 @@ def set_dotted(raw: dict, key: str, value: Any, source: str) -> None:
     table[parts[-1]] = value
 
 
-def parse(raw: dict, source: str, label: str = "") -> Preset:
+def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> Preset:
+    """One case from a raw preset table; ``source`` names it in errors, the title defaults to ``default_title``."""
     top = Table(raw, source)
-    title = top.take_str("title", Path(source.split()[0]).stem)
+    title = top.take_str("title", default_title or source)
     figure = top.take_str("figure", "")
     description = top.take_str("description", "")
     robot = top.take_str("robot")

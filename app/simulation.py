@@ -87,7 +87,7 @@ class Simulation:
         dyn = self.robot.task_dynamics(q, v)
         self._check(dyn.xd_ee_world, v)
         out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
-        tau_ext = None if self.f_ext == ZERO2 else np.asarray(self.f_ext) @ dyn.jac
+        tau_ext = None if self.f_ext == ZERO2 else np.dot(self.f_ext, dyn.jac)
         contact = out.task.contact
         sample = StepSample(self.t, dyn.x_ee_world, obj_true.position, self.ideal.x, out.task.f_virtual,
                             contact.inside, q, diag(contact.M), diag(contact.B), diag(contact.K),
@@ -107,7 +107,7 @@ class Simulation:
         """
         ideal_xd = self.ideal.xd
         speed = abs(xd_ee[0]) + abs(xd_ee[1]) + abs(ideal_xd[0]) + abs(ideal_xd[1])
-        if speed < MAX_TASK_SPEED and (self.steps & 63 or float(v @ v) < MAX_JOINT_SPEED ** 2):
+        if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED ** 2):
             return
         t, cause = self.t, self.diagnose()
         self.reset()

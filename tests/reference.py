@@ -78,9 +78,13 @@ def step_response(t: np.ndarray, M: float, B: float, K: float, final: float) -> 
     """x(t) of M ẍ + B ẋ + K x = K·final, x(0) = ẋ(0) = 0 (eq. 14 with a step input).
 
     x = final · (1 + (s₂ e^{s₁t} − s₁ e^{s₂t}) / (s₁ − s₂)), s₁,₂ the roots of M s² + B s + K
-    (complex for ζ < 1; the formula is real-valued either way).
+    (complex for ζ < 1; the formula is real-valued either way); at ζ = 1 (s₁ = s₂ = −ω_n)
+    x = final · (1 − e^{−ω_n t} (1 + ω_n t)).
     """
     disc = complex(B * B - 4.0 * M * K)
+    if abs(disc) <= 1e-12 * B * B:
+        w = B / (2.0 * M)
+        return final * (1.0 - np.exp(-w * t) * (1.0 + w * t))
     s1 = (-B + disc ** 0.5) / (2.0 * M)
     s2 = (-B - disc ** 0.5) / (2.0 * M)
     return final * (1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2)).real

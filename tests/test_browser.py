@@ -25,6 +25,7 @@ if not os.environ.get("CI") and not shutil.which("chromium") and not os.path.exi
     pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
 
 from PIL import Image  # noqa: E402  (a dependency of viser, through imageio)
+from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 from viser import transforms as tf  # noqa: E402
 
@@ -37,6 +38,17 @@ VIEWPORT = {"width": 1400, "height": 900}
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run", "--use-gl=angle", "--use-angle=swiftshader",
                  "--enable-unsafe-swiftshader"]
+# the labels that are not the whole text of any rendered element (one with a box, not hidden)
+MISSING_TEXTS_JS = """labels => {
+    const shown = new Set();
+    for (const el of document.querySelectorAll("body *")) {
+        const text = (el.textContent || "").trim();
+        if (labels.includes(text) && el.getClientRects().length && el.checkVisibility({visibilityProperty: true}))
+            shown.add(text);
+    }
+    return labels.filter(label => !shown.has(label));
+}"""
+CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
 DRAG_M = 0.6  # how far left the LED is dragged (m): from 0.75 m to 0.15 m ahead of X(0)
 
 
@@ -67,7 +79,7 @@ def _near(img: np.ndarray, rgb, tol: int) -> np.ndarray:
 
 
 @pytest.fixture
-def app():
+def demo():
     srv = DemoServer(host="127.0.0.1", port=_free_port(), preset="fig4")
     try:
         yield srv
@@ -76,7 +88,7 @@ def app():
 
 
 @pytest.fixture
-def page(app):
+def browser_page(demo):
     if not os.path.exists(CHROMIUM):
         pytest.fail(f"chromium not found at {CHROMIUM}")
     with sync_playwright() as pw:
@@ -85,14 +97,15 @@ def page(app):
             pg = browser.new_page(viewport=VIEWPORT)
             errors: list[str] = []
             pg.on("pageerror", lambda err: errors.append(str(err)))
-            pg.goto(app.url)
+            pg.goto(demo.url)
             yield pg
             assert not errors, f"JavaScript errors in the page: {errors}"
         finally:
             browser.close()
 
 
-def test_browser_drag_led_pushes_end_point(app, page):
+def test_browser_drag_led_pushes_end_point(demo, browser_page):
+    app, page = demo, browser_page
     # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
     _wait(lambda: len(app.sessions) == 1, 20, "the browser's session")
     (client_id, session), = app.sessions.items()
@@ -105,7 +118,7 @@ def test_browser_drag_led_pushes_end_point(app, page):
     x0 = np.array(sim.x0_world)
     height = 1.5 * session.robot.reach
     aimed = np.array([0.6 * x0[0], 0.6 * x0[1] - 0.02 * height, height])
-    _wait(lambda: cam._state.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3), 15,
+    _wait(lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3), 15,
           "the browser to report the top-down camera")
     led0 = np.array(first.x_obj_world)
     r = sim.params.virtual.r
@@ -113,16 +126,18 @@ def test_browser_drag_led_pushes_end_point(app, page):
     assert np.allclose(first.x_ee_world, x0, atol=1e-3)
     assert np.hypot(*(led0 - x0)) > r + 0.3, "fig4 should open with the LED well outside the sphere"
 
-    # 3. the panel: its main controls are shown
-    for text in ("Reproduce figure", "K_o (N/m)", "M_e (kg)", "r (m)", "phi (deg)", "Pause"):
-        page.get_by_text(text, exact=True).first.wait_for(state="visible", timeout=10_000)
+    # 2. the panel: its main controls are shown
+    # (one round trip: with software WebGL each Playwright action waits for a slow frame)
+    labels = ["Reproduce figure", "K_o (N/m)", "M_e (kg)", "r (m)", "phi (deg)", "Pause"]
+    try:
+        page.wait_for_function(f"labels => ({MISSING_TEXTS_JS})(labels).length === 0", arg=labels, timeout=15_000)
+    except PlaywrightTimeout:
+        missing = page.evaluate(MISSING_TEXTS_JS, labels)
+        pytest.fail(f"controls not shown in the panel: {missing}")
     # viser's own "Software WebGL rendering detected" toast covers the scene's top-left: close it
-    toast = page.get_by_text("Software WebGL rendering detected")
-    if toast.count():
-        page.locator(".mantine-Notification-closeButton").first.click()
-        toast.wait_for(state="hidden", timeout=5_000)
+    page.evaluate(CLOSE_TOASTS_JS)
 
-    # 2. the 3-D canvas is rendered, not blank
+    # 3. the 3-D canvas is rendered, not blank
     canvas = page.locator("canvas").first
     box = canvas.bounding_box()
     assert box and box["width"] > 600 and box["height"] > 600, f"scene canvas too small: {box}"
@@ -138,7 +153,7 @@ def test_browser_drag_led_pushes_end_point(app, page):
         """World point → page pixel (CSS px), with the camera the browser reported (OpenCV convention)."""
         R = tf.SO3(np.asarray(cam.wxyz)).as_matrix()
         pc = R.T @ (np.array([p[0], p[1], p[2] if len(p) > 2 else 0.0]) - np.asarray(cam.position))
-        w, h = cam._state.image_width, cam._state.image_height
+        w, h = cam.image_width, cam.image_height
         f = 0.5 * h / math.tan(0.5 * cam.fov)
         u, v = 0.5 * w + f * pc[0] / pc[2], 0.5 * h + f * pc[1] / pc[2]
         return np.array([box["x"] + u * box["width"] / w, box["y"] + v * box["height"] / h])
@@ -161,17 +176,21 @@ def test_browser_drag_led_pushes_end_point(app, page):
     grab = led_px + (0.15 * px_per_m, 0.0)
     page.mouse.move(*grab)
     page.mouse.down()
-    steps = 15
-    for k in range(1, steps + 1):
-        page.mouse.move(grab[0] - DRAG_M * px_per_m * k / steps, grab[1])
-        time.sleep(0.02)
-    time.sleep(0.2)
+    page.mouse.move(grab[0] - DRAG_M * px_per_m, grab[1], steps=6)
     page.mouse.up()
+    page.mouse.move(VIEWPORT["width"] // 2, VIEWPORT["height"] - 5)  # off the gizmo: no hover highlight
 
     # 5. the server saw the drag: the LED is inside the sphere; the end-point is pushed away from it
-    target = np.array(session.dragged.target)
-    assert abs(target[0] - (led0[0] - DRAG_M)) < 0.08 and abs(target[1] - led0[1]) < 0.03, (
-        f"the drag moved the LED's target to {target}, expected about {led0 - (DRAG_M, 0.0)}")
+    expected = led0 - (DRAG_M, 0.0)
+
+    def dragged():
+        target = np.array(session.dragged.target)
+        return abs(target[0] - expected[0]) < 0.08 and abs(target[1] - expected[1]) < 0.03
+
+    try:
+        _wait(dragged, 5, "the drag to reach the server")
+    except pytest.fail.Exception:
+        pytest.fail(f"the mouse drag moved the LED's target to {session.dragged.target}, expected about {expected}")
 
     def pushed():
         sample = session.last_sample
@@ -184,13 +203,13 @@ def test_browser_drag_led_pushes_end_point(app, page):
     assert np.hypot(*(np.array(sample.x_obj_world) - sample.x_ee_world)) < r
     assert x0[0] - sample.x_ee_world[0] > 0.01
 
-    # the scene shows it: the sphere turned orange ("inside")
-    def orange():
-        return _near(_pixels(canvas.screenshot()), SPHERE_IN_RGB, 30).sum() > 200
-    _wait(orange, 5, "the sphere to be drawn orange (object inside)", period=0.2)
-
-    # 6. the picture for the docs: the arm pushed, the LED in the orange sphere, the panel
-    time.sleep(1.5)  # let the push settle towards its static displacement (about 75 mm)
+    # 6. the picture for the docs: the arm pushed, the LED in the orange ("inside") sphere, the panel
+    time.sleep(1.0)  # let the push settle towards its static displacement (about 75 mm)
     SCREENSHOT.parent.mkdir(exist_ok=True)
-    page.screenshot(path=str(SCREENSHOT), full_page=True)
-    assert SCREENSHOT.stat().st_size > 10_000
+
+    def orange_shot():
+        png = page.screenshot(full_page=True)
+        scene = _pixels(png)[int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
+        return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
+
+    SCREENSHOT.write_bytes(_wait(orange_shot, 8, "the sphere to be drawn orange (object inside)", period=0.2))

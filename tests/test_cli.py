@@ -81,6 +81,12 @@ BAD_INPUT = {
     "missing --out": ["run", "fig9"],
     "--every 0": ["run", "fig9", "--every", "0", "--out", "X.csv"],
     "--duration not a number": ["run", "fig9", "--duration", "soon", "--out", "X.csv"],
+    # A duration must be a positive finite number of seconds, at most the preset key's 3600 s.
+    "--duration nan": ["run", "fig9", "--duration", "nan", "--out", "X.csv"],
+    "--duration inf": ["run", "fig9", "--duration", "inf", "--out", "X.csv"],
+    "--duration 1e9": ["run", "fig9", "--duration", "1e9", "--out", "X.csv"],
+    # Parameters eq. 14 calls unstable (B_e + B_o < 0): the run diverges, nothing is written.
+    "diverging parameters": ["run", "fig4", "--set", "virtual.B=[-200,-200]", "--out", "X.csv"],
 }
 
 
@@ -91,6 +97,23 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args):
     assert len(done.stderr.splitlines()) == 1, done.stderr
     assert "Traceback" not in done.stderr
     assert not (tmp_path / "X.csv").exists()  # nothing ran
+
+
+def test_preset_given_as_a_path(tmp_path):
+    (tmp_path / "mine.toml").write_text((presets_dir() / "fig9.toml").read_text())
+    done = vbic(tmp_path, "run", "mine.toml", "--duration", "0.5", "--out", "X.csv")
+    assert done.returncode == 0, done.stderr
+    _, rows = read_csv(tmp_path / "X.csv")
+    assert rows_per_case(rows) == [round(0.5 / 0.0026) + 1] * 3
+
+
+def test_preset_file_that_is_not_utf8_exits_2_with_one_line(tmp_path):
+    text = (presets_dir() / "fig9.toml").read_text().replace('title = "', 'title = "caf\u00e9 ', 1)
+    (tmp_path / "latin.toml").write_bytes(text.encode("latin-1"))
+    done = vbic(tmp_path, "run", "latin.toml", "--out", "X.csv")
+    assert done.returncode == 2
+    assert len(done.stderr.splitlines()) == 1, done.stderr
+    assert "latin.toml" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_presets_lists_every_file_with_its_title(tmp_path):

@@ -38,6 +38,15 @@ def test_task_motion_is_unchanged_by_the_nullspace_term(runs):
     assert np.max(np.abs(paper.column("y") - damped.column("y"))) < bound
 
 
+@pytest.mark.parametrize("nullspace", [{"nullspace.stiffness": 20.0}, {"nullspace.damping": 50.0}])
+def test_other_nullspace_gains_leave_the_task_motion_alone(simulate, runs, nullspace):
+    paper, _ = runs
+    other = simulate("fig4", nullspace, case=1, duration=DURATION)
+    bound = 0.01 * ref.peak_displacement(paper)
+    assert ref.endpoint_error(other) < bound
+    assert np.max(np.hypot(paper.column("x") - other.column("x"), paper.column("y") - other.column("y"))) < bound
+
+
 def test_paper_law_drifts_and_nullspace_damping_holds_the_posture(runs):
     paper, damped = runs
     # At t = 10 s the object is at its far point, outside the sphere, and X is back at X_d:

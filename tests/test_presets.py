@@ -125,6 +125,8 @@ BAD = [
     ({"virtual.B": [[1.0, 0.0], [0.0]]}, "virtual.B"),
     ({"q0": [0.0, 0.0, 0.0]}, "q0"),
     ({"object.position": [0.15]}, "object.position"),
+    ({"endpoint": 5}, "endpoint"),
+    ({"sweep": [1]}, "sweep"),
     # out of range
     ({"virtual.r": -0.3}, "virtual.r"),
     ({"virtual.r": 0.0}, "virtual.r"),
@@ -152,6 +154,7 @@ BAD = [
     ({"endpoint.M": [[1.0, 2.0], [2.0, 1.0]]}, "endpoint.M"),   # eigenvalues 3, −1
     ({"virtual.M": [-1.0, -1.0]}, "virtual.M"),                 # M_e + M_o = 0
     ({"virtual.M": [1.0, 1.0], "virtual.phi_deg": 180.0}, "virtual.M"),  # R(180°) M_o = −M_e
+    ({"virtual.adaptive": dict(ADAPTIVE, M_max=[-1.0, 0.5])}, "virtual.adaptive"),  # eq. 21: M_o < 0
 ]
 
 
@@ -176,12 +179,41 @@ def test_override_is_validated_like_the_file():
         preset.load("fig9", {"virtual.K": "abc"})
 
 
+def test_override_wins_over_every_sweep_entry():
+    # DESIGN §5: --set applies to every sweep case, also to a key the sweep itself varies.
+    cases = preset.load("fig9", {"virtual.B": [50.0, 50.0]}).cases
+    assert len(cases) == 3
+    assert all(diag(c.params.virtual.B) == [50.0, 50.0] for c in cases)
+
+
+VALID_TOML = ('robot = "planar4"\nduration = 1.0\n'
+              '[endpoint]\nM = [1.0, 1.0]\nB = [20.0, 20.0]\nK = [100.0, 100.0]\n'
+              '[virtual]\nr = 0.3\nM = [0.5, 0.5]\nB = [10.0, 10.0]\nK = [50.0, 50.0]\n'
+              '[object]\nmotion = "step"\nposition = [0.15, 0.0]\n')
+
+
+@pytest.mark.parametrize("file_name", ["mine.toml", "my preset.toml"])
+def test_title_defaults_to_the_file_name(tmp_path, file_name):
+    # DESIGN §4: optional `title`, default the file name (here: its stem, as for the shipped files).
+    path = tmp_path / file_name
+    path.write_text(VALID_TOML + '[[sweep]]\nlabel = "one"\n')
+    loaded = preset.load(str(path))
+    stem = file_name.removesuffix(".toml")
+    assert loaded.base.title in (stem, file_name)
+    assert all(case.title in (stem, file_name) for case in loaded.cases)
+
+
+def test_file_that_is_not_utf8_is_named(tmp_path):
+    # TOML is UTF-8; a Latin-1 file is an invalid preset, to be refused like any other (PresetError).
+    path = tmp_path / "latin.toml"
+    path.write_bytes(('title = "caf\u00e9"\n' + VALID_TOML).encode("latin-1"))
+    with pytest.raises(PresetError, match=r"^latin\.toml"):
+        preset.load(str(path))
+
+
 def test_bad_file_on_disk_is_named(tmp_path):
     path = tmp_path / "mine.toml"
-    path.write_text('robot = "planar4"\nduration = 1.0\n'
-                    '[endpoint]\nM = [1.0, 1.0]\nB = [20.0, 20.0]\nK = [100.0, 100.0]\n'
-                    '[virtual]\nr = 0.3\nM = [0.5, 0.5]\nB = [10.0, 10.0]\nK = [50.0, 50.0]\n'
-                    '[object]\nmotion = "step"\nposition = [0.15, 0.0]\nspeeed = 2\n')
+    path.write_text(VALID_TOML + "speeed = 2\n")  # lands in [object]
     with pytest.raises(PresetError, match=r"^mine\.toml: object\.speeed: unknown key"):
         preset.load(str(path))
 

@@ -55,6 +55,11 @@ def test_tip_position_is_sum_of_link_vectors(robot):
         np.testing.assert_allclose(robot.tip_position(q), ref.tip(q, robot.name), atol=1e-12)
 
 
+def test_reach_is_the_sum_of_link_lengths(robot):
+    assert robot.reach == pytest.approx(sum(ref.ROBOTS[robot.name]["L"]), abs=1e-12)
+    np.testing.assert_allclose(robot.tip_position(np.zeros(robot.nq)), [robot.reach, 0.0], atol=1e-12)
+
+
 def test_kobelco3_paper_posture_puts_the_tip_at_0_4_0():
     # Sec. V: θ(0) = [0.8, −1.02, −1.49] rad gives X(0) ≈ [0.4, 0] m (to the paper's 2-digit angles).
     x0 = Robot("kobelco3").tip_position(np.array([0.8, -1.02, -1.49]))

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import reference as ref
+from app import analysis, preset
 
 K_E, K_O, R_SPHERE = 100.0, 50.0, 0.3
 P_OBJ = np.array([0.15, 0.0])
@@ -77,3 +78,10 @@ def test_unrotated_case_has_no_y_displacement(simulate):
     y0 = result.column("y")[0]
     assert np.max(np.abs(result.column("yv") - y0)) < 1e-12
     assert np.max(np.abs(result.column("y") - y0)) < 0.01 * ref.peak_displacement(result)
+
+
+@pytest.mark.parametrize("case, phi", list(enumerate(FIG5_PHI)))
+def test_app_static_readout_is_the_rotated_equilibrium(case, phi):
+    # analysis.static_displacement (the app's overlay) against the Newton solution above.
+    params = preset.load("fig5").cases[case].params
+    np.testing.assert_allclose(analysis.static_displacement(params, P_OBJ), equilibrium(phi), atol=1e-5)

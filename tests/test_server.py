@@ -87,8 +87,8 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
         x_d = np.array(session.sim.x_desired_world)
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
         await tab.read_for(2.5)
-        x = np.array(session.sim.robot.tip_position(session.sim.joints.q))
-        led = np.array(session.sim.motion.state(session.sim.t).position)
+        sample = session.last_sample  # read what the loop published (its Pinocchio data is its own)
+        x, led = np.array(sample.x_ee_world), np.array(sample.x_obj_world)
         await tab.__aexit__(None, None, None)
         return x - x_d, led - x_d
 
@@ -128,7 +128,7 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
         assert wait_for(lambda: session.error is not None, timeout=10.0)
         assert not session.pacing.playing
-        q = session.sim.joints.q
+        q = np.array(session.sim.joints.q)
         await tab.__aexit__(None, None, None)
         return session.error, q
 

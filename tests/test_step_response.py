@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import reference as ref
+from app import analysis, preset
 
 M_E, B_E, K_E = 25.0, 200.0, 400.0
 M_O, K_O = 4.0, 400.0
@@ -67,3 +68,25 @@ def test_fig5_unrotated_static_displacement(simulate):
     _, dx, dy = displacement(simulate("fig5", case=2))
     assert dx[-1] == pytest.approx(50.0 * (0.15 - 0.3) / 150.0, abs=0.0005)
     assert abs(dy[-1]) < 0.0005
+
+
+@pytest.mark.parametrize("case", [0, 1, 2])
+def test_fig9_readout_is_eq14(case):
+    # The app's eq. 14 read-out (shown to users): ζ = 0.72, 0.98, 1.31 for B_o = 20, 100, 200.
+    c = preset.load("fig9").cases[case]
+    zeta, omega_n = ref.zeta_omega(M_E + M_O, B_E + FIG9_B_O[case], K_E + K_O)
+    axis = analysis.readout(c.params, c.dt).y
+    assert (axis.M, axis.B, axis.K) == (M_E + M_O, B_E + FIG9_B_O[case], K_E + K_O)
+    assert (axis.zeta, axis.omega_n) == pytest.approx((zeta, omega_n), rel=1e-12)
+
+
+def test_without_object_the_endpoint_returns_to_xd(simulate):
+    # Object out of reach (1 m away, r = 0.3 m), X_d = X(0) + [0.02, −0.03]: eq. 9 alone,
+    # M_e dẌ + B_e dẊ + K_e dX = 0, dX(0) = X(0) − X_d; ζ = 200 / (2√(400·25)) = 1, a critical return.
+    offset = np.array([0.02, -0.03])
+    r = simulate("fig9", {"endpoint.Xd": list(offset), "object.position": [0.0, 1.0]})
+    t, dx, dy = displacement(r)
+    assert not r.column("inside").any()
+    for moved, target in ((dx, offset[0]), (dy, offset[1])):
+        expected = ref.step_response(t, M_E, B_E, K_E, target)
+        assert np.max(np.abs(moved - expected)) < 0.01 * abs(target)

@@ -76,7 +76,8 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
                                    hint="Run every sweep case headless and overlay the curves")
         progress = gui.add_progress_bar(0.0, visible=False)
         figure_plot = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "-"}),
-                                    title="Figure (run 'Reproduce figure')", aspect=1.6, visible=False)
+                                    title="Figure (run 'Reproduce figure')", aspect=1.6,
+                                    scales={"x": {"time": False}}, visible=False)
         download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
     preset.on_update(lambda e: post("preset", e.target.value))
     case.on_update(lambda e: post("case", e.target.value))

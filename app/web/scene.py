@@ -21,7 +21,9 @@ from .urdf_visuals import link_visuals
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
 LED_RGB = (255, 40, 30)
-FORCE_SCALE = 0.005  # m of arrow per N of F_o
+FORCE_SCALE = 0.01  # m of arrow per N of F_o
+SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
+                        # transparency sorting (far first) never hides the LED or X_d behind it
 RING_POINTS = 96
 
 
@@ -78,7 +80,7 @@ def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
                 on_click: Callable[[tuple[float, float]], None]) -> SceneHandles:
     """Create every node of the view; ``on_drag``/``on_click`` receive plane points (x, y)."""
     span = robot.reach
-    scene.add_grid("/grid", width=2.5 * span, height=2.5 * span, plane="xy", cell_size=0.1,
+    scene.add_grid("/grid", width=4.0 * span, height=4.0 * span, plane="xy", cell_size=0.1,
                    section_size=0.5, position=(0.0, 0.0, -0.031))
     bodies = {}
     for link, visuals in link_visuals(robot.urdf_path).items():
@@ -93,10 +95,11 @@ def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
     x_ee = robot.tip_position(q)
     end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=_xyz(x_ee, 0.02))
     desired = scene.add_cylinder("/desired", radius=0.025, height=0.004, color=(40, 170, 80),
-                                 position=_xyz(x_ee, 0.012), opacity=0.8)
+                                 position=_xyz(x_ee, 0.012))
     scene.add_label("/desired/label", "X_d", font_screen_scale=0.8, position=(0.03, 0.03, 0.0))
     virtual = scene.add_frame("/virtual", show_axes=False, position=_xyz(x_ee))
-    sphere = scene.add_icosphere("/virtual/sphere", radius=1.0, color=SPHERE_OUT_RGB, opacity=0.15, scale=0.3)
+    sphere = scene.add_icosphere("/virtual/sphere", radius=1.0, color=SPHERE_OUT_RGB, opacity=0.15,
+                                 scale=(0.3, 0.3, 0.3 * SPHERE_FLATNESS), position=(0.0, 0.0, -0.025))
     angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
     ring = scene.add_line_segments("/virtual/ring", _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
                                    colors=np.array(SPHERE_OUT_RGB, np.uint8), thickness=3.0,
@@ -141,7 +144,7 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     handles.end_point.position = _xyz(frame.x_ee, 0.02)
     handles.desired.position = _xyz(frame.x_desired, 0.012)
     handles.virtual.position = _xyz(frame.x_ee)
-    handles.sphere.scale = frame.r
+    handles.sphere.scale = (frame.r, frame.r, frame.r * SPHERE_FLATNESS)
     handles.ring.scale = frame.r
     if frame.inside != handles.last_inside[0]:
         rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
@@ -154,8 +157,8 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     fx, fy = frame.f_virtual
     handles.force.visible = frame.inside and math.hypot(fx, fy) > 1e-6
     if handles.force.visible:
-        start = _xyz(frame.x_ee, 0.03)
-        end = (start[0] + FORCE_SCALE * fx, start[1] + FORCE_SCALE * fy, 0.03)
+        start = _xyz(frame.x_ee, 0.06)
+        end = (start[0] + FORCE_SCALE * fx, start[1] + FORCE_SCALE * fy, 0.06)
         handles.force.points = np.array([[start, end]], np.float32)
     handles.trail_ee.points = _segments(frame.trail_ee, 0.005)
     handles.trail_obj.points = _segments(frame.trail_obj, 0.005)

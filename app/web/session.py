@@ -126,6 +126,8 @@ class Session:
             self.robot = Robot(self.case.robot)
         self.sim = Simulation(self.robot, self.case.params, StepMotion((0.0, 0.0)), dt=self.case.dt, q0=self.case.q0)
         self.motion_mode = "drag" if draggable else self.case.obj.motion
+        x0 = self.sim.x0_world
+        self._camera = ((0.6 * x0[0], 0.6 * x0[1]), 1.5 * self.robot.reach)
         if robot_changed:
             self._build_scene()
         self._write_gui()
@@ -205,8 +207,8 @@ class Session:
             self.aim(client)
 
     def aim(self, client) -> None:
-        x0 = self.robot.tip_position(self.case.q0)
-        aim_camera(client, (0.6 * x0[0], 0.6 * x0[1]), 1.5 * self.robot.reach)
+        """Top-down camera on the arm (any thread: reads only values fixed at preset load)."""
+        aim_camera(client, *self._camera)
 
     # ----- the loop -----
     def _run(self) -> None:
