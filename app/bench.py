@@ -44,6 +44,27 @@ def _bench_simulation(robot: Robot) -> Simulation:
     return Simulation(robot, params, motion, dt=0.001)
 
 
+def _floor_us(robot: Robot, steps: int) -> float:
+    """The Pinocchio calls one step makes (6 for the law, 1 ABA) and the law's small products, nothing else:
+    what no Python arrangement of this step can go below."""
+    model, data, fid, world = robot.model, robot.data, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    q, v, zero, friction = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq), robot.friction
+
+    def floor() -> None:
+        pin.forwardKinematics(model, data, q, v, zero)
+        pin.updateFramePlacement(model, data, fid)
+        pin.getFrameVelocity(model, data, fid, world)
+        pin.getFrameClassicalAcceleration(model, data, fid, world)
+        jac = pin.computeFrameJacobian(model, data, q, fid, world)[:2]
+        m_inv_jt = np.dot(pin.computeMinverse(model, data, q), jac.T)
+        np.dot(jac, m_inv_jt)
+        h = pin.nonLinearEffects(model, data, q, v) + friction * v
+        tau = np.dot(np.dot(h, m_inv_jt), jac)
+        pin.aba(model, data, q, v, tau - friction * v)
+
+    return _median_us(floor, steps)
+
+
 def bench_physics(steps: int = 4000) -> int:
     ratios = []
     for name in ("planar4", "kobelco3"):
@@ -59,9 +80,11 @@ def bench_physics(steps: int = 4000) -> int:
             sim.step()
 
         step_us = _median_us(step, steps)
+        floor_us = _floor_us(robot, steps)
         ratios.append(step_us / aba_us)
         print(f"{name:9s} step {step_us:6.1f} us  (control + physics + X_v, dt 1 ms)   "
-              f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}")
+              f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}   "
+              f"floor {floor_us:5.1f} us = {floor_us / aba_us:4.1f} x aba (its Pinocchio calls + products alone)")
     t0 = time.perf_counter()
     n_cases = n_steps = 0
     for name in preset_names():

@@ -62,13 +62,17 @@ class Simulation:
         self.q0 = robot.q0.copy() if q0 is None else np.array(q0, dtype=float)
         self.x0_world: Vec2 = robot.tip_position(self.q0)
         self.f_ext: Vec2 = ZERO2  # F_ext, N: the channel for contact (none yet)
+        self._x_d_for: ControlParams | None = None
         self.reset()
 
     @property
     def x_desired_world(self) -> Vec2:
-        """X_d = X(0) + the preset's offset, m."""
-        offset = self.params.endpoint.xd_offset
-        return (self.x0_world[0] + float(offset[0]), self.x0_world[1] + float(offset[1]))
+        """X_d = X(0) + the preset's offset, m (cached per parameter set)."""
+        if self._x_d_for is not self.params:
+            offset = self.params.endpoint.xd_offset
+            self._x_d = (self.x0_world[0] + float(offset[0]), self.x0_world[1] + float(offset[1]))
+            self._x_d_for = self.params
+        return self._x_d
 
     def reset(self) -> None:
         self.t = 0.0

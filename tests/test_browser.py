@@ -116,8 +116,8 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     # robot's kinematics from this thread would share its pinocchio data with the loop thread
     first = _wait(lambda: session.last_sample, 10, "the simulation to step")
     x0 = np.array(sim.x0_world)
-    height = 1.5 * session.robot.reach
-    aimed = np.array([0.6 * x0[0], 0.6 * x0[1] - 0.02 * height, height])
+    (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
+    aimed = np.array([cx, cy - 0.02 * height, height])
     _wait(lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3), 15,
           "the browser to report the top-down camera")
     led0 = np.array(first.x_obj_world)

@@ -7,16 +7,18 @@ reads slider values and writes them back (``write_values``) — never a callback
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 import viser
 
+from ..preset import Preset
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
+from .motion_modes import MODES
 from .plots import LivePlots
 
-MOTIONS = ("drag", "step", "oscillate", "path")
 Post = Callable[[str, object], None]
 
 
@@ -99,7 +101,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
 
     with gui.add_folder("Object (LED)"):
         gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
-        motion = gui.add_dropdown("Motion", MOTIONS, initial_value="drag")
+        motion = gui.add_dropdown("Motion", MODES, initial_value="drag")
         amplitude = gui.add_slider("Amplitude (m)", 0.0, 0.6, 0.01, 0.3)
         period = gui.add_slider("Period (s)", 0.2, 10.0, 0.1, 2.0)
         direction_deg = gui.add_slider("Direction (deg from x)", -180.0, 180.0, 5.0, 0.0)
@@ -139,6 +141,32 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
     return GuiHandles(preset, description, case, reproduce, progress, figure_plot, download, motion,
                       amplitude, period, direction_deg, anisotropic, pairs, r, phi_deg, adaptive, ns_enabled,
                       dn, kn, play, single_step, reset, speed, reset_view, status, readout, plots)
+
+
+def show_preset(h: GuiHandles, title: str, case: Preset, case_labels: list[str], motion_mode: str) -> None:
+    """The preset's title, description, sweep cases and object motion (sliders: ``write_values``)."""
+    h.preset.value = title
+    h.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
+    h.case.options = case_labels
+    h.case.value = case.label
+    h.case.visible = len(case_labels) > 1
+    h.motion.value = motion_mode
+    obj = case.obj
+    if obj.motion == "oscillate":
+        h.amplitude.value = obj.amplitude
+        h.period.value = obj.period
+        h.direction_deg.value = math.degrees(math.atan2(obj.direction[1], obj.direction[0]))
+
+
+EDITED = "(edited: the sliders differ from every case)"
+
+
+def mark_edited(h: GuiHandles, case_labels: list[str]) -> None:
+    """Say in the case dropdown that the sliders no longer show a preset case."""
+    if h.case.value != EDITED:
+        h.case.options = [*case_labels, EDITED]
+        h.case.value = EDITED
+        h.case.visible = True
 
 
 def read_values(h: GuiHandles) -> dict:

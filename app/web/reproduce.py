@@ -1,7 +1,8 @@
 """'Reproduce figure': run a preset's sweep cases off the live loop, overlay one curve per case.
 
-Pure apart from the progress callback: returns the overlay (common time base,
-the displacement along the axis the figure is about) and the CSV bytes.
+``run_figure`` is pure apart from its progress callback: it returns the overlay
+(common time base, the displacement along the axis the figure is about) and the
+CSV bytes; ``show_figure`` puts it in a uPlot panel.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+import viser
 
 from ..preset import PresetFile
 from ..robot import Robot
@@ -46,3 +48,17 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> Figure
     write_csv(buffer, results)
     return FigureRun(presets.base.title, tuple(r.label for r in results), t, axis, curves, obj,
                      buffer.getvalue().encode())
+
+
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+
+
+def show_figure(plot: viser.GuiUplotHandle, run: FigureRun) -> None:
+    """One line per case, the object dashed (call inside one atomic batch: series and data change together)."""
+    series = [{"label": "t (s)"}] + [{"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 2}
+                                     for i, label in enumerate(run.labels)]
+    series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
+    plot.series = tuple(series)
+    plot.data = (run.t, *run.curves, run.object_curve)
+    plot.title = f"{run.title}: {run.axis} - {run.axis}(0), m"
+    plot.visible = True

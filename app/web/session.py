@@ -7,28 +7,27 @@ control steps, and publishes the scene in one atomic batch (plots at ~10 Hz).
 
 from __future__ import annotations
 
-import math
 import queue
 import threading
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import numpy as np
 import viser
 
 from .. import preset as preset_io
-from ..analysis import readout, static_displacement
 from ..exceptions import DivergenceError, ParameterError, VbicError
-from ..objects import DraggedObject, Motion, ObjectState, OscillateMotion, PathMotion, StepMotion
-from ..params import ControlParams
+from ..objects import DraggedObject, StepMotion
 from ..preset import Preset, PresetFile
 from ..robot import Robot
 from ..simulation import Simulation, StepSample
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
+from .motion_modes import Oscillation, make_motion
+from .pacing import Pacing
 from .plots import History
-from .reproduce import FigureRun, run_figure
+from .readout_text import analysis_markdown, status_markdown
+from .reproduce import FigureRun, run_figure, show_figure
 from .scene import SceneFrame, build_scene, draw
 from .view import View, aim_camera
 
@@ -36,36 +35,6 @@ FRAME_HZ = 30.0
 PLOT_EVERY_FRAMES = 3        # plots at 10 Hz
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
-MAX_CATCH_UP = 0.25          # s of simulated time one frame may run; beyond it the loop drops time
-
-
-class Delayed:
-    """A motion started at ``t0``: ``state(t) = motion.state(t − t0)``."""
-
-    def __init__(self, motion: Motion, t0: float) -> None:
-        self.motion, self.t0 = motion, t0
-
-    def state(self, t: float) -> ObjectState:
-        return self.motion.state(t - self.t0)
-
-
-@dataclass
-class Pacing:
-    """Wall-clock pacing and the real-time factor over the last ~2 s."""
-
-    speed: float = 1.0
-    playing: bool = True
-    budget: float = 0.0
-    rtf: float = 0.0
-    window_wall: float = 0.0
-    window_sim: float = 0.0
-
-    def measure(self, wall: float, sim: float) -> None:
-        self.window_wall += wall
-        self.window_sim += sim
-        if self.window_wall >= 2.0:
-            self.rtf = self.window_sim / self.window_wall
-            self.window_wall = self.window_sim = 0.0
 
 
 class Session:
@@ -127,28 +96,18 @@ class Session:
         self.sim = Simulation(self.robot, self.case.params, StepMotion((0.0, 0.0)), dt=self.case.dt, q0=self.case.q0)
         self.motion_mode = "drag" if draggable else self.case.obj.motion
         x0 = self.sim.x0_world
-        self._camera = ((0.6 * x0[0], 0.6 * x0[1]), 1.5 * self.robot.reach)
+        self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)
         if robot_changed:
             self._build_scene()
         self._write_gui()
         self._restart()
 
     def _write_gui(self) -> None:
-        g, case = self.gui, self.case
         with self._quiet():
-            g.preset.value = self.titles[self.names.index(self.preset_file.name)]
-            g.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
-            labels = [c.label for c in self.preset_file.cases]
-            g.case.options = labels
-            g.case.value = case.label
-            g.case.visible = len(labels) > 1
-            gui_mod.write_values(g, values_from_params(case.params))
-            obj = case.obj
-            g.motion.value = self.motion_mode
-            if obj.motion == "oscillate":
-                g.amplitude.value = obj.amplitude
-                g.period.value = obj.period
-                g.direction_deg.value = math.degrees(math.atan2(obj.direction[1], obj.direction[0]))
+            title = self.titles[self.names.index(self.preset_file.name)]
+            gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases],
+                                self.motion_mode)
+            gui_mod.write_values(self.gui, values_from_params(self.case.params))
         self._update_readout()
 
     def _apply_values(self) -> None:
@@ -161,32 +120,19 @@ class Session:
             self.view.notify("Parameters not applied", f"{err}. The previous values stay in force.")
             with self._quiet():
                 gui_mod.write_values(g, values_from_params(self.sim.params))
+        with self._quiet():
+            gui_mod.mark_edited(g, [c.label for c in self.preset_file.cases])
         self._update_readout()
 
     def _rebuild_motion(self, initial: bool = False) -> None:
-        """The object's motion for the current mode; positions follow the preset, from X(0)."""
-        x0, obj, g = np.array(self.sim.x0_world), self.case.obj, self.gui
-        current = self.sim.motion.state(self.sim.t).position if not initial else None
-        mode = self.motion_mode
-        if mode == "drag":
-            start = current if current is not None else obj.build(x0).state(0.0).position
-            self.dragged = DraggedObject(start)
-            self.sim.motion = self.dragged
-        elif mode == "step":
-            position = obj.position if obj.motion == "step" else np.array([0.15, 0.0])
-            self.sim.motion = StepMotion(tuple((x0 + position).tolist()))
-        elif mode == "oscillate":
-            center = obj.center if obj.motion == "oscillate" else np.array([0.45, 0.0])
-            phase = math.radians(obj.phase_deg) if obj.motion == "oscillate" else math.pi / 2
-            angle = math.radians(g.direction_deg.value)
-            self.sim.motion = Delayed(OscillateMotion(tuple((x0 + center).tolist()), g.amplitude.value,
-                                                      max(g.period.value, 0.2), (math.cos(angle), math.sin(angle)),
-                                                      phase), self.sim.t)
-        else:
-            points = obj.waypoints if obj.motion == "path" else np.array(
-                [[0.0, 0.3], [0.0, 0.12], [0.12, 0.12], [0.12, -0.12], [-0.12, -0.12], [-0.12, 0.12], [0.0, 0.12]])
-            speed = obj.speed if obj.motion == "path" else 0.1
-            self.sim.motion = Delayed(PathMotion(tuple(tuple(p) for p in (x0 + points).tolist()), speed), self.sim.t)
+        """The object's motion for the current mode (a dragged LED starts where the object is now)."""
+        g = self.gui
+        current = None if initial else self.sim.motion.state(self.sim.t).position
+        oscillation = Oscillation(g.amplitude.value, g.period.value, g.direction_deg.value)
+        self.sim.motion = make_motion(self.motion_mode, self.case.obj, self.sim.x0_world, self.sim.t,
+                                      oscillation, current)
+        if isinstance(self.sim.motion, DraggedObject):
+            self.dragged = self.sim.motion
 
     def _restart(self) -> None:
         self.sim.reset()
@@ -208,7 +154,7 @@ class Session:
 
     def aim(self, client) -> None:
         """Top-down camera on the arm (any thread: reads only values fixed at preset load)."""
-        aim_camera(client, *self._camera)
+        aim_camera(client, *self.camera_target)
 
     # ----- the loop -----
     def _run(self) -> None:
@@ -245,7 +191,7 @@ class Session:
             self._load_preset(self.names[self.titles.index(payload)])
         elif kind == "case":
             labels = [c.label for c in self.preset_file.cases]
-            if payload in labels and payload != self.case.label:
+            if payload in labels:  # (choosing the case again after editing sliders reloads it)
                 self._load_preset(self.preset_file.name, case_index=labels.index(payload))
         elif kind == "motion":
             if payload is not None:
@@ -291,11 +237,7 @@ class Session:
 
     def _advance(self, wall: float) -> float:
         """Run the control steps wall × speed owes; returns the simulated seconds advanced."""
-        dt = self.sim.dt
-        self.pacing.budget = min(self.pacing.budget + wall * self.pacing.speed, MAX_CATCH_UP)
-        n = int(self.pacing.budget / dt + 1e-9)
-        self.pacing.budget -= n * dt
-        return self._steps(n) * dt
+        return self._steps(self.pacing.owed_steps(wall, self.sim.dt)) * self.sim.dt
 
     def _steps(self, n: int) -> int:
         every = max(1, round(1.0 / (HISTORY_HZ * self.sim.dt)))
@@ -341,26 +283,14 @@ class Session:
 
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
-        state = "paused" if not p.playing else f"playing at {p.speed:.1f}x"
-        inside = "object **inside** the sphere" if f.inside else "object outside the sphere"
-        lines = [f"t = {self.sim.t:6.2f} s · {state} · RTF {p.rtf:.2f}", inside]
-        if self.error:
-            lines.append(f"**Paused:** {self.error}")
-        self.gui.status.content = "  \n".join(lines)
+        self.gui.status.content = status_markdown(self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error)
 
     def _update_readout(self) -> None:
-        params = self.sim.params
-        obj = np.array(self.sim.motion.state(self.sim.t).position)
-        x_d = np.array(self.sim.x_desired_world)
-        depth = max(0.0, params.virtual.r - float(np.hypot(*(obj - np.array(self.sim.robot.tip_position(self.sim.joints.q))))))
-        info = readout(params, self.sim.dt, depth)
-        rows = ["| axis | M kg | B N s/m | K N/m | ζ | ω_n rad/s |", "|---|---|---|---|---|---|"]
-        for name, a in (("x", info.x), ("y", info.y)):
-            rows.append(f"| {name} | {a.M:.3g} | {a.B:.3g} | {a.K:.3g} | {a.zeta:.3g} | {a.omega_n:.3g} |")
-        static = static_displacement(params, obj - x_d)
-        rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
-        rows += [f"\n⚠ {w}" for w in info.warnings]
-        self.gui.readout.content = "\n".join(rows)
+        sim = self.sim
+        obj = np.array(sim.motion.state(sim.t).position)
+        x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
+        depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
+        self.gui.readout.content = analysis_markdown(sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world))
 
     # ----- reproduce figure (its own thread) -----
     def _reproduce(self, presets: PresetFile) -> None:
@@ -378,14 +308,6 @@ class Session:
 
     def _show_figure(self, run: FigureRun) -> None:
         self.figure = run
-        palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
-        series = [{"label": "t (s)"}] + [{"label": label, "stroke": palette[i % len(palette)], "width": 2}
-                                         for i, label in enumerate(run.labels)]
-        series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
-        plot = self.gui.figure_plot
         with self.view.atomic():
-            plot.series = tuple(series)
-            plot.data = (run.t, *run.curves, run.object_curve)
-            plot.title = f"{run.title}: {run.axis} - {run.axis}(0), m"
-            plot.visible = True
+            show_figure(self.gui.figure_plot, run)
             self.gui.download.disabled = False
