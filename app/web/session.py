@@ -271,6 +271,8 @@ class Session:
                           self.history.trail(TRAIL_SECONDS, "xo", "yo"), gizmo_follows=self.motion_mode != "drag")
 
     def _publish(self, frame: int) -> None:
+        if self._stop.is_set():  # the tab is closing: its handles are gone
+            return
         scene_frame = self._frame()
         with self.view.atomic():
             draw(self.scene, scene_frame)
@@ -283,7 +285,9 @@ class Session:
 
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
-        self.gui.status.content = status_markdown(self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error)
+        near_singular = self.last_sample is not None and self.last_sample.near_singular
+        self.gui.status.content = status_markdown(self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error,
+                                                  near_singular)
 
     def _update_readout(self) -> None:
         sim = self.sim
