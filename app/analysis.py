@@ -109,3 +109,25 @@ def step_response(t: np.ndarray, axis: AxisReadout, final: float) -> np.ndarray:
         return final * (1.0 - np.exp(-wn * t) * (1.0 + wn * t))
     s1, s2 = -wn * (z - math.sqrt(z * z - 1.0)), -wn * (z + math.sqrt(z * z - 1.0))
     return final * (1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2))
+
+
+def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) -> tuple[int, np.ndarray] | None:
+    """Eq. 14's step response for an object fixed at X_d + ``x_obj_rel`` from t = 0, when it applies.
+
+    It applies (a stays constant) for the constant, unrotated, diagonal impedance and an object on a
+    principal axis inside the sphere: then along that axis i, M x'' + B x' + K x = K_o (d − r sgn d).
+    Returns (i, dX_i(t)) or None.
+    """
+    virtual = params.virtual
+    diagonal = all(np.allclose(m, np.diag(np.diag(m))) for m in (params.endpoint.M, params.endpoint.B,
+                                                                    params.endpoint.K, virtual.M, virtual.B, virtual.K))
+    on_axis = [i for i in range(2) if x_obj_rel[i] != 0.0 and x_obj_rel[1 - i] == 0.0]
+    if virtual.adaptive is not None or virtual.phi_deg != 0.0 or not diagonal or not on_axis:
+        return None
+    i, d = on_axis[0], float(x_obj_rel[on_axis[0]])
+    if abs(d) >= virtual.r:
+        return None
+    m, b, k = totals(params)
+    k_o = float(virtual.K[i, i])
+    final = k_o * (d - math.copysign(virtual.r, d)) / float(k[i, i])
+    return i, step_response(t, axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])), final)

@@ -135,3 +135,41 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
     error, q = asyncio.run(scenario())
     assert "B_e + B_o" in error
     assert np.all(np.isfinite(q))
+
+
+def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
+    """Any slider combination (within the sliders' ranges) is either applied, refused, or pauses
+    a diverging run; the loop keeps serving and every published sample is finite."""
+    from app.web.controls import PAIRED
+
+    rng = np.random.default_rng(7)
+
+    async def scenario():
+        tab = await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        session = next(iter(server.sessions.values()))
+        g = session.gui
+        seen = []
+        x_d = session.sim.x_desired_world
+        await tab.drag("/led_gizmo", x_d[0] + 0.1, x_d[1] + 0.05)
+        for trial in range(30):
+            for s in PAIRED:
+                g.pairs[s.key][0].value = float(rng.uniform(s.lo, s.hi))
+            g.r.value = float(rng.uniform(0.02, 0.8))
+            g.phi_deg.value = float(rng.uniform(-180, 180))
+            g.adaptive.value = bool(rng.integers(2))
+            if not session.pacing.playing:
+                session.post("play")
+            await tab.read_for(0.1)
+            if session.last_sample is not None:
+                seen.append(session.last_sample)
+        alive = session.alive
+        await tab.__aexit__(None, None, None)
+        return seen, alive
+
+    seen, alive = asyncio.run(scenario())
+    assert alive
+    assert len(seen) > 10
+    for s in seen:
+        values = [*s.x_ee_world, *s.x_obj_world, *s.x_ideal_world, *s.f_virtual, *s.mo_diag, *s.bo_diag, *s.ko_diag]
+        assert all(math.isfinite(v) for v in values) and np.all(np.isfinite(s.q))

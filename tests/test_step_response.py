@@ -90,3 +90,24 @@ def test_without_object_the_endpoint_returns_to_xd(simulate):
     for moved, target in ((dx, offset[0]), (dy, offset[1])):
         expected = ref.step_response(t, M_E, B_E, K_E, target)
         assert np.max(np.abs(moved - expected)) < 0.01 * abs(target)
+
+
+@pytest.mark.parametrize("case", [0, 1, 2])
+def test_fig9_overlay_prediction_is_eq14(case):
+    """The app's analytic overlay ('Reproduce figure') is the eq. 14 step response along y."""
+    params = preset.load("fig9").cases[case].params
+    t = np.linspace(0.0, 3.0, 301)
+    axis, predicted = analysis.predicted_step(params, np.array([0.0, D]), t)
+    assert axis == 1
+    expected = ref.step_response(t, M_E + M_O, B_E + FIG9_B_O[case], K_E + K_O, FINAL)
+    np.testing.assert_allclose(predicted, expected, atol=1e-9)
+
+
+def test_overlay_prediction_refuses_where_a_turns():
+    """Rotated (phi != 0), off-axis or outside-the-sphere objects: eq. 14 with a constant does not apply."""
+    fig5 = preset.load("fig5").cases
+    t = np.linspace(0.0, 1.0, 11)
+    assert analysis.predicted_step(fig5[3].params, np.array([0.15, 0.0]), t) is None  # phi = 45 deg
+    assert analysis.predicted_step(fig5[2].params, np.array([0.1, 0.1]), t) is None   # off-axis
+    assert analysis.predicted_step(fig5[2].params, np.array([0.35, 0.0]), t) is None  # outside r
+    assert analysis.predicted_step(fig5[2].params, np.array([0.15, 0.0]), t) is not None

@@ -14,6 +14,7 @@ from typing import Callable
 import numpy as np
 import viser
 
+from ..analysis import predicted_step
 from ..preset import PresetFile
 from ..robot import Robot
 from ..runner import RunResult, run_case, write_csv
@@ -21,15 +22,19 @@ from ..runner import RunResult, run_case, write_csv
 
 @dataclass(frozen=True)
 class FigureRun:
-    """One curve per sweep case: ``curves[i]`` is the displacement X − X(0) along ``axis``, m."""
+    """One curve per sweep case: ``curves[i]`` is the displacement X − X(0) along ``axis``, m.
+
+    predictions: (case index, eq. 14's analytic step response) for the cases where it applies.
+    """
 
     title: str
     labels: tuple[str, ...]
     t: np.ndarray
     axis: str
     curves: tuple[np.ndarray, ...]
-    object_curve: np.ndarray
+    object_curve: np.ndarray | None  # None for a fixed object (it would only squash the scale)
     csv_bytes: bytes
+    predictions: tuple[tuple[int, np.ndarray], ...] = ()
 
 
 def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> FigureRun:
@@ -43,22 +48,39 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> Figure
     axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
     t = results[0].column("t")
     curves = tuple(np.interp(t, r.column("t"), r.column(axis) - r.column(axis)[0]) for r in results)
-    obj = results[0].column(axis + "o") - results[0].column(axis)[0]
+    obj = None
+    if presets.base.obj.motion != "step":
+        obj = results[0].column(axis + "o") - results[0].column(axis)[0]
     buffer = io.StringIO()
     write_csv(buffer, results)
     return FigureRun(presets.base.title, tuple(r.label for r in results), t, axis, curves, obj,
-                     buffer.getvalue().encode())
+                     buffer.getvalue().encode(), _predictions(presets, t, axis))
+
+
+def _predictions(presets: PresetFile, t: np.ndarray, axis: str) -> tuple[tuple[int, np.ndarray], ...]:
+    out = []
+    for i, case in enumerate(presets.cases):
+        if case.obj.motion == "step":
+            predicted = predicted_step(case.params, case.obj.position - case.params.endpoint.xd_offset, t)
+            if predicted is not None and "xy"[predicted[0]] == axis:
+                out.append((i, predicted[1] + case.params.endpoint.xd_offset[predicted[0]]))
+    return tuple(out)
 
 
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 
 
 def show_figure(plot: viser.GuiUplotHandle, run: FigureRun) -> None:
-    """One line per case, the object dashed (call inside one atomic batch: series and data change together)."""
+    """One line per case, the object dashed, eq. 14's prediction dotted where it applies
+    (call inside one atomic batch: series and data change together)."""
     series = [{"label": "t (s)"}] + [{"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 2}
                                      for i, label in enumerate(run.labels)]
-    series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
+    if run.object_curve is not None:
+        series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
+    series += [{"label": f"eq. 14: {run.labels[i]}", "stroke": PALETTE[i % len(PALETTE)], "width": 1,
+                "dash": [2, 3]} for i, _ in run.predictions]
     plot.series = tuple(series)
-    plot.data = (run.t, *run.curves, run.object_curve)
+    obj = () if run.object_curve is None else (run.object_curve,)
+    plot.data = (run.t, *run.curves, *obj, *(curve for _, curve in run.predictions))
     plot.title = f"{run.title}: {run.axis} - {run.axis}(0), m"
     plot.visible = True
