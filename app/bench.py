@@ -65,22 +65,26 @@ def _floor_us(robot: Robot, steps: int) -> float:
     return _median_us(floor, steps)
 
 
+def _bench_robot(name: str, steps: int) -> tuple[float, float, float]:
+    """Median µs of: one simulation step, one bare pin.aba, the step's floor (see _floor_us)."""
+    robot = Robot(name)
+    sim = _bench_simulation(robot)
+    q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
+    model, data = robot.model, robot.data
+    aba_us = _median_us(lambda: pin.aba(model, data, q, v, tau), steps)
+
+    def step() -> None:
+        if sim.steps >= 8000:
+            sim.reset()
+        sim.step()
+
+    return _median_us(step, steps), aba_us, _floor_us(robot, steps)
+
+
 def bench_physics(steps: int = 4000) -> int:
     ratios = []
     for name in ("planar4", "kobelco3"):
-        robot = Robot(name)
-        sim = _bench_simulation(robot)
-        q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
-        model, data = robot.model, robot.data
-        aba_us = _median_us(lambda: pin.aba(model, data, q, v, tau), steps)
-
-        def step() -> None:
-            if sim.steps >= 8000:
-                sim.reset()
-            sim.step()
-
-        step_us = _median_us(step, steps)
-        floor_us = _floor_us(robot, steps)
+        step_us, aba_us, floor_us = _bench_robot(name, steps)
         ratios.append(step_us / aba_us)
         print(f"{name:9s} step {step_us:6.1f} us  (control + physics + X_v, dt 1 ms)   "
               f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}   "

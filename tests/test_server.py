@@ -173,3 +173,25 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
     for s in seen:
         values = [*s.x_ee_world, *s.x_obj_world, *s.x_ideal_world, *s.f_virtual, *s.mo_diag, *s.bo_diag, *s.ko_diag]
         assert all(math.isfinite(v) for v in values) and np.all(np.isfinite(s.q))
+
+
+def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
+    """Fig. 9 (DESIGN §3): kobelco3 at 2.6 ms, M_e 25 kg, B_e 200 N s/m, K_e 400 N/m, M_o 4, K_o 400, r 0.3."""
+
+    async def scenario():
+        tab = await open_tab(server)
+        assert wait_for(lambda: len(server.sessions) == 1)
+        session = next(iter(server.sessions.values()))
+        title = next(t for n, t in zip(server.names, server.titles) if n == "fig9")
+        await tab.set_control("Preset", title)
+        assert wait_for(lambda: session.robot.name == "kobelco3", timeout=5.0)
+        await tab.read_for(0.5)
+        g = session.gui
+        shown = {key: g.pairs[key][0].value for key in ("me", "be", "ke", "mo", "bo", "ko")}
+        state = (session.sim.dt, g.r.value, shown, session.alive)
+        await tab.__aexit__(None, None, None)
+        return state
+
+    dt, r, shown, alive = asyncio.run(scenario())
+    assert alive and dt == pytest.approx(0.0026) and r == pytest.approx(0.3)
+    assert shown == {"me": 25.0, "be": 200.0, "ke": 400.0, "mo": 4.0, "bo": 20.0, "ko": 400.0}

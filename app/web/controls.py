@@ -35,7 +35,7 @@ VIRTUAL_SLIDERS = (
     Slider("ko", "K_o (N/m)", -500.0, 1500.0, 5.0),
 )
 ADAPTIVE_SLIDERS = (
-    Slider("zeta", "zeta", 0.0, 3.0, 0.05),
+    Slider("zeta", "zeta (-)", 0.0, 3.0, 0.05),
     Slider("omega_n", "omega_n (rad/s)", 0.5, 40.0, 0.5),
     Slider("m_max", "M_max (kg)", 0.0, 20.0, 0.1),
 )
