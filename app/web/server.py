@@ -7,6 +7,7 @@ import io
 import socket
 import threading
 import time
+import warnings
 
 import viser
 
@@ -52,6 +53,8 @@ class DemoServer:
             preset_io.load(preset)  # raises the precise PresetError
         self.preset, self.shared = preset, shared
         check_port(host, port)
+        # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
+        warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         with contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         if self.server.get_port() != port:
