@@ -149,6 +149,12 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         if not np.allclose(endpoint.M, np.diag(np.diag(endpoint.M))) or not np.allclose(
                 endpoint.B, np.diag(np.diag(endpoint.B))) or not np.allclose(endpoint.K, np.diag(np.diag(endpoint.K))):
             raise ParameterError("virtual.adaptive", "eqs. 21-23 here need diagonal M_e, B_e, K_e (T = I)")
+        # M_o runs from 0 (surface) to diag(M_max) (centre); the symmetric part's smallest eigenvalue is
+        # concave along that segment, so both ends positive means M_e + R(φ) M_o stays invertible.
+        rot = rotation(math.radians(virtual.phi_deg))
+        if sym_eigs(endpoint.M + rot @ np.diag(gains.m_max))[0] <= 1e-9:
+            raise ParameterError("virtual.adaptive.M_max",
+                                 "M_e + R(phi) diag(M_max) must be positive definite (eq. 14 total inertia)")
     else:
         m_total = endpoint.M + rotation(math.radians(virtual.phi_deg)) @ virtual.M
         if sym_eigs(m_total)[0] <= 1e-9:

@@ -172,6 +172,10 @@ class Session:
                 self._publish(frame)
             except VbicError as err:  # a bad preset or input: say so, keep serving
                 self.view.notify("Error", str(err))
+            except Exception as err:  # a bug must not take the tab's loop down with it
+                self._set_playing(False)
+                self.error = f"internal error: {type(err).__name__}: {err}"
+                self.view.notify("Simulation paused", self.error)
             frame += 1
             self._stop.wait(max(0.0, frame_period - (time.perf_counter() - start)))
 
