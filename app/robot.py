@@ -69,6 +69,7 @@ class Robot:
         if not self.model.existFrame(meta["tip_frame"]):
             raise RobotError(f"{name}.urdf: no frame '{meta['tip_frame']}'")
         self.tip_frame_id: int = self.model.getFrameId(meta["tip_frame"])
+        self.tip_frame_name: str = meta["tip_frame"]
         self.q0 = np.array(meta["q0"], dtype=float)
         self.friction = np.array(self.model.damping, dtype=float)  # N m s/rad
         self.has_friction = bool(np.any(self.friction))

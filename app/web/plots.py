@@ -42,13 +42,13 @@ class History:
         start = self.count % n
         return np.concatenate([self.data[start:], self.data[:start]])
 
-    def trail(self, seconds: float, x_col: str, y_col: str) -> np.ndarray:
-        """(N, 2) positions over the last ``seconds``."""
+    def trails(self, seconds: float) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 2) end-point and object positions over the last ``seconds``."""
         w = self.window()
         if len(w) == 0:
-            return np.zeros((0, 2))
+            return np.zeros((0, 2)), np.zeros((0, 2))
         recent = w[w[:, 0] >= w[-1, 0] - seconds]
-        return recent[:, [COLUMNS.index(x_col), COLUMNS.index(y_col)]]
+        return recent[:, [1, 3]], recent[:, [2, 4]]  # (x, y), (xo, yo): see COLUMNS
 
 
 def _series(label: str, stroke: str, scale: str | None = None, dash=None) -> dict:

@@ -266,13 +266,13 @@ class Session:
     # ----- publishing -----
     def _frame(self) -> SceneFrame:
         sim, s = self.sim, self.last_sample
-        q = sim.joints.q
-        x_ee = sim.robot.tip_position(q)
+        bodies = sim.robot.body_poses(sim.joints.q)  # one forward kinematics for the whole frame
+        tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
         obj = sim.motion.state(sim.t).position
         f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0, 0.0), False)
-        return SceneFrame(sim.robot.body_poses(q), x_ee, obj, sim.x_desired_world, f_virtual, inside,
-                          sim.params.virtual.r, self.history.trail(TRAIL_SECONDS, "x", "y"),
-                          self.history.trail(TRAIL_SECONDS, "xo", "yo"), gizmo_follows=self.motion_mode != "drag")
+        trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS)
+        return SceneFrame(bodies, (float(tip[0]), float(tip[1])), obj, sim.x_desired_world, f_virtual, inside,
+                          sim.params.virtual.r, trail_ee, trail_obj, gizmo_follows=self.motion_mode != "drag")
 
     def _publish(self, frame: int) -> None:
         if self._stop.is_set():  # the tab is closing: its handles are gone
