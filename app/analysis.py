@@ -72,8 +72,8 @@ def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
 
 
 def static_displacement_axis(k_e: float, k_o: float, d: float, r: float) -> float:
-    """dX for a fixed object at distance d (< r) from X_d along one principal axis."""
-    return k_o * (d - r) / (k_e + k_o)
+    """dX for a fixed object at signed distance d (|d| < r) from X_d along one principal axis."""
+    return k_o * (d - math.copysign(r, d)) / (k_e + k_o)
 
 
 def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations: int = 60) -> np.ndarray:
@@ -128,6 +128,5 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
     if abs(d) >= virtual.r:
         return None
     m, b, k = totals(params)
-    k_o = float(virtual.K[i, i])
-    final = k_o * (d - math.copysign(virtual.r, d)) / float(k[i, i])
+    final = static_displacement_axis(float(params.endpoint.K[i, i]), float(virtual.K[i, i]), d, virtual.r)
     return i, step_response(t, axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])), final)

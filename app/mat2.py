@@ -29,17 +29,10 @@ def flat(a: np.ndarray) -> Mat2:
     return tuple(float(v) for v in np.asarray(a, dtype=float).reshape(4))  # type: ignore[return-value]
 
 
-def mv(m: Mat2, v: Vec2) -> Vec2:
-    """m @ v."""
-    return (m[0] * v[0] + m[1] * v[1], m[2] * v[0] + m[3] * v[1])
 
 
-def add(u: Vec2, v: Vec2) -> Vec2:
-    return (u[0] + v[0], u[1] + v[1])
 
 
-def sub(u: Vec2, v: Vec2) -> Vec2:
-    return (u[0] - v[0], u[1] - v[1])
 
 
 def madd(m: Mat2, n: Mat2) -> Mat2:

@@ -8,7 +8,7 @@ law cannot use, naming the key.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -90,7 +90,7 @@ class NullSpace:
 class ControlParams:
     """Everything the control law reads, plus cached products for the 1 ms loop.
 
-    Construction checks the combination (``check``); ``with_changes`` returns a checked copy.
+    Construction checks the combination (``check``).
     """
 
     endpoint: EndpointImpedance
@@ -119,14 +119,6 @@ class ControlParams:
         m_total = self.endpoint.M + (0.0 if self.virtual.adaptive else rot @ self.virtual.M)
         object.__setattr__(self, "m_total_inv", inv(flat(m_total)))
 
-    def with_changes(self, endpoint: dict | None = None, virtual: dict | None = None,
-                     nullspace: dict | None = None) -> "ControlParams":
-        """A checked copy with some fields replaced, e.g. ``virtual={"K": k}``."""
-        return ControlParams(
-            replace(self.endpoint, **(endpoint or {})),
-            replace(self.virtual, **(virtual or {})),
-            replace(self.nullspace, **(nullspace or {})),
-        )
 
 
 def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: NullSpace) -> None:

@@ -133,6 +133,7 @@ class Robot:
                 poses.append(LinkPose(frame.name, placement.translation.copy(), yaw))
         return poses
 
+
 def default_posture(name: str) -> np.ndarray:
     """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad."""
     meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
