@@ -120,7 +120,6 @@ class ControlParams:
         object.__setattr__(self, "m_total_inv", inv(flat(m_total)))
 
 
-
 def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: NullSpace) -> None:
     """Refuse what the control law cannot integrate; one ParameterError naming the key."""
     for key, value in (("endpoint.M", endpoint.M), ("endpoint.B", endpoint.B), ("endpoint.K", endpoint.K),
