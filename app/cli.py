@@ -128,7 +128,8 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
 
 
 def command_run(options: RunOptions) -> int:
-    from . import preset, runner
+    from .scenario import preset
+    from .run import runner
 
     presets = preset.load(options.preset, parse_overrides(options.set))
     out = Path(options.out)
@@ -147,8 +148,8 @@ def command_run(options: RunOptions) -> int:
 
 
 def command_presets(options: PresetsOptions) -> int:
-    from . import preset
-    from .resources import preset_names
+    from .scenario import preset
+    from .scenario.resources import preset_names
 
     for name in preset_names():
         try:
@@ -164,7 +165,7 @@ def command_bench(options: BenchOptions) -> int:
         from .web.bench_sessions import bench_sessions
 
         return bench_sessions(options.sessions, options.seconds)
-    from .bench import bench_physics
+    from .run.bench import bench_physics
 
     return bench_physics()
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from app import preset, runner
+from vbic_demo.scenario import preset
+from vbic_demo.run import runner
 
 _RUNS: dict = {}
 

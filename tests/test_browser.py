@@ -29,8 +29,8 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 from viser import transforms as tf  # noqa: E402
 
-from app.web.scene import SPHERE_IN_RGB  # noqa: E402
-from app.web.server import DemoServer  # noqa: E402
+from vbic_demo.web.scene import SPHERE_IN_RGB  # noqa: E402
+from vbic_demo.web.server import DemoServer  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SCREENSHOT = ROOT / "docs" / "screenshot.png"

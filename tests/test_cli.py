@@ -7,14 +7,14 @@ import tomllib
 
 import pytest
 
-from app.resources import presets_dir
+from vbic_demo.scenario.resources import presets_dir
 
 HEADER_START = "case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1,q2,q3"
 FIG9_ROWS = round(3.0 / 0.0026) + 1  # t = 0 … 3 s at the 2.6 ms sampling period
 
 
 def vbic(cwd, *args):
-    return subprocess.run([sys.executable, "-m", "app", *args], cwd=cwd, capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "vbic_demo", *args], cwd=cwd, capture_output=True, text=True,
                           timeout=120)
 
 

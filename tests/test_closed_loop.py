@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import reference as ref
-from app.simulation import PLANT_DT_MAX
+from vbic_demo.run.simulation import PLANT_DT_MAX
 
 
 # fig4 case 1 is K_o = 50 N/m; fig9 cases are B_o = 20, 100, 200 N s/m.

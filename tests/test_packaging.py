@@ -14,11 +14,12 @@ def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path)
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
                     "--target", str(target), str(REPO)], check=True, capture_output=True)
     probe = ("import sys; sys.path.insert(0, sys.argv[1]); "
-             "from app.resources import robots_dir, presets_dir, robot_names, preset_names; "
+             "from vbic_demo.scenario.resources import robots_dir, presets_dir, robot_names, preset_names; "
              "print(robots_dir()); print(presets_dir()); print(robot_names()); print(preset_names())")
     out = subprocess.run([sys.executable, "-c", probe, str(target)], cwd=tmp_path, check=True,
                          capture_output=True, text=True).stdout.splitlines()
-    assert Path(out[0]) == target / "app" / "robots"
-    assert Path(out[1]) == target / "app" / "presets"
+    assert Path(out[0]) == target / "vbic_demo" / "robots"
+    assert Path(out[1]) == target / "vbic_demo" / "presets"
     assert out[2] == "['kobelco3', 'planar4']"
     assert {"fig4", "fig5", "fig6", "fig9", "fig10"} <= set(eval(out[3]))
+    assert not (target / "app").exists(), "the wheel must not install a top-level 'app' package"

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import reference as ref
-from app.plant import JointState, plant_step
-from app.robot import Robot
+from vbic_demo.physics.plant import JointState, plant_step
+from vbic_demo.physics.robot import Robot
 
 DT = 1e-4      # s, small enough that the integrator's own energy error is far below 1 %
 STEPS = 5000   # 0.5 s: kobelco3's friction time constant is of this order

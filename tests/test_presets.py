@@ -8,9 +8,9 @@ import tomllib
 import numpy as np
 import pytest
 
-from app import preset
-from app.exceptions import PresetError
-from app.resources import presets_dir
+from vbic_demo.scenario import preset
+from vbic_demo.exceptions import PresetError
+from vbic_demo.scenario.resources import presets_dir
 
 SHIPPED = sorted(p.name for p in presets_dir().glob("*.toml"))
 

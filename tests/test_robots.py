@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import reference as ref
-from app.robot import Robot
+from vbic_demo.physics.robot import Robot
 
 ROBOT_NAMES = ["planar4", "kobelco3"]
 

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import reference as ref
-from app import analysis, preset
+from vbic_demo.run import analysis
+from vbic_demo.scenario import preset
 
 K_E, K_O, R_SPHERE = 100.0, 50.0, 0.3
 P_OBJ = np.array([0.15, 0.0])

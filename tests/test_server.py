@@ -9,10 +9,10 @@ import time
 import numpy as np
 import pytest
 
-from app.exceptions import UsageError
-from app.web.bench_sessions import free_port
-from app.web.server import DemoServer, check_port
-from app.web.ws_client import HeadlessClient
+from vbic_demo.exceptions import UsageError
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.server import DemoServer, check_port
+from vbic_demo.web.ws_client import HeadlessClient
 
 
 @pytest.fixture
@@ -140,7 +140,7 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
 def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
     """Any slider combination (within the sliders' ranges) is either applied, refused, or pauses
     a diverging run; the loop keeps serving and every published sample is finite."""
-    from app.web.controls import PAIRED
+    from vbic_demo.web.controls import PAIRED
 
     rng = np.random.default_rng(7)
 

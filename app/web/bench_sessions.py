@@ -35,7 +35,7 @@ def launch_to_page_seconds() -> float:
     """Wall time from starting ``vbic-demo`` (a fresh process, imports included) to the page served."""
     port = free_port()
     t0 = time.perf_counter()
-    process = subprocess.Popen([sys.executable, "-m", "app", "--port", str(port)],
+    process = subprocess.Popen([sys.executable, "-m", "vbic_demo", "--port", str(port)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         while time.perf_counter() - t0 < 30.0:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from ..scenario.params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 import viser
 
-from ..preset import Preset
+from ..scenario.preset import Preset
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .motion_modes import MODES
 from .plots import LivePlots

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mat2 import Vec2
-from ..objects import DraggedObject, Motion, ObjectState, OscillateMotion, PathMotion, StepMotion
-from ..preset import ObjectSpec
+from ..scenario.objects import DraggedObject, Motion, ObjectState, OscillateMotion, PathMotion, StepMotion
+from ..scenario.preset import ObjectSpec
 
 MODES = ("drag", "step", "oscillate", "path")
 DEFAULT_STEP = (0.15, 0.0)          # m from X(0), as Fig. 5

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import readout, static_displacement
-from ..params import ControlParams
+from ..run.analysis import readout, static_displacement
+from ..scenario.params import ControlParams
 
 
 def analysis_markdown(params: ControlParams, dt: float, depth: float, obj_from_xd: np.ndarray) -> str:

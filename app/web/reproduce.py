@@ -14,10 +14,10 @@ from typing import Callable
 import numpy as np
 import viser
 
-from ..analysis import predicted_step
-from ..preset import PresetFile
-from ..robot import Robot
-from ..runner import RunResult, run_case, write_csv
+from ..run.analysis import predicted_step
+from ..scenario.preset import PresetFile
+from ..physics.robot import Robot
+from ..run.runner import RunResult, run_case, write_csv
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from typing import Callable
 import numpy as np
 import viser
 
-from ..robot import LinkPose, Robot
+from ..physics.robot import LinkPose, Robot
 from .urdf_visuals import link_visuals
 
 SPHERE_OUT_RGB = (70, 130, 230)

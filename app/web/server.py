@@ -11,9 +11,9 @@ import warnings
 
 import viser
 
-from .. import preset as preset_io
+from ..scenario import preset as preset_io
 from ..exceptions import UsageError, VbicError
-from ..resources import preset_names
+from ..scenario.resources import preset_names
 from .session import Session
 from .view import View
 

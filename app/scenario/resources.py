@@ -1,19 +1,22 @@
 """Where the robot models and presets live, installed or in a checkout.
 
 ``pip install .`` puts ``robots/`` and ``presets/`` inside the package as
-``app/robots`` and ``app/presets``; an editable install or a plain checkout
+``vbic_demo/robots`` and ``vbic_demo/presets``; an editable install or a plain checkout
 keeps them beside ``app/``.
 """
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
-from .exceptions import RobotError
+import numpy as np
+
+from ..exceptions import RobotError
 
 
 def _data_dir(name: str) -> Path:
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parent.parent  # the package root (app/, installed as vbic_demo/)
     for candidate in (here / name, here.parent / name):
         if candidate.is_dir():
             return candidate
@@ -34,3 +37,9 @@ def robot_names() -> list[str]:
 
 def preset_names() -> list[str]:
     return sorted(p.stem for p in presets_dir().glob("*.toml"))
+
+
+def default_posture(name: str) -> np.ndarray:
+    """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad (no Pinocchio)."""
+    meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
+    return np.array(meta["q0"], dtype=float)

@@ -16,9 +16,9 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import RobotError
-from .mat2 import Vec2
-from .resources import robot_names, robots_dir
+from ..exceptions import RobotError
+from ..mat2 import Vec2
+from ..scenario.resources import robot_names, robots_dir
 
 _WORLD = pin.LOCAL_WORLD_ALIGNED
 
@@ -132,9 +132,3 @@ class Robot:
                 yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
                 poses.append(LinkPose(frame.name, placement.translation.copy(), yaw))
         return poses
-
-
-def default_posture(name: str) -> np.ndarray:
-    """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad."""
-    meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
-    return np.array(meta["q0"], dtype=float)

@@ -14,8 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .impedance import adaptive_impedance
-from .params import ControlParams
+from ..physics.impedance import adaptive_impedance
+from ..scenario.params import ControlParams
 
 
 class AxisReadout(NamedTuple):

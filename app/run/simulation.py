@@ -13,15 +13,15 @@ from typing import NamedTuple
 import numpy as np
 
 from .analysis import readout
-from .controller import control_torque
-from .exceptions import DivergenceError
-from .ideal import TaskState, ideal_step
-from .mat2 import ZERO2, Vec2, diag
-from .objects import Motion
-from .params import ControlParams
-from .plant import JointState, plant_step
-from .robot import Robot
-from .sensor import ObjectSensor, PerfectSensor
+from ..physics.controller import control_torque
+from ..exceptions import DivergenceError
+from ..physics.ideal import TaskState, ideal_step
+from ..mat2 import ZERO2, Vec2, diag
+from ..scenario.objects import Motion
+from ..scenario.params import ControlParams
+from ..physics.plant import JointState, plant_step
+from ..physics.robot import Robot
+from ..scenario.sensor import ObjectSensor, PerfectSensor
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
 MAX_TASK_SPEED = 100.0   # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)

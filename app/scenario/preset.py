@@ -17,12 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import ParameterError, PresetError
+from ..exceptions import ParameterError, PresetError
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
 from .params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
-from .resources import preset_names, presets_dir, robot_names
-from .robot import default_posture
-from .toml_reader import Table
+from .resources import default_posture, preset_names, presets_dir, robot_names
+from .schema import Table
 
 MOTIONS = ("step", "oscillate", "path")
 

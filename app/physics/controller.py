@@ -20,9 +20,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .mat2 import Mat2, Vec2, inv
-from .objects import ObjectState
-from .params import ControlParams
+from ..mat2 import Mat2, Vec2, inv
+from ..scenario.objects import ObjectState
+from ..scenario.params import ControlParams
 from .robot import TaskDynamics
 from .task_law import TaskAcceleration, task_acceleration
 

@@ -1,6 +1,6 @@
 """Control parameters as frozen dataclasses (SI units; matrices are 2×2, world frame).
 
-Built by ``app.preset`` from TOML, or by the web app from its sliders; either
+Built by ``vbic_demo.scenario.preset`` from TOML, or by the web app from its sliders; either
 way through ``ControlParams.create``, which refuses a combination the control
 law cannot use, naming the key.
 """
@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import ParameterError
-from .mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
+from ..exceptions import ParameterError
+from ..mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,8 @@ from typing import Callable, Iterable, TextIO
 
 import numpy as np
 
-from .preset import Preset
-from .robot import Robot
+from ..scenario.preset import Preset
+from ..physics.robot import Robot
 from .simulation import Simulation
 
 BASE_COLUMNS = ("t", "x", "y", "xo", "yo", "xv", "yv", "fo_x", "fo_y", "mo_x", "mo_y",

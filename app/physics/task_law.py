@@ -17,9 +17,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .impedance import VirtualContact, virtual_contact
-from .mat2 import ZERO2, Vec2, inv, madd
-from .objects import ObjectState
-from .params import ControlParams
+from ..mat2 import ZERO2, Vec2, inv, madd
+from ..scenario.objects import ObjectState
+from ..scenario.params import ControlParams
 
 
 class TaskAcceleration(NamedTuple):

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import PresetError
+from ..exceptions import PresetError
 
 REQUIRED = object()
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from .mat2 import ZERO22, Mat2, Vec2
-from .params import ControlParams
+from ..mat2 import ZERO22, Mat2, Vec2
+from ..scenario.params import ControlParams
 
 
 class VirtualContact(NamedTuple):

@@ -1,7 +1,7 @@
 """Object motions X_o(t) (the LED of the paper), world frame, as ``mat2.Vec2`` floats.
 
 Each motion answers ``state(t)`` with position, velocity and acceleration; the
-controller never reads these directly but through ``app.sensor``.
+controller never reads these directly but through ``vbic_demo.scenario.sensor``.
 ``DraggedObject`` follows a target set by the user (the web app's LED) through a
 critically damped filter, so a drag has finite velocity and acceleration.
 """
@@ -15,7 +15,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from .mat2 import ZERO2, Vec2
+from ..mat2 import ZERO2, Vec2
 
 
 class ObjectState(NamedTuple):

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .mat2 import Vec2
-from .objects import ObjectState
-from .params import ControlParams
+from ..mat2 import Vec2
+from ..scenario.objects import ObjectState
+from ..scenario.params import ControlParams
 from .task_law import task_acceleration
 
 
