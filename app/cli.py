@@ -139,8 +139,11 @@ def command_run(options: RunOptions) -> int:
     for case in presets.cases:
         result = runner.run_case(case, options.duration)
         if result.near_singular_steps:
-            print(f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
-                  "(damped inverse used)", file=sys.stderr)
+            print(
+                f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
+                "(damped inverse used)",
+                file=sys.stderr,
+            )
         results.append(result)
     rows = runner.write_csv(out, results, options.every)
     print(f"{out}: {len(results)} case(s), {rows} rows")
@@ -176,8 +179,12 @@ def command_serve(options: ServeOptions) -> int:
     return serve(options.host, options.port, options.preset, options.shared)
 
 
-HANDLERS = {RunOptions: command_run, PresetsOptions: command_presets, BenchOptions: command_bench,
-            ServeOptions: command_serve}
+HANDLERS = {
+    RunOptions: command_run,
+    PresetsOptions: command_presets,
+    BenchOptions: command_bench,
+    ServeOptions: command_serve,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -29,12 +29,6 @@ def flat(a: np.ndarray) -> Mat2:
     return tuple(float(v) for v in np.asarray(a, dtype=float).reshape(4))  # type: ignore[return-value]
 
 
-
-
-
-
-
-
 def madd(m: Mat2, n: Mat2) -> Mat2:
     return (m[0] + n[0], m[1] + n[1], m[2] + n[2], m[3] + n[3])
 

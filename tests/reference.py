@@ -15,10 +15,20 @@ import numpy as np
 # L: link length (m), m: mass (kg), c: CoM distance from the link's joint (m),
 # I: inertia about the CoM (kg m^2), D: viscous joint friction (N m s/rad).
 ROBOTS = {
-    "planar4": dict(L=[0.4, 0.4, 0.4, 0.4], m=[3.75, 3.75, 3.75, 3.75], c=[0.2, 0.2, 0.2, 0.2],
-                    I=[0.8, 0.8, 0.8, 0.8], D=[0.0, 0.0, 0.0, 0.0]),
-    "kobelco3": dict(L=[0.25, 0.25, 0.125], m=[20.8, 13.2, 8.84], c=[0.064, 0.065, 0.031],
-                     I=[0.334, 0.196, 0.0851], D=[2.69, 1.88, 0.0634]),
+    "planar4": dict(
+        L=[0.4, 0.4, 0.4, 0.4],
+        m=[3.75, 3.75, 3.75, 3.75],
+        c=[0.2, 0.2, 0.2, 0.2],
+        I=[0.8, 0.8, 0.8, 0.8],
+        D=[0.0, 0.0, 0.0, 0.0],
+    ),
+    "kobelco3": dict(
+        L=[0.25, 0.25, 0.125],
+        m=[20.8, 13.2, 8.84],
+        c=[0.064, 0.065, 0.031],
+        I=[0.334, 0.196, 0.0851],
+        D=[2.69, 1.88, 0.0634],
+    ),
 }
 
 
@@ -85,8 +95,8 @@ def step_response(t: np.ndarray, M: float, B: float, K: float, final: float) -> 
     if abs(disc) <= 1e-12 * B * B:
         w = B / (2.0 * M)
         return final * (1.0 - np.exp(-w * t) * (1.0 + w * t))
-    s1 = (-B + disc ** 0.5) / (2.0 * M)
-    s2 = (-B - disc ** 0.5) / (2.0 * M)
+    s1 = (-B + disc**0.5) / (2.0 * M)
+    s2 = (-B - disc**0.5) / (2.0 * M)
     return final * (1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2)).real
 
 
@@ -97,8 +107,7 @@ def zeta_omega(M: float, B: float, K: float) -> tuple[float, float]:
 
 def endpoint_error(result) -> float:
     """max_t |X − X_v| (Fig. 9b), m."""
-    return float(np.max(np.hypot(result.column("x") - result.column("xv"),
-                                 result.column("y") - result.column("yv"))))
+    return float(np.max(np.hypot(result.column("x") - result.column("xv"), result.column("y") - result.column("yv"))))
 
 
 def peak_displacement(result) -> float:

@@ -1,7 +1,7 @@
 """Adaptive virtual impedance, eqs. 21-23 (T = I), per axis i:
 
-    M_o = depth / r · M_max,  B_o = 2 ω_n ζ (M_e + M_o) − B_e,  K_o = ω_n² (M_e + M_o) − K_e
-    depth = |dX_o| = r − |X_o − X| inside the sphere; everything 0 outside.
+M_o = depth / r · M_max,  B_o = 2 ω_n ζ (M_e + M_o) − B_e,  K_o = ω_n² (M_e + M_o) − K_e
+depth = |dX_o| = r − |X_o − X| inside the sphere; everything 0 outside.
 """
 
 import math
@@ -19,16 +19,22 @@ ZETA, OMEGA, MMAX, R = (0.7, 1.2), (8.0, 12.0), (0.5, 1.5), 0.3
 
 @pytest.fixture(scope="module")
 def params():
-    overrides = {"endpoint.M": list(ME), "endpoint.B": list(BE), "endpoint.K": list(KE),
-                 "virtual.r": R, "virtual.adaptive.zeta": list(ZETA),
-                 "virtual.adaptive.omega_n": list(OMEGA), "virtual.adaptive.M_max": list(MMAX)}
+    overrides = {
+        "endpoint.M": list(ME),
+        "endpoint.B": list(BE),
+        "endpoint.K": list(KE),
+        "virtual.r": R,
+        "virtual.adaptive.zeta": list(ZETA),
+        "virtual.adaptive.omega_n": list(OMEGA),
+        "virtual.adaptive.M_max": list(MMAX),
+    }
     return preset.load("fig6", overrides).cases[0].params
 
 
 def expected(depth: float, i: int) -> tuple[float, float, float]:
-    m_o = depth / R * MMAX[i]                                  # eq. 21
-    b_o = 2.0 * OMEGA[i] * ZETA[i] * (ME[i] + m_o) - BE[i]     # eq. 22
-    k_o = OMEGA[i] ** 2 * (ME[i] + m_o) - KE[i]                # eq. 23
+    m_o = depth / R * MMAX[i]  # eq. 21
+    b_o = 2.0 * OMEGA[i] * ZETA[i] * (ME[i] + m_o) - BE[i]  # eq. 22
+    k_o = OMEGA[i] ** 2 * (ME[i] + m_o) - KE[i]  # eq. 23
     return m_o, b_o, k_o
 
 
@@ -76,7 +82,7 @@ def test_fig6_run_columns_obey_eqs_21_to_23(simulate, case, m_max):
     depth = np.where(inside, 0.3 - dist, 0.0)
     m_o = depth / 0.3 * m_max
     b_o = np.where(inside, 2.0 * 10.0 * 1.0 * (1.0 + m_o) - 20.0, 0.0)
-    k_o = np.where(inside, 10.0 ** 2 * (1.0 + m_o) - 100.0, 0.0)
+    k_o = np.where(inside, 10.0**2 * (1.0 + m_o) - 100.0, 0.0)
     for axis in "xy":
         np.testing.assert_allclose(r.column(f"mo_{axis}"), m_o, atol=1e-9)
         np.testing.assert_allclose(r.column(f"bo_{axis}"), b_o, atol=1e-7)

@@ -35,9 +35,17 @@ from vbic_demo.web.server import DemoServer  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 SCREENSHOT = ROOT / "docs" / "screenshot.png"
 VIEWPORT = {"width": 1400, "height": 900}
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run", "--use-gl=angle", "--use-angle=swiftshader",
-                 "--enable-unsafe-swiftshader"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
 # the labels that are not the whole text of any rendered element (one with a box, not hidden)
 MISSING_TEXTS_JS = """labels => {
     const shown = new Set();
@@ -108,7 +116,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     app, page = demo, browser_page
     # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
     _wait(lambda: len(app.sessions) == 1, 20, "the browser's session")
-    (client_id, session), = app.sessions.items()
+    ((client_id, session),) = app.sessions.items()
     client = app.server.get_clients()[client_id]
     cam = client.camera
     sim = session.sim
@@ -118,8 +126,11 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     x0 = np.array(sim.x0_world)
     (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
     aimed = np.array([cx, cy - 0.02 * height, height])
-    _wait(lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3), 15,
-          "the browser to report the top-down camera")
+    _wait(
+        lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3),
+        15,
+        "the browser to report the top-down camera",
+    )
     led0 = np.array(first.x_obj_world)
     r = sim.params.virtual.r
     assert np.allclose(x0, (0.966, 0.4), atol=0.01)
@@ -147,7 +158,8 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     non_background = np.mean(np.any(np.abs(img - background) > 12, axis=-1))
     colours = len(np.unique((img // 8).reshape(-1, 3), axis=0))
     assert colours > 50 and non_background > 0.02, (
-        f"the scene looks blank: {colours} colours, {100 * non_background:.1f}% non-background pixels")
+        f"the scene looks blank: {colours} colours, {100 * non_background:.1f}% non-background pixels"
+    )
 
     def project(p) -> np.ndarray:
         """World point → page pixel (CSS px), with the camera the browser reported (OpenCV convention)."""
@@ -163,7 +175,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     assert 100 < px_per_m < 1000, f"implausible scale {px_per_m:.0f} px/m"
     # cross-check the projection: the LED (and the gizmo's origin, drawn on it) is red where we project it
     cx, cy = (led_px - (box["x"], box["y"])).round().astype(int)
-    patch = img[cy - 8:cy + 9, cx - 8:cx + 9]
+    patch = img[cy - 8 : cy + 9, cx - 8 : cx + 9]
     red = (patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)
     assert red.sum() >= 10, f"no red LED pixels at the projected LED ({cx}, {cy}) px"
 
@@ -209,7 +221,9 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
 
     def orange_shot():
         png = page.screenshot(full_page=True)
-        scene = _pixels(png)[int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
+        scene = _pixels(png)[
+            int(box["y"]) : int(box["y"] + box["height"]), int(box["x"]) : int(box["x"] + box["width"])
+        ]
         return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
 
     SCREENSHOT.write_bytes(_wait(orange_shot, 8, "the sphere to be drawn orange (object inside)", period=0.2))

@@ -14,8 +14,9 @@ FIG9_ROWS = round(3.0 / 0.0026) + 1  # t = 0 … 3 s at the 2.6 ms sampling peri
 
 
 def vbic(cwd, *args):
-    return subprocess.run([sys.executable, "-m", "vbic_demo", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "vbic_demo", *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
 
 
 def read_csv(path):

@@ -74,8 +74,10 @@ def test_fig4_endpoint_is_eq9_integrated_independently(simulate):
     assert np.max(np.abs((result.column("xv") - x[0]) - dx_ref_at_t)) < 0.01 * peak
 
 
-@pytest.mark.parametrize("name, case, m_e, b_e, k_e", [("fig4", 1, 1.0, 20.0, 100.0), ("fig5", 0, 1.0, 20.0, 100.0),
-                                                       ("fig9", 0, 25.0, 200.0, 400.0)])
+@pytest.mark.parametrize(
+    "name, case, m_e, b_e, k_e",
+    [("fig4", 1, 1.0, 20.0, 100.0), ("fig5", 0, 1.0, 20.0, 100.0), ("fig9", 0, 25.0, 200.0, 400.0)],
+)
 def test_published_virtual_force_balances_eq9(simulate, name, case, m_e, b_e, k_e):
     # Eq. 9 with F_ext = 0: F_o = M_e dẌ + B_e dẊ + K_e dX, the derivatives by differences of X
     # on the sampling grid (backward for dẊ, central second difference for dẌ).
@@ -83,7 +85,7 @@ def test_published_virtual_force_balances_eq9(simulate, name, case, m_e, b_e, k_
     dt = r.column("t")[1]
     for axis in "xy":
         x, f_o = r.column(axis), r.column(f"fo_{axis}")
-        acc = (x[2:] - 2 * x[1:-1] + x[:-2]) / dt ** 2
+        acc = (x[2:] - 2 * x[1:-1] + x[:-2]) / dt**2
         vel = (x[1:-1] - x[:-2]) / dt
         residual = m_e * acc + b_e * vel + k_e * (x[1:-1] - x[0]) - f_o[1:-1]
         scale = max(np.max(np.abs(r.column("fo_x"))), np.max(np.abs(r.column("fo_y"))))

@@ -30,15 +30,18 @@ def test_every_sample_before_the_divergence_is_finite():
     assert np.all(np.isfinite(values))
 
 
-STRAIGHT = [0.0, 0.0, 0.0, 0.0]          # planar4 fully stretched along x: J has no x row
+STRAIGHT = [0.0, 0.0, 0.0, 0.0]  # planar4 fully stretched along x: J has no x row
 NEAR_STRAIGHT = [0.0, 0.05, -0.05, 0.02]  # almost stretched
 
 
-@pytest.mark.parametrize("q0, obj", [
-    (STRAIGHT, [-0.15, 0.0]),       # object behind the tip, pushing it outward along the arm
-    (STRAIGHT, [0.15, 0.0]),        # object beyond the tip, pushing it back along the arm
-    (NEAR_STRAIGHT, [-0.15, 0.0]),  # pushed outward through the singular posture
-])
+@pytest.mark.parametrize(
+    "q0, obj",
+    [
+        (STRAIGHT, [-0.15, 0.0]),  # object behind the tip, pushing it outward along the arm
+        (STRAIGHT, [0.15, 0.0]),  # object beyond the tip, pushing it back along the arm
+        (NEAR_STRAIGHT, [-0.15, 0.0]),  # pushed outward through the singular posture
+    ],
+)
 def test_singular_posture_stays_finite(q0, obj):
     # Fig. 5's set-up, φ = 0 (sweep case 2), from a stretched posture.
     case = preset.load("fig5", {"q0": q0, "object.position": obj}).cases[2]

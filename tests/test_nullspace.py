@@ -15,14 +15,16 @@ import reference as ref
 
 DURATION = 10.0  # s: five periods of Fig. 4's object
 PAPER_LAW = {"nullspace.enabled": False}
-DEFAULT = {}     # damping 5 N m s/rad, stiffness 0
+DEFAULT = {}  # damping 5 N m s/rad, stiffness 0
 
 
 @pytest.fixture(scope="module")
 def runs(simulate):
     # Fig. 4, K_o = 50 N/m (sweep case 1).
-    return (simulate("fig4", PAPER_LAW, case=1, duration=DURATION),
-            simulate("fig4", DEFAULT, case=1, duration=DURATION))
+    return (
+        simulate("fig4", PAPER_LAW, case=1, duration=DURATION),
+        simulate("fig4", DEFAULT, case=1, duration=DURATION),
+    )
 
 
 def joints(result) -> np.ndarray:
@@ -55,7 +57,7 @@ def test_paper_law_drifts_and_nullspace_damping_holds_the_posture(runs):
         assert np.hypot(r.column("x")[-1] - r.column("x")[0], r.column("y")[-1] - r.column("y")[0]) < 0.001
     drift_paper = np.linalg.norm(joints(paper)[-1] - joints(paper)[0])
     drift_damped = np.linalg.norm(joints(damped)[-1] - joints(damped)[0])
-    assert drift_paper > 0.5          # DESIGN: about 1 rad in 10 s
+    assert drift_paper > 0.5  # DESIGN: about 1 rad in 10 s
     assert drift_damped < drift_paper / 5
 
 

@@ -11,13 +11,19 @@ REPO = Path(__file__).resolve().parents[1]
 
 def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path):
     target = tmp_path / "site"
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
-                    "--target", str(target), str(REPO)], check=True, capture_output=True)
-    probe = ("import sys; sys.path.insert(0, sys.argv[1]); "
-             "from vbic_demo.scenario.resources import robots_dir, presets_dir, robot_names, preset_names; "
-             "print(robots_dir()); print(presets_dir()); print(robot_names()); print(preset_names())")
-    out = subprocess.run([sys.executable, "-c", probe, str(target)], cwd=tmp_path, check=True,
-                         capture_output=True, text=True).stdout.splitlines()
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(REPO)],
+        check=True,
+        capture_output=True,
+    )
+    probe = (
+        "import sys; sys.path.insert(0, sys.argv[1]); "
+        "from vbic_demo.scenario.resources import robots_dir, presets_dir, robot_names, preset_names; "
+        "print(robots_dir()); print(presets_dir()); print(robot_names()); print(preset_names())"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe, str(target)], cwd=tmp_path, check=True, capture_output=True, text=True
+    ).stdout.splitlines()
     assert Path(out[0]) == target / "vbic_demo" / "robots"
     assert Path(out[1]) == target / "vbic_demo" / "presets"
     assert out[2] == "['kobelco3', 'planar4']"

@@ -11,8 +11,8 @@ import reference as ref
 from vbic_demo.physics.plant import JointState, plant_step
 from vbic_demo.physics.robot import Robot
 
-DT = 1e-4      # s, small enough that the integrator's own energy error is far below 1 %
-STEPS = 5000   # 0.5 s: kobelco3's friction time constant is of this order
+DT = 1e-4  # s, small enough that the integrator's own energy error is far below 1 %
+STEPS = 5000  # 0.5 s: kobelco3's friction time constant is of this order
 
 
 def free_motion(name: str, v0, steps: int = STEPS):

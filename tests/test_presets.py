@@ -147,12 +147,11 @@ BAD = [
     ({"object": {"motion": "path", "speed": 0.1}}, "object.waypoints"),
     # a field the motion does not use
     ({"object.amplitude": 0.3}, "object.amplitude"),
-    ({"object": {"motion": "oscillate", "amplitude": 0.3, "period": 2.0, "position": [0.1, 0.0]}},
-     "object.position"),
+    ({"object": {"motion": "oscillate", "amplitude": 0.3, "period": 2.0, "position": [0.1, 0.0]}}, "object.position"),
     # the control law cannot use it (eq. 9 needs M_e > 0; eq. 14 needs M_e + R(φ) M_o > 0)
     ({"endpoint.M": [1.0, -1.0]}, "endpoint.M"),
-    ({"endpoint.M": [[1.0, 2.0], [2.0, 1.0]]}, "endpoint.M"),   # eigenvalues 3, −1
-    ({"virtual.M": [-1.0, -1.0]}, "virtual.M"),                 # M_e + M_o = 0
+    ({"endpoint.M": [[1.0, 2.0], [2.0, 1.0]]}, "endpoint.M"),  # eigenvalues 3, −1
+    ({"virtual.M": [-1.0, -1.0]}, "virtual.M"),  # M_e + M_o = 0
     ({"virtual.M": [1.0, 1.0], "virtual.phi_deg": 180.0}, "virtual.M"),  # R(180°) M_o = −M_e
     ({"virtual.adaptive": dict(ADAPTIVE, M_max=[-1.0, 0.5])}, "virtual.adaptive"),  # eq. 21: M_o < 0
     # eq. 23 reaches M_o = M_max at the centre: R(180°) diag(1.5) makes M_e + M_o = −0.5 kg there
@@ -188,10 +187,12 @@ def test_override_wins_over_every_sweep_entry():
     assert all(diag(c.params.virtual.B) == [50.0, 50.0] for c in cases)
 
 
-VALID_TOML = ('robot = "planar4"\nduration = 1.0\n'
-              '[endpoint]\nM = [1.0, 1.0]\nB = [20.0, 20.0]\nK = [100.0, 100.0]\n'
-              '[virtual]\nr = 0.3\nM = [0.5, 0.5]\nB = [10.0, 10.0]\nK = [50.0, 50.0]\n'
-              '[object]\nmotion = "step"\nposition = [0.15, 0.0]\n')
+VALID_TOML = (
+    'robot = "planar4"\nduration = 1.0\n'
+    "[endpoint]\nM = [1.0, 1.0]\nB = [20.0, 20.0]\nK = [100.0, 100.0]\n"
+    "[virtual]\nr = 0.3\nM = [0.5, 0.5]\nB = [10.0, 10.0]\nK = [50.0, 50.0]\n"
+    '[object]\nmotion = "step"\nposition = [0.15, 0.0]\n'
+)
 
 
 @pytest.mark.parametrize("file_name", ["mine.toml", "my preset.toml"])

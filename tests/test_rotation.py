@@ -35,7 +35,7 @@ def equilibrium(phi_deg: float) -> np.ndarray:
         dxo = xr * (1.0 - R_SPHERE / dist)
         f = K_E * dx - K_O * rot @ dxo
         # ∂dX_o/∂X_r = (1 − r/|X_r|) I + r X_r X_rᵀ / |X_r|³, and ∂X_r/∂dX = −I
-        ddxo = (1.0 - R_SPHERE / dist) * np.eye(2) + R_SPHERE * np.outer(xr, xr) / dist ** 3
+        ddxo = (1.0 - R_SPHERE / dist) * np.eye(2) + R_SPHERE * np.outer(xr, xr) / dist**3
         step = np.linalg.solve(K_E * np.eye(2) + K_O * rot @ ddxo, -f)
         dx = dx + step
         if np.linalg.norm(step) < 1e-13:

@@ -57,6 +57,7 @@ def test_tab_gets_its_own_session_and_closing_frees_it(server):
 def test_shared_mode_serves_one_simulation_to_every_tab():
     srv = DemoServer(port=free_port(), preset="fig4", shared=True)
     try:
+
         async def scenario():
             tabs = [await open_tab(srv), await open_tab(srv)]
             assert len(srv.sessions) == 1

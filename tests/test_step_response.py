@@ -18,7 +18,7 @@ M_E, B_E, K_E = 25.0, 200.0, 400.0
 M_O, K_O = 4.0, 400.0
 D, R = 0.2, 0.3
 FINAL = K_O * (D - R) / (K_E + K_O)  # = 400 (0.2 − 0.3) / 800 = −0.05 m
-FIG9_B_O = [20.0, 100.0, 200.0]       # sweep cases 0, 1, 2
+FIG9_B_O = [20.0, 100.0, 200.0]  # sweep cases 0, 1, 2
 
 
 def displacement(result):
@@ -36,9 +36,9 @@ def test_fig9_final_displacement_is_the_static_balance(simulate, case):
 def test_fig9_underdamped_overshoot_and_peak_time(simulate):
     t, _, dy = displacement(simulate("fig9", case=0))
     M, B, K = M_E + M_O, B_E + FIG9_B_O[0], K_E + K_O  # 29, 220, 800
-    zeta, omega_n = ref.zeta_omega(M, B, K)             # ζ ≈ 0.72
-    overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2))  # ≈ 3.8 %
-    peak_time = math.pi / (omega_n * math.sqrt(1 - zeta ** 2))       # π / ω_d ≈ 0.86 s
+    zeta, omega_n = ref.zeta_omega(M, B, K)  # ζ ≈ 0.72
+    overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))  # ≈ 3.8 %
+    peak_time = math.pi / (omega_n * math.sqrt(1 - zeta**2))  # π / ω_d ≈ 0.86 s
     k = int(np.argmin(dy))  # FINAL < 0: the peak is the most negative point
     assert dy[k] / FINAL - 1.0 == pytest.approx(overshoot, abs=0.01)
     assert t[k] == pytest.approx(peak_time, rel=0.05)
@@ -109,6 +109,6 @@ def test_overlay_prediction_refuses_where_a_turns():
     fig5 = preset.load("fig5").cases
     t = np.linspace(0.0, 1.0, 11)
     assert analysis.predicted_step(fig5[3].params, np.array([0.15, 0.0]), t) is None  # phi = 45 deg
-    assert analysis.predicted_step(fig5[2].params, np.array([0.1, 0.1]), t) is None   # off-axis
+    assert analysis.predicted_step(fig5[2].params, np.array([0.1, 0.1]), t) is None  # off-axis
     assert analysis.predicted_step(fig5[2].params, np.array([0.35, 0.0]), t) is None  # outside r
     assert analysis.predicted_step(fig5[2].params, np.array([0.15, 0.0]), t) is not None

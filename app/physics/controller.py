@@ -54,8 +54,16 @@ def operational_inertia(jac: np.ndarray, m_inv: np.ndarray) -> tuple[Mat2, np.nd
     return inv((p, q, r, s)), m_inv_jt, near_singular
 
 
-def control_torque(dyn: TaskDynamics, q: np.ndarray, v: np.ndarray, x_desired: Vec2, q_rest: np.ndarray,
-                   obj_measured: ObjectState, params: ControlParams, f_ext: Vec2) -> ControlOutput:
+def control_torque(
+    dyn: TaskDynamics,
+    q: np.ndarray,
+    v: np.ndarray,
+    x_desired: Vec2,
+    q_rest: np.ndarray,
+    obj_measured: ObjectState,
+    params: ControlParams,
+    f_ext: Vec2,
+) -> ControlOutput:
     """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object.
 
     x_desired: X_d, world, m; q_rest: θ₀ for the null-space stiffness; f_ext: F_ext, N.

@@ -22,8 +22,9 @@ class TaskState(NamedTuple):
     xd: Vec2
 
 
-def ideal_step(state: TaskState, x_desired: Vec2, obj: ObjectState, params: ControlParams,
-               dt: float, substeps: int = 1) -> TaskState:
+def ideal_step(
+    state: TaskState, x_desired: Vec2, obj: ObjectState, params: ControlParams, dt: float, substeps: int = 1
+) -> TaskState:
     """Advance X_v by ``dt``; the object is held over the period as the controller sees it."""
     (x0, x1), (v0, v1) = state
     h = dt / substeps

@@ -21,8 +21,9 @@ class JointState(NamedTuple):
     v: np.ndarray
 
 
-def plant_step(robot: Robot, state: JointState, tau: np.ndarray, dt: float, substeps: int = 1,
-               tau_ext: np.ndarray | None = None) -> JointState:
+def plant_step(
+    robot: Robot, state: JointState, tau: np.ndarray, dt: float, substeps: int = 1, tau_ext: np.ndarray | None = None
+) -> JointState:
     """Advance eq. 1 by ``dt`` with τ held: v ← v + θ̈ h, θ ← θ + v h, h = dt / substeps.
 
     tau_ext: Jᵀ F_ext, the external force mapped to joints (None: no contact).

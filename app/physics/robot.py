@@ -80,8 +80,10 @@ class Robot:
     def _gravity_free(self) -> bool:
         """True when gravity does no work on the joints (every axis along gravity: g(θ) ≡ 0)."""
         rng = np.random.default_rng(0)
-        return all(np.allclose(pin.computeGeneralizedGravity(self.model, self.data, q), 0.0, atol=1e-12)
-                   for q in rng.uniform(-np.pi, np.pi, (8, self.nq)))
+        return all(
+            np.allclose(pin.computeGeneralizedGravity(self.model, self.data, q), 0.0, atol=1e-12)
+            for q in rng.uniform(-np.pi, np.pi, (8, self.nq))
+        )
 
     def _reach(self) -> float:
         placements = [self.model.jointPlacements[j].translation for j in range(2, self.model.njoints)]

@@ -61,8 +61,10 @@ def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
     for name, axis in zip("xy", axes):
         for label, value in (("M", axis.M), ("B", axis.B), ("K", axis.K)):
             if value <= 0.0:
-                warnings.append(f"{label}_e + {label}_o = {value:.3g} <= 0 on {name}: "
-                                + ("no restoring spring inside the sphere" if label == "K" else "unstable inside the sphere"))
+                warnings.append(
+                    f"{label}_e + {label}_o = {value:.3g} <= 0 on {name}: "
+                    + ("no restoring spring inside the sphere" if label == "K" else "unstable inside the sphere")
+                )
         if math.isfinite(axis.omega_n) and axis.omega_n * dt > 0.2:
             warnings.append(f"omega_n*dt = {axis.omega_n * dt:.2f} on {name}: the 1-step integrator is too coarse")
     endpoint_wn = math.sqrt(max(float(np.max(np.diag(params.endpoint.K) / np.diag(params.endpoint.M))), 0.0))
@@ -119,8 +121,10 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
     Returns (i, dX_i(t)) or None.
     """
     virtual = params.virtual
-    diagonal = all(np.allclose(m, np.diag(np.diag(m))) for m in (params.endpoint.M, params.endpoint.B,
-                                                                    params.endpoint.K, virtual.M, virtual.B, virtual.K))
+    diagonal = all(
+        np.allclose(m, np.diag(np.diag(m)))
+        for m in (params.endpoint.M, params.endpoint.B, params.endpoint.K, virtual.M, virtual.B, virtual.K)
+    )
     on_axis = [i for i in range(2) if x_obj_rel[i] != 0.0 and x_obj_rel[1 - i] == 0.0]
     if virtual.adaptive is not None or virtual.phi_deg != 0.0 or not diagonal or not on_axis:
         return None

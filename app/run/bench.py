@@ -38,8 +38,10 @@ def _median_us(fn, n: int) -> float:
 def _bench_simulation(robot: Robot) -> Simulation:
     """The object oscillates through the sphere, so both branches of eq. 8 are timed."""
     diag = lambda a, b: np.diag([a, b])
-    params = ControlParams(EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0)),
-                           VirtualImpedance(0.3, diag(0.5, 0.5), diag(10.0, 10.0), diag(50.0, 50.0)))
+    params = ControlParams(
+        EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0)),
+        VirtualImpedance(0.3, diag(0.5, 0.5), diag(10.0, 10.0), diag(50.0, 50.0)),
+    )
     x0 = robot.tip_position(robot.q0)
     motion = OscillateMotion((x0[0] + 0.3, x0[1]), 0.3, 2.0, (1.0, 0.0))
     return Simulation(robot, params, motion, dt=0.001)
@@ -87,9 +89,11 @@ def bench_physics(steps: int = 4000) -> int:
     for name in ("planar4", "kobelco3"):
         step_us, aba_us, floor_us = _bench_robot(name, steps)
         ratios.append(step_us / aba_us)
-        print(f"{name:9s} step {step_us:6.1f} us  (control + physics + X_v, dt 1 ms)   "
-              f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}   "
-              f"floor {floor_us:5.1f} us = {floor_us / aba_us:4.1f} x aba (its Pinocchio calls + products alone)")
+        print(
+            f"{name:9s} step {step_us:6.1f} us  (control + physics + X_v, dt 1 ms)   "
+            f"bare pin.aba {aba_us:5.2f} us   ratio {step_us / aba_us:5.1f}   "
+            f"floor {floor_us:5.1f} us = {floor_us / aba_us:4.1f} x aba (its Pinocchio calls + products alone)"
+        )
     t0 = time.perf_counter()
     n_cases = n_steps = 0
     for name in preset_names():

@@ -18,8 +18,24 @@ from ..scenario.preset import Preset
 from ..physics.robot import Robot
 from .simulation import Simulation
 
-BASE_COLUMNS = ("t", "x", "y", "xo", "yo", "xv", "yv", "fo_x", "fo_y", "mo_x", "mo_y",
-                "bo_x", "bo_y", "ko_x", "ko_y", "inside")
+BASE_COLUMNS = (
+    "t",
+    "x",
+    "y",
+    "xo",
+    "yo",
+    "xv",
+    "yv",
+    "fo_x",
+    "fo_y",
+    "mo_x",
+    "mo_y",
+    "bo_x",
+    "bo_y",
+    "ko_x",
+    "ko_y",
+    "inside",
+)
 
 
 @dataclass(frozen=True)
@@ -44,8 +60,12 @@ def make_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
     return Simulation(robot, case.params, case.obj.build(x0_world), dt=case.dt, q0=case.q0)
 
 
-def run_case(case: Preset, duration: float | None = None, robot: Robot | None = None,
-             progress: Callable[[float], None] | None = None) -> RunResult:
+def run_case(
+    case: Preset,
+    duration: float | None = None,
+    robot: Robot | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> RunResult:
     """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up."""
     sim = make_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))

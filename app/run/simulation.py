@@ -24,8 +24,8 @@ from ..physics.robot import Robot
 from ..scenario.sensor import ObjectSensor, PerfectSensor
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
-MAX_TASK_SPEED = 100.0   # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
-PLANT_DT_MAX = 0.001     # s: the plant substeps a longer control period to at most this
+MAX_TASK_SPEED = 100.0  # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
+PLANT_DT_MAX = 0.001  # s: the plant substeps a longer control period to at most this
 
 
 class StepSample(NamedTuple):
@@ -53,8 +53,15 @@ class StepSample(NamedTuple):
 class Simulation:
     """The arm, an object motion and a sensor under one set of control parameters."""
 
-    def __init__(self, robot: Robot, params: ControlParams, motion: Motion, dt: float = 0.001,
-                 q0: np.ndarray | None = None, sensor: ObjectSensor | None = None) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        params: ControlParams,
+        motion: Motion,
+        dt: float = 0.001,
+        q0: np.ndarray | None = None,
+        sensor: ObjectSensor | None = None,
+    ) -> None:
         self.robot, self.params, self.motion = robot, params, motion
         self.dt = dt
         self.substeps = max(1, math.ceil(dt / PLANT_DT_MAX - 1e-9))
@@ -93,9 +100,19 @@ class Simulation:
         out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
         tau_ext = None if self.f_ext == ZERO2 else np.dot(self.f_ext, dyn.jac)
         contact = out.task.contact
-        sample = StepSample(self.t, dyn.x_ee_world, obj_true.position, self.ideal.x, out.task.f_virtual,
-                            contact.inside, q, diag(contact.M), diag(contact.B), diag(contact.K),
-                            out.near_singular)
+        sample = StepSample(
+            self.t,
+            dyn.x_ee_world,
+            obj_true.position,
+            self.ideal.x,
+            out.task.f_virtual,
+            contact.inside,
+            q,
+            diag(contact.M),
+            diag(contact.B),
+            diag(contact.K),
+            out.near_singular,
+        )
         self.joints = plant_step(self.robot, self.joints, out.tau, dt, self.substeps, tau_ext)
         self.ideal = ideal_step(self.ideal, x_d, obj_seen, params, dt, self.substeps)
         self.near_singular_steps += out.near_singular
@@ -111,7 +128,7 @@ class Simulation:
         """
         ideal_xd = self.ideal.xd
         speed = abs(xd_ee[0]) + abs(xd_ee[1]) + abs(ideal_xd[0]) + abs(ideal_xd[1])
-        if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED ** 2):
+        if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED**2):
             return
         t, cause = self.t, self.diagnose()
         self.reset()
@@ -123,4 +140,3 @@ class Simulation:
         if warnings:
             return warnings[0]
         return f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
-

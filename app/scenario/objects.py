@@ -64,8 +64,11 @@ class OscillateMotion:
         ux, uy = self.direction[0] / norm, self.direction[1] / norm
         a = self.amplitude
         s, c = math.sin(w * t + self.phase_rad), math.cos(w * t + self.phase_rad)
-        return ObjectState((self.center[0] + a * s * ux, self.center[1] + a * s * uy),
-                           (a * w * c * ux, a * w * c * uy), (-a * w * w * s * ux, -a * w * w * s * uy))
+        return ObjectState(
+            (self.center[0] + a * s * ux, self.center[1] + a * s * uy),
+            (a * w * c * ux, a * w * c * uy),
+            (-a * w * w * s * ux, -a * w * w * s * uy),
+        )
 
 
 @dataclass(frozen=True)

@@ -111,8 +111,15 @@ class ControlParams:
     def __post_init__(self) -> None:
         check(self.endpoint, self.virtual, self.nullspace)
         rot = self.virtual.rotation
-        cache = {"rot": rot, "mo": rot @ self.virtual.M, "bo": rot @ self.virtual.B, "ko": rot @ self.virtual.K,
-                 "me": self.endpoint.M, "be": self.endpoint.B, "ke": self.endpoint.K}
+        cache = {
+            "rot": rot,
+            "mo": rot @ self.virtual.M,
+            "bo": rot @ self.virtual.B,
+            "ko": rot @ self.virtual.K,
+            "me": self.endpoint.M,
+            "be": self.endpoint.B,
+            "ke": self.endpoint.K,
+        }
         for name, value in cache.items():
             object.__setattr__(self, name, flat(value))
         object.__setattr__(self, "me_inv", inv(self.me))
@@ -122,9 +129,15 @@ class ControlParams:
 
 def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: NullSpace) -> None:
     """Refuse what the control law cannot integrate; one ParameterError naming the key."""
-    for key, value in (("endpoint.M", endpoint.M), ("endpoint.B", endpoint.B), ("endpoint.K", endpoint.K),
-                       ("endpoint.Xd", endpoint.xd_offset), ("virtual.M", virtual.M),
-                       ("virtual.B", virtual.B), ("virtual.K", virtual.K)):
+    for key, value in (
+        ("endpoint.M", endpoint.M),
+        ("endpoint.B", endpoint.B),
+        ("endpoint.K", endpoint.K),
+        ("endpoint.Xd", endpoint.xd_offset),
+        ("virtual.M", virtual.M),
+        ("virtual.B", virtual.B),
+        ("virtual.K", virtual.K),
+    ):
         if not np.all(np.isfinite(value)):
             raise ParameterError(key, "must be finite")
     if sym_eigs(endpoint.M)[0] <= 0.0:
@@ -137,19 +150,26 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         gains = virtual.adaptive
         if np.any(gains.m_max < 0) or np.any(gains.omega_n <= 0) or np.any(gains.zeta < 0):
             raise ParameterError("virtual.adaptive", "need M_max >= 0, omega_n > 0, zeta >= 0")
-        if not np.allclose(endpoint.M, np.diag(np.diag(endpoint.M))) or not np.allclose(
-                endpoint.B, np.diag(np.diag(endpoint.B))) or not np.allclose(endpoint.K, np.diag(np.diag(endpoint.K))):
+        if (
+            not np.allclose(endpoint.M, np.diag(np.diag(endpoint.M)))
+            or not np.allclose(endpoint.B, np.diag(np.diag(endpoint.B)))
+            or not np.allclose(endpoint.K, np.diag(np.diag(endpoint.K)))
+        ):
             raise ParameterError("virtual.adaptive", "eqs. 21-23 here need diagonal M_e, B_e, K_e (T = I)")
         # M_o runs from 0 (surface) to diag(M_max) (centre); the symmetric part's smallest eigenvalue is
         # concave along that segment, so both ends positive means M_e + R(φ) M_o stays invertible.
         rot = rotation(math.radians(virtual.phi_deg))
         if sym_eigs(endpoint.M + rot @ np.diag(gains.m_max))[0] <= 1e-9:
-            raise ParameterError("virtual.adaptive.M_max",
-                                 "M_e + R(phi) diag(M_max) must be positive definite (eq. 14 total inertia)")
+            raise ParameterError(
+                "virtual.adaptive.M_max", "M_e + R(phi) diag(M_max) must be positive definite (eq. 14 total inertia)"
+            )
     else:
         m_total = endpoint.M + rotation(math.radians(virtual.phi_deg)) @ virtual.M
         if sym_eigs(m_total)[0] <= 1e-9:
             raise ParameterError("virtual.M", "M_e + R(phi) M_o must be positive definite (eq. 14 total inertia)")
-    if nullspace.damping < 0 or nullspace.stiffness < 0 or not (
-            math.isfinite(nullspace.damping) and math.isfinite(nullspace.stiffness)):
+    if (
+        nullspace.damping < 0
+        or nullspace.stiffness < 0
+        or not (math.isfinite(nullspace.damping) and math.isfinite(nullspace.stiffness))
+    ):
         raise ParameterError("nullspace", "damping and stiffness must be finite and >= 0")

@@ -50,8 +50,13 @@ class ObjectSpec:
         if self.motion == "step":
             return StepMotion(vec2(x0_world + self.position))
         if self.motion == "oscillate":
-            return OscillateMotion(vec2(x0_world + self.center), self.amplitude, self.period,
-                                   vec2(self.direction), math.radians(self.phase_deg))
+            return OscillateMotion(
+                vec2(x0_world + self.center),
+                self.amplitude,
+                self.period,
+                vec2(self.direction),
+                math.radians(self.phase_deg),
+            )
         return PathMotion(tuple(vec2(x0_world + p) for p in self.waypoints), self.speed, self.loop)
 
 
@@ -162,8 +167,9 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
 
 def _control(top: Table, source: str) -> ControlParams:
     ep = top.take_table("endpoint", required=True)
-    endpoint = EndpointImpedance(ep.take_matrix("M"), ep.take_matrix("B"), ep.take_matrix("K"),
-                                 ep.take_vector("Xd", 2, [0.0, 0.0]))
+    endpoint = EndpointImpedance(
+        ep.take_matrix("M"), ep.take_matrix("B"), ep.take_matrix("K"), ep.take_vector("Xd", 2, [0.0, 0.0])
+    )
     ep.finish()
     vt = top.take_table("virtual", required=True)
     ad = vt.take_table("adaptive")
@@ -177,11 +183,13 @@ def _control(top: Table, source: str) -> ControlParams:
         vt.take_float("r", lo=0.0, hi=5.0, lo_open=True),
         *(vt.take_matrix(k) if required else vt.take_matrix(k, zero) for k in ("M", "B", "K")),
         phi_deg=vt.take_float("phi_deg", 0.0, lo=-360.0, hi=360.0),
-        adaptive=adaptive)
+        adaptive=adaptive,
+    )
     vt.finish()
     ns = top.take_table("nullspace") or Table({}, source, "nullspace")
-    nullspace = NullSpace(ns.take_bool("enabled", True), ns.take_float("damping", 5.0, lo=0.0),
-                          ns.take_float("stiffness", 0.0, lo=0.0))
+    nullspace = NullSpace(
+        ns.take_bool("enabled", True), ns.take_float("damping", 5.0, lo=0.0), ns.take_float("stiffness", 0.0, lo=0.0)
+    )
     ns.finish()
     try:
         return ControlParams(endpoint, virtual, nullspace)
@@ -197,14 +205,21 @@ def _object(ob: Table) -> ObjectSpec:
         direction = ob.take_vector("direction", 2, [1.0, 0.0])
         if math.hypot(*direction) == 0.0:
             ob.fail("direction", "must not be [0, 0]")
-        spec = ObjectSpec("oscillate", center=ob.take_vector("center", 2, [0.0, 0.0]),
-                          amplitude=ob.take_float("amplitude", lo=0.0, hi=5.0),
-                          period=ob.take_float("period", lo=0.0, hi=3600.0, lo_open=True),
-                          direction=direction, phase_deg=ob.take_float("phase_deg", 0.0, lo=-360.0, hi=360.0))
+        spec = ObjectSpec(
+            "oscillate",
+            center=ob.take_vector("center", 2, [0.0, 0.0]),
+            amplitude=ob.take_float("amplitude", lo=0.0, hi=5.0),
+            period=ob.take_float("period", lo=0.0, hi=3600.0, lo_open=True),
+            direction=direction,
+            phase_deg=ob.take_float("phase_deg", 0.0, lo=-360.0, hi=360.0),
+        )
     else:
-        spec = ObjectSpec("path", waypoints=ob.take_points("waypoints"),
-                          speed=ob.take_float("speed", 0.2, lo=0.0, hi=10.0, lo_open=True),
-                          loop=ob.take_bool("loop", True))
+        spec = ObjectSpec(
+            "path",
+            waypoints=ob.take_points("waypoints"),
+            speed=ob.take_float("speed", 0.2, lo=0.0, hi=10.0, lo_open=True),
+            loop=ob.take_bool("loop", True),
+        )
     for name in ob.data:
         if name not in ob.used:
             ob.fail(name, f"not used by motion '{motion}'" if name in _OBJECT_KEYS else "unknown key")

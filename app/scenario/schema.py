@@ -60,8 +60,9 @@ class Table:
             self.fail(name, f"expected true or false, got {_kind(value)}")
         return value
 
-    def take_float(self, name: str, default: Any = REQUIRED, lo: float = -math.inf, hi: float = math.inf,
-                   lo_open: bool = False) -> float:
+    def take_float(
+        self, name: str, default: Any = REQUIRED, lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False
+    ) -> float:
         value = self._get(name, default)
         number = _number(value)
         if number is None:
@@ -80,8 +81,11 @@ class Table:
 
     def take_points(self, name: str, default: Any = REQUIRED) -> np.ndarray:
         value = self._get(name, default)
-        ok = isinstance(value, list) and len(value) >= 2 and all(
-            isinstance(p, list) and len(p) == 2 and all(_number(c) is not None for c in p) for p in value)
+        ok = (
+            isinstance(value, list)
+            and len(value) >= 2
+            and all(isinstance(p, list) and len(p) == 2 and all(_number(c) is not None for c in p) for p in value)
+        )
         if not ok:
             self.fail(name, f"expected at least two points [[x, y], ...], got {_show(value)}")
         return np.array(value, dtype=float)
@@ -91,8 +95,13 @@ class Table:
         value = self._get(name, default)
         if isinstance(value, list) and len(value) == 2 and all(_number(v) is not None for v in value):
             return np.diag(np.array(value, dtype=float))
-        if isinstance(value, list) and len(value) == 2 and all(
-                isinstance(row, list) and len(row) == 2 and all(_number(v) is not None for v in row) for row in value):
+        if (
+            isinstance(value, list)
+            and len(value) == 2
+            and all(
+                isinstance(row, list) and len(row) == 2 and all(_number(v) is not None for v in row) for row in value
+            )
+        ):
             return np.array(value, dtype=float)
         self.fail(name, f"expected [a, b] (diagonal) or [[a, b], [c, d]], got {_show(value)}")
 

@@ -35,8 +35,9 @@ def launch_to_page_seconds() -> float:
     """Wall time from starting ``vbic-demo`` (a fresh process, imports included) to the page served."""
     port = free_port()
     t0 = time.perf_counter()
-    process = subprocess.Popen([sys.executable, "-m", "vbic_demo", "--port", str(port)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", "--port", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     try:
         while time.perf_counter() - t0 < 30.0:
             try:
@@ -77,12 +78,16 @@ def bench_sessions(n: int, seconds: float) -> int:
         stats = asyncio.run(_tabs(server, n, warmup + seconds))
         wall, cpu = time.perf_counter() - wall0, _cpu_seconds() - cpu0
         for i, (rtf, sim_t, frames, nbytes) in enumerate(stats):
-            print(f"session {i:2d} rtf {rtf:.3f}  sim t {sim_t:6.2f} s  "
-                  f"frames {frames / wall:5.1f}/s  {nbytes / wall / 1024:6.0f} KiB/s")
+            print(
+                f"session {i:2d} rtf {rtf:.3f}  sim t {sim_t:6.2f} s  "
+                f"frames {frames / wall:5.1f}/s  {nbytes / wall / 1024:6.0f} KiB/s"
+            )
         rtfs = [s[0] for s in stats]
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
-        print(f"summary: {len(stats)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
-              f"process CPU {100 * cpu / wall:.0f}% of one core (target: all rtf >= 0.98)")
+        print(
+            f"summary: {len(stats)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
+            f"process CPU {100 * cpu / wall:.0f}% of one core (target: all rtf >= 0.98)"
+        )
     finally:
         server.close()
     return 0

@@ -46,13 +46,24 @@ def values_from_params(params: ControlParams) -> dict:
     """Slider values showing ``params`` (diagonals as (x, y) pairs)."""
     ep, vt, ns = params.endpoint, params.virtual, params.nullspace
     pair = lambda m: (float(m[0, 0]), float(m[1, 1]))
-    values = {"me": pair(ep.M), "be": pair(ep.B), "ke": pair(ep.K),
-              "mo": pair(vt.M), "bo": pair(vt.B), "ko": pair(vt.K),
-              "r": vt.r, "phi_deg": vt.phi_deg, "adaptive": vt.adaptive is not None,
-              "ns_enabled": ns.enabled, "dn": ns.damping, "kn": ns.stiffness}
+    values = {
+        "me": pair(ep.M),
+        "be": pair(ep.B),
+        "ke": pair(ep.K),
+        "mo": pair(vt.M),
+        "bo": pair(vt.B),
+        "ko": pair(vt.K),
+        "r": vt.r,
+        "phi_deg": vt.phi_deg,
+        "adaptive": vt.adaptive is not None,
+        "ns_enabled": ns.enabled,
+        "dn": ns.damping,
+        "kn": ns.stiffness,
+    }
     gains = vt.adaptive or AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
-    values.update(zeta=tuple(gains.zeta.tolist()), omega_n=tuple(gains.omega_n.tolist()),
-                  m_max=tuple(gains.m_max.tolist()))
+    values.update(
+        zeta=tuple(gains.zeta.tolist()), omega_n=tuple(gains.omega_n.tolist()), m_max=tuple(gains.m_max.tolist())
+    )
     values["anisotropic"] = any(values[s.key][0] != values[s.key][1] for s in PAIRED)
     return values
 
@@ -66,14 +77,24 @@ def _with_diagonal(base: np.ndarray, xy: tuple[float, float]) -> np.ndarray:
 def params_from_values(values: dict, base: ControlParams) -> ControlParams:
     """``ControlParams`` from slider values; raises ParameterError for an unusable combination."""
     ep, vt = base.endpoint, base.virtual
-    endpoint = EndpointImpedance(_with_diagonal(ep.M, values["me"]), _with_diagonal(ep.B, values["be"]),
-                                 _with_diagonal(ep.K, values["ke"]), ep.xd_offset)
+    endpoint = EndpointImpedance(
+        _with_diagonal(ep.M, values["me"]),
+        _with_diagonal(ep.B, values["be"]),
+        _with_diagonal(ep.K, values["ke"]),
+        ep.xd_offset,
+    )
     adaptive = None
     if values["adaptive"]:
-        adaptive = AdaptiveGains(np.array(values["zeta"], float), np.array(values["omega_n"], float),
-                                 np.array(values["m_max"], float))
-    virtual = VirtualImpedance(float(values["r"]), _with_diagonal(vt.M, values["mo"]),
-                               _with_diagonal(vt.B, values["bo"]), _with_diagonal(vt.K, values["ko"]),
-                               float(values["phi_deg"]), adaptive)
+        adaptive = AdaptiveGains(
+            np.array(values["zeta"], float), np.array(values["omega_n"], float), np.array(values["m_max"], float)
+        )
+    virtual = VirtualImpedance(
+        float(values["r"]),
+        _with_diagonal(vt.M, values["mo"]),
+        _with_diagonal(vt.B, values["bo"]),
+        _with_diagonal(vt.K, values["ko"]),
+        float(values["phi_deg"]),
+        adaptive,
+    )
     nullspace = NullSpace(bool(values["ns_enabled"]), float(values["dn"]), float(values["kn"]))
     return ControlParams(endpoint, virtual, nullspace)

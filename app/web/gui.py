@@ -55,8 +55,9 @@ class GuiHandles:
 
 def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
     x = gui.add_slider(s.label, s.lo, s.hi, s.step, s.lo, hint=f"{s.label} (x; y too unless anisotropic)")
-    y = gui.add_slider(s.label.replace(" (", " y ("), s.lo, s.hi, s.step, s.lo, visible=False,
-                       hint=f"{s.label} along y")
+    y = gui.add_slider(
+        s.label.replace(" (", " y ("), s.lo, s.hi, s.step, s.lo, visible=False, hint=f"{s.label} along y"
+    )
     x.on_update(lambda _: post("values", s.key))
     y.on_update(lambda _: post("values", s.key))
     return x, y
@@ -74,12 +75,18 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
         preset = gui.add_dropdown("Preset", preset_titles, initial_value=preset_titles[0])
         description = gui.add_markdown("")
         case = gui.add_dropdown("Sweep case", ["-"])
-        reproduce = gui.add_button("Reproduce figure", icon=viser.Icon.PLAYER_PLAY,
-                                   hint="Run every sweep case headless and overlay the curves")
+        reproduce = gui.add_button(
+            "Reproduce figure", icon=viser.Icon.PLAYER_PLAY, hint="Run every sweep case headless and overlay the curves"
+        )
         progress = gui.add_progress_bar(0.0, visible=False)
-        figure_plot = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "-"}),
-                                    title="Figure (run 'Reproduce figure')", aspect=1.6,
-                                    scales={"x": {"time": False}}, visible=False)
+        figure_plot = gui.add_uplot(
+            (np.zeros(2), np.zeros(2)),
+            ({"label": "t (s)"}, {"label": "-"}),
+            title="Figure (run 'Reproduce figure')",
+            aspect=1.6,
+            scales={"x": {"time": False}},
+            visible=False,
+        )
         download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
     preset.on_update(lambda e: post("preset", e.target.value))
     case.on_update(lambda e: post("case", e.target.value))
@@ -114,8 +121,9 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
 
     pairs = {}
     with gui.add_folder("End-point impedance (eq. 2)"):
-        anisotropic = gui.add_checkbox("Anisotropic (x, y apart)", False,
-                                       hint="Unticked, each y value follows its x value")
+        anisotropic = gui.add_checkbox(
+            "Anisotropic (x, y apart)", False, hint="Unticked, each y value follows its x value"
+        )
         anisotropic.on_update(lambda _: post("values", "anisotropic"))
         for s in ENDPOINT_SLIDERS:
             pairs[s.key] = _pair(gui, s, post)
@@ -130,17 +138,44 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
         for s in ADAPTIVE_SLIDERS:
             pairs[s.key] = _pair(gui, s, post)
     with gui.add_folder("Null space", expand_by_default=False):
-        ns_enabled = gui.add_checkbox("Null-space damping on", True,
-                                      hint="Off = the paper's law exactly (posture drifts)")
+        ns_enabled = gui.add_checkbox(
+            "Null-space damping on", True, hint="Off = the paper's law exactly (posture drifts)"
+        )
         ns_enabled.on_update(lambda _: post("values", "ns_enabled"))
         dn = _slider(gui, "D_n (N m s/rad)", 0.0, 50.0, 0.5, 5.0, post, "null-space joint damping")
         kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
     with gui.add_folder("Live plots (last 10 s)"):
         plots = LivePlots.build(gui)
     assert set(pairs) == {s.key for s in PAIRED}
-    return GuiHandles(preset, description, case, reproduce, progress, figure_plot, download, motion,
-                      amplitude, period, direction_deg, anisotropic, pairs, r, phi_deg, adaptive, ns_enabled,
-                      dn, kn, play, single_step, reset, speed, reset_view, status, readout, plots)
+    return GuiHandles(
+        preset,
+        description,
+        case,
+        reproduce,
+        progress,
+        figure_plot,
+        download,
+        motion,
+        amplitude,
+        period,
+        direction_deg,
+        anisotropic,
+        pairs,
+        r,
+        phi_deg,
+        adaptive,
+        ns_enabled,
+        dn,
+        kn,
+        play,
+        single_step,
+        reset,
+        speed,
+        reset_view,
+        status,
+        readout,
+        plots,
+    )
 
 
 def show_preset(h: GuiHandles, title: str, case: Preset, case_labels: list[str], motion_mode: str) -> None:
@@ -171,9 +206,15 @@ def mark_edited(h: GuiHandles, case_labels: list[str]) -> None:
 
 def read_values(h: GuiHandles) -> dict:
     """The slider state as the dict ``controls.params_from_values`` reads (y follows x unless anisotropic)."""
-    values = {"r": h.r.value, "phi_deg": h.phi_deg.value, "adaptive": h.adaptive.value,
-              "ns_enabled": h.ns_enabled.value, "dn": h.dn.value, "kn": h.kn.value,
-              "anisotropic": h.anisotropic.value}
+    values = {
+        "r": h.r.value,
+        "phi_deg": h.phi_deg.value,
+        "adaptive": h.adaptive.value,
+        "ns_enabled": h.ns_enabled.value,
+        "dn": h.dn.value,
+        "kn": h.kn.value,
+        "anisotropic": h.anisotropic.value,
+    }
     for key, (x, y) in h.pairs.items():
         values[key] = (x.value, y.value if h.anisotropic.value else x.value)
     return values

@@ -17,10 +17,10 @@ from ..scenario.objects import DraggedObject, Motion, ObjectState, OscillateMoti
 from ..scenario.preset import ObjectSpec
 
 MODES = ("drag", "step", "oscillate", "path")
-DEFAULT_STEP = (0.15, 0.0)          # m from X(0), as Fig. 5
-DEFAULT_CENTER = (0.45, 0.0)        # m from X(0), as our Fig. 4
+DEFAULT_STEP = (0.15, 0.0)  # m from X(0), as Fig. 5
+DEFAULT_CENTER = (0.45, 0.0)  # m from X(0), as our Fig. 4
 DEFAULT_PATH = ((0.0, 0.3), (0.0, 0.12), (0.12, 0.12), (0.12, -0.12), (-0.12, -0.12), (-0.12, 0.12), (0.0, 0.12))
-DEFAULT_SPEED = 0.1                 # m/s
+DEFAULT_SPEED = 0.1  # m/s
 
 
 class Delayed:
@@ -47,8 +47,9 @@ def _at(x0: np.ndarray, offset) -> Vec2:
     return (float(p[0]), float(p[1]))
 
 
-def make_motion(mode: str, spec: ObjectSpec, x0_world: Vec2, t_now: float, oscillation: Oscillation,
-                start: Vec2 | None = None) -> Motion:
+def make_motion(
+    mode: str, spec: ObjectSpec, x0_world: Vec2, t_now: float, oscillation: Oscillation, start: Vec2 | None = None
+) -> Motion:
     """The motion for ``mode``; ``start`` is where a dragged LED begins (default: the preset's X_o(0))."""
     x0 = np.asarray(x0_world, dtype=float)
     if mode == "drag":
@@ -58,9 +59,16 @@ def make_motion(mode: str, spec: ObjectSpec, x0_world: Vec2, t_now: float, oscil
     if mode == "oscillate":
         own = spec.motion == "oscillate"
         angle = math.radians(oscillation.direction_deg)
-        return Delayed(OscillateMotion(_at(x0, spec.center if own else DEFAULT_CENTER), oscillation.amplitude,
-                                       max(oscillation.period, 0.2), (math.cos(angle), math.sin(angle)),
-                                       math.radians(spec.phase_deg) if own else math.pi / 2), t_now)
+        return Delayed(
+            OscillateMotion(
+                _at(x0, spec.center if own else DEFAULT_CENTER),
+                oscillation.amplitude,
+                max(oscillation.period, 0.2),
+                (math.cos(angle), math.sin(angle)),
+                math.radians(spec.phase_deg) if own else math.pi / 2,
+            ),
+            t_now,
+        )
     own = spec.motion == "path"
     points = tuple(_at(x0, p) for p in (spec.waypoints if own else DEFAULT_PATH))
     return Delayed(PathMotion(points, spec.speed if own else DEFAULT_SPEED), t_now)

@@ -29,9 +29,19 @@ class History:
 
     def push(self, s: StepSample) -> None:
         row = self.data[self.count % len(self.data)]
-        row[:] = (s.t, s.x_ee_world[0], s.x_obj_world[0], s.x_ee_world[1], s.x_obj_world[1],
-                  s.mo_diag[0], s.bo_diag[0], s.ko_diag[0], math.hypot(*s.f_virtual),
-                  1e3 * (s.x_ee_world[0] - s.x_ideal_world[0]), 1e3 * (s.x_ee_world[1] - s.x_ideal_world[1]))
+        row[:] = (
+            s.t,
+            s.x_ee_world[0],
+            s.x_obj_world[0],
+            s.x_ee_world[1],
+            s.x_obj_world[1],
+            s.mo_diag[0],
+            s.bo_diag[0],
+            s.ko_diag[0],
+            math.hypot(*s.f_virtual),
+            1e3 * (s.x_ee_world[0] - s.x_ideal_world[0]),
+            1e3 * (s.x_ee_world[1] - s.x_ideal_world[1]),
+        )
         self.count += 1
 
     def window(self) -> np.ndarray:
@@ -63,17 +73,33 @@ def _series(label: str, stroke: str, scale: str | None = None, dash=None) -> dic
 # (title, columns after t, series, smallest y span shown or None for uPlot's auto, extra uplot kwargs).
 # A smallest span keeps uPlot from zooming into round-off when a quantity is (nearly) constant.
 PANELS = (
-    ("x(t) and x_o(t), m  (Fig. 4 view)", ("x", "xo"),
-     (_series("x", "#1f77b4"), _series("x_o", "#d62728", dash=[6, 4])), 0.1, {}),
-    ("y(t) and y_o(t), m", ("y", "yo"),
-     (_series("y", "#1f77b4"), _series("y_o", "#d62728", dash=[6, 4])), 0.1, {}),
-    ("virtual impedance along x  (Fig. 7 view)", ("mo", "bo", "ko"),
-     (_series("M_o kg", "#2ca02c", "kg"), _series("B_o N s/m", "#9467bd", "imp"), _series("K_o N/m", "#ff7f0e", "imp")),
-     None,
-     {"axes": ({}, {"scale": "kg", "label": "kg"}, {"scale": "imp", "side": 1, "label": "N s/m, N/m", "grid": {"show": False}})}),
+    (
+        "x(t) and x_o(t), m  (Fig. 4 view)",
+        ("x", "xo"),
+        (_series("x", "#1f77b4"), _series("x_o", "#d62728", dash=[6, 4])),
+        0.1,
+        {},
+    ),
+    ("y(t) and y_o(t), m", ("y", "yo"), (_series("y", "#1f77b4"), _series("y_o", "#d62728", dash=[6, 4])), 0.1, {}),
+    (
+        "virtual impedance along x  (Fig. 7 view)",
+        ("mo", "bo", "ko"),
+        (
+            _series("M_o kg", "#2ca02c", "kg"),
+            _series("B_o N s/m", "#9467bd", "imp"),
+            _series("K_o N/m", "#ff7f0e", "imp"),
+        ),
+        None,
+        {
+            "axes": (
+                {},
+                {"scale": "kg", "label": "kg"},
+                {"scale": "imp", "side": 1, "label": "N s/m, N/m", "grid": {"show": False}},
+            )
+        },
+    ),
     ("|F_o|, N", ("fo",), (_series("|F_o|", "#c020c0"),), 1.0, {}),
-    ("e = X - X_v, mm  (Fig. 9b view)", ("ex", "ey"),
-     (_series("e_x", "#1f77b4"), _series("e_y", "#ff7f0e")), 0.01, {}),
+    ("e = X - X_v, mm  (Fig. 9b view)", ("ex", "ey"), (_series("e_x", "#1f77b4"), _series("e_y", "#ff7f0e")), 0.01, {}),
 )
 
 
@@ -98,8 +124,16 @@ class LivePlots:
         handles = []
         for title, cols, series, _, extra in PANELS:
             data = tuple(np.zeros(2) for _ in range(len(cols) + 1))
-            handles.append(gui.add_uplot(data, ({"label": "t (s)"},) + series, title=title, aspect=2.0,
-                                         scales={"x": {"time": False}}, **extra))
+            handles.append(
+                gui.add_uplot(
+                    data,
+                    ({"label": "t (s)"},) + series,
+                    title=title,
+                    aspect=2.0,
+                    scales={"x": {"time": False}},
+                    **extra,
+                )
+            )
         return cls(handles, [None] * len(handles))
 
     def publish(self, history: History) -> None:

@@ -20,11 +20,14 @@ def analysis_markdown(params: ControlParams, dt: float, depth: float, obj_from_x
     return "\n".join(rows)
 
 
-def status_markdown(t: float, playing: bool, speed: float, rtf: float, inside: bool, error: str | None,
-                    near_singular: bool = False) -> str:
+def status_markdown(
+    t: float, playing: bool, speed: float, rtf: float, inside: bool, error: str | None, near_singular: bool = False
+) -> str:
     state = f"playing at {speed:.1f}x" if playing else "paused"
-    lines = [f"t = {t:6.2f} s · {state} · RTF {rtf:.2f}",
-             "object **inside** the sphere" if inside else "object outside the sphere"]
+    lines = [
+        f"t = {t:6.2f} s · {state} · RTF {rtf:.2f}",
+        "object **inside** the sphere" if inside else "object outside the sphere",
+    ]
     if near_singular:
         lines.append("⚠ near a singular posture: damped inverse in use, eq. 9 only approximate")
     if error:

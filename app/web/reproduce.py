@@ -53,8 +53,16 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> Figure
         obj = results[0].column(axis + "o") - results[0].column(axis)[0]
     buffer = io.StringIO()
     write_csv(buffer, results)
-    return FigureRun(presets.base.title, tuple(r.label for r in results), t, axis, curves, obj,
-                     buffer.getvalue().encode(), _predictions(presets, t, axis))
+    return FigureRun(
+        presets.base.title,
+        tuple(r.label for r in results),
+        t,
+        axis,
+        curves,
+        obj,
+        buffer.getvalue().encode(),
+        _predictions(presets, t, axis),
+    )
 
 
 def _predictions(presets: PresetFile, t: np.ndarray, axis: str) -> tuple[tuple[int, np.ndarray], ...]:
@@ -73,12 +81,15 @@ PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 def show_figure(plot: viser.GuiUplotHandle, run: FigureRun) -> None:
     """One line per case, the object dashed, eq. 14's prediction dotted where it applies
     (call inside one atomic batch: series and data change together)."""
-    series = [{"label": "t (s)"}] + [{"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 2}
-                                     for i, label in enumerate(run.labels)]
+    series = [{"label": "t (s)"}] + [
+        {"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 2} for i, label in enumerate(run.labels)
+    ]
     if run.object_curve is not None:
         series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
-    series += [{"label": f"eq. 14: {run.labels[i]}", "stroke": PALETTE[i % len(PALETTE)], "width": 1,
-                "dash": [2, 3]} for i, _ in run.predictions]
+    series += [
+        {"label": f"eq. 14: {run.labels[i]}", "stroke": PALETTE[i % len(PALETTE)], "width": 1, "dash": [2, 3]}
+        for i, _ in run.predictions
+    ]
     plot.series = tuple(series)
     obj = () if run.object_curve is None else (run.object_curve,)
     plot.data = (run.t, *run.curves, *obj, *(curve for _, curve in run.predictions))

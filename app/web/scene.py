@@ -23,7 +23,7 @@ SPHERE_IN_RGB = (245, 140, 40)
 LED_RGB = (255, 40, 30)
 FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
-                        # transparency sorting (far first) never hides the LED or X_d behind it
+# transparency sorting (far first) never hides the LED or X_d behind it
 RING_POINTS = 96
 
 
@@ -38,9 +38,9 @@ class SceneFrame:
     f_virtual: tuple[float, float]
     inside: bool
     r: float
-    trail_ee: np.ndarray   # (N, 2)
+    trail_ee: np.ndarray  # (N, 2)
     trail_obj: np.ndarray  # (N, 2)
-    gizmo_follows: bool    # move the drag gizmo onto the object (not while the user drags it)
+    gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
 
 
 @dataclass
@@ -75,13 +75,24 @@ def _segments(points_xy: np.ndarray, z: float) -> np.ndarray:
     return np.stack([pts[:-1], pts[1:]], axis=1)
 
 
-def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
-                on_drag: Callable[[tuple[float, float]], None],
-                on_click: Callable[[tuple[float, float]], None]) -> SceneHandles:
+def build_scene(
+    scene: viser.SceneApi,
+    robot: Robot,
+    q: np.ndarray,
+    on_drag: Callable[[tuple[float, float]], None],
+    on_click: Callable[[tuple[float, float]], None],
+) -> SceneHandles:
     """Create every node of the view; ``on_drag``/``on_click`` receive plane points (x, y)."""
     span = robot.reach
-    scene.add_grid("/grid", width=4.0 * span, height=4.0 * span, plane="xy", cell_size=0.1,
-                   section_size=0.5, position=(0.0, 0.0, -0.031))
+    scene.add_grid(
+        "/grid",
+        width=4.0 * span,
+        height=4.0 * span,
+        plane="xy",
+        cell_size=0.1,
+        section_size=0.5,
+        position=(0.0, 0.0, -0.031),
+    )
     bodies = {}
     for link, visuals in link_visuals(robot.urdf_path).items():
         bodies[link] = scene.add_frame(f"/arm/{link}", show_axes=False)
@@ -90,26 +101,42 @@ def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
             if vis.shape == "box":
                 scene.add_box(name, color=vis.rgb, dimensions=vis.size, position=vis.origin_xyz)
             else:
-                scene.add_cylinder(name, radius=vis.size[0], height=vis.size[1], color=vis.rgb,
-                                   position=vis.origin_xyz)
+                scene.add_cylinder(name, radius=vis.size[0], height=vis.size[1], color=vis.rgb, position=vis.origin_xyz)
     x_ee = robot.tip_position(q)
     end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=_xyz(x_ee, 0.02))
-    desired = scene.add_cylinder("/desired", radius=0.025, height=0.004, color=(40, 170, 80),
-                                 position=_xyz(x_ee, 0.012))
+    desired = scene.add_cylinder(
+        "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=_xyz(x_ee, 0.012)
+    )
     scene.add_label("/desired/label", "X_d", font_screen_scale=0.8, position=(0.03, 0.03, 0.0))
     virtual = scene.add_frame("/virtual", show_axes=False, position=_xyz(x_ee))
-    sphere = scene.add_icosphere("/virtual/sphere", radius=1.0, color=SPHERE_OUT_RGB, opacity=0.15,
-                                 scale=(0.3, 0.3, 0.3 * SPHERE_FLATNESS), position=(0.0, 0.0, -0.025))
+    sphere = scene.add_icosphere(
+        "/virtual/sphere",
+        radius=1.0,
+        color=SPHERE_OUT_RGB,
+        opacity=0.15,
+        scale=(0.3, 0.3, 0.3 * SPHERE_FLATNESS),
+        position=(0.0, 0.0, -0.025),
+    )
     angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
-    ring = scene.add_line_segments("/virtual/ring", _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
-                                   colors=np.array(SPHERE_OUT_RGB, np.uint8), thickness=3.0,
-                                   thickness_units="screen", scale=0.3)
+    ring = scene.add_line_segments(
+        "/virtual/ring",
+        _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
+        colors=np.array(SPHERE_OUT_RGB, np.uint8),
+        thickness=3.0,
+        thickness_units="screen",
+        scale=0.3,
+    )
     led = scene.add_frame("/led", show_axes=False, position=_xyz(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
     scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
-    gizmo = scene.add_transform_controls("/led_gizmo", scale=0.25, disable_rotations=True,
-                                         active_axes=(True, True, False), depth_test=False,
-                                         position=_xyz(x_ee))
+    gizmo = scene.add_transform_controls(
+        "/led_gizmo",
+        scale=0.25,
+        disable_rotations=True,
+        active_axes=(True, True, False),
+        depth_test=False,
+        position=_xyz(x_ee),
+    )
 
     @gizmo.on_update
     def _(event) -> None:
@@ -122,16 +149,32 @@ def build_scene(scene: viser.SceneApi, robot: Robot, q: np.ndarray,
             hit = origin + direction * (-origin[2] / direction[2])
             on_click((float(hit[0]), float(hit[1])))
 
-    force = scene.add_arrows("/force", np.zeros((1, 2, 3), np.float32), colors=(200, 30, 200),
-                             shaft_radius=0.006, head_radius=0.015, head_length=0.03, visible=False)
-    trail_ee = scene.add_line_segments("/trail_ee", _segments(np.zeros((0, 2)), 0.005),
-                                       colors=np.array((40, 40, 40), np.uint8), thickness=2.0,
-                                       thickness_units="screen")
-    trail_obj = scene.add_line_segments("/trail_obj", _segments(np.zeros((0, 2)), 0.005),
-                                        colors=np.array(LED_RGB, np.uint8), thickness=2.0,
-                                        thickness_units="screen")
-    return SceneHandles(bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force,
-                        trail_ee, trail_obj, [False])
+    force = scene.add_arrows(
+        "/force",
+        np.zeros((1, 2, 3), np.float32),
+        colors=(200, 30, 200),
+        shaft_radius=0.006,
+        head_radius=0.015,
+        head_length=0.03,
+        visible=False,
+    )
+    trail_ee = scene.add_line_segments(
+        "/trail_ee",
+        _segments(np.zeros((0, 2)), 0.005),
+        colors=np.array((40, 40, 40), np.uint8),
+        thickness=2.0,
+        thickness_units="screen",
+    )
+    trail_obj = scene.add_line_segments(
+        "/trail_obj",
+        _segments(np.zeros((0, 2)), 0.005),
+        colors=np.array(LED_RGB, np.uint8),
+        thickness=2.0,
+        thickness_units="screen",
+    )
+    return SceneHandles(
+        bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force, trail_ee, trail_obj, [False]
+    )
 
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:

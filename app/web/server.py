@@ -60,8 +60,9 @@ class DemoServer:
         if self.server.get_port() != port:
             self.close()
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
-        self.server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False,
-                                        show_share_button=False)
+        self.server.gui.configure_theme(
+            control_width="large", dark_mode=False, show_logo=False, show_share_button=False
+        )
         self.server.gui.main_panel.dock_right()
         self.host, self.port = host, port
         self.sessions: dict[int, Session] = {}
@@ -107,8 +108,7 @@ def serve(host: str, port: int, preset: str, shared: bool) -> int:
     mode = "one simulation shared by every tab" if shared else "one simulation per browser tab"
     print(f"vbic-demo: serving {app.url}  ({mode}; ready in {time.perf_counter() - t0:.2f} s; Ctrl-C stops)")
     if host == "0.0.0.0":
-        print("vbic-demo: listening on every interface: students open http://<this machine's address>:"
-              f"{port}")
+        print(f"vbic-demo: listening on every interface: students open http://<this machine's address>:{port}")
     try:
         while True:
             time.sleep(3600)

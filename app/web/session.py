@@ -32,7 +32,7 @@ from .scene import SceneFrame, build_scene, draw
 from .view import View, aim_camera
 
 FRAME_HZ = 30.0
-PLOT_EVERY_FRAMES = 3        # plots at 10 Hz
+PLOT_EVERY_FRAMES = 3  # plots at 10 Hz
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
 
@@ -105,8 +105,7 @@ class Session:
     def _write_gui(self) -> None:
         with self._quiet():
             title = self.titles[self.names.index(self.preset_file.name)]
-            gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases],
-                                self.motion_mode)
+            gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases], self.motion_mode)
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
         self._update_readout()
 
@@ -129,8 +128,9 @@ class Session:
         g = self.gui
         current = None if initial else self.sim.motion.state(self.sim.t).position
         oscillation = Oscillation(g.amplitude.value, g.period.value, g.direction_deg.value)
-        self.sim.motion = make_motion(self.motion_mode, self.case.obj, self.sim.x0_world, self.sim.t,
-                                      oscillation, current)
+        self.sim.motion = make_motion(
+            self.motion_mode, self.case.obj, self.sim.x0_world, self.sim.t, oscillation, current
+        )
         if isinstance(self.sim.motion, DraggedObject):
             self.dragged = self.sim.motion
 
@@ -147,8 +147,13 @@ class Session:
     # ----- scene -----
     def _build_scene(self) -> None:
         self.view.scene.reset()
-        self.scene = build_scene(self.view.scene, self.robot, self.case.q0,
-                                 on_drag=lambda p: self.post("drag", p), on_click=lambda p: self.post("click", p))
+        self.scene = build_scene(
+            self.view.scene,
+            self.robot,
+            self.case.q0,
+            on_drag=lambda p: self.post("drag", p),
+            on_click=lambda p: self.post("click", p),
+        )
         for client in self.view.clients():
             self.aim(client)
 
@@ -220,8 +225,11 @@ class Session:
             self._set_playing(False)
             self._steps(1)
         elif kind == "reset":
-            self._load_preset(self.preset_file.name, draggable=self.motion_mode == "drag",
-                              case_index=[c.label for c in self.preset_file.cases].index(self.case.label))
+            self._load_preset(
+                self.preset_file.name,
+                draggable=self.motion_mode == "drag",
+                case_index=[c.label for c in self.preset_file.cases].index(self.case.label),
+            )
             self._set_playing(True)
         elif kind == "speed":
             self.pacing.speed = float(g.speed.value)
@@ -232,7 +240,7 @@ class Session:
         elif kind == "figure_done":
             self._show_figure(payload)
         elif kind == "download" and self.figure is not None:
-            for client in ([payload] if payload is not None else self.view.clients()):
+            for client in [payload] if payload is not None else self.view.clients():
                 client.send_file_download(f"{self.preset_file.name}.csv", self.figure.csv_bytes)
 
     def _set_playing(self, playing: bool) -> None:
@@ -271,8 +279,18 @@ class Session:
         obj = sim.motion.state(sim.t).position
         f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0, 0.0), False)
         trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS)
-        return SceneFrame(bodies, (float(tip[0]), float(tip[1])), obj, sim.x_desired_world, f_virtual, inside,
-                          sim.params.virtual.r, trail_ee, trail_obj, gizmo_follows=self.motion_mode != "drag")
+        return SceneFrame(
+            bodies,
+            (float(tip[0]), float(tip[1])),
+            obj,
+            sim.x_desired_world,
+            f_virtual,
+            inside,
+            sim.params.virtual.r,
+            trail_ee,
+            trail_obj,
+            gizmo_follows=self.motion_mode != "drag",
+        )
 
     def _publish(self, frame: int) -> None:
         if self._stop.is_set():  # the tab is closing: its handles are gone
@@ -290,8 +308,9 @@ class Session:
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
         near_singular = self.last_sample is not None and self.last_sample.near_singular
-        self.gui.status.content = status_markdown(self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error,
-                                                  near_singular)
+        self.gui.status.content = status_markdown(
+            self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular
+        )
 
     def _update_readout(self) -> None:
         sim = self.sim

@@ -53,8 +53,12 @@ def link_visuals(urdf_path: Path) -> dict[str, list[Visual]]:
             if box is not None:
                 entries.append(Visual("box", _floats(box.get("size"), "0.1 0.1 0.1"), xyz, rgb))
             elif cylinder is not None:
-                entries.append(Visual("cylinder", (float(cylinder.get("radius")), float(cylinder.get("length"))), xyz, rgb))
+                entries.append(
+                    Visual("cylinder", (float(cylinder.get("radius")), float(cylinder.get("length"))), xyz, rgb)
+                )
             else:
-                raise RobotError(f"{urdf_path.name}: link '{link.get('name')}': only box and cylinder visuals are drawn")
+                raise RobotError(
+                    f"{urdf_path.name}: link '{link.get('name')}': only box and cylinder visuals are drawn"
+                )
         visuals[link.get("name")] = entries
     return visuals

@@ -16,15 +16,24 @@ import viser
 import websockets
 import zstandard
 
-CAMERA = {"type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [0.5, 0.2, 3.0],
-          "fov": 1.0, "near": 0.01, "far": 1000.0, "image_height": 720, "image_width": 1280,
-          "look_at": [0.5, 0.3, 0.0], "up_direction": [0.0, 0.0, 1.0]}
+CAMERA = {
+    "type": "ViewerCameraMessage",
+    "wxyz": [1.0, 0.0, 0.0, 0.0],
+    "position": [0.5, 0.2, 3.0],
+    "fov": 1.0,
+    "near": 0.01,
+    "far": 1000.0,
+    "image_height": 720,
+    "image_width": 1280,
+    "look_at": [0.5, 0.3, 0.0],
+    "up_direction": [0.0, 0.0, 1.0],
+}
 
 
 def decode(frame: bytes) -> list[dict]:
     """Messages of one server → client frame: [u64 size][u64 compressed size][zstd(msgpack)]…"""
     size, compressed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
-    body = zstandard.ZstdDecompressor().decompress(frame[16:16 + compressed], max_output_size=size)
+    body = zstandard.ZstdDecompressor().decompress(frame[16 : 16 + compressed], max_output_size=size)
     return msgspec.msgpack.decode(body)["messages"]
 
 
@@ -40,8 +49,9 @@ class HeadlessClient:
         self.ws = None
 
     async def __aenter__(self) -> "HeadlessClient":
-        self.ws = await websockets.connect(self.url, subprotocols=[f"viser-v{viser.__version__}"],
-                                           max_size=None, open_timeout=10)
+        self.ws = await websockets.connect(
+            self.url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=10
+        )
         await self.send(CAMERA)
         return self
 
@@ -74,6 +84,13 @@ class HeadlessClient:
     async def drag(self, name: str, x: float, y: float) -> None:
         """Drag a transform control to (x, y, 0) as a mouse drag would: start, update, end."""
         await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": self.owner})
-        await self.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0],
-                         "position": [float(x), float(y), 0.0], "owner": self.owner})
+        await self.send(
+            {
+                "type": "TransformControlsUpdateMessage",
+                "name": name,
+                "wxyz": [1.0, 0.0, 0.0, 0.0],
+                "position": [float(x), float(y), 0.0],
+                "owner": self.owner,
+            }
+        )
         await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": self.owner})
