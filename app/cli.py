@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import sys
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .exceptions import UsageError, VbicError
 
@@ -128,8 +129,8 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
 
 
 def command_run(options: RunOptions) -> int:
-    from .scenario import preset
     from .run import runner
+    from .scenario import preset
 
     presets = preset.load(options.preset, parse_overrides(options.set))
     out = Path(options.out)

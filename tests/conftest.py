@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from vbic_demo.scenario import preset
 from vbic_demo.run import runner
+from vbic_demo.scenario import preset
 
 _RUNS: dict = {}
 

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from vbic_demo.scenario import preset
 from vbic_demo.physics.impedance import adaptive_impedance, virtual_contact
+from vbic_demo.scenario import preset
 
 # A deliberately uneven set (different per axis) on top of Fig. 6's file.
 ME, BE, KE = (1.0, 2.0), (20.0, 30.0), (100.0, 150.0)

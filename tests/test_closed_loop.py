@@ -11,8 +11,9 @@ import math
 import numpy as np
 import pytest
 
-import reference as ref
 from vbic_demo.run.simulation import PLANT_DT_MAX
+
+import reference as ref
 
 
 # fig4 case 1 is K_o = 50 N/m; fig9 cases are B_o = 20, 100, 200 N s/m.

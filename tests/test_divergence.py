@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from vbic_demo.scenario import preset
-from vbic_demo.run import runner
 from vbic_demo.exceptions import DivergenceError
+from vbic_demo.run import runner
+from vbic_demo.scenario import preset
 
 # Fig. 4's motion with B_o = −200 N s/m: inside the sphere B_e + B_o = 20 − 200 < 0 (eq. 14),
 # so dẊ grows like e^{180 t / 1.5} once the object enters (t ≈ 0.67 s).

@@ -7,9 +7,10 @@ T is computed with the closed-form mass matrix, D is Table 1's.
 import numpy as np
 import pytest
 
-import reference as ref
 from vbic_demo.physics.plant import JointState, plant_step
 from vbic_demo.physics.robot import Robot
+
+import reference as ref
 
 DT = 1e-4  # s, small enough that the integrator's own energy error is far below 1 %
 STEPS = 5000  # 0.5 s: kobelco3's friction time constant is of this order

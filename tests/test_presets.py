@@ -8,8 +8,8 @@ import tomllib
 import numpy as np
 import pytest
 
-from vbic_demo.scenario import preset
 from vbic_demo.exceptions import PresetError
+from vbic_demo.scenario import preset
 from vbic_demo.scenario.resources import presets_dir
 
 SHIPPED = sorted(p.name for p in presets_dir().glob("*.toml"))

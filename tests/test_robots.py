@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-import reference as ref
 from vbic_demo.physics.robot import Robot
+
+import reference as ref
 
 ROBOT_NAMES = ["planar4", "kobelco3"]
 

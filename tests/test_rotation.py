@@ -10,9 +10,10 @@ import math
 import numpy as np
 import pytest
 
-import reference as ref
 from vbic_demo.run import analysis
 from vbic_demo.scenario import preset
+
+import reference as ref
 
 K_E, K_O, R_SPHERE = 100.0, 50.0, 0.3
 P_OBJ = np.array([0.15, 0.0])

@@ -153,7 +153,7 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
         seen = []
         x_d = session.sim.x_desired_world
         await tab.drag("/led_gizmo", x_d[0] + 0.1, x_d[1] + 0.05)
-        for trial in range(30):
+        for _ in range(30):
             for s in PAIRED:
                 g.pairs[s.key][0].value = float(rng.uniform(s.lo, s.hi))
             g.r.value = float(rng.uniform(0.02, 0.8))

@@ -10,9 +10,10 @@ import math
 import numpy as np
 import pytest
 
-import reference as ref
 from vbic_demo.run import analysis
 from vbic_demo.scenario import preset
+
+import reference as ref
 
 M_E, B_E, K_E = 25.0, 200.0, 400.0
 M_O, K_O = 4.0, 400.0

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .impedance import VirtualContact, virtual_contact
 from ..mat2 import ZERO2, Vec2, inv, madd
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
+from .impedance import VirtualContact, virtual_contact
 
 
 class TaskAcceleration(NamedTuple):

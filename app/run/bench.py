@@ -14,12 +14,12 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from ..physics.robot import Robot
 from ..scenario import preset
-from . import runner
 from ..scenario.objects import OscillateMotion
 from ..scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
 from ..scenario.resources import preset_names
-from ..physics.robot import Robot
+from . import runner
 from .simulation import Simulation
 
 REPEATS = 7

@@ -8,14 +8,15 @@ t = 0 to the duration; ``every`` keeps every N-th.
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, TextIO
+from typing import TextIO
 
 import numpy as np
 
-from ..scenario.preset import Preset
 from ..physics.robot import Robot
+from ..scenario.preset import Preset
 from .simulation import Simulation
 
 BASE_COLUMNS = (

@@ -12,16 +12,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .analysis import readout
-from ..physics.controller import control_torque
 from ..exceptions import DivergenceError
-from ..physics.ideal import TaskState, ideal_step
 from ..mat2 import ZERO2, Vec2, diag
-from ..scenario.objects import Motion
-from ..scenario.params import ControlParams
+from ..physics.controller import control_torque
+from ..physics.ideal import TaskState, ideal_step
 from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
+from ..scenario.objects import Motion
+from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor
+from .analysis import readout
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
 MAX_TASK_SPEED = 100.0  # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)

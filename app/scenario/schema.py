@@ -42,7 +42,7 @@ class Table:
             self.fail(name, "missing (required)")
         return default
 
-    def take_table(self, name: str, required: bool = False) -> "Table | None":
+    def take_table(self, name: str, required: bool = False) -> Table | None:
         value = self._get(name, REQUIRED if required else None)
         return None if value is None else Table(value, self.source, self.key(name))
 

@@ -8,8 +8,8 @@ reads slider values and writes them back (``write_values``) — never a callback
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import viser

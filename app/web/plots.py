@@ -120,7 +120,7 @@ class LivePlots:
     ranges: list[tuple[float, float] | None]
 
     @classmethod
-    def build(cls, gui: viser.GuiApi) -> "LivePlots":
+    def build(cls, gui: viser.GuiApi) -> LivePlots:
         handles = []
         for title, cols, series, _, extra in PANELS:
             data = tuple(np.zeros(2) for _ in range(len(cols) + 1))

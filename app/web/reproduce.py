@@ -8,16 +8,16 @@ CSV bytes; ``show_figure`` puts it in a uPlot panel.
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import viser
 
-from ..run.analysis import predicted_step
-from ..scenario.preset import PresetFile
 from ..physics.robot import Robot
+from ..run.analysis import predicted_step
 from ..run.runner import RunResult, run_case, write_csv
+from ..scenario.preset import PresetFile
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,8 @@ user's drag or click to the session through the callables it passes in.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import viser

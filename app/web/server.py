@@ -11,8 +11,8 @@ import warnings
 
 import viser
 
-from ..scenario import preset as preset_io
 from ..exceptions import UsageError, VbicError
+from ..scenario import preset as preset_io
 from ..scenario.resources import preset_names
 from .session import Session
 from .view import View

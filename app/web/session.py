@@ -15,12 +15,12 @@ from contextlib import contextmanager
 import numpy as np
 import viser
 
-from ..scenario import preset as preset_io
 from ..exceptions import DivergenceError, ParameterError, VbicError
-from ..scenario.objects import DraggedObject, StepMotion
-from ..scenario.preset import Preset, PresetFile
 from ..physics.robot import Robot
 from ..run.simulation import Simulation, StepSample
+from ..scenario import preset as preset_io
+from ..scenario.objects import DraggedObject, StepMotion
+from ..scenario.preset import Preset, PresetFile
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
 from .motion_modes import Oscillation, make_motion

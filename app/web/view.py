@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
-from typing import Callable
 
 import viser
 
@@ -19,11 +19,11 @@ class View:
     clients: Callable[[], list[viser.ClientHandle]]
 
     @classmethod
-    def of_client(cls, client: viser.ClientHandle) -> "View":
+    def of_client(cls, client: viser.ClientHandle) -> View:
         return cls(client.gui, client.scene, client.atomic, lambda: [client])
 
     @classmethod
-    def of_server(cls, server: viser.ViserServer) -> "View":
+    def of_server(cls, server: viser.ViserServer) -> View:
         return cls(server.gui, server.scene, server.atomic, lambda: list(server.get_clients().values()))
 
     def notify(self, title: str, body: str, color: str = "red") -> None:

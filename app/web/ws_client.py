@@ -48,7 +48,7 @@ class HeadlessClient:
         self.bytes = 0
         self.ws = None
 
-    async def __aenter__(self) -> "HeadlessClient":
+    async def __aenter__(self) -> HeadlessClient:
         self.ws = await websockets.connect(
             self.url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=10
         )
@@ -67,7 +67,7 @@ class HeadlessClient:
         while (left := end - time.perf_counter()) > 0:
             try:
                 frame = await asyncio.wait_for(self.ws.recv(), timeout=left)
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 return
             self.frames += 1
             self.bytes += len(frame)
