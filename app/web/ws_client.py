@@ -40,9 +40,11 @@ def decode(frame: bytes) -> list[dict]:
 class HeadlessClient:
     """One fake tab. Use ``async with HeadlessClient(port) as tab: await tab.read_for(1.0)``."""
 
-    def __init__(self, port: int, host: str = "127.0.0.1") -> None:
+    def __init__(self, port: int, host: str = "127.0.0.1", local_host: str | None = None) -> None:
         self.url = f"ws://{host}:{port}"
+        self.local_addr = None if local_host is None else (local_host, 0)  # the tab's own address
         self.controls: dict[str, str] = {}  # label → uuid
+        self.values: dict[str, object] = {}  # uuid → the control's last value sent by the server
         self.owner = ""
         self.frames = 0
         self.bytes = 0
@@ -50,7 +52,11 @@ class HeadlessClient:
 
     async def __aenter__(self) -> HeadlessClient:
         self.ws = await websockets.connect(
-            self.url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=10
+            self.url,
+            subprotocols=[f"viser-v{viser.__version__}"],
+            max_size=None,
+            open_timeout=10,
+            local_addr=self.local_addr,
         )
         await self.send(CAMERA)
         return self
@@ -75,8 +81,16 @@ class HeadlessClient:
                 props = message.get("props")
                 if message["type"].startswith("Gui") and isinstance(props, dict) and "label" in props:
                     self.controls[props["label"]] = message["uuid"]
+                    if "value" in message:
+                        self.values[message["uuid"]] = message["value"]
+                if message["type"] == "GuiUpdateMessage" and "value" in message.get("updates", {}):
+                    self.values[message["uuid"]] = message["updates"]["value"]
                 if message["type"] == "TransformControlsMessage":
                     self.owner = message.get("owner", "")
+
+    def value(self, label: str):
+        """The value the server last gave the control labelled ``label``."""
+        return self.values[self.controls[label]]
 
     async def set_control(self, label: str, value) -> None:
         await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
