@@ -79,18 +79,41 @@ class DemoServer:
         return f"http://{host}:{self.port}"
 
     def _connect(self, client: viser.ClientHandle) -> None:
+        """Build and start the tab's session; safe whatever the order of connect and disconnect.
+
+        viser runs connect and disconnect callbacks on its thread pool, so the disconnect may run
+        before, during or after this. It removes the client from ``get_clients()`` before its
+        callbacks run; so after storing the session we check the client is still there. Either the
+        disconnect callback finds the stored session, or this check sees the client gone: never neither.
+        """
         if self.shared:
             self.sessions[-1].aim(client)
             return
-        session = Session(View.of_client(client), self.preset, self.names, self.titles)
-        session.aim(client)
+        if not self._connected(client):
+            return  # closed before we got here: nothing to build
+        try:
+            session = Session(View.of_client(client), self.preset, self.names, self.titles)
+            session.aim(client)
+        except Exception as err:  # a tab that vanished mid-build, or a bug: nothing may be left running
+            if self._connected(client):
+                print(f"vbic-demo: could not open a session for a tab: {type(err).__name__}: {err}")
+            return
         with self._lock:
             self.sessions[client.client_id] = session
+        if not self._connected(client):
+            self._drop(client.client_id)  # the tab closed while its session was being built
+            return
         session.start()
 
+    def _connected(self, client: viser.ClientHandle) -> bool:
+        return client.client_id in self.server.get_clients()
+
     def _disconnect(self, client: viser.ClientHandle) -> None:
+        self._drop(client.client_id)
+
+    def _drop(self, client_id: int) -> None:
         with self._lock:
-            session = self.sessions.pop(client.client_id, None)
+            session = self.sessions.pop(client_id, None)
         if session is not None:
             session.stop()
 

@@ -74,6 +74,8 @@ class Session:
 
     # ----- lifecycle -----
     def start(self) -> None:
+        if self._stop.is_set():
+            return  # stopped before it started (a tab closed during set-up): no thread at all
         self._loop_thread = threading.Thread(target=self._run, name="vbic-session", daemon=True)
         self._loop_thread.start()
 
