@@ -38,5 +38,9 @@ class DivergenceError(VbicError):
         super().__init__(f"simulation diverged at t = {t:.3f} s: {cause}")
 
 
+class SingularInertiaError(VbicError):
+    """The closed loop's effective inertia (e.g. M_e + M_o Q of the exact eq. 8) is singular here."""
+
+
 class UsageError(VbicError):
     """A command-line flag or value is wrong."""

@@ -12,6 +12,11 @@ without touching the task dynamics. Collecting terms (J̄ᵀ = Λ J M⁻¹):
     τ = g + τ₀ + Jᵀ [ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)) − F_ext ]
 
 which is what ``control_torque`` evaluates (one 2-vector through Jᵀ).
+
+``[virtual] injection = "literal"`` reads eq. 10 as printed, τ_o = Jᵀ F_o: then
+the end-point obeys M_e Ẍ + B_e dẊ + K_e dX = F_ext + M_e Λ⁻¹ F_o (a posture-
+dependent weight instead of eq. 9); ``task_law.general_acceleration`` with
+A = Λ gives that Ẍ, and the same torque formula realizes it.
 """
 
 from __future__ import annotations
@@ -21,10 +26,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ..mat2 import Mat2, Vec2, inv
-from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
+from ..scenario.sensor import Seen
 from .robot import TaskDynamics
-from .task_law import TaskAcceleration, task_acceleration
+from .task_law import TaskAcceleration, general_acceleration, task_acceleration
 
 # Damped inverse when λ_min/λ_max of Λ⁻¹ = J M⁻¹ Jᵀ drops below this (σ_min/σ_max of J ≈ 3e-3).
 SINGULAR_RATIO = 1e-5
@@ -60,7 +65,7 @@ def control_torque(
     v: np.ndarray,
     x_desired: Vec2,
     q_rest: np.ndarray,
-    obj_measured: ObjectState,
+    obj_measured: Seen,
     params: ControlParams,
     f_ext: Vec2,
 ) -> ControlOutput:
@@ -68,8 +73,11 @@ def control_torque(
 
     x_desired: X_d, world, m; q_rest: θ₀ for the null-space stiffness; f_ext: F_ext, N.
     """
-    task = task_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext)
     lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
+    if params.plain or params.virtual.injection == "eq9":
+        task = task_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext)
+    else:  # eq. 10 literal: τ_o = Jᵀ F_o
+        task = general_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext, lam)
     nullspace = params.nullspace
     tau0 = None
     if nullspace.active:

@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ..mat2 import ZERO22, Mat2, Vec2
+import numpy as np
+
+from ..mat2 import ZERO22, Mat2, Vec2, flat
 from ..scenario.params import ControlParams
 
 
@@ -47,12 +49,15 @@ def virtual_contact(x_ee: Vec2, x_obj: Vec2, params: ControlParams) -> VirtualCo
 
 
 def adaptive_impedance(depth: float, params: ControlParams) -> tuple[Mat2, Mat2, Mat2]:
-    """Eqs. 21-23 per axis i (T = I) for an object ``depth`` = |dX_o| inside the surface:
+    """Eqs. 21-23 per eigen-direction i for an object ``depth`` = |dX_o| inside the surface:
 
         M̃_o = |dX_o| / r · M_max,  B̃_o = 2 ω_n ζ (M̃_e + M̃_o) − B̃_e,  K̃_o = ω_n² (M̃_e + M̃_o) − K̃_e
 
-    each then multiplied by R(φ), like the constant impedance.
+    then M_o = Tᵀ M̃_o T … (eqs. 18-20), each multiplied by R(φ) like the constant impedance.
+    With T = I (diagonal M_e, B_e, K_e) the tilde values are the diagonals.
     """
+    if params.eigvecs is not None:
+        return _adaptive_in_eigenbasis(depth, params)
     gains, r = params.virtual.adaptive, params.virtual.r
     me, be, ke, rot = params.me, params.be, params.ke, params.rot
     m0 = depth / r * gains.m_max[0]
@@ -64,3 +69,17 @@ def adaptive_impedance(depth: float, params: ControlParams) -> tuple[Mat2, Mat2,
     k1 = w1 * w1 * (me[3] + m1) - ke[3]
     scaled = lambda p, q: (rot[0] * p, rot[1] * q, rot[2] * p, rot[3] * q)  # R(φ) · diag(p, q)
     return scaled(m0, m1), scaled(b0, b1), scaled(k0, k1)
+
+
+def _adaptive_in_eigenbasis(depth: float, params: ControlParams) -> tuple[Mat2, Mat2, Mat2]:
+    """Eqs. 15-23 with T ≠ I: M̃_e = diag(T M_e Tᵀ) …, the virtual matrices Tᵀ M̃_o T …, then R(φ)."""
+    gains, r = params.virtual.adaptive, params.virtual.r
+    t = np.array(params.eigvecs).reshape(2, 2)
+    rot = np.array(params.rot).reshape(2, 2)
+    tilde = lambda m: np.diag(t @ m @ t.T)
+    m_e, b_e, k_e = tilde(params.endpoint.M), tilde(params.endpoint.B), tilde(params.endpoint.K)
+    m_o = depth / r * gains.m_max
+    b_o = 2.0 * gains.omega_n * gains.zeta * (m_e + m_o) - b_e
+    k_o = gains.omega_n**2 * (m_e + m_o) - k_e
+    back = lambda d: flat(rot @ t.T @ np.diag(d) @ t)
+    return back(m_o), back(b_o), back(k_o)

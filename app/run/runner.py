@@ -1,6 +1,7 @@
 """Headless runs of a preset's cases, and the CSV of DESIGN §5.
 
-Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn
+Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
+then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw)
 (SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 from ..physics.robot import Robot
 from ..scenario.preset import Preset
+from ..scenario.vision import build_sensor
 from .simulation import Simulation
 
 BASE_COLUMNS = (
@@ -37,11 +39,12 @@ BASE_COLUMNS = (
     "ko_y",
     "inside",
 )
+EXTRA_COLUMNS = ("xo_meas", "yo_meas")  # after q1..qn (DESIGN §6 extensions)
 
 
 @dataclass(frozen=True)
 class RunResult:
-    """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn).
+    """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn + EXTRA_COLUMNS).
 
     near_singular_steps: steps on which the damped inverse was used.
     """
@@ -58,7 +61,9 @@ class RunResult:
 def make_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
     robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
     x0_world = np.array(robot.tip_position(case.q0))
-    return Simulation(robot, case.params, case.obj.build(x0_world), dt=case.dt, q0=case.q0)
+    return Simulation(
+        robot, case.params, case.obj.build(x0_world), dt=case.dt, q0=case.q0, sensor=build_sensor(case.sensor, case.dt)
+    )
 
 
 def run_case(
@@ -71,7 +76,8 @@ def run_case(
     sim = make_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
     nq = sim.robot.nq
-    data = np.empty((n_steps + 1, len(BASE_COLUMNS) + nq))
+    data = np.empty((n_steps + 1, len(BASE_COLUMNS) + nq + len(EXTRA_COLUMNS)))
+    q_end = len(BASE_COLUMNS) + nq
     for k in range(n_steps + 1):
         s = sim.step()
         row = data[k]
@@ -79,10 +85,11 @@ def run_case(
         row[1:3], row[3:5], row[5:7], row[7:9] = s.x_ee_world, s.x_obj_world, s.x_ideal_world, s.f_virtual
         row[9:11], row[11:13], row[13:15] = s.mo_diag, s.bo_diag, s.ko_diag
         row[15] = s.inside
-        row[16:] = s.q
+        row[16:q_end] = s.q
+        row[q_end : q_end + 2] = s.x_obj_seen_world
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
-    columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq))
+    columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq)) + EXTRA_COLUMNS
     return RunResult(case.label, columns, data, sim.near_singular_steps)
 
 
@@ -92,9 +99,9 @@ def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: 
         with open(target, "w", newline="") as f:
             return write_csv(f, results, every)
     results = list(results)
-    n_q = max(len(r.columns) for r in results) - len(BASE_COLUMNS)
+    n_q = max(len(r.columns) for r in results) - len(BASE_COLUMNS) - len(EXTRA_COLUMNS)
     writer = csv.writer(target)
-    writer.writerow(("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q)))
+    writer.writerow(("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q)) + EXTRA_COLUMNS)
     inside_col = len(BASE_COLUMNS) - 1
     rows = 0
     for case_index, result in enumerate(results):

@@ -3,6 +3,9 @@
 ``Simulation`` owns the mutable state; everything it calls is a pure function
 (``control_torque``, ``plant_step``, ``ideal_step``) or a motion/sensor object.
 Callers may swap ``params`` or ``motion`` between steps (the web app's sliders).
+
+X_v is eq. 9 against the *true* object (the designed impedance with a perfect
+sensor), so e = X − X_v shows what a camera (``[sensor]``) does to the law.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..exceptions import DivergenceError
+from ..exceptions import DivergenceError, SingularInertiaError
 from ..mat2 import ZERO2, Vec2, diag
 from ..physics.controller import control_torque
 from ..physics.ideal import TaskState, ideal_step
@@ -20,7 +23,7 @@ from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
 from ..scenario.objects import Motion
 from ..scenario.params import ControlParams
-from ..scenario.sensor import ObjectSensor, PerfectSensor
+from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from .analysis import readout
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
@@ -35,6 +38,7 @@ class StepSample(NamedTuple):
     f_virtual: F_o, N; inside: object in the sphere; q: θ, rad (n,)
     mo_diag, bo_diag, ko_diag: diagonal of the virtual impedance in force (0 outside)
     near_singular: the damped inverse was used
+    x_obj_seen_world: X_o as the controller saw it (the sensor's measurement), m
     """
 
     t: float
@@ -48,6 +52,7 @@ class StepSample(NamedTuple):
     bo_diag: Vec2
     ko_diag: Vec2
     near_singular: bool
+    x_obj_seen_world: Vec2
 
 
 class Simulation:
@@ -93,11 +98,17 @@ class Simulation:
         """One control period: measure, control, integrate the arm and X_v."""
         params, dt, x_d = self.params, self.dt, self.x_desired_world
         obj_true = self.motion.state(self.t)
-        obj_seen = self.sensor.measure(obj_true, self.t)
         q, v = self.joints
         dyn = self.robot.task_dynamics(q, v)
         self._check(dyn.xd_ee_world, v)
-        out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
+        obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xd_ee_world)
+        try:
+            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
+            ideal = ideal_step(self.ideal, x_d, obj_true, params, dt, self.substeps)
+        except SingularInertiaError as err:
+            t = self.t
+            self.reset()
+            raise DivergenceError(t, str(err)) from None
         tau_ext = None if self.f_ext == ZERO2 else np.dot(self.f_ext, dyn.jac)
         contact = out.task.contact
         sample = StepSample(
@@ -112,9 +123,10 @@ class Simulation:
             diag(contact.B),
             diag(contact.K),
             out.near_singular,
+            seen_position(obj_seen, dyn.x_ee_world),
         )
         self.joints = plant_step(self.robot, self.joints, out.tau, dt, self.substeps, tau_ext)
-        self.ideal = ideal_step(self.ideal, x_d, obj_seen, params, dt, self.substeps)
+        self.ideal = ideal
         self.near_singular_steps += out.near_singular
         self.steps += 1
         self.t = self.steps * dt

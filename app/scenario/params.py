@@ -15,6 +15,9 @@ import numpy as np
 from ..exceptions import ParameterError
 from ..mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
 
+KINEMATICS = ("constant_a", "exact")
+INJECTIONS = ("eq9", "literal")
+
 
 @dataclass(frozen=True)
 class EndpointImpedance:
@@ -54,6 +57,9 @@ class VirtualImpedance:
     M, B, K: M_o, kg; B_o, N s/m; K_o, N/m (2, 2), before rotation
     phi_deg: φ, the force is R(φ) (M_o dẌ_o + B_o dẊ_o + K_o dX_o), degrees (Fig. 5)
     adaptive: eqs. 21-23 replace M, B, K when set
+    kinematics: "constant_a" (eq. 14's assumption: dẊ_o = Ẋ_o − Ẋ, dẌ_o = Ẍ_o − Ẍ) or
+                "exact" (eq. 8 with a's own derivatives, ``physics.eq8``)
+    injection:  "eq9" (τ_o = Jᵀ M_x M_e⁻¹ F_o, so that eq. 9 holds) or "literal" (τ_o = Jᵀ F_o, eq. 10 as printed)
     """
 
     r: float
@@ -62,6 +68,8 @@ class VirtualImpedance:
     K: np.ndarray
     phi_deg: float = 0.0
     adaptive: AdaptiveGains | None = None
+    kinematics: str = "constant_a"
+    injection: str = "eq9"
 
     @property
     def rotation(self) -> np.ndarray:
@@ -107,9 +115,16 @@ class ControlParams:
     ke: Mat2 = field(init=False, repr=False, compare=False)
     me_inv: Mat2 = field(init=False, repr=False, compare=False)
     m_total_inv: Mat2 = field(init=False, repr=False, compare=False)
+    # True for the default reading (constant a, eq. 9 injection): the law's lean path.
+    plain: bool = field(init=False, repr=False, compare=False)
+    # Adaptive mode, eqs. 15-20: T (rows = the common eigenvectors of M_e, B_e, K_e), None when T = I.
+    eigvecs: Mat2 | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check(self.endpoint, self.virtual, self.nullspace)
+        object.__setattr__(self, "plain", self.virtual.kinematics == "constant_a" and self.virtual.injection == "eq9")
+        t = None if self.virtual.adaptive is None else common_eigenvectors(self.endpoint)
+        object.__setattr__(self, "eigvecs", None if t is None or np.allclose(t, np.eye(2)) else flat(t))
         rot = self.virtual.rotation
         cache = {
             "rot": rot,
@@ -150,16 +165,11 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         gains = virtual.adaptive
         if np.any(gains.m_max < 0) or np.any(gains.omega_n <= 0) or np.any(gains.zeta < 0):
             raise ParameterError("virtual.adaptive", "need M_max >= 0, omega_n > 0, zeta >= 0")
-        if (
-            not np.allclose(endpoint.M, np.diag(np.diag(endpoint.M)))
-            or not np.allclose(endpoint.B, np.diag(np.diag(endpoint.B)))
-            or not np.allclose(endpoint.K, np.diag(np.diag(endpoint.K)))
-        ):
-            raise ParameterError("virtual.adaptive", "eqs. 21-23 here need diagonal M_e, B_e, K_e (T = I)")
-        # M_o runs from 0 (surface) to diag(M_max) (centre); the symmetric part's smallest eigenvalue is
+        t = common_eigenvectors(endpoint)  # eqs. 15-17; ParameterError when there are none
+        # M_o runs from 0 (surface) to Tᵀ diag(M_max) T (centre); the symmetric part's smallest eigenvalue is
         # concave along that segment, so both ends positive means M_e + R(φ) M_o stays invertible.
         rot = rotation(math.radians(virtual.phi_deg))
-        if sym_eigs(endpoint.M + rot @ np.diag(gains.m_max))[0] <= 1e-9:
+        if sym_eigs(endpoint.M + rot @ t.T @ np.diag(gains.m_max) @ t)[0] <= 1e-9:
             raise ParameterError(
                 "virtual.adaptive.M_max", "M_e + R(phi) diag(M_max) must be positive definite (eq. 14 total inertia)"
             )
@@ -167,9 +177,43 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         m_total = endpoint.M + rotation(math.radians(virtual.phi_deg)) @ virtual.M
         if sym_eigs(m_total)[0] <= 1e-9:
             raise ParameterError("virtual.M", "M_e + R(phi) M_o must be positive definite (eq. 14 total inertia)")
+    if virtual.kinematics not in KINEMATICS:
+        raise ParameterError("virtual.kinematics", f"'{virtual.kinematics}' is not one of {', '.join(KINEMATICS)}")
+    if virtual.injection not in INJECTIONS:
+        raise ParameterError("virtual.injection", f"'{virtual.injection}' is not one of {', '.join(INJECTIONS)}")
     if (
         nullspace.damping < 0
         or nullspace.stiffness < 0
         or not (math.isfinite(nullspace.damping) and math.isfinite(nullspace.stiffness))
     ):
         raise ParameterError("nullspace", "damping and stiffness must be finite and >= 0")
+
+
+def common_eigenvectors(endpoint: EndpointImpedance) -> np.ndarray:
+    """T of eqs. 15-17: M_e = Tᵀ M̃_e T, B_e = Tᵀ B̃_e T, K_e = Tᵀ K̃_e T with M̃_e, B̃_e, K̃_e diagonal.
+
+    T is orthogonal, its rows the common eigenvectors, ordered and signed so that T = I
+    for diagonal matrices (row i is the eigenvector nearest axis i, T_ii > 0). Symmetric
+    matrices share eigenvectors iff they commute; ParameterError when they do not.
+    """
+    mats = (("endpoint.M", endpoint.M), ("endpoint.B", endpoint.B), ("endpoint.K", endpoint.K))
+    for key, m in mats:
+        if not np.allclose(m, m.T, rtol=1e-9, atol=1e-12 * max(1.0, float(np.max(np.abs(m))))):
+            raise ParameterError(key, "eqs. 15-17 (adaptive mode) need symmetric M_e, B_e, K_e")
+    scale = [max(float(np.max(np.abs(m))), 1e-300) for _, m in mats]
+    for (ka, a), sa in zip(mats, scale):
+        for (kb, b), sb in zip(mats, scale):
+            if np.max(np.abs(a @ b - b @ a)) > 1e-9 * sa * sb:
+                raise ParameterError(
+                    f"{ka}, {kb}",
+                    "M_e, B_e, K_e have no common eigenvectors (eqs. 15-17 need "
+                    "M_e = T^T M~ T, B_e = T^T B~ T, K_e = T^T K~ T); they must commute",
+                )
+    # A generic combination separates any eigenvalue pair that one of the matrices separates.
+    combo = sum(m / s * w for (_, m), s, w in zip(mats, scale, (1.0, 0.7316, 0.4142)))
+    _, vecs = np.linalg.eigh(0.5 * (combo + combo.T))
+    t = vecs.T  # rows: eigenvectors
+    if abs(t[0, 0]) < abs(t[1, 0]):
+        t = t[::-1]
+    t = t * np.where(np.diag(t) < 0.0, -1.0, 1.0)[:, None]
+    return t

@@ -19,9 +19,10 @@ import numpy as np
 
 from ..exceptions import ParameterError, PresetError
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
-from .params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .resources import default_posture, preset_names, presets_dir, robot_names
 from .schema import Table
+from .vision import ESTIMATORS, MEASURES, SensorSpec
 
 MOTIONS = ("step", "oscillate", "path")
 
@@ -74,6 +75,7 @@ class Preset:
     params: ControlParams
     obj: ObjectSpec
     label: str = ""
+    sensor: SensorSpec = SensorSpec()
 
 
 @dataclass(frozen=True)
@@ -161,8 +163,9 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     dt = top.take_float("dt", 0.001, lo=1e-5, hi=0.02)
     params = _control(top, source)
     obj = _object(top.take_table("object", required=True))
+    sensor = _sensor(top.take_table("sensor"))
     top.finish()
-    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title)
+    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title, sensor)
 
 
 def _control(top: Table, source: str) -> ControlParams:
@@ -184,6 +187,8 @@ def _control(top: Table, source: str) -> ControlParams:
         *(vt.take_matrix(k) if required else vt.take_matrix(k, zero) for k in ("M", "B", "K")),
         phi_deg=vt.take_float("phi_deg", 0.0, lo=-360.0, hi=360.0),
         adaptive=adaptive,
+        kinematics=vt.take_str("kinematics", "constant_a", choices=KINEMATICS),
+        injection=vt.take_str("injection", "eq9", choices=INJECTIONS),
     )
     vt.finish()
     ns = top.take_table("nullspace") or Table({}, source, "nullspace")
@@ -195,6 +200,28 @@ def _control(top: Table, source: str) -> ControlParams:
         return ControlParams(endpoint, virtual, nullspace)
     except ParameterError as err:
         raise PresetError(source, err.key, err.problem) from None
+
+
+def _sensor(table: Table | None) -> SensorSpec:
+    """The ``[sensor]`` table (DESIGN §6); absent: the perfect sensor of the paper's simulation."""
+    if table is None:
+        return SensorSpec()
+    rate = table.take_float("rate", None, lo=0.0, hi=1e6, lo_open=True) if table.has("rate") else None
+    seed = table.take_float("seed", 0.0, lo=0.0, hi=2.0**63)
+    if seed != int(seed):
+        table.fail("seed", f"expected a whole number, got {seed:g}")
+    spec = SensorSpec(
+        rate=rate,
+        latency=table.take_float("latency", 0.0, lo=0.0, hi=10.0),
+        noise=table.take_float("noise", 0.0, lo=0.0, hi=1.0),
+        seed=int(seed),
+        dropout=table.take_float("dropout", 0.0, lo=0.0, hi=0.99),
+        estimator=table.take_str("estimator", "true", choices=ESTIMATORS),
+        cutoff=table.take_float("cutoff", 20.0, lo=0.0, hi=1e5, lo_open=True),
+        measures=table.take_str("measures", "object", choices=MEASURES),
+    )
+    table.finish()
+    return spec
 
 
 def _object(ob: Table) -> ObjectSpec:

@@ -2,20 +2,39 @@
 
 The paper measures the LED with a PSD camera (Sec. V, ±3 mm error); its
 conclusion worries about video-rate sampling and delay. A sensor maps the true
-``ObjectState`` at time t to the measured one. ``PerfectSensor`` is the
-paper's simulation (Sec. IV); a vision model (frame rate, latency, noise)
-implements the same ``measure``.
+``ObjectState`` at time t (and the end-point's own state, for a camera that
+sees X_r) to what the controller sees. ``PerfectSensor`` is the paper's
+simulation (Sec. IV); ``vision.VisionSensor`` adds frame rate, latency, noise,
+dropout and derivative estimators (the ``[sensor]`` preset table).
+
+What the controller sees is either an ``ObjectState`` (world frame: the law
+forms X_r = X_o − X, dẊ_o, dẌ_o with the arm's current Ẋ, Ẍ, DESIGN §2), or a
+``RelativeState``: X_r, Ẋ_r, Ẍ_r as a camera looking at X_r delivered them
+(delayed, estimated), which the law uses as they are — so the camera's delay
+enters the loop.
 """
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
+from ..mat2 import Vec2
 from .objects import ObjectState
 
 
+class RelativeState(NamedTuple):
+    """X_r = X_o − X (m), Ẋ_r (m/s), Ẍ_r (m/s²) as measured by a camera that sees X_r."""
+
+    x_r: Vec2
+    xd_r: Vec2
+    xdd_r: Vec2
+
+
+Seen = ObjectState | RelativeState
+
+
 class ObjectSensor(Protocol):
-    def measure(self, true_state: ObjectState, t: float) -> ObjectState: ...
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen: ...
 
     def reset(self) -> None: ...
 
@@ -23,8 +42,15 @@ class ObjectSensor(Protocol):
 class PerfectSensor:
     """Measures exactly what is there, with no delay."""
 
-    def measure(self, true_state: ObjectState, t: float) -> ObjectState:
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
         return true_state
 
     def reset(self) -> None:
         pass
+
+
+def seen_position(seen: Seen, x_ee: Vec2) -> Vec2:
+    """Where the controller believes the object is, world frame, m (the CSV's xo_meas, yo_meas)."""
+    if seen.__class__ is RelativeState:
+        return (x_ee[0] + seen.x_r[0], x_ee[1] + seen.x_r[1])
+    return seen.position

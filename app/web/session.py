@@ -21,6 +21,7 @@ from ..run.simulation import Simulation, StepSample
 from ..scenario import preset as preset_io
 from ..scenario.objects import DraggedObject, StepMotion
 from ..scenario.preset import Preset, PresetFile
+from ..scenario.vision import build_sensor
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
 from .motion_modes import Oscillation, make_motion
@@ -95,7 +96,14 @@ class Session:
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
             self.robot = Robot(self.case.robot)
-        self.sim = Simulation(self.robot, self.case.params, StepMotion((0.0, 0.0)), dt=self.case.dt, q0=self.case.q0)
+        self.sim = Simulation(
+            self.robot,
+            self.case.params,
+            StepMotion((0.0, 0.0)),
+            dt=self.case.dt,
+            q0=self.case.q0,
+            sensor=build_sensor(self.case.sensor, self.case.dt),
+        )
         self.motion_mode = "drag" if draggable else self.case.obj.motion
         x0 = self.sim.x0_world
         self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)

@@ -1,0 +1,82 @@
+"""How Ẋ_o, Ẍ_o reach the law when only measured positions arrive (``[sensor] estimator``).
+
+Each estimator is fed the received frames (exposure instant t_k, measured
+position p_k), in order, and answers the velocity and acceleration estimates
+at t_k. Both work per axis on ``mat2.Vec2`` floats.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..mat2 import ZERO2, Vec2
+
+
+class DifferenceEstimator:
+    """Backward differences of the received frames, h_k = t_k − t_{k−1}:
+
+        v_k = (p_k − p_{k−1}) / h_k  ≈ Ẋ(t_k − h/2)      a_k = (v_k − v_{k−1}) / h_k  ≈ Ẍ(t_k − h)
+
+    Zero until two (resp. three) frames have arrived. Noise of half-width n is
+    amplified to ~n/h in v and ~n/h² in a: the reason for ``FilterEstimator``.
+    """
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._t: float | None = None
+        self._p: Vec2 = ZERO2
+        self._v: Vec2 | None = None
+
+    def update(self, t: float, p: Vec2) -> tuple[Vec2, Vec2]:
+        if self._t is None or t <= self._t:
+            self._t, self._p = t, p
+            return ZERO2, ZERO2
+        h = t - self._t
+        v = ((p[0] - self._p[0]) / h, (p[1] - self._p[1]) / h)
+        a = ZERO2 if self._v is None else ((v[0] - self._v[0]) / h, (v[1] - self._v[1]) / h)
+        self._t, self._p, self._v = t, p, v
+        return v, a
+
+
+class FilterEstimator:
+    """A critically damped second-order state-variable filter, ω = 2π·cutoff, per axis:
+
+        p̂'' = ω² (p − p̂) − 2ω p̂'        Ẋ ≈ p̂',   Ẍ ≈ p̂''
+
+    i.e. p̂ = H(s) p, Ẋ ≈ s H(s) p, Ẍ ≈ s² H(s) p with H(s) = ω² / (s + ω)².
+    Between frames the input is the straight line from the previous position to
+    the new one (known when the new frame arrives), and the state is advanced
+    exactly: with slope g = (p_k − p_{k−1}) / h, e = p̂ − p, the shifted state
+    (e + 2g/ω, p̂' − g) obeys the unforced filter, whose flow over h is
+    e^{−ωh} [[1 + ωh, h], [−ω²h, 1 − ωh]]. The first frame starts the filter at rest on it.
+    """
+
+    def __init__(self, cutoff_hz: float) -> None:
+        self.omega = 2.0 * math.pi * cutoff_hz
+        self.reset()
+
+    def reset(self) -> None:
+        self._t: float | None = None
+        self._p: Vec2 = ZERO2  # the previous frame's position
+        self._ph: list[float] = [0.0, 0.0]  # p̂
+        self._vh: list[float] = [0.0, 0.0]  # p̂'
+
+    def update(self, t: float, p: Vec2) -> tuple[Vec2, Vec2]:
+        w = self.omega
+        if self._t is None or t <= self._t:
+            self._t, self._p, self._ph, self._vh = t, p, [p[0], p[1]], [0.0, 0.0]
+            return ZERO2, ZERO2
+        h = t - self._t
+        decay = math.exp(-w * h)
+        acc = [0.0, 0.0]
+        for i in range(2):
+            g = (p[i] - self._p[i]) / h
+            e, v = self._ph[i] - self._p[i] + 2.0 * g / w, self._vh[i] - g
+            e, v = decay * ((1.0 + w * h) * e + h * v), decay * (-w * w * h * e + (1.0 - w * h) * v)
+            e, v = e - 2.0 * g / w, v + g
+            self._ph[i], self._vh[i] = p[i] + e, v
+            acc[i] = -w * w * e - 2.0 * w * v
+        self._t, self._p = t, p
+        return (self._vh[0], self._vh[1]), (acc[0], acc[1])

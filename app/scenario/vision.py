@@ -1,0 +1,156 @@
+"""A vision sensor in the loop: the paper's PSD camera (Sec. V) and its conclusion's worries.
+
+A frame is exposed at k / rate and reaches the controller ``latency`` later;
+between frames the last one is held. Exposures and arrivals are read on the
+control clock: a frame is taken at the first control step at or after its
+instant and used from the first step at or after its arrival (so a latency
+is a pure delay of whole control periods). Each frame's position carries a
+uniform error in [−noise, noise] per axis (reproducible per ``seed``); a frame
+is lost with probability ``dropout`` (the last one is held; the first is
+never lost). Until the first frame arrives the controller sees the first
+frame (the object as it was at t = 0).
+
+``estimator`` says how Ẋ_o, Ẍ_o reach the law: "true" — the exact velocity
+and acceleration at the exposure instant (delayed with the position);
+"difference", "filter" — estimated from the received positions alone
+(``estimators``).
+
+``measures`` = "object": the camera sees X_o (the arm's own Ẋ, Ẍ close eq. 8's
+loop at the control instant, DESIGN §2). "relative": it sees X_r = X_o − X, so
+X_r, Ẋ_r, Ẍ_r reach the law delayed (``RelativeState``) and the delay acts on
+the arm's own motion: for a fixed object, eq. 9 becomes
+M_e Ẍ + B_e Ẋ + K_e dX = −(M_o s² + B_o s + K_o) X e^{−sτ}. With "true", Ẍ_r at
+the exposure instant uses the arm's mean acceleration over the control step
+that followed it; a frame used at its own exposure step closes the loop as
+the "object" camera does (nothing has happened yet to delay).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mat2 import Vec2
+from .estimators import DifferenceEstimator, FilterEstimator
+from .objects import ObjectState
+from .sensor import ObjectSensor, PerfectSensor, RelativeState, Seen
+
+ESTIMATORS = ("true", "difference", "filter")
+MEASURES = ("object", "relative")
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """The ``[sensor]`` table (DESIGN §6).
+
+    rate:      frames per second, Hz; None = a frame every control step
+    latency:   exposure → controller, s
+    noise:     half-width of the uniform position error per axis, m (the paper's PSD camera: 0.003)
+    seed:      the noise and dropout are reproducible per seed
+    dropout:   probability that a frame is lost, in [0, 1)
+    estimator: "true" | "difference" | "filter" (how Ẋ_o, Ẍ_o are obtained)
+    cutoff:    the filter's corner frequency, Hz
+    measures:  "object" (sees X_o) | "relative" (sees X_r = X_o − X)
+    """
+
+    rate: float | None = None
+    latency: float = 0.0
+    noise: float = 0.0
+    seed: int = 0
+    dropout: float = 0.0
+    estimator: str = "true"
+    cutoff: float = 20.0
+    measures: str = "object"
+
+    @property
+    def perfect(self) -> bool:
+        """Every step, no delay, no noise, no loss, true derivatives of X_o: the paper's simulation."""
+        return (
+            self.rate is None
+            and self.latency == 0.0
+            and self.noise == 0.0
+            and self.dropout == 0.0
+            and self.estimator == "true"
+            and self.measures == "object"
+        )
+
+
+def build_sensor(spec: SensorSpec, dt: float) -> ObjectSensor:
+    """The sensor for a simulation with control period ``dt`` (PerfectSensor when nothing is imperfect)."""
+    return PerfectSensor() if spec.perfect else VisionSensor(spec, dt)
+
+
+class VisionSensor:
+    """Frames of X_o (or X_r) at ``rate``, ``latency`` late, noisy, lossy; see the module doc."""
+
+    def __init__(self, spec: SensorSpec, dt: float) -> None:
+        self.spec, self.dt = spec, dt
+        self._eps = 1e-6 * dt
+        self._relative = spec.measures == "relative"
+        self._estimator = {
+            "difference": DifferenceEstimator,
+            "filter": lambda: FilterEstimator(spec.cutoff),
+            "true": lambda: None,
+        }[spec.estimator]()
+        self.reset()
+
+    def reset(self) -> None:
+        self._rng = np.random.default_rng(self.spec.seed)
+        self._queue: deque[list] = deque()  # frames in flight: [arrival, exposure, p, v, a]
+        self._k = 0  # index of the next frame (rate set)
+        self._frame: list | None = None  # the newest received frame
+        self._derivs: tuple[Vec2, Vec2] | None = None  # estimator output for it
+        self._pending: tuple[list, Vec2] | None = None  # relative "true": (frame, Ẋ at exposure)
+        if self._estimator is not None:
+            self._estimator.reset()
+
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
+        if self._pending is not None:  # Ẍ_r(t_e) = Ẍ_o(t_e) − Ẍ(t_e), Ẍ(t_e) = (Ẋ(t_e + dt) − Ẋ(t_e)) / dt
+            frame, xd_then = self._pending
+            ao = frame[4]
+            frame[4] = (ao[0] - (xd_ee[0] - xd_then[0]) / self.dt, ao[1] - (xd_ee[1] - xd_then[1]) / self.dt)
+            self._pending = None
+        rate = self.spec.rate
+        if rate is None or t >= self._k / rate - self._eps:
+            self._expose(true_state, t, x_ee, xd_ee)
+            if rate is not None:
+                self._k = math.floor(t * rate + 1e-6) + 1
+        queue = self._queue
+        while queue and t >= queue[0][0] - self._eps:
+            self._receive(queue.popleft())
+        if self._frame is None:  # nothing has arrived yet: the first frame, as it was at t = 0
+            self._frame, self._derivs = queue[0], None
+        return self._output(true_state, t, x_ee, xd_ee)
+
+    def _expose(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> None:
+        (px, py), (vx, vy) = true_state.position, true_state.velocity
+        if self._relative:
+            px, py, vx, vy = px - x_ee[0], py - x_ee[1], vx - xd_ee[0], vy - xd_ee[1]
+        noise = self.spec.noise
+        if noise:
+            ex, ey = self._rng.uniform(-noise, noise, 2).tolist()
+            px, py = px + ex, py + ey
+        lost = self.spec.dropout and self._rng.random() < self.spec.dropout and (self._queue or self._frame)
+        if lost:
+            return
+        frame = [t + self.spec.latency, t, (px, py), (vx, vy), true_state.acceleration]
+        if self._relative and self._estimator is None:
+            self._pending = (frame, xd_ee)
+        self._queue.append(frame)
+
+    def _receive(self, frame: list) -> None:
+        self._frame = frame
+        self._derivs = None if self._estimator is None else self._estimator.update(frame[1], frame[2])
+
+    def _output(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
+        _, exposure, p, v, a = self._frame
+        if self._estimator is not None:
+            v, a = self._derivs or ((0.0, 0.0), (0.0, 0.0))
+        elif self._relative and t - exposure < self._eps:  # used at its own exposure: close the loop now
+            return ObjectState((x_ee[0] + p[0], x_ee[1] + p[1]), (xd_ee[0] + v[0], xd_ee[1] + v[1]), a)
+        if self._relative:
+            return RelativeState(p, v, a)
+        return ObjectState(p, v, a)
