@@ -21,7 +21,14 @@ def analysis_markdown(params: ControlParams, dt: float, depth: float, obj_from_x
 
 
 def status_markdown(
-    t: float, playing: bool, speed: float, rtf: float, inside: bool, error: str | None, near_singular: bool = False
+    t: float,
+    playing: bool,
+    speed: float,
+    rtf: float,
+    inside: bool,
+    error: str | None,
+    near_singular: bool = False,
+    server_notice: str | None = None,
 ) -> str:
     state = f"playing at {speed:.1f}x" if playing else "paused"
     lines = [
@@ -32,4 +39,6 @@ def status_markdown(
         lines.append("⚠ near a singular posture: damped inverse in use, eq. 9 only approximate")
     if error:
         lines.append(f"**Paused:** {error}")
+    if server_notice:
+        lines.append(f"⚠ {server_notice}")
     return "  \n".join(lines)

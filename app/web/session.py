@@ -10,6 +10,7 @@ from __future__ import annotations
 import queue
 import threading
 import time
+from concurrent.futures import Future
 from contextlib import contextmanager
 
 import numpy as np
@@ -24,16 +25,18 @@ from ..scenario.preset import Preset, PresetFile
 from ..scenario.vision import build_sensor
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
+from .figure_pool import POOL
 from .motion_modes import Oscillation, make_motion
 from .pacing import Pacing
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
-from .reproduce import FigureRun, run_figure, show_figure
+from .reproduce import FigureRun, show_figure
 from .scene import SceneFrame, build_scene, draw
+from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera
 
-FRAME_HZ = 30.0
-PLOT_EVERY_FRAMES = 3  # plots at 10 Hz
+PLOT_HZ = 10.0  # live plots refreshed per second (5 when the server is busy)
+STATUS_PERIOD, READOUT_PERIOD = 0.25, 0.5  # s between status / eq. 14 read-out refreshes
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
 
@@ -41,12 +44,22 @@ TRAIL_SECONDS = 3.0
 class Session:
     """A simulation bound to one View (a tab, or all tabs with ``--shared``)."""
 
-    def __init__(self, view: View, preset_name: str, preset_names: list[str], titles: list[str]) -> None:
+    def __init__(
+        self,
+        view: View,
+        preset_name: str,
+        preset_names: list[str],
+        titles: list[str],
+        scheduler: Scheduler | None = None,
+    ) -> None:
         self.view = view
         self.names, self.titles = preset_names, titles
         self.events: queue.SimpleQueue = queue.SimpleQueue()
         self._stop = threading.Event()
-        self._loop_thread: threading.Thread | None = None
+        self.scheduler = scheduler or SCHEDULER
+        self._gates = Gates()
+        self._changed = True  # something to draw since the last frame
+        self._figure_job: tuple[int, Future] | None = None  # (token, future) of a Reproduce in the pool
         self._writer: threading.Thread | None = None
         self.pacing = Pacing()
         self.history = History(int(HISTORY_SECONDS * HISTORY_HZ))
@@ -75,19 +88,21 @@ class Session:
 
     # ----- lifecycle -----
     def start(self) -> None:
+        """Hand the session to the scheduler (one thread ticks every session)."""
         if self._stop.is_set():
-            return  # stopped before it started (a tab closed during set-up): no thread at all
-        self._loop_thread = threading.Thread(target=self._run, name="vbic-session", daemon=True)
-        self._loop_thread.start()
+            return  # stopped before it started (a tab closed during set-up): never scheduled
+        self._last_tick = time.perf_counter()
+        self.scheduler.add(self)
 
     def stop(self, timeout: float = 2.0) -> None:
+        """No tick runs after this returns (nor any publishing)."""
         self._stop.set()
-        if self._loop_thread is not None and self._loop_thread is not threading.current_thread():
-            self._loop_thread.join(timeout)
+        self.scheduler.remove(self, timeout)
+        self._cancel_figure()
 
     @property
     def alive(self) -> bool:
-        return self._loop_thread is not None and self._loop_thread.is_alive()
+        return self.scheduler.has(self) and not self._stop.is_set()
 
     # ----- preset and parameters (loop thread) -----
     def _load_preset(self, name: str, draggable: bool = False, case_index: int = 0) -> None:
@@ -171,28 +186,27 @@ class Session:
         """Top-down camera on the arm (any thread: reads only values fixed at preset load)."""
         aim_camera(client, *self.camera_target)
 
-    # ----- the loop -----
-    def _run(self) -> None:
-        frame_period = 1.0 / FRAME_HZ
-        last = time.perf_counter()
-        frame = 0
-        while not self._stop.is_set():
-            start = time.perf_counter()
-            wall, last = start - last, start
-            try:
-                self._drain()
-                advanced = self._advance(min(wall, 0.5)) if self.pacing.playing else 0.0
-                if self.pacing.playing:
-                    self.pacing.measure(wall, advanced)
-                self._publish(frame)
-            except VbicError as err:  # a bad preset or input: say so, keep serving
-                self.view.notify("Error", str(err))
-            except Exception as err:  # a bug must not take the tab's loop down with it
-                self._set_playing(False)
-                self.error = f"internal error: {type(err).__name__}: {err}"
-                self.view.notify("Simulation paused", self.error)
-            frame += 1
-            self._stop.wait(max(0.0, frame_period - (time.perf_counter() - start)))
+    # ----- the loop (one tick per frame, on the scheduler's thread) -----
+    def tick(self, now: float) -> None:
+        """Drain the events, run the physics owed since the last tick, publish one frame."""
+        wall, self._last_tick = now - self._last_tick, now
+        if self._stop.is_set():  # stopped while it was being added: leave the schedule
+            self.scheduler.remove(self)
+            return
+        try:
+            self._drain()
+            if self._figure_job is not None:
+                self._poll_figure()
+            advanced = self._advance(min(wall, 0.5)) if self.pacing.playing else 0.0
+            if self.pacing.playing:
+                self.pacing.measure(wall, advanced)
+            self._publish(now)
+        except VbicError as err:  # a bad preset or input: say so, keep serving
+            self.view.notify("Error", str(err))
+        except Exception as err:  # a bug must not take the tab's loop down with it
+            self._set_playing(False)
+            self.error = f"internal error: {type(err).__name__}: {err}"
+            self.view.notify("Simulation paused", self.error)
 
     def _drain(self) -> None:
         while True:
@@ -204,6 +218,7 @@ class Session:
 
     def _handle(self, kind: str, payload: object) -> None:
         g = self.gui
+        self._changed = True
         if kind == "values":
             self._apply_values()
         elif kind == "preset":
@@ -246,9 +261,7 @@ class Session:
         elif kind == "reset_view" and payload is not None:
             self.aim(payload)
         elif kind == "reproduce":
-            threading.Thread(target=self._reproduce, args=(self.preset_file,), daemon=True).start()
-        elif kind == "figure_done":
-            self._show_figure(payload)
+            self._start_figure()
         elif kind == "download" and self.figure is not None:
             for client in [payload] if payload is not None else self.view.clients():
                 client.send_file_download(f"{self.preset_file.name}.csv", self.figure.csv_bytes)
@@ -273,6 +286,7 @@ class Session:
                     self.history.push(sample)
             if done:
                 self.last_sample = sample
+                self._changed = True
         except DivergenceError as err:
             self.error = str(err)
             self._set_playing(False)
@@ -302,24 +316,33 @@ class Session:
             gizmo_follows=self.motion_mode != "drag",
         )
 
-    def _publish(self, frame: int) -> None:
+    def _publish(self, now: float) -> None:
+        """One frame in one batch; only what changed (a paused, untouched session sends nothing but
+        its status); plots at PLOT_HZ, halved when the scheduler is stretching its frames."""
         if self._stop.is_set():  # the tab is closing: its handles are gone
             return
+        gates, load = self._gates, self.scheduler.load
+        changed, self._changed = self._changed, False
+        status_due = gates.due("status", now, STATUS_PERIOD)
+        if not changed and not status_due:
+            return
         scene_frame = self._frame()
+        plot_period = 1.0 / PLOT_HZ if load.frame_hz > 0.9 * FRAME_HZ else 2.0 / PLOT_HZ
         with self.view.atomic():
-            draw(self.scene, scene_frame)
-            if frame % PLOT_EVERY_FRAMES == 0:
-                self.gui.plots.publish(self.history)
-            if frame % 8 == 0:
+            if changed:
+                draw(self.scene, scene_frame)
+                if gates.due("plots", now, plot_period):
+                    self.gui.plots.publish(self.history)
+            if status_due:
                 self._update_status(scene_frame)
-            if frame % 15 == 0 and scene_frame.inside:
+            if scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
                 self._update_readout()
 
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
         near_singular = self.last_sample is not None and self.last_sample.near_singular
         self.gui.status.content = status_markdown(
-            self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular
+            self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
         )
 
     def _update_readout(self) -> None:
@@ -329,19 +352,44 @@ class Session:
         depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
         self.gui.readout.content = analysis_markdown(sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world))
 
-    # ----- reproduce figure (its own thread) -----
-    def _reproduce(self, presets: PresetFile) -> None:
+    # ----- reproduce figure (in the process pool) -----
+    def _start_figure(self) -> None:
+        """One figure per session at a time, run in the pool process (see figure_pool)."""
+        if self._figure_job is not None:
+            self.view.notify("Reproduce figure", "already running for this tab", color="yellow")
+            return
+        self._figure_job = POOL.submit(self.preset_file)
         g = self.gui
         g.reproduce.disabled = True
+        g.progress.value = 0.0
         g.progress.visible = True
+
+    def _poll_figure(self) -> None:
+        """Progress of this session's figure; show it when done (called every tick)."""
+        token, future = self._figure_job
+        g = self.gui
+        if not future.done():
+            value = round(100.0 * POOL.progress(token))
+            if value != g.progress.value:
+                g.progress.value = value
+            return
+        self._figure_job = None
+        POOL.forget(token)
+        g.reproduce.disabled = False
+        g.progress.visible = False
         try:
-            run = run_figure(presets, lambda f: setattr(g.progress, "value", 100.0 * f))
-            self.post("figure_done", run)
+            self._show_figure(future.result())
         except VbicError as err:
             self.view.notify("Reproduce figure failed", str(err))
-        finally:
-            g.reproduce.disabled = False
-            g.progress.visible = False
+        except Exception as err:  # the pool process died, or a bug in the figure: say so, keep serving
+            self.view.notify("Reproduce figure failed", f"{type(err).__name__}: {err}")
+
+    def _cancel_figure(self) -> None:
+        if self._figure_job is not None:
+            token, future = self._figure_job
+            future.cancel()  # a figure still queued never runs; a running one is left to finish, unread
+            POOL.forget(token)
+            self._figure_job = None
 
     def _show_figure(self, run: FigureRun) -> None:
         self.figure = run

@@ -1,0 +1,159 @@
+"""One thread ticks every live session, deadline-ordered: no thread per tab.
+
+A thread per tab made 20 tabs queue for the GIL around short Pinocchio calls (the
+convoy effect): the process burnt 1.2 cores while every simulation ran at under half
+of real time. Here one thread takes the session whose next frame is due soonest,
+ticks it (drain its events, advance its physics by the wall time it is owed, publish
+one frame), and gives it its next deadline one frame period later.
+
+Physics first, frames second: a tick always runs all the physics owed since the
+session's last tick (up to ``pacing.MAX_CATCH_UP``), so when the thread cannot keep
+every deadline the frames thin out and the physics does not. The frame period itself
+follows the load: measured over each ``LOAD_WINDOW``, a busy fraction above
+``HIGH_LOAD`` stretches it (down to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` shrinks it
+back to ``FRAME_HZ``; at the longest period the server reports itself overloaded.
+
+The thread starts with the first session and ends with the last one (an idle server
+runs nothing).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import threading
+import time
+from typing import Protocol
+
+FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
+MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
+LOAD_WINDOW = 0.5  # s of wall time per load measurement
+HIGH_LOAD, LOW_LOAD = 0.85, 0.6
+
+
+class Tickable(Protocol):
+    def tick(self, now: float) -> None: ...
+
+
+class Load:
+    """Busy fraction of the scheduler thread and the frame period it implies."""
+
+    def __init__(self) -> None:
+        self.period = 1.0 / FRAME_HZ
+        self.busy = 0.0  # last window's busy fraction
+        self._busy_s = 0.0
+        self._start = time.perf_counter()
+
+    @property
+    def frame_hz(self) -> float:
+        return 1.0 / self.period
+
+    @property
+    def overloaded(self) -> bool:
+        """At the longest frame period and still busy: the physics itself is at risk."""
+        return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self.busy > HIGH_LOAD
+
+    def notice(self) -> str | None:
+        """What the panel says about the server's load (None when it keeps up)."""
+        if self.overloaded:
+            return f"server overloaded: {self.frame_hz:.0f} frames/s per tab and the simulations may fall behind"
+        if self.frame_hz < 0.9 * FRAME_HZ:
+            return f"server busy: {self.frame_hz:.0f} frames/s per tab (the simulations keep real time)"
+        return None
+
+    def add(self, busy_seconds: float, now: float) -> None:
+        self._busy_s += busy_seconds
+        wall = now - self._start
+        if wall < LOAD_WINDOW:
+            return
+        self.busy = self._busy_s / wall
+        if self.busy > HIGH_LOAD:
+            self.period = min(self.period * 1.25, 1.0 / MIN_FRAME_HZ)
+        elif self.busy < LOW_LOAD:
+            self.period = max(self.period / 1.1, 1.0 / FRAME_HZ)
+        self._busy_s, self._start = 0.0, now
+
+
+class Scheduler:
+    """Ticks registered sessions in deadline order on one thread (started on demand)."""
+
+    def __init__(self, name: str = "vbic-scheduler") -> None:
+        self.name = name
+        self.load = Load()
+        self._lock = threading.Condition()
+        self._heap: list[tuple[float, int, Tickable]] = []
+        self._members: set[int] = set()  # id() of the registered sessions
+        self._ticking: Tickable | None = None
+        self._order = itertools.count()
+        self._thread: threading.Thread | None = None
+
+    def __len__(self) -> int:
+        return len(self._members)
+
+    def add(self, session: Tickable) -> None:
+        with self._lock:
+            self._members.add(id(session))
+            heapq.heappush(self._heap, (time.perf_counter(), next(self._order), session))
+            if self._thread is None or not self._thread.is_alive():
+                self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
+                self._thread.start()
+            self._lock.notify()
+
+    def remove(self, session: Tickable, timeout: float = 2.0) -> None:
+        """Unregister; on return the session is not being ticked and never will be again."""
+        with self._lock:
+            self._members.discard(id(session))
+            self._lock.notify()
+            if threading.current_thread() is not self._thread:
+                self._lock.wait_for(lambda: self._ticking is not session, timeout)
+
+    def has(self, session: Tickable) -> bool:
+        return id(session) in self._members
+
+    def _next(self) -> Tickable | None:
+        """The session due soonest, once it is due; None when no session is left."""
+        with self._lock:
+            while True:
+                while self._heap and id(self._heap[0][2]) not in self._members:
+                    heapq.heappop(self._heap)  # removed sessions leave the queue lazily
+                if not self._heap:
+                    self._thread = None
+                    return None
+                due, _, session = self._heap[0]
+                wait = due - time.perf_counter()
+                if wait <= 0:
+                    heapq.heappop(self._heap)
+                    self._ticking = session
+                    return session
+                self._lock.wait(wait)
+
+    def _run(self) -> None:
+        while (session := self._next()) is not None:
+            start = time.perf_counter()
+            try:
+                session.tick(start)
+            finally:
+                end = time.perf_counter()
+                self.load.add(end - start, end)
+                with self._lock:
+                    self._ticking = None
+                    if id(session) in self._members:
+                        heapq.heappush(self._heap, (max(start + self.load.period, end), next(self._order), session))
+                    self._lock.notify_all()
+
+
+class Gates:
+    """Time-based gates of one session's publishing: ``due(name, now, period)`` is True at most
+    once per ``period`` seconds (a frame rate that follows the load keeps each rate in seconds)."""
+
+    def __init__(self) -> None:
+        self._next: dict[str, float] = {}
+
+    def due(self, name: str, now: float, period: float) -> bool:
+        if now < self._next.get(name, 0.0):
+            return False
+        self._next[name] = now + period
+        return True
+
+
+SCHEDULER = Scheduler()  # the process's one scheduler: every session of every server

@@ -1,0 +1,54 @@
+"""The class-sized server: one scheduler for every tab, Reproduce figure in a process pool."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import time
+
+import numpy as np
+import pytest
+
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.figure_pool import POOL
+from vbic_demo.web.server import DemoServer
+from vbic_demo.web.ws_client import HeadlessClient
+
+
+@pytest.fixture
+def server():
+    srv = DemoServer(port=free_port(), preset="fig9")
+    yield srv
+    srv.close()
+
+
+def wait_for(predicate, timeout: float) -> bool:
+    end = time.perf_counter() + timeout
+    while time.perf_counter() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return predicate()
+
+
+def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement(server):
+    """Fig. 9 (DESIGN §3): object 0.2 m along y, r = 0.3 m, K_e = K_o = 400 N/m; every B_o case settles at
+    dX = K_o (d − r) / (K_e + K_o) = −0.05 m (eq. 14). The run happens in another process."""
+
+    async def scenario():
+        async with HeadlessClient(server.port) as tab:
+            await tab.read_for(0.6)
+            session = next(iter(server.sessions.values()))
+            await tab.set_control("Reproduce figure", True)
+            end = time.perf_counter() + 90.0
+            while session.figure is None and time.perf_counter() < end:
+                await tab.read_for(0.2)
+            return session.figure, session.alive
+
+    figure, alive = asyncio.run(scenario())
+    assert figure is not None and alive
+    assert POOL.pids() and os.getpid() not in POOL.pids()
+    assert figure.axis == "y" and len(figure.curves) == 3
+    for curve in figure.curves:
+        assert curve[-1] == pytest.approx(400.0 * (0.2 - 0.3) / (400.0 + 400.0), abs=1e-3)
+    assert np.all(np.isfinite(figure.t))
