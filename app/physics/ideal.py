@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ..mat2 import Vec2
+from ..mat2 import ZERO2, Vec2
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
 from .task_law import task_acceleration
@@ -23,13 +23,20 @@ class TaskState(NamedTuple):
 
 
 def ideal_step(
-    state: TaskState, x_desired: Vec2, obj: ObjectState, params: ControlParams, dt: float, substeps: int = 1
+    state: TaskState,
+    x_desired: Vec2,
+    obj: ObjectState,
+    params: ControlParams,
+    dt: float,
+    substeps: int = 1,
+    f_ext: Vec2 = ZERO2,
 ) -> TaskState:
-    """Advance X_v by ``dt``; the object is held over the period as the controller sees it."""
+    """Advance X_v by ``dt``; the object, and F_ext (the measured contact force), held over the period
+    as the controller sees them."""
     (x0, x1), (v0, v1) = state
     h = dt / substeps
     for _ in range(substeps):
-        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params).xdd
+        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xdd
         v0, v1 = v0 + a0 * h, v1 + a1 * h
         x0, x1 = x0 + v0 * h, x1 + v1 * h
     return TaskState((x0, x1), (v0, v1))

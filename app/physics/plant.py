@@ -7,11 +7,14 @@ controller would see (Fig. 9's 2.6 ms sampling).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 
 from .robot import Robot
+
+Load = Callable[[np.ndarray, np.ndarray, float], "np.ndarray | None"]
 
 
 class JointState(NamedTuple):
@@ -22,16 +25,29 @@ class JointState(NamedTuple):
 
 
 def plant_step(
-    robot: Robot, state: JointState, tau: np.ndarray, dt: float, substeps: int = 1, tau_ext: np.ndarray | None = None
+    robot: Robot,
+    state: JointState,
+    tau: np.ndarray,
+    dt: float,
+    substeps: int = 1,
+    tau_ext: np.ndarray | None = None,
+    load: Load | None = None,
 ) -> JointState:
     """Advance eq. 1 by ``dt`` with τ held: v ← v + θ̈ h, θ ← θ + v h, h = dt / substeps.
 
-    tau_ext: Jᵀ F_ext, the external force mapped to joints (None: no contact).
+    tau_ext: Jᵀ F_ext, the external force mapped to joints, held (None: none).
+    load:    an external joint torque re-evaluated at every substep, ``load(θ, θ̇, s)`` at the
+             substep's offset s into the period (a contact, ``physics.contact.ContactLoad``).
     """
     q, v = state
     tau_total = tau if tau_ext is None else tau + tau_ext
     h = dt / substeps
-    for _ in range(substeps):
-        v = v + robot.forward_dynamics(q, v, tau_total) * h
+    for i in range(substeps):
+        tau_i = tau_total
+        if load is not None:
+            extra = load(q, v, i * h)
+            if extra is not None:
+                tau_i = tau_total + extra
+        v = v + robot.forward_dynamics(q, v, tau_i) * h
         q = q + v * h
     return JointState(q, v)

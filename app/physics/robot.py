@@ -114,6 +114,12 @@ class Robot:
             h = h + self.friction * v
         return TaskDynamics((x[0], x[1]), (xd[0], xd[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
 
+    def tip_jacobian(self, q: np.ndarray) -> tuple[Vec2, np.ndarray]:
+        """X(θ), m, and the task Jacobian J (2, n) in one pass (the contact's substeps)."""
+        jac = pin.computeFrameJacobian(self.model, self.data, q, self.tip_frame_id, _WORLD)[:2]
+        x = self.data.oMf[self.tip_frame_id].translation
+        return (float(x[0]), float(x[1])), jac
+
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """θ̈ from eq. 1 with joint friction: M θ̈ = τ − h − g (ABA)."""
         return pin.aba(self.model, self.data, q, v, tau - self.friction * v if self.has_friction else tau)

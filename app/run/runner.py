@@ -1,7 +1,8 @@
 """Headless runs of a preset's cases, and the CSV of DESIGN §5.
 
 Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
-then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw)
+then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
+0 when [contact] is off)
 (SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -9,6 +10,7 @@ t = 0 to the duration; ``every`` keeps every N-th.
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +41,7 @@ BASE_COLUMNS = (
     "ko_y",
     "inside",
 )
-EXTRA_COLUMNS = ("xo_meas", "yo_meas")  # after q1..qn (DESIGN §6 extensions)
+EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact")  # after q1..qn (DESIGN §6 extensions)
 
 
 @dataclass(frozen=True)
@@ -62,7 +64,13 @@ def make_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
     robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
     x0_world = np.array(robot.tip_position(case.q0))
     return Simulation(
-        robot, case.params, case.obj.build(x0_world), dt=case.dt, q0=case.q0, sensor=build_sensor(case.sensor, case.dt)
+        robot,
+        case.params,
+        case.obj.build(x0_world),
+        dt=case.dt,
+        q0=case.q0,
+        sensor=build_sensor(case.sensor, case.dt),
+        contact=case.contact,
     )
 
 
@@ -87,6 +95,7 @@ def run_case(
         row[15] = s.inside
         row[16:q_end] = s.q
         row[q_end : q_end + 2] = s.x_obj_seen_world
+        row[q_end + 2] = math.hypot(*s.f_contact)
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
     columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq)) + EXTRA_COLUMNS

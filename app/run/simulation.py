@@ -17,10 +17,12 @@ import numpy as np
 
 from ..exceptions import DivergenceError, SingularInertiaError
 from ..mat2 import ZERO2, Vec2, diag
+from ..physics.contact import ContactLoad, contact_force, near, substeps_for
 from ..physics.controller import control_torque
 from ..physics.ideal import TaskState, ideal_step
 from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
+from ..scenario.contact import CONTACT_OFF, ContactParams
 from ..scenario.objects import Motion
 from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
@@ -39,6 +41,7 @@ class StepSample(NamedTuple):
     mo_diag, bo_diag, ko_diag: diagonal of the virtual impedance in force (0 outside)
     near_singular: the damped inverse was used
     x_obj_seen_world: X_o as the controller saw it (the sensor's measurement), m
+    f_contact: F_c = F_ext, the contact force the (ideal) force sensor measured, N (0 when off)
     """
 
     t: float
@@ -53,6 +56,7 @@ class StepSample(NamedTuple):
     ko_diag: Vec2
     near_singular: bool
     x_obj_seen_world: Vec2
+    f_contact: Vec2 = ZERO2
 
 
 class Simulation:
@@ -66,6 +70,7 @@ class Simulation:
         dt: float = 0.001,
         q0: np.ndarray | None = None,
         sensor: ObjectSensor | None = None,
+        contact: ContactParams = CONTACT_OFF,
     ) -> None:
         self.robot, self.params, self.motion = robot, params, motion
         self.dt = dt
@@ -73,7 +78,8 @@ class Simulation:
         self.sensor: ObjectSensor = sensor or PerfectSensor()
         self.q0 = robot.q0.copy() if q0 is None else np.array(q0, dtype=float)
         self.x0_world: Vec2 = robot.tip_position(self.q0)
-        self.f_ext: Vec2 = ZERO2  # F_ext, N: the channel for contact (none yet)
+        self.contact = contact  # the object's body (issue 10); may be swapped between steps
+        self.f_ext: Vec2 = ZERO2  # F_ext, N: the contact force measured at the last step
         self._x_d_for: ControlParams | None = None
         self.reset()
 
@@ -92,6 +98,9 @@ class Simulation:
         self.joints = JointState(self.q0.copy(), np.zeros(self.robot.nq))
         self.ideal = TaskState(self.x0_world, ZERO2)
         self.near_singular_steps = 0
+        self.contact_peak = 0.0  # largest |F_c| of the current (or last) contact, N, over substeps
+        self._touching = False
+        self.f_ext = ZERO2
         self.sensor.reset()
 
     def step(self) -> StepSample:
@@ -102,14 +111,17 @@ class Simulation:
         dyn = self.robot.task_dynamics(q, v)
         self._check(dyn.xd_ee_world, v)
         obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xd_ee_world)
+        f_ext, load, substeps = ZERO2, None, self.substeps
+        if self.contact.enabled:
+            f_ext, load, substeps = self._contact(dyn, obj_true)
+        self.f_ext = f_ext
         try:
-            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, self.f_ext)
-            ideal = ideal_step(self.ideal, x_d, obj_true, params, dt, self.substeps)
+            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext)
+            ideal = ideal_step(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext)
         except SingularInertiaError as err:
             t = self.t
             self.reset()
             raise DivergenceError(t, str(err)) from None
-        tau_ext = None if self.f_ext == ZERO2 else np.dot(self.f_ext, dyn.jac)
         contact = out.task.contact
         sample = StepSample(
             self.t,
@@ -124,13 +136,33 @@ class Simulation:
             diag(contact.K),
             out.near_singular,
             seen_position(obj_seen, dyn.x_ee_world),
+            f_ext,
         )
-        self.joints = plant_step(self.robot, self.joints, out.tau, dt, self.substeps, tau_ext)
+        self.joints = plant_step(self.robot, self.joints, out.tau, dt, substeps, load=load)
         self.ideal = ideal
+        if load is not None:
+            self._track_peak(load.peak)
         self.near_singular_steps += out.near_singular
         self.steps += 1
         self.t = self.steps * dt
         return sample
+
+    def _contact(self, dyn, obj) -> tuple[Vec2, ContactLoad | None, int]:
+        """F_ext = F_c now (an ideal force sensor), and the plant's contact load and substeps near contact."""
+        cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xd_ee_world
+        f_ext = contact_force(x, xdot, obj.position, obj.velocity, cp).force
+        if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
+            self._touching = False
+            return f_ext, None, self.substeps
+        substeps = max(self.substeps, substeps_for(cp, dyn.jac, dyn.m_inv, self.dt))
+        return f_ext, ContactLoad(self.robot, self.motion, self.t, cp), substeps
+
+    def _track_peak(self, peak: float) -> None:
+        """``contact_peak``: the largest |F_c| since the balls last came into touch."""
+        if peak > 0.0 and not self._touching:
+            self.contact_peak = 0.0
+        self._touching = peak > 0.0
+        self.contact_peak = max(self.contact_peak, peak)
 
     def _check(self, xd_ee: Vec2, v: np.ndarray) -> None:
         """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ParameterError, PresetError
+from .contact import CONTACT_OFF, ContactParams, read_contact
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .resources import default_posture, preset_names, presets_dir, robot_names
@@ -76,6 +77,7 @@ class Preset:
     obj: ObjectSpec
     label: str = ""
     sensor: SensorSpec = SensorSpec()
+    contact: ContactParams = CONTACT_OFF
 
 
 @dataclass(frozen=True)
@@ -164,8 +166,9 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     params = _control(top, source)
     obj = _object(top.take_table("object", required=True))
     sensor = _sensor(top.take_table("sensor"))
+    contact = read_contact(top.take_table("contact"))
     top.finish()
-    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title, sensor)
+    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title, sensor, contact)
 
 
 def _control(top: Table, source: str) -> ControlParams:

@@ -118,6 +118,7 @@ class Session:
             dt=self.case.dt,
             q0=self.case.q0,
             sensor=build_sensor(self.case.sensor, self.case.dt),
+            contact=self.case.contact,
         )
         self.motion_mode = "drag" if draggable else self.case.obj.motion
         x0 = self.sim.x0_world
