@@ -114,3 +114,45 @@ def peak_displacement(result) -> float:
     """max_t |X(t) − X(0)|, m."""
     x, y = result.column("x"), result.column("y")
     return float(np.max(np.hypot(x - x[0], y - y[0])))
+
+
+def jacobian(q, robot: str) -> np.ndarray:
+    """J = ∂X/∂θ: column i = Σ_{k ≥ i} L_k [−sin φ_k, cos φ_k]."""
+    L = np.asarray(ROBOTS[robot]["L"])
+    u = _frames(q, L)[0]
+    cols = L[:, None] * np.stack([-u[:, 1], u[:, 0]], axis=1)  # each link's contribution
+    return np.cumsum(cols[::-1], axis=0)[::-1].T
+
+
+def eq8_rates(x_r, xd_r, xdd_r, r: float):
+    """Eq. 8 with a = X_r/|X_r| differentiated (issue 9's formulas), in numpy:
+
+    Q = I − (r/ρ)(I − a aᵀ), ȧ = (I − a aᵀ) Ẋ_r / ρ, ρ̇ = a·Ẋ_r,
+    c = (r/ρ)(2 ȧ ρ̇ + a (ȧ·Ẋ_r));  returns (dX_o, dẊ_o = Q Ẋ_r, dẌ_o = Q Ẍ_r + c, Q, c).
+    """
+    x_r, xd_r, xdd_r = (np.asarray(v, dtype=float) for v in (x_r, xd_r, xdd_r))
+    rho = float(np.linalg.norm(x_r))
+    a = x_r / rho
+    p = np.eye(2) - np.outer(a, a)
+    q = np.eye(2) - r / rho * p
+    a_dot = p @ xd_r / rho
+    c = r / rho * (2.0 * a_dot * (a @ xd_r) + a * (a_dot @ xd_r))
+    return x_r - r * a, q @ xd_r, q @ xdd_r + c, q, c
+
+
+def rk4(accel, x0, v0, t_end: float, h: float):
+    """RK4 for Ẍ = accel(t, X, Ẋ) (vectors); returns t (n+1,) and X (n+1, dim)."""
+    x, v = np.array(x0, dtype=float), np.array(v0, dtype=float)
+    n = int(round(t_end / h))
+    out = np.empty((n + 1, len(x)))
+    out[0] = x
+    for k in range(n):
+        t = k * h
+        a1 = accel(t, x, v)
+        a2 = accel(t + h / 2, x + h / 2 * v, v + h / 2 * a1)
+        a3 = accel(t + h / 2, x + h / 2 * (v + h / 2 * a1), v + h / 2 * a2)
+        a4 = accel(t + h, x + h * (v + h / 2 * a2), v + h * a3)
+        x = x + h / 6 * (v + 2 * (v + h / 2 * a1) + 2 * (v + h / 2 * a2) + (v + h * a3))
+        v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        out[k + 1] = x
+    return np.arange(n + 1) * h, out
