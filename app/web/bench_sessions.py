@@ -1,13 +1,21 @@
 """``vbic-demo bench --sessions N``: N headless tabs on one server, each its own simulation.
 
-Reports each session's real-time factor (simulated seconds per wall second at
-speed 1, measured by the session itself over its last window), the frames each
-tab received, the process CPU, and the time from launch to page served.
+The server runs in this process; the N tabs (websocket clients, the object oscillating
+through the sphere in each) run in a child process, as browsers would elsewhere, so
+their decoding does not take the server's interpreter. Prints, per session, the
+real-time factor over the measured period (simulated seconds advanced / wall seconds,
+speed 1) and the frames its tab received per second; the time from launch to page
+served; the event → physics → frame latency (a drag sent by a tab until the frame with
+the LED moved reaches it); the same sessions while one tab runs *Reproduce figure*; and
+a summary with the server process's CPU and the machine's load average (other
+programs on the machine pollute every figure: rerun it on a quiet machine).
 """
 
 from __future__ import annotations
 
 import asyncio
+import multiprocessing
+import os
 import resource
 import socket
 import statistics
@@ -16,8 +24,12 @@ import sys
 import time
 import urllib.request
 
+from .scheduler import SCHEDULER
 from .server import DemoServer
 from .ws_client import HeadlessClient
+
+WARMUP = 2.5  # s after the tabs start oscillating, before measuring
+LATENCY_PROBES = 5
 
 
 def free_port() -> int:
@@ -29,6 +41,10 @@ def free_port() -> int:
 def _cpu_seconds() -> float:
     usage = resource.getrusage(resource.RUSAGE_SELF)
     return usage.ru_utime + usage.ru_stime
+
+
+def _load() -> str:
+    return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
 
 
 def launch_to_page_seconds() -> float:
@@ -52,42 +68,165 @@ def launch_to_page_seconds() -> float:
         process.wait(10)
 
 
-async def _tabs(server: DemoServer, n: int, seconds: float) -> list[tuple[float, float, int, int]]:
-    """Open n tabs, read for ``seconds``; per session (rtf, sim t, frames, bytes) before they close."""
-    tabs = [HeadlessClient(server.port) for _ in range(n)]
+# ----- the tabs (child process) -----
+async def _learn(tab: HeadlessClient, timeout: float = 60.0) -> None:
+    """Read until the tab's panel is built (a loaded server may take seconds to build 60 panels)."""
+    end = time.perf_counter() + timeout
+    while "Motion" not in tab.controls or "Reproduce figure" not in tab.controls:
+        if time.perf_counter() > end:
+            raise TimeoutError("a tab got no panel within 60 s")
+        await tab.read_for(0.2)
+
+
+async def _latency(tab: HeadlessClient, stop_reading) -> float:
+    """s from a drag sent to the first frame with the LED moved (drag mode, the LED at rest before)."""
+    await stop_reading()
+    await tab.set_control("Motion", "drag")
+    await tab.read_for(0.6)  # the LED stops where it is; its filter settles
+    before = tab.positions.get("/led", ((0.0, 0.0, 0.0), 0.0))[0]
+    sent = time.perf_counter()
+    await tab.drag("/led_gizmo", before[0] + 0.05, before[1])
+    while time.perf_counter() - sent < 5.0:
+        await tab.read_for(0.005)
+        position, received = tab.positions.get("/led", (before, 0.0))
+        if abs(position[0] - before[0]) > 1e-4:
+            return received - sent
+    print("latency probe: no LED move seen", before, tab.positions.get("/led"), flush=True)
+    return float("nan")
+
+
+async def _tabs_main(port: int, n: int, conn) -> None:
+    tabs = [HeadlessClient(port) for _ in range(n)]
     for tab in tabs:
         await tab.__aenter__()
+    await asyncio.gather(*(_learn(tab) for tab in tabs))
+    await asyncio.gather(*(tab.set_control("Motion", "oscillate") for tab in tabs))
+    readers = {i: asyncio.create_task(_read_forever(tab)) for i, tab in enumerate(tabs)}
+    conn.send("ready")
     try:
-        await asyncio.gather(*(tab.read_for(0.5) for tab in tabs))  # learn the controls
-        # Moving objects, so every session's arm and sphere are busy (oscillate through the sphere).
-        await asyncio.gather(*(tab.set_control("Motion", "oscillate") for tab in tabs))
-        await asyncio.gather(*(tab.read_for(seconds) for tab in tabs))
-        sessions = list(server.sessions.values())
-        return [(s.pacing.rtf, s.sim.t, tab.frames, tab.bytes) for s, tab in zip(sessions, tabs)]
+        while True:
+            command = await asyncio.to_thread(conn.recv)
+            if command == "counts":
+                conn.send([(tab.frames, tab.bytes, time.perf_counter()) for tab in tabs])
+            elif command == "latency":
+                probes = []
+                for i in range(min(LATENCY_PROBES, n)):
+                    readers[i].cancel()
+
+                    async def stop(task=readers[i]):
+                        try:
+                            await task
+                        except asyncio.CancelledError:
+                            pass
+
+                    probes.append(await _latency(tabs[i], stop))
+                    await tabs[i].set_control("Motion", "oscillate")
+                    readers[i] = asyncio.create_task(_read_forever(tabs[i]))
+                conn.send(probes)
+            elif command == "reproduce":
+                await tabs[-1].set_control("Reproduce figure", True)
+                conn.send("clicked")
+            elif command == "close":
+                break
     finally:
+        for task in readers.values():
+            task.cancel()
         for tab in tabs:
             await tab.__aexit__(None, None, None)
 
 
+async def _read_forever(tab: HeadlessClient) -> None:
+    while True:
+        await tab.read_for(1.0, count_only=True)
+
+
+def _tabs_process(port: int, n: int, conn) -> None:
+    asyncio.run(_tabs_main(port, n, conn))
+
+
+# ----- the server side (this process) -----
+def _sim_times(server: DemoServer) -> dict[int, float]:
+    return {key: s.sim.t for key, s in list(server.sessions.items())}
+
+
+def _rtfs(before: dict[int, float], after: dict[int, float], wall: float) -> list[float]:
+    return [(after[k] - before[k]) / wall for k in before if k in after]
+
+
 def bench_sessions(n: int, seconds: float) -> int:
+    print(f"machine: {os.cpu_count()} cores, {_load()} (before)")
     launch = launch_to_page_seconds()
     server = DemoServer(port=free_port())
+    context = multiprocessing.get_context("spawn")
+    ours, theirs = context.Pipe()
+    tabs = context.Process(target=_tabs_process, args=(server.port, n, theirs), daemon=True)
+    tabs.start()
     try:
-        warmup = 2.5  # the sessions' RTF window is 2 s
-        cpu0, wall0 = _cpu_seconds(), time.perf_counter()
-        stats = asyncio.run(_tabs(server, n, warmup + seconds))
-        wall, cpu = time.perf_counter() - wall0, _cpu_seconds() - cpu0
-        for i, (rtf, sim_t, frames, nbytes) in enumerate(stats):
-            print(
-                f"session {i:2d} rtf {rtf:.3f}  sim t {sim_t:6.2f} s  "
-                f"frames {frames / wall:5.1f}/s  {nbytes / wall / 1024:6.0f} KiB/s"
-            )
-        rtfs = [s[0] for s in stats]
+        if not ours.poll(120.0) or ours.recv() != "ready":
+            raise RuntimeError("the tabs did not start")
+        time.sleep(WARMUP)
+        rows, cpu = _measure(server, ours, seconds)
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
+        ours.send("latency")
+        latencies = [1e3 * v for v in ours.recv()]
         print(
-            f"summary: {len(stats)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
-            f"process CPU {100 * cpu / wall:.0f}% of one core (target: all rtf >= 0.98)"
+            f"event -> physics -> frame latency (drag to the LED moved in the tab, {len(latencies)} tabs): "
+            f"median {statistics.median(latencies):.0f} ms, max {max(latencies):.0f} ms (target < 50 ms)"
+        )
+        _reproduce_under_load(server, ours)
+        rtfs = [r for r, _ in rows]
+        print(
+            f"summary: {len(rows)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
+            f"frames min {min(f for _, f in rows):.1f}/s, "
+            f"server process CPU {cpu:.0f}% of one core, scheduler at {SCHEDULER.load.frame_hz:.0f} frames/s "
+            f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs); {_load()}"
         )
     finally:
+        if tabs.is_alive():
+            ours.send("close")
+            tabs.join(10)
+        if tabs.is_alive():
+            tabs.terminate()
         server.close()
     return 0
+
+
+def _measure(server: DemoServer, conn, seconds: float) -> tuple[list[tuple[float, float]], float]:
+    cpu0 = _cpu_seconds()
+    conn.send("counts")
+    counts0, sims0, wall0 = conn.recv(), _sim_times(server), time.perf_counter()
+    time.sleep(seconds)
+    conn.send("counts")
+    counts1, sims1, wall1 = conn.recv(), _sim_times(server), time.perf_counter()
+    wall = wall1 - wall0
+    cpu = 100.0 * (_cpu_seconds() - cpu0) / wall
+    rtfs = _rtfs(sims0, sims1, wall)
+    rows = []
+    for i, (rtf, (f0, b0, t0), (f1, b1, t1)) in enumerate(zip(rtfs, counts0, counts1)):
+        fps, kib = (f1 - f0) / (t1 - t0), (b1 - b0) / (t1 - t0) / 1024
+        print(f"session {i:2d} rtf {rtf:.3f}  frames {fps:5.1f}/s  {kib:6.0f} KiB/s")
+        rows.append((rtf, fps))
+    print(f"measured over {wall:.1f} s; {_load()}")
+    return rows, cpu
+
+
+def _reproduce_under_load(server: DemoServer, conn, timeout: float = 300.0) -> None:
+    """One tab runs Reproduce figure (in the pool process); every session's rtf meanwhile."""
+    sims0, wall0 = _sim_times(server), time.perf_counter()
+    conn.send("reproduce")
+    conn.recv()
+    while time.perf_counter() - wall0 < timeout:
+        done = [s for s in list(server.sessions.values()) if s.figure is not None]
+        if done:
+            break
+        time.sleep(0.05)
+    else:
+        print(f"reproduce under load: no figure within {timeout:.0f} s")
+        return
+    wall = time.perf_counter() - wall0
+    rtfs = _rtfs(sims0, _sim_times(server), wall)
+    print(
+        f"reproduce under load: {done[0].preset_file.name} ({len(done[0].figure.curves)} cases) in {wall:.1f} s "
+        f"in the pool process; meanwhile {len(rtfs)} sessions rtf min {min(rtfs):.3f} "
+        f"median {statistics.median(rtfs):.3f} (target >= 0.98); {_load()}"
+    )

@@ -45,6 +45,7 @@ class HeadlessClient:
         self.local_addr = None if local_host is None else (local_host, 0)  # the tab's own address
         self.controls: dict[str, str] = {}  # label → uuid
         self.values: dict[str, object] = {}  # uuid → the control's last value sent by the server
+        self.positions: dict[str, tuple[tuple, float]] = {}  # scene node → (last position, time received)
         self.owner = ""
         self.frames = 0
         self.bytes = 0
@@ -67,8 +68,8 @@ class HeadlessClient:
     async def send(self, message: dict) -> None:
         await self.ws.send(msgspec.msgpack.encode(message))
 
-    async def read_for(self, seconds: float) -> None:
-        """Read and account every frame for ``seconds``."""
+    async def read_for(self, seconds: float, count_only: bool = False) -> None:
+        """Read and account every frame for ``seconds`` (``count_only``: without decoding them)."""
         end = time.perf_counter() + seconds
         while (left := end - time.perf_counter()) > 0:
             try:
@@ -77,7 +78,11 @@ class HeadlessClient:
                 return
             self.frames += 1
             self.bytes += len(frame)
+            if count_only:
+                continue
             for message in decode(frame):
+                if message["type"] == "SetPositionMessage":
+                    self.positions[message["name"]] = (tuple(message["position"]), time.perf_counter())
                 props = message.get("props")
                 if message["type"].startswith("Gui") and isinstance(props, dict) and "label" in props:
                     self.controls[props["label"]] = message["uuid"]
