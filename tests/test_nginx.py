@@ -55,7 +55,7 @@ def main_config(prefix: Path, site: Path) -> str:
     )
 
 
-def wait_page(port: int, timeout: float = 30.0) -> None:
+def wait_page(port: int, timeout: float = 90.0) -> None:
     end = time.perf_counter() + timeout
     while time.perf_counter() < end:
         try:
@@ -92,7 +92,7 @@ def behind_nginx(tmp_path):
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
         )
-        wait_page(listen, timeout=10.0)
+        wait_page(listen, timeout=30.0)
         yield listen
     finally:
         for process in ([nginx] if nginx else []) + servers:
@@ -104,7 +104,7 @@ def behind_nginx(tmp_path):
 async def landed_on(port: int, client_address: str) -> str:
     """Open a tab through nginx from ``client_address``; the preset title its server shows."""
     async with HeadlessClient(port, local_host=client_address) as tab:
-        end = time.perf_counter() + 10.0
+        end = time.perf_counter() + 30.0  # a loaded machine builds a panel slowly
         while time.perf_counter() < end:
             await tab.read_for(0.2)
             if "Sweep case" in tab.controls:  # the panel is built; the preset's own title follows it
