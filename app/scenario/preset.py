@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,10 +21,15 @@ from .contact import CONTACT_OFF, ContactParams, read_contact
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .resources import default_posture, preset_names, presets_dir, robot_names
+from . import toml_file
 from .schema import Table
 from .vision import ESTIMATORS, MEASURES, SensorSpec
 
 MOTIONS = ("step", "oscillate", "path")
+MAX_DURATION = 3600.0  # s, the key ``duration`` (and ``vbic-demo run --duration``)
+# A run keeps every step of every case in memory (~20 floats a step): 4e6 steps is ~0.6 GiB,
+# one hour at the default dt = 1 ms. duration/dt over all cases of a file must stay below.
+MAX_STEPS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -94,12 +98,7 @@ class PresetFile:
 def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFile:
     """Read a preset by name (``presets/NAME.toml``) or path, apply ``overrides``, validate all."""
     path = resolve(name_or_path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise PresetError(path.name, "", "not UTF-8 text (TOML files must be UTF-8)") from None
-    except tomllib.TOMLDecodeError as err:
-        raise PresetError(path.name, "", f"not valid TOML ({err})") from None
+    raw = toml_file.read(path, lambda problem: PresetError(path.name, "", problem))
     return from_dict(raw, path.name, path.stem, overrides)
 
 
@@ -136,12 +135,25 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
         for key, value in (overrides or {}).items():  # --set wins over sweep entries
             set_dotted(case_raw, key, value, source)
         cases.append(parse(case_raw, f"{source} sweep[{i}]", label, default_title=title))
-    return PresetFile(name or source, source, base, tuple(cases) or (base,), raw)
+    cases = tuple(cases) or (base,)
+    _check_budget(cases, source)
+    return PresetFile(name or source, source, base, cases, raw)
+
+
+def _check_budget(cases: tuple[Preset, ...], source: str) -> None:
+    steps = sum(round(case.duration / case.dt) + 1 for case in cases)
+    if steps > MAX_STEPS:
+        longest = max(cases, key=lambda case: case.duration / case.dt)
+        raise PresetError(source, "duration", f"{len(cases)} case(s) of up to {longest.duration:g} s at dt = "
+                          f"{longest.dt:g} s are {steps:.3g} steps, over the memory budget of {MAX_STEPS:.0e} "
+                          "steps: shorten the duration or raise dt")
 
 
 def set_dotted(raw: dict, key: str, value: Any, source: str) -> None:
     """raw["a"]["b"] = value for key "a.b" (tables created as needed)."""
     parts = key.split(".")
+    if len(parts) > toml_file.MAX_DEPTH:
+        raise PresetError(source, key[:60], f"more than {toml_file.MAX_DEPTH} dotted parts")
     table = raw
     for part in parts[:-1]:
         table = table.setdefault(part, {})
@@ -161,7 +173,7 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
         top.fail("robot", f"unknown robot '{robot}' (have: {', '.join(robot_names())})")
     default_q0 = default_posture(robot)
     q0 = top.take_vector("q0", len(default_q0), list(default_q0))
-    duration = top.take_float("duration", lo=0.0, hi=3600.0, lo_open=True)
+    duration = top.take_float("duration", lo=0.0, hi=MAX_DURATION, lo_open=True)
     dt = top.take_float("dt", 0.001, lo=1e-5, hi=0.02)
     params = _control(top, source)
     obj = _object(top.take_table("object", required=True))
