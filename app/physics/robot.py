@@ -9,7 +9,6 @@ plant (``forward_dynamics``) and in the model the controller compensates
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -18,6 +17,7 @@ import pinocchio as pin
 
 from ..exceptions import RobotError
 from ..mat2 import Vec2
+from ..scenario import robot_file
 from ..scenario.resources import robot_names, robots_dir
 
 _WORLD = pin.LOCAL_WORLD_ALIGNED
@@ -60,17 +60,22 @@ class Robot:
         if name not in robot_names():
             raise RobotError(f"unknown robot '{name}' (have: {', '.join(robot_names())})")
         self.name = name
-        self.urdf_path = robots_dir() / f"{name}.urdf"
-        meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
-        self.description: str = meta.get("description", name)
-        self.model = pin.buildModelFromUrdf(str(self.urdf_path))
+        meta = robot_file.read(robots_dir(), name)  # RobotError naming the file and key
+        self.urdf_path = meta.urdf
+        self.description: str = meta.description
+        try:
+            self.model = pin.buildModelFromUrdf(str(self.urdf_path))
+        except (ValueError, RuntimeError) as err:
+            raise RobotError(f"{name}.urdf: Pinocchio cannot build it ({str(err).splitlines()[0]})") from None
         self.data = self.model.createData()
         self.nq: int = self.model.nq
-        if not self.model.existFrame(meta["tip_frame"]):
-            raise RobotError(f"{name}.urdf: no frame '{meta['tip_frame']}'")
-        self.tip_frame_id: int = self.model.getFrameId(meta["tip_frame"])
-        self.tip_frame_name: str = meta["tip_frame"]
-        self.q0 = np.array(meta["q0"], dtype=float)
+        if not self.model.existFrame(meta.tip_frame) or self.nq != len(meta.q0):
+            raise RobotError(f"{name}.urdf: Pinocchio reads nq = {self.nq}, frame '{meta.tip_frame}' "
+                             f"{'found' if self.model.existFrame(meta.tip_frame) else 'missing'}; "
+                             f"{name}.toml has {len(meta.q0)} q0 entries")
+        self.tip_frame_id: int = self.model.getFrameId(meta.tip_frame)
+        self.tip_frame_name: str = meta.tip_frame
+        self.q0 = np.array(meta.q0, dtype=float)
         self.friction = np.array(self.model.damping, dtype=float)  # N m s/rad
         self.has_friction = bool(np.any(self.friction))
         self._zero = np.zeros(self.nq)

@@ -7,12 +7,12 @@ keeps them beside ``app/``.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..exceptions import RobotError
+from . import robot_file
 
 
 def _data_dir(name: str) -> Path:
@@ -41,5 +41,4 @@ def preset_names() -> list[str]:
 
 def default_posture(name: str) -> np.ndarray:
     """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad (no Pinocchio)."""
-    meta = tomllib.loads((robots_dir() / f"{name}.toml").read_text())
-    return np.array(meta["q0"], dtype=float)
+    return robot_file.read(robots_dir(), name).q0
