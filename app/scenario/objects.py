@@ -15,6 +15,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..mat2 import ZERO2, Vec2
 
 
@@ -44,8 +45,17 @@ class StepMotion:
 
     position: Vec2
 
+    def __post_init__(self) -> None:
+        _finite("object.position", *self.position)
+
     def state(self, t: float) -> ObjectState:
         return ObjectState(self.position, ZERO2, ZERO2)
+
+
+def _finite(key: str, *values: float) -> None:
+    """The one check of every motion's numbers, whether from a preset, ``--set`` or a slider."""
+    if not all(math.isfinite(v) for v in values):
+        raise ParameterError(key, "must be finite")
 
 
 @dataclass(frozen=True)
@@ -57,6 +67,17 @@ class OscillateMotion:
     period: float
     direction: Vec2
     phase_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        _finite("object.center", *self.center)
+        _finite("object.direction", *self.direction)
+        _finite("object.phase_deg", self.phase_rad)
+        if not (math.isfinite(self.period) and self.period > 0.0):
+            raise ParameterError("object.period", f"must be a finite number of seconds > 0, got {self.period}")
+        if not (math.isfinite(self.amplitude) and self.amplitude >= 0.0):
+            raise ParameterError("object.amplitude", f"must be a finite length >= 0 m, got {self.amplitude}")
+        if math.hypot(*self.direction) == 0.0:
+            raise ParameterError("object.direction", "must not be [0, 0]")
 
     def state(self, t: float) -> ObjectState:
         w = 2.0 * math.pi / self.period
@@ -85,6 +106,9 @@ class PathMotion:
     _starts: list[float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        _finite("object.waypoints", *(c for p in self.waypoints for c in p))
+        if not (math.isfinite(self.speed) and self.speed > 0.0):
+            raise ParameterError("object.speed", f"must be a finite speed > 0 m/s, got {self.speed}")
         points = list(self.waypoints) + ([self.waypoints[0]] if self.loop else [])
         lengths = [math.dist(p, q) for p, q in zip(points, points[1:])]
         object.__setattr__(self, "_points", points)

@@ -142,9 +142,16 @@ class ControlParams:
         object.__setattr__(self, "m_total_inv", inv(flat(m_total)))
 
 
+MIN_MASS = 1e-6  # kg: smallest eigenvalue of M_e and of M_e + R(φ) M_o (their inverses are taken every step)
+MAX_ENTRY = 1e9  # SI units: largest |entry| of an impedance or gain, so products of two stay finite
+
+
 def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: NullSpace) -> None:
-    """Refuse what the control law cannot integrate; one ParameterError naming the key."""
-    for key, value in (
+    """Refuse what the control law cannot integrate; one ParameterError naming the key.
+
+    The one validation path of presets, ``--set`` and the GUI (every ``ControlParams`` passes here).
+    """
+    entries = [
         ("endpoint.M", endpoint.M),
         ("endpoint.B", endpoint.B),
         ("endpoint.K", endpoint.K),
@@ -152,11 +159,21 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         ("virtual.M", virtual.M),
         ("virtual.B", virtual.B),
         ("virtual.K", virtual.K),
-    ):
+    ]
+    if virtual.adaptive is not None:
+        gains = virtual.adaptive
+        entries += [
+            ("virtual.adaptive.zeta", gains.zeta),
+            ("virtual.adaptive.omega_n", gains.omega_n),
+            ("virtual.adaptive.M_max", gains.m_max),
+        ]
+    for key, value in entries:
         if not np.all(np.isfinite(value)):
             raise ParameterError(key, "must be finite")
-    if sym_eigs(endpoint.M)[0] <= 0.0:
-        raise ParameterError("endpoint.M", "M_e must be positive definite")
+        if np.any(np.abs(value) > MAX_ENTRY):
+            raise ParameterError(key, f"entries must be within +-{MAX_ENTRY:g} (SI units)")
+    if sym_eigs(endpoint.M)[0] < MIN_MASS:
+        raise ParameterError("endpoint.M", f"M_e must be positive definite, every eigenvalue >= {MIN_MASS:g} kg")
     if not (math.isfinite(virtual.r) and virtual.r > 0.0):
         raise ParameterError("virtual.r", f"radius must be > 0 m, got {virtual.r}")
     if not math.isfinite(virtual.phi_deg):
@@ -169,14 +186,20 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         # M_o runs from 0 (surface) to Tᵀ diag(M_max) T (centre); the symmetric part's smallest eigenvalue is
         # concave along that segment, so both ends positive means M_e + R(φ) M_o stays invertible.
         rot = rotation(math.radians(virtual.phi_deg))
-        if sym_eigs(endpoint.M + rot @ t.T @ np.diag(gains.m_max) @ t)[0] <= 1e-9:
+        if sym_eigs(endpoint.M + rot @ t.T @ np.diag(gains.m_max) @ t)[0] < MIN_MASS:
             raise ParameterError(
-                "virtual.adaptive.M_max", "M_e + R(phi) diag(M_max) must be positive definite (eq. 14 total inertia)"
+                "virtual.adaptive.M_max",
+                "M_e + R(phi) diag(M_max) must be positive definite, "
+                f"every eigenvalue >= {MIN_MASS:g} kg (eq. 14 total inertia)",
             )
     else:
         m_total = endpoint.M + rotation(math.radians(virtual.phi_deg)) @ virtual.M
-        if sym_eigs(m_total)[0] <= 1e-9:
-            raise ParameterError("virtual.M", "M_e + R(phi) M_o must be positive definite (eq. 14 total inertia)")
+        if sym_eigs(m_total)[0] < MIN_MASS:
+            raise ParameterError(
+                "virtual.M",
+                "M_e + R(phi) M_o must be positive definite, "
+                f"every eigenvalue >= {MIN_MASS:g} kg (eq. 14 total inertia)",
+            )
     if virtual.kinematics not in KINEMATICS:
         raise ParameterError("virtual.kinematics", f"'{virtual.kinematics}' is not one of {', '.join(KINEMATICS)}")
     if virtual.injection not in INJECTIONS:
