@@ -44,3 +44,11 @@ class SingularInertiaError(VbicError):
 
 class UsageError(VbicError):
     """A command-line flag or value is wrong."""
+
+
+class OutputError(VbicError):
+    """An output file cannot be written where asked (a folder, a FIFO, an unwritable place, a full disk)."""
+
+    def __init__(self, path: str, problem: str) -> None:
+        self.path, self.problem = path, problem
+        super().__init__(f"'{path}' {problem}")

@@ -21,6 +21,7 @@ import numpy as np
 from ..physics.robot import Robot
 from ..scenario.preset import Preset
 from ..scenario.vision import build_sensor
+from .atomic_file import atomic_output
 from .simulation import Simulation
 
 BASE_COLUMNS = (
@@ -103,9 +104,9 @@ def run_case(
 
 
 def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: int = 1) -> int:
-    """Write the CSV contract to a path or an open text stream; returns the number of data rows."""
+    """Write the CSV contract to a path (atomically) or an open text stream; returns the number of data rows."""
     if not hasattr(target, "write"):
-        with open(target, "w", newline="") as f:
+        with atomic_output(target) as f:
             return write_csv(f, results, every)
     results = list(results)
     n_q = max(len(r.columns) for r in results) - len(BASE_COLUMNS) - len(EXTRA_COLUMNS)
