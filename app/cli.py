@@ -1,157 +1,183 @@
-"""``vbic-demo`` command line: serve (default), run, presets, bench.
+"""``vbic-demo`` command line: serve (the default, no command word), run, presets, bench.
 
-A small typed parser of our own (no argparse, no globals): each command is a
-frozen dataclass of options; any bad flag or value is a UsageError, printed as
-one line with exit status 2.
+One argparse parser; each command is one ``Command`` entry (its flags and its handler), so a new
+command is a function plus an entry, and a new flag one line in its command's ``flags``.
+Exit status and stderr are the contract: bad input (a flag, a preset, a robot file, ``--out``)
+is one line and status 2, an unexpected error (a bug) one line naming it and status 1, Ctrl-C
+status 130 with nothing half-written. No traceback, whatever the input.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
+import math
+import os
+import signal
 import sys
-import tomllib
-from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .exceptions import UsageError, VbicError
+from .exceptions import OutputError, UsageError, VbicError
 
-USAGE = """usage:
-  vbic-demo [--host HOST] [--port PORT] [--preset NAME] [--shared]   start the web app
-  vbic-demo run PRESET [--duration S] [--set KEY=VALUE ...] [--every N] --out FILE.csv
-  vbic-demo presets                                                  list presets with titles
-  vbic-demo bench [--sessions N] [--seconds S]                       physics / server benchmark"""
+PROG = "vbic-demo"
+DESCRIPTION = (
+    "Vision-based impedance control (Tsuji, Akamatsu, Hatagi, Kaneko), interactive. "
+    "With no command, 'vbic-demo [--port N] ...' is 'vbic-demo serve [--port N] ...'."
+)
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that raises UsageError (one line, naming the flag) instead of printing usage and exiting."""
+
+    def error(self, message: str):
+        raise UsageError(f"{message.removeprefix('argument ')} (see {self.prog} --help)")
+
+
+def number(lo: float, hi: float, unit: str = "", lo_open: bool = False, whole: bool = False) -> Callable[[str], Any]:
+    """An argparse ``type``: a finite int/float in [lo, hi] (``lo_open``: (lo, hi]), else a one-line error."""
+
+    def convert(text: str) -> float | int:
+        try:
+            value = int(text) if whole else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a {'whole ' if whole else ''}number") from None
+        if not (math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi):
+            raise argparse.ArgumentTypeError(f"must be in {'(' if lo_open else '['}{lo:g}, {hi:g}]{unit}, got {text}")
+        return value
+
+    return convert
 
 
 @dataclass(frozen=True)
-class ServeOptions:
-    host: str = "127.0.0.1"
-    port: int = 8080
-    preset: str = "fig4"
-    shared: bool = False
+class Command:
+    name: str
+    help: str
+    flags: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
 
 
-@dataclass(frozen=True)
-class RunOptions:
-    preset: str = ""
-    out: str = ""
-    duration: float | None = None
-    every: int = 1
-    set: tuple[str, ...] = field(default_factory=tuple)
+# --- serve -------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class BenchOptions:
-    sessions: int = 0
-    seconds: float = 5.0
+def serve_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=number(1, 65535, whole=True), default=8080, help="TCP port (default 8080)")
+    p.add_argument("--preset", type=preset_name, default="fig4", help="preset shown first (default fig4)")
+    p.add_argument("--shared", action="store_true", help="one simulation shared by every tab")
 
 
-@dataclass(frozen=True)
-class PresetsOptions:
-    pass
+def preset_name(text: str) -> str:
+    from .scenario.resources import preset_names
+
+    names = preset_names()
+    if text not in names:
+        hint = "; a .toml path works with 'vbic-demo run'" if text.endswith(".toml") else ""
+        raise argparse.ArgumentTypeError(f"no preset '{text}' (have: {', '.join(names)}){hint}")
+    return text
 
 
-MAX_DURATION = 3600.0  # s, as the preset key ``duration``
+def command_serve(args: argparse.Namespace) -> int:
+    from .web.server import serve
 
-COMMANDS = {"run": RunOptions, "presets": PresetsOptions, "bench": BenchOptions}
-
-
-def parse(argv: Sequence[str]) -> Any:
-    """argv (without the program name) → one of the *Options dataclasses."""
-    args = list(argv)
-    command = args.pop(0) if args and args[0] in COMMANDS else None
-    options_type = COMMANDS[command] if command else ServeOptions
-    types = {f.name: f.type for f in fields(options_type)}
-    values: dict[str, Any] = {}
-    positional: list[str] = []
-    while args:
-        arg = args.pop(0)
-        if not arg.startswith("--"):
-            positional.append(arg)
-            continue
-        name, _, inline = arg[2:].partition("=")
-        key = name.replace("-", "_")
-        if key not in types:
-            raise UsageError(f"unknown option --{name} for '{command or 'vbic-demo'}' (see vbic-demo --help)")
-        if "bool" in types[key]:
-            values[key] = True
-            continue
-        if not inline and not args:
-            raise UsageError(f"--{name} needs a value")
-        raw = inline or args.pop(0)
-        if key == "set":
-            values["set"] = values.get("set", ()) + (raw,)
-        else:
-            values[key] = _convert(name, raw, types[key])
-    if command == "run":
-        if len(positional) != 1:
-            raise UsageError("run needs exactly one PRESET (a name from 'vbic-demo presets' or a .toml path)")
-        values["preset"] = positional[0]
-        if "out" not in values:
-            raise UsageError("run needs --out FILE.csv")
-        if values.get("every", 1) < 1:
-            raise UsageError(f"--every must be >= 1, got {values['every']}")
-        if values.get("duration") is not None and not 0 < values["duration"] <= MAX_DURATION:
-            raise UsageError(f"--duration must be in (0, {MAX_DURATION:g}] s, got {values['duration']}")
-    elif positional:
-        raise UsageError(f"unexpected argument '{positional[0]}' (see vbic-demo --help)")
-    if command is None and not 0 < values.get("port", 8080) < 65536:
-        raise UsageError(f"--port must be 1-65535, got {values['port']}")
-    if command == "bench" and not (0 <= values.get("sessions", 0) <= 100 and 0 < values.get("seconds", 5.0) <= 600):
-        raise UsageError("--sessions must be 0-100 and --seconds in (0, 600]")
-    return options_type(**values)
+    return serve(args.host, args.port, args.preset, args.shared)
 
 
-def _convert(name: str, raw: str, type_name: str) -> Any:
-    try:
-        if "int" in type_name:
-            return int(raw)
-        if "float" in type_name:
-            return float(raw)
-    except ValueError:
-        raise UsageError(f"--{name}: '{raw}' is not a {'whole ' if 'int' in type_name else ''}number") from None
-    return raw
+# --- run ---------------------------------------------------------------------------------------
+
+
+def run_flags(p: argparse.ArgumentParser) -> None:
+    from .scenario.preset import MAX_DURATION
+
+    p.add_argument("preset", metavar="PRESET", help="a name from 'vbic-demo presets' or a .toml path")
+    p.add_argument("--out", metavar="FILE.csv", required=True, help="the CSV (DESIGN §5), replaced whole at the end")
+    p.add_argument(
+        "--duration",
+        metavar="S",
+        type=number(0, MAX_DURATION, " s", lo_open=True),
+        help="simulated seconds per case (default: the preset's)",
+    )
+    p.add_argument(
+        "--set",
+        metavar="KEY=VALUE",
+        action="append",
+        default=[],
+        help="override a preset key with a TOML value, e.g. virtual.K=[70,70] (repeatable)",
+    )
+    p.add_argument("--every", metavar="N", type=number(1, 10**9, whole=True), default=1, help="keep every N-th row")
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     """``KEY=VALUE`` with VALUE a TOML value (``virtual.K=[70,70]``); a bare word is a string."""
+    from .scenario import toml_file
+
     overrides = {}
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
-            raise UsageError(f"--set '{item}': expected KEY=VALUE, e.g. --set virtual.K=[70,70]")
-        try:
-            value = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text
-        overrides[key.strip()] = value
+            raise UsageError(f"--set '{item[:60]}': expected KEY=VALUE, e.g. --set virtual.K=[70,70]")
+        overrides[key.strip()] = toml_file.parse_value(text, lambda problem: UsageError(f"--set {key}: {problem}"))
     return overrides
 
 
-def command_run(options: RunOptions) -> int:
+def command_run(args: argparse.Namespace) -> int:
     from .run import runner
+    from .run.atomic_file import atomic_output
     from .scenario import preset
 
-    presets = preset.load(options.preset, parse_overrides(options.set))
-    out = Path(options.out)
-    if not out.parent.is_dir():
-        raise UsageError(f"--out: folder '{out.parent}' does not exist")
-    results = []
-    for case in presets.cases:
-        result = runner.run_case(case, options.duration)
-        if result.near_singular_steps:
-            print(
-                f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
-                "(damped inverse used)",
-                file=sys.stderr,
-            )
-        results.append(result)
-    rows = runner.write_csv(out, results, options.every)
-    print(f"{out}: {len(results)} case(s), {rows} rows")
+    overrides = parse_overrides(args.set)
+    if args.duration is not None:
+        overrides["duration"] = args.duration  # through the preset's checks (range, memory budget)
+    loaded = preset.load(args.preset, overrides)
+    try:
+        with _sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
+            results = [_run_one(runner, case) for case in loaded.cases]
+            try:
+                rows = runner.write_csv(out, results, args.every)
+            except OSError as err:
+                raise OutputError(args.out, f"could not be written ({err.strerror}); nothing was replaced") from None
+    except OutputError as err:
+        raise UsageError(f"--out: {err}") from None
+    print(f"{args.out}: {len(results)} case(s), {rows} rows")
     return 0
 
 
-def command_presets(options: PresetsOptions) -> int:
+def _run_one(runner, case):
+    result = runner.run_case(case)
+    if result.near_singular_steps:
+        print(
+            f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
+            "(damped inverse used)",
+            file=sys.stderr,
+        )
+    return result
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """``kill`` (SIGTERM) during a run cleans up like Ctrl-C (no partial file left behind)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _interrupt)
+    except ValueError:  # not the main thread (main() called from a worker): leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+# --- presets, bench ----------------------------------------------------------------------------
+
+
+def command_presets(args: argparse.Namespace) -> int:
     from .scenario import preset
     from .scenario.resources import preset_names
 
@@ -164,43 +190,106 @@ def command_presets(options: PresetsOptions) -> int:
     return 0
 
 
-def command_bench(options: BenchOptions) -> int:
-    if options.sessions:
+def bench_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--sessions",
+        metavar="N",
+        type=number(0, 100, whole=True),
+        default=0,
+        help="simulate N browser tabs against a live server (0: physics only)",
+    )
+    p.add_argument(
+        "--seconds",
+        metavar="S",
+        type=number(0, 600, " s", lo_open=True),
+        default=5.0,
+        help="how long to measure the sessions",
+    )
+
+
+def command_bench(args: argparse.Namespace) -> int:
+    if args.sessions:
         from .web.bench_sessions import bench_sessions
 
-        return bench_sessions(options.sessions, options.seconds)
+        return bench_sessions(args.sessions, args.seconds)
     from .run.bench import bench_physics
 
     return bench_physics()
 
 
-def command_serve(options: ServeOptions) -> int:
-    from .web.server import serve
+COMMANDS = (
+    Command(
+        "serve",
+        "start the web app (the default: 'vbic-demo --port 9000' is 'vbic-demo serve --port 9000')",
+        serve_flags,
+        command_serve,
+    ),
+    Command("run", "simulate a preset headless and write its CSV", run_flags, command_run),
+    Command("presets", "list the presets with their titles", lambda p: None, command_presets),
+    Command("bench", "physics / server benchmark", bench_flags, command_bench),
+)
 
-    return serve(options.host, options.port, options.preset, options.shared)
+
+# --- parsing and the last-resort handler -------------------------------------------------------
 
 
-HANDLERS = {
-    RunOptions: command_run,
-    PresetsOptions: command_presets,
-    BenchOptions: command_bench,
-    ServeOptions: command_serve,
-}
+def build_parser() -> Parser:
+    parser = Parser(prog=PROG, allow_abbrev=False, description=DESCRIPTION)
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND", parser_class=Parser)
+    for command in COMMANDS:
+        sub = commands.add_parser(command.name, help=command.help, description=command.help, allow_abbrev=False)
+        command.flags(sub)
+        sub.set_defaults(command=command)
+    return parser
+
+
+def parse(argv: Sequence[str]) -> argparse.Namespace:
+    """argv (without the program name) → the namespace of one command (``args.command``)."""
+    argv = list(argv)
+    names = [command.name for command in COMMANDS]
+    if argv[:1] == ["help"]:
+        argv[0] = "--help"
+    if not argv or argv[0] not in names + ["-h", "--help"]:
+        argv.insert(0, "serve")
+    args, extra = build_parser().parse_known_args(argv)
+    if extra and extra[0].startswith("-"):
+        raise UsageError(f"unknown option '{extra[0][:60]}' for '{argv[0]}' (see {PROG} {argv[0]} --help)")
+    if extra:
+        raise UsageError(f"unexpected argument '{extra[0][:60]}' (commands: {', '.join(names)}; see {PROG} --help)")
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv and argv[0] in ("-h", "--help", "help"):
-        print(USAGE)
-        return 0
     try:
-        options = parse(argv)
-        return HANDLERS[type(options)](options)
-    except (VbicError, OSError) as err:
-        print(f"vbic-demo: error: {err}", file=sys.stderr)
-        return 2
+        try:
+            args = parse(argv)
+        except SystemExit as done:  # --help printed
+            return int(done.code or 0)
+        return args.command.run(args)
+    except VbicError as err:
+        return _say(f"error: {err}", 2)
     except KeyboardInterrupt:
-        return 130
+        return _say("interrupted (nothing written)", 130)
+    except BrokenPipeError:  # the reader left, e.g. 'vbic-demo presets | head -1': not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so the exit's flush is quiet
+        return 0
+    except OSError as err:  # the environment refused (a file, a port): the user's to fix
+        return _say(f"error: {err}", 2)
+    except Exception as err:  # noqa: BLE001 - the last resort: one line naming the bug, no traceback
+        return _say(f"internal error (a bug, please report it): {_describe(err)}", 1)
+
+
+def _say(line: str, status: int) -> int:
+    print(f"{PROG}: {line.splitlines()[0] if line else line}"[:400], file=sys.stderr)
+    return status
+
+
+def _describe(err: BaseException) -> str:
+    frames = traceback.extract_tb(err.__traceback__)
+    where = f" at {Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
+    text = str(err).splitlines()[0] if str(err) else ""
+    return f"{type(err).__name__}{': ' + text if text else ''}{where}"
 
 
 if __name__ == "__main__":

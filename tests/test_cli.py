@@ -7,6 +7,8 @@ import tomllib
 
 import pytest
 
+from vbic_demo import cli
+from vbic_demo.cli import main
 from vbic_demo.scenario.resources import presets_dir
 
 HEADER_START = "case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1,q2,q3"
@@ -73,31 +75,108 @@ def test_set_overrides_a_key_for_every_case(tmp_path):
     assert set(r[0] for r in rows) == {"0", "1", "2"}
 
 
+# Bad input → status 2 and one line on stderr naming the flag, key or file (argv, what the line names).
 BAD_INPUT = {
-    "unknown flag": ["run", "fig9", "--bogus", "1", "--out", "X.csv"],
-    "bad --set value": ["run", "fig9", "--set", "virtual.K=abc", "--out", "X.csv"],
-    "--set without =": ["run", "fig9", "--set", "virtual.K", "--out", "X.csv"],
-    "--set out of range": ["run", "fig9", "--set", "virtual.r=-1", "--out", "X.csv"],
-    "unknown preset": ["run", "nosuch", "--out", "X.csv"],
-    "missing --out": ["run", "fig9"],
-    "--every 0": ["run", "fig9", "--every", "0", "--out", "X.csv"],
-    "--duration not a number": ["run", "fig9", "--duration", "soon", "--out", "X.csv"],
+    "unknown flag": (["run", "fig9", "--bogus", "1", "--out", "X.csv"], "--bogus"),
+    "abbreviated flag": (["run", "fig9", "--dur", "1", "--out", "X.csv"], "--dur"),
+    "bad --set value": (["run", "fig9", "--set", "virtual.K=abc", "--out", "X.csv"], "virtual.K"),
+    "--set without =": (["run", "fig9", "--set", "virtual.K", "--out", "X.csv"], "--set"),
+    "--set out of range": (["run", "fig9", "--set", "virtual.r=-1", "--out", "X.csv"], "virtual.r"),
+    "unknown preset": (["run", "nosuch", "--out", "X.csv"], "nosuch"),
+    "missing --out": (["run", "fig9"], "--out"),
+    "missing PRESET": (["run", "--out", "X.csv"], "PRESET"),
+    "--every 0": (["run", "fig9", "--every", "0", "--out", "X.csv"], "--every"),
+    "--duration not a number": (["run", "fig9", "--duration", "soon", "--out", "X.csv"], "--duration"),
     # A duration must be a positive finite number of seconds, at most the preset key's 3600 s.
-    "--duration nan": ["run", "fig9", "--duration", "nan", "--out", "X.csv"],
-    "--duration inf": ["run", "fig9", "--duration", "inf", "--out", "X.csv"],
-    "--duration 1e9": ["run", "fig9", "--duration", "1e9", "--out", "X.csv"],
+    "--duration nan": (["run", "fig9", "--duration", "nan", "--out", "X.csv"], "--duration"),
+    "--duration inf": (["run", "fig9", "--duration", "inf", "--out", "X.csv"], "--duration"),
+    "--duration 1e9": (["run", "fig9", "--duration", "1e9", "--out", "X.csv"], "--duration"),
     # Parameters eq. 14 calls unstable (B_e + B_o < 0): the run diverges, nothing is written.
-    "diverging parameters": ["run", "fig4", "--set", "virtual.B=[-200,-200]", "--out", "X.csv"],
+    "diverging parameters": (["run", "fig4", "--set", "virtual.B=[-200,-200]", "--out", "X.csv"], "diverged"),
+    # Issue 6: each was a traceback. M_e⁻¹ of a 1e-300 kg mass divided by zero;
+    "M_e of 1e-300 kg": (["run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv"], "endpoint.M"),
+    # 3 cases × 3600 s / 1e-5 s = 1.08e9 steps of 20 floats: 160 GiB asked of numpy;
+    "over the memory budget": (["run", "fig9", "--duration", "3600", "--set", "dt=1e-5", "--out", "X.csv"],
+                               "duration"),
+    # tomllib recursed once per '[' (RecursionError); dotted keys nest tables without brackets;
+    "5000-deep --set array": (["run", "fig4", "--set", "virtual.K=" + "[" * 5000 + "]" * 5000, "--out", "X.csv"],
+                              "--set virtual.K"),
+    "5000-part --set key": (["run", "fig4", "--set", "a" + ".a" * 5000 + "=1", "--out", "X.csv"], "dotted"),
+    # the web app's preset list has names only: a path failed inside the first session.
+    "serve --preset a path": (["--preset", "my.toml", "--shared"], "--preset"),
+    "serve --port 0": (["--port", "0"], "--port"),
+    "serve --port text": (["serve", "--port", "http"], "--port"),
+    "bench --sessions 1000": (["bench", "--sessions", "1000"], "--sessions"),
+    "unknown command word": (["simulate", "fig4"], "simulate"),
 }
 
 
-@pytest.mark.parametrize("args", BAD_INPUT.values(), ids=BAD_INPUT.keys())
-def test_bad_input_exits_2_with_one_line(tmp_path, args):
-    done = vbic(tmp_path, *args)
-    assert done.returncode == 2
-    assert len(done.stderr.splitlines()) == 1, done.stderr
-    assert "Traceback" not in done.stderr
+@pytest.mark.parametrize(("args", "named"), BAD_INPUT.values(), ids=BAD_INPUT.keys())
+def test_bad_input_exits_2_with_one_line_naming_it(tmp_path, monkeypatch, capsys, args, named):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith("vbic-demo: error: ") and named in err, err
+    assert len(err) < 400
     assert not (tmp_path / "X.csv").exists()  # nothing ran
+    assert list(tmp_path.iterdir()) == []  # nothing left behind
+
+
+def test_bad_input_through_the_console_entry_point_has_no_traceback(tmp_path):
+    done = vbic(tmp_path, "run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv")
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == [
+        "vbic-demo: error: fig4.toml: endpoint.M: M_e must be positive definite, every eigenvalue >= 1e-06 kg"]
+
+
+def test_a_bug_is_one_line_naming_it_with_status_1(tmp_path, monkeypatch, capsys):
+    # The last resort: an exception no check foresaw is a bug, reported as such (not as the user's fault).
+    from vbic_demo.run import runner
+
+    def broken(case, duration=None, robot=None, progress=None):
+        return 1 / 0
+
+    monkeypatch.setattr(runner, "run_case", broken)
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "fig9", "--out", "X.csv"]) == 1
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith("vbic-demo: internal error (a bug, please report it): ZeroDivisionError: ")
+    assert "test_cli.py:" in err  # where it happened
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_help_lists_every_command_and_exits_0(capsys):
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert all(command.name in out for command in cli.COMMANDS)
+    assert main(["run", "--help"]) == 0
+    assert "--out" in capsys.readouterr().out
+
+
+def test_no_command_word_means_serve():
+    assert cli.parse(["--port", "9000", "--shared"]) == cli.parse(["serve", "--port", "9000", "--shared"])
+    args = cli.parse([])
+    assert (args.command.name, args.host, args.port, args.preset, args.shared) == (
+        "serve", "127.0.0.1", 8080, "fig4", False)
+
+
+def test_a_new_command_is_one_entry(monkeypatch, capsys):
+    # What `vbic-demo figure PRESET --out FILE.png` will need: a flags function, a handler, one entry.
+    def flags(p):
+        p.add_argument("preset")
+        p.add_argument("--out", required=True)
+
+    def run(args):
+        print(f"figure of {args.preset} to {args.out}")
+        return 0
+
+    monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (cli.Command("figure", "the paper's figure", flags, run),))
+    assert main(["figure", "fig4", "--out", "f.png"]) == 0
+    assert capsys.readouterr().out == "figure of fig4 to f.png\n"
+    assert main(["figure", "fig4"]) == 2
+    assert "--out" in capsys.readouterr().err
 
 
 def test_preset_given_as_a_path(tmp_path):
