@@ -119,7 +119,8 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
             raise UsageError(f"--set '{item[:60]}': expected KEY=VALUE, e.g. --set virtual.K=[70,70]")
-        overrides[key.strip()] = toml_file.parse_value(text, lambda problem: UsageError(f"--set {key}: {problem}"))
+        key = key.strip()
+        overrides[key] = toml_file.parse_value(text, lambda problem, key=key: UsageError(f"--set {key}: {problem}"))
     return overrides
 
 

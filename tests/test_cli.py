@@ -96,11 +96,12 @@ BAD_INPUT = {
     # Issue 6: each was a traceback. M_e⁻¹ of a 1e-300 kg mass divided by zero;
     "M_e of 1e-300 kg": (["run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv"], "endpoint.M"),
     # 3 cases × 3600 s / 1e-5 s = 1.08e9 steps of 20 floats: 160 GiB asked of numpy;
-    "over the memory budget": (["run", "fig9", "--duration", "3600", "--set", "dt=1e-5", "--out", "X.csv"],
-                               "duration"),
+    "over the memory budget": (["run", "fig9", "--duration", "3600", "--set", "dt=1e-5", "--out", "X.csv"], "duration"),
     # tomllib recursed once per '[' (RecursionError); dotted keys nest tables without brackets;
-    "5000-deep --set array": (["run", "fig4", "--set", "virtual.K=" + "[" * 5000 + "]" * 5000, "--out", "X.csv"],
-                              "--set virtual.K"),
+    "5000-deep --set array": (
+        ["run", "fig4", "--set", "virtual.K=" + "[" * 5000 + "]" * 5000, "--out", "X.csv"],
+        "--set virtual.K",
+    ),
     "5000-part --set key": (["run", "fig4", "--set", "a" + ".a" * 5000 + "=1", "--out", "X.csv"], "dotted"),
     # the web app's preset list has names only: a path failed inside the first session.
     "serve --preset a path": (["--preset", "my.toml", "--shared"], "--preset"),
@@ -127,7 +128,8 @@ def test_bad_input_through_the_console_entry_point_has_no_traceback(tmp_path):
     done = vbic(tmp_path, "run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv")
     assert done.returncode == 2
     assert done.stderr.splitlines() == [
-        "vbic-demo: error: fig4.toml: endpoint.M: M_e must be positive definite, every eigenvalue >= 1e-06 kg"]
+        "vbic-demo: error: fig4.toml: endpoint.M: M_e must be positive definite, every eigenvalue >= 1e-06 kg"
+    ]
 
 
 def test_a_bug_is_one_line_naming_it_with_status_1(tmp_path, monkeypatch, capsys):
@@ -159,7 +161,12 @@ def test_no_command_word_means_serve():
     assert cli.parse(["--port", "9000", "--shared"]) == cli.parse(["serve", "--port", "9000", "--shared"])
     args = cli.parse([])
     assert (args.command.name, args.host, args.port, args.preset, args.shared) == (
-        "serve", "127.0.0.1", 8080, "fig4", False)
+        "serve",
+        "127.0.0.1",
+        8080,
+        "fig4",
+        False,
+    )
 
 
 def test_a_new_command_is_one_entry(monkeypatch, capsys):

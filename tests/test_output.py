@@ -34,8 +34,9 @@ def no_simulation(monkeypatch):
 
 
 def vbic(cwd, *args, **popen):
-    return subprocess.Popen([sys.executable, "-m", "vbic_demo", *args], cwd=cwd, stderr=subprocess.PIPE, text=True,
-                            **popen)
+    return subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", *args], cwd=cwd, stderr=subprocess.PIPE, text=True, **popen
+    )
 
 
 def refused(capsys, args, named) -> str:
@@ -79,8 +80,9 @@ def test_an_existing_fifo_is_refused_at_once_and_left_alone(tmp_path):
     proc = vbic(tmp_path, "run", "fig9", "--out", "X.csv")
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 2
-    assert err.splitlines() == ["vbic-demo: error: --out: 'X.csv' is not a regular file (a FIFO, socket or device); "
-                                "give a file name"]
+    assert err.splitlines() == [
+        "vbic-demo: error: --out: 'X.csv' is not a regular file (a FIFO, socket or device); give a file name"
+    ]
     assert fifo.is_fifo() and sorted(os.listdir(tmp_path)) == ["X.csv"]
 
 
@@ -91,8 +93,9 @@ def test_a_write_that_fails_half_way_leaves_the_old_file(tmp_path):
     proc = vbic(tmp_path, "run", "fig9", "--duration", "1", "--out", "X.csv", preexec_fn=limit)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2
-    assert err.splitlines() == ["vbic-demo: error: --out: 'X.csv' could not be written (File too large); "
-                                "nothing was replaced"]
+    assert err.splitlines() == [
+        "vbic-demo: error: --out: 'X.csv' could not be written (File too large); nothing was replaced"
+    ]
     assert (tmp_path / "X.csv").read_text() == OLD
     assert os.listdir(tmp_path) == ["X.csv"]
 

@@ -54,16 +54,19 @@ def test_an_entry_whose_square_overflows_is_refused():
         params(bo=1e200)
 
 
-@pytest.mark.parametrize(("make", "key"), [
-    (lambda: OscillateMotion((0.0, 0.0), 0.1, 0.0, (1.0, 0.0)), "object.period"),
-    (lambda: OscillateMotion((0.0, 0.0), 0.1, float("nan"), (1.0, 0.0)), "object.period"),
-    (lambda: OscillateMotion((0.0, 0.0), float("inf"), 2.0, (1.0, 0.0)), "object.amplitude"),
-    (lambda: OscillateMotion((0.0, 0.0), 0.1, 2.0, (float("inf"), 0.0)), "object.direction"),
-    (lambda: OscillateMotion((0.0, 0.0), 0.1, 2.0, (0.0, 0.0)), "object.direction"),
-    (lambda: PathMotion(((0.0, 0.0), (0.1, 0.0)), 0.0), "object.speed"),
-    (lambda: PathMotion(((0.0, 0.0), (float("nan"), 0.0)), 0.2), "object.waypoints"),
-    (lambda: StepMotion((float("nan"), 0.0)), "object.position"),
-])
+@pytest.mark.parametrize(
+    ("make", "key"),
+    [
+        (lambda: OscillateMotion((0.0, 0.0), 0.1, 0.0, (1.0, 0.0)), "object.period"),
+        (lambda: OscillateMotion((0.0, 0.0), 0.1, float("nan"), (1.0, 0.0)), "object.period"),
+        (lambda: OscillateMotion((0.0, 0.0), float("inf"), 2.0, (1.0, 0.0)), "object.amplitude"),
+        (lambda: OscillateMotion((0.0, 0.0), 0.1, 2.0, (float("inf"), 0.0)), "object.direction"),
+        (lambda: OscillateMotion((0.0, 0.0), 0.1, 2.0, (0.0, 0.0)), "object.direction"),
+        (lambda: PathMotion(((0.0, 0.0), (0.1, 0.0)), 0.0), "object.speed"),
+        (lambda: PathMotion(((0.0, 0.0), (float("nan"), 0.0)), 0.2), "object.waypoints"),
+        (lambda: StepMotion((float("nan"), 0.0)), "object.position"),
+    ],
+)
 def test_object_motions_refuse_what_their_equations_cannot_use(make, key):
     # X_o = c + A sin(2π t / T) u: T must be > 0 and finite, A and u finite, |u| > 0.
     with pytest.raises(ParameterError, match=rf"^{key}: "):

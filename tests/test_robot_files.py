@@ -33,20 +33,35 @@ def test_the_shipped_robots_read_as_their_urdf_says(robots):
 
 
 BROKEN = {
-    "tip_frame missing": ("toml", TOML.replace('tip_frame = "tip"\n', ""),
-                          "robots/planar4.toml: tip_frame: missing (required)"),
-    "unknown frame": ("toml", TOML.replace('tip_frame = "tip"', 'tip_frame = "hand"'),
-                      "robots/planar4.toml: tip_frame: no frame 'hand' in planar4.urdf (have: base, link1"),
-    "q0 too short": ("toml", TOML.replace(Q0, "q0 = [0.1, 0.2, 0.3]"),
-                     "robots/planar4.toml: q0: expected a list of 4 numbers, got [0.1, 0.2, 0.3]"),
+    "tip_frame missing": (
+        "toml",
+        TOML.replace('tip_frame = "tip"\n', ""),
+        "robots/planar4.toml: tip_frame: missing (required)",
+    ),
+    "unknown frame": (
+        "toml",
+        TOML.replace('tip_frame = "tip"', 'tip_frame = "hand"'),
+        "robots/planar4.toml: tip_frame: no frame 'hand' in planar4.urdf (have: base, link1",
+    ),
+    "q0 too short": (
+        "toml",
+        TOML.replace(Q0, "q0 = [0.1, 0.2, 0.3]"),
+        "robots/planar4.toml: q0: expected a list of 4 numbers, got [0.1, 0.2, 0.3]",
+    ),
     "q0 not numbers": ("toml", TOML.replace(Q0, 'q0 = ["a", 0, 0, 0]'), "robots/planar4.toml: q0: expected a list"),
     "unknown key": ("toml", TOML + "tip_frames = 1\n", "robots/planar4.toml: tip_frames: unknown key"),
     "not TOML": ("toml", "tip_frame = = 1\n", "robots/planar4.toml: not valid TOML"),
     "not XML": ("urdf", "<robot name='x'>", "robots/planar4.urdf: not valid XML"),
-    "unknown joint type": ("urdf", URDF.replace('"joint4" type="revolute"', '"joint4" type="ball"'),
-                           "robots/planar4.urdf: joint 'joint4': type 'ball' is not one of revolute, prismatic, fixed"),
-    "dangling joint": ("urdf", URDF.replace('<child link="link4"/>', '<child link="link9"/>'),
-                       "robots/planar4.urdf: joint 'joint4': <child link=...> must name one of its links"),
+    "unknown joint type": (
+        "urdf",
+        URDF.replace('"joint4" type="revolute"', '"joint4" type="ball"'),
+        "robots/planar4.urdf: joint 'joint4': type 'ball' is not one of revolute, prismatic, fixed",
+    ),
+    "dangling joint": (
+        "urdf",
+        URDF.replace('<child link="link4"/>', '<child link="link9"/>'),
+        "robots/planar4.urdf: joint 'joint4': <child link=...> must name one of its links",
+    ),
 }
 
 

@@ -37,12 +37,15 @@ def test_a_preset_just_under_the_cap_still_loads(tmp_path):
     assert len(preset.load(str(path)).cases) == 3
 
 
-@pytest.mark.parametrize(("text", "depth"), [
-    ("K = " + "[" * 5000 + "]" * 5000, 5000),  # tomllib recursed once per bracket (RecursionError)
-    ("K = " + "{a = " * 40 + "1" + "}" * 40, 40),  # inline tables
-    ("a" + ".a" * 40 + " = 1", 41),  # dotted keys nest tables without any bracket
-])
-def test_nesting_deeper_than_the_cap_is_refused(tmp_path, text, depth):
+@pytest.mark.parametrize(
+    "text",
+    [
+        "K = " + "[" * 5000 + "]" * 5000,  # tomllib recursed once per bracket (RecursionError)
+        "K = " + "{a = " * 40 + "1" + "}" * 40,  # inline tables
+        "a" + ".a" * 40 + " = 1",  # dotted keys nest tables without any bracket
+    ],
+)
+def test_nesting_deeper_than_the_cap_is_refused(tmp_path, text):
     path = tmp_path / "deep.toml"
     path.write_text(FIG9 + "\n[extra]\n" + text + "\n")
     with pytest.raises(PresetError) as caught:
@@ -51,7 +54,7 @@ def test_nesting_deeper_than_the_cap_is_refused(tmp_path, text, depth):
 
 
 def test_brackets_inside_strings_and_comments_do_not_count():
-    text = 'title = "[[[[[[[[[[[[[[[[[[[[" # ]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]\nx = \'\'\'\n{{{{{{{{{{{{{{{{{{{{\n\'\'\'\n'
+    text = "title = \"[[[[[[[[[[[[[[[[[[[[\" # ]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]\nx = '''\n{{{{{{{{{{{{{{{{{{{{\n'''\n"
     assert toml_file.nesting_depth(text) == 0
     assert toml_file.parse(text, ValueError)["title"].startswith("[[[")
 

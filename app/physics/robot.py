@@ -70,9 +70,11 @@ class Robot:
         self.data = self.model.createData()
         self.nq: int = self.model.nq
         if not self.model.existFrame(meta.tip_frame) or self.nq != len(meta.q0):
-            raise RobotError(f"{name}.urdf: Pinocchio reads nq = {self.nq}, frame '{meta.tip_frame}' "
-                             f"{'found' if self.model.existFrame(meta.tip_frame) else 'missing'}; "
-                             f"{name}.toml has {len(meta.q0)} q0 entries")
+            raise RobotError(
+                f"{name}.urdf: Pinocchio reads nq = {self.nq}, frame '{meta.tip_frame}' "
+                f"{'found' if self.model.existFrame(meta.tip_frame) else 'missing'}; "
+                f"{name}.toml has {len(meta.q0)} q0 entries"
+            )
         self.tip_frame_id: int = self.model.getFrameId(meta.tip_frame)
         self.tip_frame_name: str = meta.tip_frame
         self.q0 = np.array(meta.q0, dtype=float)

@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ParameterError, PresetError
+from . import toml_file
 from .contact import CONTACT_OFF, ContactParams, read_contact
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .resources import default_posture, preset_names, presets_dir, robot_names
-from . import toml_file
 from .schema import Table
 from .vision import ESTIMATORS, MEASURES, SensorSpec
 
@@ -144,9 +144,13 @@ def _check_budget(cases: tuple[Preset, ...], source: str) -> None:
     steps = sum(round(case.duration / case.dt) + 1 for case in cases)
     if steps > MAX_STEPS:
         longest = max(cases, key=lambda case: case.duration / case.dt)
-        raise PresetError(source, "duration", f"{len(cases)} case(s) of up to {longest.duration:g} s at dt = "
-                          f"{longest.dt:g} s are {steps:.3g} steps, over the memory budget of {MAX_STEPS:.0e} "
-                          "steps: shorten the duration or raise dt")
+        raise PresetError(
+            source,
+            "duration",
+            f"{len(cases)} case(s) of up to {longest.duration:g} s at dt = "
+            f"{longest.dt:g} s are {steps:.3g} steps, over the memory budget of {MAX_STEPS:.0e} "
+            "steps: shorten the duration or raise dt",
+        )
 
 
 def set_dotted(raw: dict, key: str, value: Any, source: str) -> None:

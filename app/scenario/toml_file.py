@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 MAX_BYTES = 1 << 20  # 1 MiB: a preset is ~2 kB, a robot file ~0.5 kB
 MAX_DEPTH = 16  # a 3-D matrix in a sweep entry is 4 levels; tables add one per dotted part
@@ -19,8 +20,9 @@ MAX_DEPTH = 16  # a 3-D matrix in a sweep entry is 4 levels; tables add one per 
 Fail = Callable[[str], Exception]
 
 # Strings and comments (whose brackets do not nest), or one bracket/brace.
-_TOKENS = re.compile(r'"""(?:\\.|[^\\])*?"""|\'\'\'.*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'[^\'\n]*\'|#[^\n]*|[\[\]{}]',
-                     re.DOTALL)
+_TOKENS = re.compile(
+    r'"""(?:\\.|[^\\])*?"""|\'\'\'.*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'[^\'\n]*\'|#[^\n]*|[\[\]{}]', re.DOTALL
+)
 
 
 def nesting_depth(text: str) -> int:
