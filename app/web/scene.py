@@ -25,6 +25,7 @@ FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
 # transparency sorting (far first) never hides the LED or X_d behind it
 RING_POINTS = 96
+FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
 
 
 @dataclass(frozen=True)
@@ -84,10 +85,11 @@ def build_scene(
 ) -> SceneHandles:
     """Create every node of the view; ``on_drag``/``on_click`` receive plane points (x, y)."""
     span = robot.reach
+    floor = FLOOR_REACHES * span  # half width of the floor: the LED is dragged and clicked within it
     scene.add_grid(
         "/grid",
-        width=4.0 * span,
-        height=4.0 * span,
+        width=2.0 * floor,
+        height=2.0 * floor,
         plane="xy",
         cell_size=0.1,
         section_size=0.5,
@@ -136,6 +138,7 @@ def build_scene(
         active_axes=(True, True, False),
         depth_test=False,
         position=_xyz(x_ee),
+        translation_limits=((-floor, floor), (-floor, floor), (-0.1, 0.1)),  # also the boundary's range
     )
 
     @gizmo.on_update
@@ -147,7 +150,8 @@ def build_scene(
         origin, direction = np.asarray(event.ray_origin), np.asarray(event.ray_direction)
         if abs(direction[2]) > 1e-9 and -origin[2] / direction[2] > 0:
             hit = origin + direction * (-origin[2] / direction[2])
-            on_click((float(hit[0]), float(hit[1])))
+            if abs(hit[0]) <= floor and abs(hit[1]) <= floor:  # (a click towards the horizon: off the floor)
+                on_click((float(hit[0]), float(hit[1])))
 
     force = scene.add_arrows(
         "/force",

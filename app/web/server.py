@@ -14,8 +14,10 @@ import viser
 from ..exceptions import UsageError, VbicError
 from ..scenario import preset as preset_io
 from ..scenario.resources import preset_names
+from .origin import parse_allowed
 from .session import Session
 from .view import View
+from .wire import ClientGate
 
 
 def check_port(host: str, port: int) -> None:
@@ -47,7 +49,15 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
 class DemoServer:
     """The web app: a viser server and the live sessions it serves."""
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 8080, preset: str = "fig4", shared: bool = False) -> None:
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        preset: str = "fig4",
+        shared: bool = False,
+        allow_origin: tuple[str, ...] = (),
+    ) -> None:
+        allowed = parse_allowed(allow_origin)
         self.names, self.titles = preset_catalogue()
         if preset not in self.names:
             preset_io.load(preset)  # raises the precise PresetError
@@ -57,6 +67,7 @@ class DemoServer:
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         with contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.gate = ClientGate(self.server, allowed)  # foreign origins closed, every client message checked
         if self.server.get_port() != port:
             self.close()
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
@@ -75,7 +86,7 @@ class DemoServer:
 
     @property
     def url(self) -> str:
-        host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0", "::") else self.host
+        host = "localhost" if self.host in EVERY_INTERFACE + ("127.0.0.1",) else self.host
         return f"http://{host}:{self.port}"
 
     def _connect(self, client: viser.ClientHandle) -> None:
@@ -125,13 +136,30 @@ class DemoServer:
             self.server.stop()
 
 
-def serve(host: str, port: int, preset: str, shared: bool) -> int:
+EVERY_INTERFACE = ("", "0.0.0.0", "::")
+
+
+def lan_urls(port: int) -> list[str]:
+    """The URLs other machines can use: this machine's name and its non-loopback addresses."""
+    name = socket.gethostname()
+    addresses = set()
+    with contextlib.suppress(OSError):
+        addresses.update(info[4][0] for info in socket.getaddrinfo(name, None, socket.AF_INET))
+    with contextlib.suppress(OSError), socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.connect(("192.0.2.1", 9))  # no packet is sent: this only asks for the outgoing interface
+        addresses.add(probe.getsockname()[0])
+    hosts = [name] + sorted(a for a in addresses if not a.startswith("127."))
+    return [f"http://{h}:{port}" for h in hosts]
+
+
+def serve(host: str, port: int, preset: str, shared: bool, allow_origin: tuple[str, ...] = ()) -> int:
     t0 = time.perf_counter()
-    app = DemoServer(host, port, preset, shared)
+    app = DemoServer(host, port, preset, shared, allow_origin)
     mode = "one simulation shared by every tab" if shared else "one simulation per browser tab"
     print(f"vbic-demo: serving {app.url}  ({mode}; ready in {time.perf_counter() - t0:.2f} s; Ctrl-C stops)")
-    if host == "0.0.0.0":
-        print(f"vbic-demo: listening on every interface: students open http://<this machine's address>:{port}")
+    if host in EVERY_INTERFACE:
+        print("vbic-demo: warning: listening on every network interface: anyone on this network can open the app")
+        print(f"vbic-demo: students open {'  or  '.join(lan_urls(port))}")
     try:
         while True:
             time.sleep(3600)

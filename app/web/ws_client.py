@@ -9,9 +9,11 @@ the page would. No rendering.
 from __future__ import annotations
 
 import asyncio
+import socket
 import time
 
 import msgspec
+import numpy as np
 import viser
 import websockets
 import zstandard
@@ -37,11 +39,48 @@ def decode(frame: bytes) -> list[dict]:
     return msgspec.msgpack.decode(body)["messages"]
 
 
+def decode_arrays(frame: bytes) -> list[dict]:
+    """As ``decode``, with each binary placeholder ``{"__binary_index", "dtype"}`` replaced by its numpy
+    array (the raw buffers appended after the msgpack, each 8-byte aligned)."""
+    size, compressed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
+    body = msgspec.msgpack.decode(
+        zstandard.ZstdDecompressor().decompress(frame[16 : 16 + compressed], max_output_size=size)
+    )
+    buffers, offset = [], 16 + compressed
+    for length in body.get("binaryBufferLengths", ()):
+        offset += (8 - offset % 8) % 8
+        buffers.append(frame[offset : offset + length])
+        offset += length
+
+    def resolve(value):
+        if isinstance(value, dict):
+            if "__binary_index" in value and "dtype" in value:
+                return np.frombuffer(buffers[value["__binary_index"]], dtype=np.dtype(value["dtype"]))
+            return {k: resolve(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [resolve(v) for v in value]
+        return value
+
+    return resolve(body["messages"])
+
+
 class HeadlessClient:
     """One fake tab. Use ``async with HeadlessClient(port) as tab: await tab.read_for(1.0)``."""
 
-    def __init__(self, port: int, host: str = "127.0.0.1", local_host: str | None = None) -> None:
-        self.url = f"ws://{host}:{port}"
+    def __init__(
+        self,
+        port: int,
+        host: str = "127.0.0.1",
+        local_host: str | None = None,
+        origin: str | None = None,
+        host_name: str | None = None,
+    ) -> None:
+        """``origin``: the Origin header a browser page would send (none by default, as a script);
+        ``host_name``: reach the server at ``host`` but name it so in the Host header (a LAN name)."""
+        self.url = f"ws://{host_name or host}:{port}"
+        self.address, self.origin = (host, port), origin
+        self.on_message: list = []  # callables given every decoded message (binary arrays resolved)
+        self.notifications: list[str] = []  # "title: body" of each notification shown to this tab
         self.local_addr = None if local_host is None else (local_host, 0)  # the tab's own address
         self.controls: dict[str, str] = {}  # label → uuid
         self.values: dict[str, object] = {}  # uuid → the control's last value sent by the server
@@ -52,12 +91,16 @@ class HeadlessClient:
         self.ws = None
 
     async def __aenter__(self) -> HeadlessClient:
+        sock = None
+        if self.url != f"ws://{self.address[0]}:{self.address[1]}":  # a Host name that need not resolve
+            sock = socket.create_connection(self.address)
         self.ws = await websockets.connect(
             self.url,
             subprotocols=[f"viser-v{viser.__version__}"],
             max_size=None,
             open_timeout=10,
-            local_addr=self.local_addr,
+            origin=self.origin,
+            **({"sock": sock} if sock else {"local_addr": self.local_addr}),
         )
         await self.send(CAMERA)
         return self
@@ -80,7 +123,12 @@ class HeadlessClient:
             self.bytes += len(frame)
             if count_only:
                 continue
-            for message in decode(frame):
+            for message in decode_arrays(frame) if self.on_message else decode(frame):
+                for observe in self.on_message:
+                    observe(message)
+                if message["type"] == "NotificationShowMessage":
+                    props = message.get("props", {})
+                    self.notifications.append(f"{props.get('title')}: {props.get('body')}")
                 if message["type"] == "SetPositionMessage":
                     self.positions[message["name"]] = (tuple(message["position"]), time.perf_counter())
                 props = message.get("props")

@@ -1,0 +1,124 @@
+"""The adapter that puts origin.py and boundary.py in front of viser's websocket server.
+
+viser (1.1) has no hook for either, so this is the smallest contained one: an async connect
+callback on viser's websocket layer, which runs on viser's event loop after the handshake and
+before viser reads the connection's first message. It
+
+1. closes a connection from a foreign Origin (code 1008, the reason says which origin and why);
+2. wraps that connection's ``recv`` so each incoming frame is checked by ``boundary.check_frame``
+   first: a refused frame never reaches viser's handlers, viser's handle state or a session;
+   the sending tab gets one notification naming the control (at most one per control per
+   ``NOTIFY_EVERY`` s: a malformed drag arrives at 60 Hz), and its control is set back to the
+   server's value.
+
+Only this module touches viser's private attributes (the connection table, the per-scope
+control registries); tests run it against viser's real server.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import msgspec
+import viser
+from viser import _messages as vm
+
+from .boundary import Refusal, check_frame
+from .origin import origin_refusal
+
+POLICY_VIOLATION = 1008  # websocket close code
+NOTIFY_EVERY = 1.0  # s between two notifications about the same control in one tab
+
+
+class _Targets:
+    """The controls and gizmos a tab can reach: its own (per-tab sessions) and the server's (--shared)."""
+
+    def __init__(self, server: viser.ViserServer, client_id: int) -> None:
+        self.server, self.client_id = server, client_id
+
+    def _scopes(self) -> list[Any]:
+        client = self.server.get_clients().get(self.client_id)
+        return [client, self.server] if client is not None else [self.server]
+
+    def control(self, uuid: str) -> Any | None:
+        for scope in self._scopes():
+            handle = scope.gui._gui_input_handle_from_uuid.get(uuid)
+            if handle is not None and not handle._impl.removed:
+                return handle
+        return None
+
+    def gizmo(self, name: str) -> Any | None:
+        for scope in self._scopes():
+            handle = scope.scene._handle_from_transform_controls_name.get(name)
+            if handle is not None:
+                return handle
+        return None
+
+
+class ClientGate:
+    """Origin check and message boundary for every connection of one viser server."""
+
+    def __init__(self, server: viser.ViserServer, allowed_origins: frozenset = frozenset()) -> None:
+        self.server, self.allowed = server, allowed_origins
+        self.refused: list[Refusal] = []  # every refusal, for tests and the log of a session
+        self.closed_origins: list[str] = []
+        self._last_told: dict[tuple[int, str], float] = {}
+        server._websock_server.on_client_connect(self._admit)
+        server.on_client_disconnect(self._forget)
+
+    async def _admit(self, conn) -> None:
+        ws = self.server._websock_server._live_connections.get(conn.client_id)
+        if ws is None:
+            return
+        headers = ws.request.headers if ws.request is not None else {}
+        reason = origin_refusal(headers.get("Origin"), headers.get("Host"), self.allowed)
+        if reason is not None:
+            self.closed_origins.append(reason)
+            await ws.close(POLICY_VIOLATION, reason.encode()[:123].decode(errors="ignore"))
+            return
+        ws.recv = self._checked_recv(ws.recv, conn.client_id)
+
+    def _checked_recv(self, recv, client_id: int):
+        targets = _Targets(self.server, client_id)
+
+        async def checked(*args, **kwargs):
+            while True:
+                raw = await recv(*args, **kwargs)
+                refusal = check_frame(raw, targets)
+                if refusal is None:
+                    return raw
+                self._refuse(client_id, refusal, raw, targets)
+
+        return checked
+
+    def _refuse(self, client_id: int, refusal: Refusal, raw: object, targets: _Targets) -> None:
+        self.refused.append(refusal)
+        del self.refused[:-1000]
+        if not refusal.tell:
+            return
+        client = self.server.get_clients().get(client_id)
+        if client is None:
+            return
+        self._restore(client, raw, targets)
+        key, now = (client_id, refusal.control), time.monotonic()
+        if now - self._last_told.get(key, -NOTIFY_EVERY) >= NOTIFY_EVERY:
+            self._last_told[key] = now
+            client.add_notification(
+                "Input refused", f"{refusal}. Nothing was changed.", auto_close_seconds=6.0, color="yellow"
+            )
+
+    @staticmethod
+    def _restore(client: viser.ClientHandle, raw: object, targets: _Targets) -> None:
+        """Show the tab the control's value again (its page may display the value it sent)."""
+        try:
+            mapping = msgspec.msgpack.decode(raw)
+            handle = targets.control(mapping["uuid"]) if mapping.get("type") == "GuiUpdateMessage" else None
+        except Exception:
+            return
+        if handle is not None:
+            client._websock_connection.queue_message(vm.GuiUpdateMessage(handle._impl.uuid, {"value": handle.value}))
+
+    async def _forget(self, client: viser.ClientHandle) -> None:  # on viser's event loop, as _refuse
+        for key in [k for k in self._last_told if k[0] == client.client_id]:
+            self._last_told.pop(key, None)
