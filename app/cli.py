@@ -128,11 +128,15 @@ def command_run(args: argparse.Namespace) -> int:
     from .run import runner
     from .run.atomic_file import atomic_output
     from .scenario import preset
+    from .scenario.whole_arm import note
 
     overrides = parse_overrides(args.set)
     if args.duration is not None:
         overrides["duration"] = args.duration  # through the preset's checks (range, memory budget)
     loaded = preset.load(args.preset, overrides)
+    for line in dict.fromkeys(note(case.robot, case.params.whole_arm) for case in loaded.cases):
+        if line:
+            print(f"note: {line}", file=sys.stderr)
     try:
         with _sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
             results = [_run_one(runner, case) for case in loaded.cases]

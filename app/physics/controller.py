@@ -68,10 +68,14 @@ def control_torque(
     obj_measured: Seen,
     params: ControlParams,
     f_ext: Vec2,
+    tau_links: np.ndarray | None = None,
+    links_in_nullspace: bool = True,
 ) -> ControlOutput:
     """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object.
 
     x_desired: X_d, world, m; q_rest: θ₀ for the null-space stiffness; f_ext: F_ext, N.
+    tau_links: Σ J_kᵀ F_k of the link spheres (``whole_arm``), joined to τ₀ (projected by
+    (I − Jᵀ J̄ᵀ)) when ``links_in_nullspace``, else added to τ as it is.
     """
     lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
     if params.plain or params.virtual.injection == "eq9":
@@ -84,6 +88,8 @@ def control_torque(
         tau0 = -nullspace.damping * v
         if nullspace.stiffness:
             tau0 -= nullspace.stiffness * (q - q_rest)
+    if tau_links is not None and links_in_nullspace:
+        tau0 = tau_links if tau0 is None else tau0 + tau_links
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt).tolist()
     ax = task.xdd[0] - dyn.jdot_qdot[0] + bias[0]
     ay = task.xdd[1] - dyn.jdot_qdot[1] + bias[1]
@@ -93,4 +99,6 @@ def control_torque(
         tau += tau0
     if dyn.g is not None:
         tau += dyn.g
+    if tau_links is not None and not links_in_nullspace:
+        tau += tau_links
     return ControlOutput(tau, task, near_singular)

@@ -2,7 +2,8 @@
 
 Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
 then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
-0 when [contact] is off)
+0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
+``physics.whole_arm.clearance``; every run, whole_arm on or off)
 (SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -19,8 +20,10 @@ from typing import TextIO
 import numpy as np
 
 from ..physics.robot import Robot
+from ..physics.whole_arm import clearance_series, measured_links
 from ..scenario.preset import Preset
 from ..scenario.vision import build_sensor
+from ..scenario.whole_arm import check_robot
 from .atomic_file import atomic_output
 from .simulation import Simulation
 
@@ -42,7 +45,7 @@ BASE_COLUMNS = (
     "ko_y",
     "inside",
 )
-EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact")  # after q1..qn (DESIGN §6 extensions)
+EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact", "clearance")  # after q1..qn (DESIGN §6 extensions)
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,8 @@ def run_case(
         row[q_end + 2] = math.hypot(*s.f_contact)
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
+    links = measured_links(nq, check_robot(case.robot, case.params.whole_arm))
+    data[:, q_end + 3] = clearance_series(sim.robot, data[:, 16:q_end], data[:, 3:5], links)
     columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq)) + EXTRA_COLUMNS
     return RunResult(case.label, columns, data, sim.near_singular_steps)
 

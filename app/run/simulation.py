@@ -22,10 +22,12 @@ from ..physics.controller import control_torque
 from ..physics.ideal import TaskState, ideal_step
 from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
+from ..physics.whole_arm import LinkSpheres, link_spheres, locate
 from ..scenario.contact import CONTACT_OFF, ContactParams
 from ..scenario.objects import Motion
 from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
+from ..scenario.whole_arm import check_robot
 from .analysis import readout
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
@@ -42,6 +44,7 @@ class StepSample(NamedTuple):
     near_singular: the damped inverse was used
     x_obj_seen_world: X_o as the controller saw it (the sensor's measurement), m
     f_contact: F_c = F_ext, the contact force the (ideal) force sensor measured, N (0 when off)
+    links: the link spheres (``whole_arm``), None when off
     """
 
     t: float
@@ -57,6 +60,7 @@ class StepSample(NamedTuple):
     near_singular: bool
     x_obj_seen_world: Vec2
     f_contact: Vec2 = ZERO2
+    links: LinkSpheres | None = None
 
 
 class Simulation:
@@ -81,6 +85,7 @@ class Simulation:
         self.contact = contact  # the object's body (issue 10); may be swapped between steps
         self.f_ext: Vec2 = ZERO2  # F_ext, N: the contact force measured at the last step
         self._x_d_for: ControlParams | None = None
+        self._points_for: tuple[str, ...] | None = None  # whole_arm.points the located points are for
         self.reset()
 
     @property
@@ -116,7 +121,10 @@ class Simulation:
             f_ext, load, substeps = self._contact(dyn, obj_true)
         self.f_ext = f_ext
         try:
-            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext)
+            links = self._link_spheres(q, v, obj_seen) if params.whole_arm.enabled else None
+            tau_links = None if links is None else links.tau
+            nullspace = params.whole_arm.priority == "nullspace"
+            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace)
             ideal = ideal_step(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext)
         except SingularInertiaError as err:
             t = self.t
@@ -137,6 +145,7 @@ class Simulation:
             out.near_singular,
             seen_position(obj_seen, dyn.x_ee_world),
             f_ext,
+            links,
         )
         self.joints = plant_step(self.robot, self.joints, out.tau, dt, substeps, load=load)
         self.ideal = ideal
@@ -163,6 +172,14 @@ class Simulation:
             self.contact_peak = 0.0
         self._touching = peak > 0.0
         self.contact_peak = max(self.contact_peak, peak)
+
+    def _link_spheres(self, q: np.ndarray, v: np.ndarray, obj_seen) -> LinkSpheres:
+        """The link spheres' forces and τ (points located once per ``whole_arm.points``)."""
+        whole_arm = self.params.whole_arm
+        if self._points_for != whole_arm.points:
+            self._located = locate(self.robot, check_robot(self.robot.name, whole_arm))
+            self._points_for = whole_arm.points
+        return link_spheres(self.robot, self._located, q, v, obj_seen, whole_arm)
 
     def _check(self, xd_ee: Vec2, v: np.ndarray) -> None:
         """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
+from .whole_arm import WholeArm
 
 KINEMATICS = ("constant_a", "exact")
 INJECTIONS = ("eq9", "literal")
@@ -104,6 +105,7 @@ class ControlParams:
     endpoint: EndpointImpedance
     virtual: VirtualImpedance
     nullspace: NullSpace = NullSpace()
+    whole_arm: WholeArm = WholeArm()  # link spheres (ref. [15]); off by default
     # Cached for the 1 ms loop (``mat2`` float tuples): R(φ), R(φ)M_o, R(φ)B_o, R(φ)K_o,
     # M_e, B_e, K_e, M_e⁻¹ and (M_e + R(φ)M_o)⁻¹.
     rot: Mat2 = field(init=False, repr=False, compare=False)

@@ -9,6 +9,7 @@ before anything is read. Positions are relative to the initial end-point X(0).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,7 @@ from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, Endpoi
 from .resources import default_posture, preset_names, presets_dir, robot_names
 from .schema import Table
 from .vision import ESTIMATORS, MEASURES, SensorSpec
+from .whole_arm import PRIORITIES, WholeArm, check_robot, default_points
 
 MOTIONS = ("step", "oscillate", "path")
 MAX_DURATION = 3600.0  # s, the key ``duration`` (and ``vbic-demo run --duration``)
@@ -180,6 +182,7 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     duration = top.take_float("duration", lo=0.0, hi=MAX_DURATION, lo_open=True)
     dt = top.take_float("dt", 0.001, lo=1e-5, hi=0.02)
     params = _control(top, source)
+    params = _whole_arm(top, robot, params)
     obj = _object(top.take_table("object", required=True))
     sensor = _sensor(top.take_table("sensor"))
     contact = read_contact(top.take_table("contact"))
@@ -241,6 +244,34 @@ def _sensor(table: Table | None) -> SensorSpec:
     )
     table.finish()
     return spec
+
+
+def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:
+    """``[whole_arm]`` (link spheres, ref. [15]); absent: off, with the robot's default points."""
+    wa = top.take_table("whole_arm") or Table({}, top.source, "whole_arm")
+    if wa.has("M"):
+        wa.fail(
+            "M",
+            "not offered: the link spheres' algebraic loop through the joint accelerations is not closed (use B and K)",
+        )
+    points = wa._get("points", list(default_points(robot)))
+    if not (isinstance(points, list) and all(isinstance(p, str) for p in points)):
+        wa.fail("points", 'expected a list of point names, e.g. ["joint2", "link2:0.5"]')
+    defaults = WholeArm()
+    try:
+        whole_arm = WholeArm(
+            wa.take_bool("enabled", False),
+            tuple(points),
+            wa.take_float("r", defaults.r, lo=0.0, hi=5.0, lo_open=True),
+            wa.take_matrix("B", defaults.B.tolist()),
+            wa.take_matrix("K", defaults.K.tolist()),
+            wa.take_str("priority", defaults.priority, choices=PRIORITIES),
+        )
+        wa.finish()
+        check_robot(robot, whole_arm)
+    except ParameterError as err:
+        raise PresetError(top.source, err.key, err.problem) from None
+    return dataclasses.replace(params, whole_arm=whole_arm)
 
 
 def _object(ob: Table) -> ObjectSpec:
