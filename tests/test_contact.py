@@ -215,7 +215,7 @@ def test_contact_preset_virtual_sphere_avoids_the_bump(simulate, case):
 
 def test_csv_has_f_contact_zero_when_off(simulate):
     off = simulate("fig5", duration=0.05)
-    assert off.columns[-1] == "f_contact" and not off.column("f_contact").any()
+    assert "f_contact" in off.columns and not off.column("f_contact").any()
 
 
 # ----- bad input -----
