@@ -2,6 +2,26 @@
 
 ``History`` is a pure-numpy ring buffer of the columns below; ``LivePlots``
 builds the five uPlot panels and publishes the window into them.
+
+Each chart's x axis is the time before now, t − t_now, pinned to [−10 s, 0] by a
+fixed x ``range`` (and every update spans exactly that range: a point at −10 s
+holds the oldest sample's values; before t = 0 the arm rested there). Why pinned:
+viser's client otherwise keeps the user's *relative* x zoom across data updates
+with a React effect that re-runs whenever the data's x extent changes and reads
+back uPlot's x scale, which uPlot commits only in a later microtask; under load
+(several updates per frame, software WebGL) it reads a stale scale against the new
+extent and records a wrong relative window that it applies to every later update
+("x(t) shows 265-491 s while the newest sample is at 3 s"). With a fixed range
+viser skips that effect (the scale is not auto), honours a drag-zoom, and resets a
+double-click to the range itself.
+
+Options (title, series, scales, axes) are sent once, at build, and never again:
+changing any of them makes viser re-create the chart (another run of that effect).
+So the y axes have no explicit range: uPlot's auto range with *soft* bounds (mode
+1: the axis always includes [soft min, soft max] and grows with the data) keeps a
+constant quantity from being zoomed into round-off. For that the end-point is
+plotted as the displacement dX = X − X_d in mm (centred on 0), the object on its
+own axis, in m from X_d.
 """
 
 from __future__ import annotations
@@ -14,7 +34,8 @@ import viser
 
 from ..run.simulation import StepSample
 
-COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey")
+COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey")  # world frame, SI; e in mm
+LIVE_SPAN_S = 10.0
 
 
 class History:
@@ -61,91 +82,119 @@ class History:
         return recent[:, [1, 3]], recent[:, [2, 4]]  # (x, y), (xo, yo): see COLUMNS
 
 
-def _series(label: str, stroke: str, scale: str | None = None, dash=None) -> dict:
-    s = {"label": label, "stroke": stroke, "width": 2}
-    if scale:
-        s["scale"] = scale
+def _series(label: str, stroke: str, scale: str = "y", dash=None) -> dict:
+    s = {"label": label, "stroke": stroke, "width": 2, "scale": scale}
     if dash:
         s["dash"] = dash
     return s
 
 
-# (title, columns after t, series, smallest y span shown or None for uPlot's auto, extra uplot kwargs).
-# A smallest span keeps uPlot from zooming into round-off when a quantity is (nearly) constant.
+def soft_range(lo: float, hi: float) -> dict:
+    """A uPlot range config: auto, always including [lo, hi] (soft bounds, mode 1), 5 % padding."""
+    return {"min": {"pad": 0.05, "soft": lo, "mode": 1}, "max": {"pad": 0.05, "soft": hi, "mode": 1}}
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One live chart: its columns as (column, offset from X_d along "x"/"y"/None, factor), series, scales."""
+
+    title: str
+    columns: tuple[tuple[str, str | None, float], ...]
+    series: tuple[dict, ...]
+    scales: dict
+    axes: tuple[dict, ...]
+
+
+def _obj_axis(label: str) -> dict:
+    return {"scale": "obj", "side": 1, "label": label, "grid": {"show": False}}
+
+
 PANELS = (
-    (
-        "x(t) and x_o(t), m  (Fig. 4 view)",
-        ("x", "xo"),
-        (_series("x", "#1f77b4"), _series("x_o", "#d62728", dash=[6, 4])),
-        0.1,
-        {},
+    Panel(
+        "x - x_d, mm (Fig. 4 view); object on the right axis, m",
+        (("x", "x", 1e3), ("xo", "x", 1.0)),
+        (_series("dx (mm)", "#1f77b4"), _series("x_o - x_d (m)", "#d62728", "obj", dash=[6, 4])),
+        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
+        ({}, {"label": "mm"}, _obj_axis("object, m")),
     ),
-    ("y(t) and y_o(t), m", ("y", "yo"), (_series("y", "#1f77b4"), _series("y_o", "#d62728", dash=[6, 4])), 0.1, {}),
-    (
-        "virtual impedance along x  (Fig. 7 view)",
-        ("mo", "bo", "ko"),
+    Panel(
+        "y - y_d, mm; object on the right axis, m",
+        (("y", "y", 1e3), ("yo", "y", 1.0)),
+        (_series("dy (mm)", "#1f77b4"), _series("y_o - y_d (m)", "#d62728", "obj", dash=[6, 4])),
+        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
+        ({}, {"label": "mm"}, _obj_axis("object, m")),
+    ),
+    Panel(
+        "virtual impedance along x (Fig. 7 view)",
+        (("mo", None, 1.0), ("bo", None, 1.0), ("ko", None, 1.0)),
         (
             _series("M_o kg", "#2ca02c", "kg"),
             _series("B_o N s/m", "#9467bd", "imp"),
             _series("K_o N/m", "#ff7f0e", "imp"),
         ),
-        None,
-        {
-            "axes": (
-                {},
-                {"scale": "kg", "label": "kg"},
-                {"scale": "imp", "side": 1, "label": "N s/m, N/m", "grid": {"show": False}},
-            )
-        },
+        {"kg": {"range": soft_range(0.0, 1.0)}, "imp": {"range": soft_range(0.0, 10.0)}},
+        (
+            {},
+            {"scale": "kg", "label": "kg"},
+            {"scale": "imp", "side": 1, "label": "N s/m, N/m", "grid": {"show": False}},
+        ),
     ),
-    ("|F_o|, N", ("fo",), (_series("|F_o|", "#c020c0"),), 1.0, {}),
-    ("e = X - X_v, mm  (Fig. 9b view)", ("ex", "ey"), (_series("e_x", "#1f77b4"), _series("e_y", "#ff7f0e")), 0.01, {}),
+    Panel(
+        "|F_o|, N",
+        (("fo", None, 1.0),),
+        (_series("|F_o| (N)", "#c020c0"),),
+        {"y": {"range": soft_range(0.0, 1.0)}},
+        ({}, {"label": "N"}),
+    ),
+    Panel(
+        "e = X - X_v, mm (Fig. 9b view)",
+        (("ex", None, 1.0), ("ey", None, 1.0)),
+        (_series("e_x (mm)", "#1f77b4"), _series("e_y (mm)", "#ff7f0e")),
+        {"y": {"range": soft_range(-0.01, 0.01)}},
+        ({}, {"label": "mm"}),
+    ),
 )
 
 
-def y_range(values: np.ndarray, min_span: float) -> tuple[float, float]:
-    """The data's range widened to at least ``min_span``, snapped to a grid of min_span / 4
-    (so the scale changes, and is re-sent, only when the data leave it)."""
-    lo, hi = float(values.min()), float(values.max())
-    if hi - lo < min_span:
-        mid = 0.5 * (lo + hi)
-        lo, hi = mid - 0.5 * min_span, mid + 0.5 * min_span
-    grid = min_span / 4.0
-    return (math.floor(lo / grid) * grid, math.ceil(hi / grid) * grid)
+def panel_columns(panel: Panel, w: np.ndarray, x_desired: tuple[float, float]) -> list[np.ndarray]:
+    """The panel's y columns from a History window: offsets from X_d removed, scaled."""
+    out = []
+    for name, along, factor in panel.columns:
+        values = w[:, COLUMNS.index(name)]
+        if along is not None:
+            values = values - x_desired["xy".index(along)]
+        out.append(np.ascontiguousarray(factor * values))
+    return out
 
 
 @dataclass
 class LivePlots:
     handles: list[viser.GuiUplotHandle]
-    ranges: list[tuple[float, float] | None]
 
     @classmethod
     def build(cls, gui: viser.GuiApi) -> LivePlots:
         handles = []
-        for title, cols, series, _, extra in PANELS:
-            data = tuple(np.zeros(2) for _ in range(len(cols) + 1))
+        for p in PANELS:
+            data = (np.array([-LIVE_SPAN_S, 0.0]),) + tuple(np.zeros(2) for _ in p.columns)
             handles.append(
                 gui.add_uplot(
                     data,
-                    ({"label": "t (s)"},) + series,
-                    title=title,
+                    ({"label": "t - now (s)"},) + p.series,
+                    title=p.title,
                     aspect=2.0,
-                    scales={"x": {"time": False}},
-                    **extra,
+                    scales={"x": {"time": False, "range": (-LIVE_SPAN_S, 0.0)}, **p.scales},
+                    axes=({"label": "t - now (s)"},) + p.axes[1:],
                 )
             )
-        return cls(handles, [None] * len(handles))
+        return cls(handles)
 
-    def publish(self, history: History) -> None:
+    def publish(self, history: History, x_desired: tuple[float, float]) -> None:
+        """The window into every chart (data only: see the module docstring)."""
         w = history.window()
         if len(w) < 2:
             return
-        t = np.ascontiguousarray(w[:, 0])
-        for i, (handle, (_, cols, _, min_span, _)) in enumerate(zip(self.handles, PANELS)):
-            columns = [np.ascontiguousarray(w[:, COLUMNS.index(c)]) for c in cols]
-            if min_span is not None:
-                rng = y_range(np.concatenate(columns), min_span)
-                if rng != self.ranges[i]:
-                    handle.scales = {"x": {"time": False}, "y": {"auto": False, "range": rng}}
-                    self.ranges[i] = rng
-            handle.data = (t, *columns)
+        w = np.vstack([w[:1], w])
+        t = w[:, 0] - w[-1, 0]
+        t[0] = -LIVE_SPAN_S
+        for handle, panel in zip(self.handles, PANELS):
+            handle.data = (t, *panel_columns(panel, w, x_desired))

@@ -333,7 +333,7 @@ class Session:
             if changed:
                 draw(self.scene, scene_frame)
                 if gates.due("plots", now, plot_period):
-                    self.gui.plots.publish(self.history)
+                    self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
                 self._update_status(scene_frame)
             if scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
