@@ -141,7 +141,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
     # (one round trip: with software WebGL each Playwright action waits for a slow frame)
     labels = ["Reproduce figure", "K_o (N/m)", "M_e (kg)", "r (m)", "phi (deg)", "Pause"]
     try:
-        page.wait_for_function(f"labels => ({MISSING_TEXTS_JS})(labels).length === 0", arg=labels, timeout=15_000)
+        page.wait_for_function(f"labels => ({MISSING_TEXTS_JS})(labels).length === 0", arg=labels, timeout=60_000)
     except PlaywrightTimeout:
         missing = page.evaluate(MISSING_TEXTS_JS, labels)
         pytest.fail(f"controls not shown in the panel: {missing}")

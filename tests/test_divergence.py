@@ -5,6 +5,7 @@ import pytest
 
 from vbic_demo.exceptions import DivergenceError
 from vbic_demo.run import runner
+from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
 
 # Fig. 4's motion with B_o = −200 N s/m: inside the sphere B_e + B_o = 20 − 200 < 0 (eq. 14),
@@ -20,7 +21,7 @@ def test_negative_total_damping_raises_naming_the_cause():
 
 
 def test_every_sample_before_the_divergence_is_finite():
-    sim = runner.make_simulation(preset.load("fig4", UNSTABLE).cases[0])
+    sim = build_simulation(preset.load("fig4", UNSTABLE).cases[0])
     samples = []
     with pytest.raises(DivergenceError):
         for _ in range(6001):

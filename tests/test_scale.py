@@ -37,7 +37,9 @@ def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement
 
     async def scenario():
         async with HeadlessClient(server.port) as tab:
-            await tab.read_for(0.6)
+            end = time.perf_counter() + 20.0
+            while not server.sessions and time.perf_counter() < end:  # the tab's session is being built
+                await tab.read_for(0.1)
             session = next(iter(server.sessions.values()))
             await tab.set_control("Reproduce figure", True)
             end = time.perf_counter() + 90.0

@@ -22,10 +22,9 @@ import numpy as np
 from ..physics.robot import Robot
 from ..physics.whole_arm import clearance_series, measured_links
 from ..scenario.preset import Preset
-from ..scenario.vision import build_sensor
 from ..scenario.whole_arm import check_robot
 from .atomic_file import atomic_output
-from .simulation import Simulation
+from .factory import build_simulation
 
 BASE_COLUMNS = (
     "t",
@@ -64,20 +63,6 @@ class RunResult:
         return self.data[:, self.columns.index(name)]
 
 
-def make_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
-    robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
-    x0_world = np.array(robot.tip_position(case.q0))
-    return Simulation(
-        robot,
-        case.params,
-        case.obj.build(x0_world),
-        dt=case.dt,
-        q0=case.q0,
-        sensor=build_sensor(case.sensor, case.dt),
-        contact=case.contact,
-    )
-
-
 def run_case(
     case: Preset,
     duration: float | None = None,
@@ -85,7 +70,7 @@ def run_case(
     progress: Callable[[float], None] | None = None,
 ) -> RunResult:
     """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up."""
-    sim = make_simulation(case, robot)
+    sim = build_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
     nq = sim.robot.nq
     data = np.empty((n_steps + 1, len(BASE_COLUMNS) + nq + len(EXTRA_COLUMNS)))

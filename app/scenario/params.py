@@ -14,6 +14,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
+from . import keys
 from .whole_arm import WholeArm
 
 KINEMATICS = ("constant_a", "exact")
@@ -77,18 +78,18 @@ class VirtualImpedance:
         return rotation(math.radians(self.phi_deg))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class NullSpace:
-    """τ_null = (I − Jᵀ J̄ᵀ)(−D_n θ̇ − K_n (θ − θ_0)); leaves eq. 9 untouched.
+    """τ_null = (I − Jᵀ J̄ᵀ)(−D_n θ̇ − K_n (θ − θ_0)); leaves eq. 9 untouched. The ``[nullspace]`` table.
 
     enabled:   False gives the paper's law exactly (τ_null = 0)
     damping:   D_n, N m s/rad
     stiffness: K_n, N m/rad, towards θ_0 (the initial posture)
     """
 
-    enabled: bool = True
-    damping: float = 5.0
-    stiffness: float = 0.0
+    enabled: bool = keys.key("bool", True)
+    damping: float = keys.key("float", 5.0, lo=0.0, doc="N m s/rad")
+    stiffness: float = keys.key("float", 0.0, lo=0.0, doc="N m/rad")
 
     @property
     def active(self) -> bool:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,52 +19,24 @@ import numpy as np
 from ..exceptions import ParameterError, PresetError
 from . import toml_file
 from .contact import CONTACT_OFF, ContactParams, read_contact
-from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
+from .motions import MOTIONS
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from .registry import Section
 from .resources import default_posture, preset_names, presets_dir, robot_names
 from .schema import Table
-from .vision import ESTIMATORS, MEASURES, SensorSpec
+from .sensor import SENSORS
+from .vision import SensorSpec  # (importing vision registers [sensor] model "vision")
 from .whole_arm import PRIORITIES, WholeArm, check_robot, default_points
 
-MOTIONS = ("step", "oscillate", "path")
 MAX_DURATION = 3600.0  # s, the key ``duration`` (and ``vbic-demo run --duration``)
 # A run keeps every step of every case in memory (~20 floats a step): 4e6 steps is ~0.6 GiB,
 # one hour at the default dt = 1 ms. duration/dt over all cases of a file must stay below.
 MAX_STEPS = 4_000_000
 
 
-@dataclass(frozen=True)
-class ObjectSpec:
-    """Object motion from the ``[object]`` table; positions relative to X(0), m.
-
-    step: ``position``. oscillate: ``center``, ``amplitude`` (m), ``period`` (s),
-    ``direction``, ``phase_deg``. path: ``waypoints``, ``speed`` (m/s), ``loop``.
-    """
-
-    motion: str
-    position: np.ndarray | None = None
-    center: np.ndarray | None = None
-    amplitude: float = 0.0
-    period: float = 1.0
-    direction: np.ndarray | None = None
-    phase_deg: float = 0.0
-    waypoints: np.ndarray | None = None
-    speed: float = 0.2
-    loop: bool = True
-
-    def build(self, x0_world: np.ndarray) -> Motion:
-        """The motion in the world frame, for an arm whose end-point starts at ``x0_world``."""
-        if self.motion == "step":
-            return StepMotion(vec2(x0_world + self.position))
-        if self.motion == "oscillate":
-            return OscillateMotion(
-                vec2(x0_world + self.center),
-                self.amplitude,
-                self.period,
-                vec2(self.direction),
-                math.radians(self.phase_deg),
-            )
-        return PathMotion(tuple(vec2(x0_world + p) for p in self.waypoints), self.speed, self.loop)
+# Tables without a selector, one class each (fields declared with ``keys.key``): name → class.
+# A new table is one class and one entry here; ``Preset.table(name)`` holds it (absent: defaults).
+SECTIONS: dict[str, type] = {}
 
 
 @dataclass(frozen=True)
@@ -80,10 +51,15 @@ class Preset:
     duration: float
     dt: float
     params: ControlParams
-    obj: ObjectSpec
+    obj: Any  # an entry of motions.MOTIONS (``obj.motion`` names it); ``obj.build(X(0))`` is the Motion
+    sensor: Any = SensorSpec()  # an entry of sensor.SENSORS (``sensor.model``); ``sensor.build(dt)``
     label: str = ""
-    sensor: SensorSpec = SensorSpec()
     contact: ContactParams = CONTACT_OFF
+    tables: tuple[tuple[str, Any], ...] = ()  # (name, instance) of every SECTIONS table (picklable, frozen)
+
+    def table(self, name: str) -> Any:
+        """What the preset's table ``[name]`` holds (``object``, ``sensor`` and every SECTIONS table)."""
+        return {"object": self.obj, "sensor": self.sensor, **dict(self.tables)}[name]
 
 
 @dataclass(frozen=True)
@@ -94,7 +70,6 @@ class PresetFile:
     source: str
     base: Preset
     cases: tuple[Preset, ...]
-    raw: dict
 
 
 def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFile:
@@ -139,7 +114,7 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
         cases.append(parse(case_raw, f"{source} sweep[{i}]", label, default_title=title))
     cases = tuple(cases) or (base,)
     _check_budget(cases, source)
-    return PresetFile(name or source, source, base, cases, raw)
+    return PresetFile(name or source, source, base, cases)
 
 
 def _check_budget(cases: tuple[Preset, ...], source: str) -> None:
@@ -183,11 +158,14 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     dt = top.take_float("dt", 0.001, lo=1e-5, hi=0.02)
     params = _control(top, source)
     params = _whole_arm(top, robot, params)
-    obj = _object(top.take_table("object", required=True))
-    sensor = _sensor(top.take_table("sensor"))
+    obj = MOTIONS.read(top)
+    sensor = SENSORS.read(top)
+    tables = tuple((name, Section(name, cls).read(top)) for name, cls in SECTIONS.items())
     contact = read_contact(top.take_table("contact"))
     top.finish()
-    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, label or title, sensor, contact)
+    return Preset(
+        title, figure, description, robot, q0, duration, dt, params, obj, sensor, label or title, contact, tables
+    )
 
 
 def _control(top: Table, source: str) -> ControlParams:
@@ -213,37 +191,11 @@ def _control(top: Table, source: str) -> ControlParams:
         injection=vt.take_str("injection", "eq9", choices=INJECTIONS),
     )
     vt.finish()
-    ns = top.take_table("nullspace") or Table({}, source, "nullspace")
-    nullspace = NullSpace(
-        ns.take_bool("enabled", True), ns.take_float("damping", 5.0, lo=0.0), ns.take_float("stiffness", 0.0, lo=0.0)
-    )
-    ns.finish()
+    nullspace = Section("nullspace", NullSpace).read(top)
     try:
         return ControlParams(endpoint, virtual, nullspace)
     except ParameterError as err:
         raise PresetError(source, err.key, err.problem) from None
-
-
-def _sensor(table: Table | None) -> SensorSpec:
-    """The ``[sensor]`` table (DESIGN §6); absent: the perfect sensor of the paper's simulation."""
-    if table is None:
-        return SensorSpec()
-    rate = table.take_float("rate", None, lo=0.0, hi=1e6, lo_open=True) if table.has("rate") else None
-    seed = table.take_float("seed", 0.0, lo=0.0, hi=2.0**63)
-    if seed != int(seed):
-        table.fail("seed", f"expected a whole number, got {seed:g}")
-    spec = SensorSpec(
-        rate=rate,
-        latency=table.take_float("latency", 0.0, lo=0.0, hi=10.0),
-        noise=table.take_float("noise", 0.0, lo=0.0, hi=1.0),
-        seed=int(seed),
-        dropout=table.take_float("dropout", 0.0, lo=0.0, hi=0.99),
-        estimator=table.take_str("estimator", "true", choices=ESTIMATORS),
-        cutoff=table.take_float("cutoff", 20.0, lo=0.0, hi=1e5, lo_open=True),
-        measures=table.take_str("measures", "object", choices=MEASURES),
-    )
-    table.finish()
-    return spec
 
 
 def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:
@@ -272,35 +224,3 @@ def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:
     except ParameterError as err:
         raise PresetError(top.source, err.key, err.problem) from None
     return dataclasses.replace(params, whole_arm=whole_arm)
-
-
-def _object(ob: Table) -> ObjectSpec:
-    motion = ob.take_str("motion", choices=MOTIONS)
-    if motion == "step":
-        spec = ObjectSpec("step", position=ob.take_vector("position", 2))
-    elif motion == "oscillate":
-        direction = ob.take_vector("direction", 2, [1.0, 0.0])
-        if math.hypot(*direction) == 0.0:
-            ob.fail("direction", "must not be [0, 0]")
-        spec = ObjectSpec(
-            "oscillate",
-            center=ob.take_vector("center", 2, [0.0, 0.0]),
-            amplitude=ob.take_float("amplitude", lo=0.0, hi=5.0),
-            period=ob.take_float("period", lo=0.0, hi=3600.0, lo_open=True),
-            direction=direction,
-            phase_deg=ob.take_float("phase_deg", 0.0, lo=-360.0, hi=360.0),
-        )
-    else:
-        spec = ObjectSpec(
-            "path",
-            waypoints=ob.take_points("waypoints"),
-            speed=ob.take_float("speed", 0.2, lo=0.0, hi=10.0, lo_open=True),
-            loop=ob.take_bool("loop", True),
-        )
-    for name in ob.data:
-        if name not in ob.used:
-            ob.fail(name, f"not used by motion '{motion}'" if name in _OBJECT_KEYS else "unknown key")
-    return spec
-
-
-_OBJECT_KEYS = ("position", "center", "amplitude", "period", "direction", "phase_deg", "waypoints", "speed", "loop")

@@ -12,14 +12,23 @@ forms X_r = X_o − X, dẊ_o, dẌ_o with the arm's current Ẋ, Ẍ, DESIGN §
 ``RelativeState``: X_r, Ẋ_r, Ẍ_r as a camera looking at X_r delivered them
 (delayed, estimated), which the law uses as they are — so the camera's delay
 enters the loop.
+
+The ``[sensor]`` table selects a sensor from ``SENSORS`` by ``model`` (absent, or
+without ``model``: "vision", whose defaults are the perfect sensor). An entry is a
+frozen dataclass declaring its keys (``keys.key``) whose ``build(dt)`` returns a
+fresh ``ObjectSensor`` for a run with control period dt.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 from ..mat2 import Vec2
 from .objects import ObjectState
+from .registry import Registry
+
+SENSORS = Registry("sensor", "model", absent="vision", default="vision")
 
 
 class RelativeState(NamedTuple):
@@ -39,8 +48,12 @@ class ObjectSensor(Protocol):
     def reset(self) -> None: ...
 
 
+@dataclass(frozen=True, kw_only=True)
 class PerfectSensor:
-    """Measures exactly what is there, with no delay."""
+    """Measures exactly what is there, with no delay (stateless: it is its own sensor)."""
+
+    def build(self, dt: float) -> ObjectSensor:
+        return self
 
     def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
         return true_state
@@ -54,3 +67,6 @@ def seen_position(seen: Seen, x_ee: Vec2) -> Vec2:
     if seen.__class__ is RelativeState:
         return (x_ee[0] + seen.x_r[0], x_ee[1] + seen.x_r[1])
     return seen.position
+
+
+SENSORS.register("perfect", PerfectSensor)

@@ -35,14 +35,15 @@ import numpy as np
 
 from ..mat2 import Vec2
 from .estimators import DifferenceEstimator, FilterEstimator
+from .keys import Dropdown, Slider, key
 from .objects import ObjectState
-from .sensor import ObjectSensor, PerfectSensor, RelativeState, Seen
+from .sensor import SENSORS, ObjectSensor, PerfectSensor, RelativeState, Seen
 
 ESTIMATORS = ("true", "difference", "filter")
 MEASURES = ("object", "relative")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SensorSpec:
     """The ``[sensor]`` table (DESIGN §6).
 
@@ -56,14 +57,17 @@ class SensorSpec:
     measures:  "object" (sees X_o) | "relative" (sees X_r = X_o − X)
     """
 
-    rate: float | None = None
-    latency: float = 0.0
-    noise: float = 0.0
-    seed: int = 0
-    dropout: float = 0.0
-    estimator: str = "true"
-    cutoff: float = 20.0
-    measures: str = "object"
+    rate: float | None = key("float", None, lo=0.0, hi=1e6, lo_open=True, doc="Hz")
+    latency: float = key("float", 0.0, lo=0.0, hi=10.0, control=Slider("latency (s)", 0.0, 0.2, 0.005))
+    noise: float = key("float", 0.0, lo=0.0, hi=1.0, control=Slider("noise (m, +-)", 0.0, 0.01, 0.0005))
+    seed: int = key("int", 0, lo=0.0, hi=2.0**63)
+    dropout: float = key("float", 0.0, lo=0.0, hi=0.99, control=Slider("dropout (-)", 0.0, 0.9, 0.05))
+    estimator: str = key("str", "true", choices=ESTIMATORS, control=Dropdown("estimator"))
+    cutoff: float = key("float", 20.0, lo=0.0, hi=1e5, lo_open=True, control=Slider("cutoff (Hz)", 1.0, 100.0, 1.0))
+    measures: str = key("str", "object", choices=MEASURES, control=Dropdown("measures"))
+
+    def build(self, dt: float) -> ObjectSensor:
+        return build_sensor(self, dt)
 
     @property
     def perfect(self) -> bool:
@@ -154,3 +158,6 @@ class VisionSensor:
         if self._relative:
             return RelativeState(p, v, a)
         return ObjectState(p, v, a)
+
+
+SENSORS.register("vision", SensorSpec)

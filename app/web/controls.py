@@ -96,5 +96,6 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
         float(values["phi_deg"]),
         adaptive,
     )
-    nullspace = NullSpace(bool(values["ns_enabled"]), float(values["dn"]), float(values["kn"]))
+    ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
+    nullspace = NullSpace(**ns)
     return ControlParams(endpoint, virtual, nullspace)

@@ -7,17 +7,19 @@ reads slider values and writes them back (``write_values``) — never a callback
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import viser
 
+from ..scenario.motions import MOTIONS
 from ..scenario.preset import Preset
+from ..scenario.sensor import SENSORS
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
-from .motion_modes import MODES
+from .motion_modes import DRAG
 from .plots import LivePlots
+from .table_controls import RegistryPanel, set_value
 
 Post = Callable[[str, object], None]
 
@@ -31,10 +33,8 @@ class GuiHandles:
     progress: viser.GuiProgressBarHandle
     figure_plot: viser.GuiUplotHandle
     download: viser.GuiButtonHandle
-    motion: viser.GuiDropdownHandle
-    amplitude: viser.GuiSliderHandle
-    period: viser.GuiSliderHandle
-    direction_deg: viser.GuiSliderHandle
+    motion: RegistryPanel  # "drag" or an entry of MOTIONS, with each motion's controls
+    sensor: RegistryPanel  # an entry of SENSORS, with its controls
     anisotropic: viser.GuiCheckboxHandle
     pairs: dict[str, tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]]
     r: viser.GuiSliderHandle
@@ -69,10 +69,10 @@ def _slider(gui, label, lo, hi, step, value, post: Post, hint: str) -> viser.Gui
     return handle
 
 
-def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHandles:
-    """Every folder of the panel; events go to ``post(kind, payload)``."""
+def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: str | None = None) -> GuiHandles:
+    """Every folder of the panel, the preset dropdown at ``title``; events go to ``post(kind, payload)``."""
     with gui.add_folder("Paper figure"):
-        preset = gui.add_dropdown("Preset", preset_titles, initial_value=preset_titles[0])
+        preset = gui.add_dropdown("Preset", preset_titles, initial_value=title or preset_titles[0])
         description = gui.add_markdown("")
         case = gui.add_dropdown("Sweep case", ["-"])
         reproduce = gui.add_button(
@@ -108,13 +108,9 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
 
     with gui.add_folder("Object (LED)"):
         gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
-        motion = gui.add_dropdown("Motion", MODES, initial_value="drag")
-        amplitude = gui.add_slider("Amplitude (m)", 0.0, 0.6, 0.01, 0.3)
-        period = gui.add_slider("Period (s)", 0.2, 10.0, 0.1, 2.0)
-        direction_deg = gui.add_slider("Direction (deg from x)", -180.0, 180.0, 5.0, 0.0)
-    motion.on_update(lambda e: post("motion", e.target.value))
-    for handle in (amplitude, period, direction_deg):
-        handle.on_update(lambda _: post("motion", None))
+        motion = RegistryPanel.add(gui, MOTIONS, "Motion", post, "motion", extra=(DRAG,))
+    with gui.add_folder("Sensor", expand_by_default=False):
+        sensor = RegistryPanel.add(gui, SENSORS, "Sensor model", post, "sensor")
 
     with gui.add_folder("Analysis (eq. 14)"):
         readout = gui.add_markdown("")
@@ -156,9 +152,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post) -> GuiHan
         figure_plot,
         download,
         motion,
-        amplitude,
-        period,
-        direction_deg,
+        sensor,
         anisotropic,
         pairs,
         r,
@@ -185,12 +179,12 @@ def show_preset(h: GuiHandles, title: str, case: Preset, case_labels: list[str],
     h.case.options = case_labels
     h.case.value = case.label
     h.case.visible = len(case_labels) > 1
-    h.motion.value = motion_mode
-    obj = case.obj
-    if obj.motion == "oscillate":
-        h.amplitude.value = obj.amplitude
-        h.period.value = obj.period
-        h.direction_deg.value = math.degrees(math.atan2(obj.direction[1], obj.direction[0]))
+    h.motion.dropdown.value = motion_mode
+    h.motion.show_entry(motion_mode)
+    h.motion.show_values(case.obj)
+    h.sensor.dropdown.value = case.sensor.model
+    h.sensor.show_entry(case.sensor.model)
+    h.sensor.show_values(case.sensor)
 
 
 EDITED = "(edited: the sliders differ from every case)"
@@ -224,21 +218,13 @@ def write_values(h: GuiHandles, values: dict) -> None:
     """Show ``values`` in the sliders (widening a range when a preset is beyond it)."""
     for key, (x, y) in h.pairs.items():
         for handle, value in zip((x, y), values[key]):
-            _set_slider(handle, value)
+            set_value(handle, value)
     for key in ("r", "phi_deg", "dn", "kn"):
-        _set_slider(getattr(h, key), values[key])
+        set_value(getattr(h, key), values[key])
     h.adaptive.value = values["adaptive"]
     h.ns_enabled.value = values["ns_enabled"]
     h.anisotropic.value = values["anisotropic"]
     show_layout(h)
-
-
-def _set_slider(handle: viser.GuiSliderHandle, value: float) -> None:
-    if value < handle.min:
-        handle.min = value
-    if value > handle.max:
-        handle.max = value
-    handle.value = value
 
 
 def show_layout(h: GuiHandles) -> None:

@@ -18,15 +18,15 @@ import viser
 
 from ..exceptions import DivergenceError, ParameterError, VbicError
 from ..physics.robot import Robot
-from ..run.simulation import Simulation, StepSample
+from ..run.factory import build_simulation
+from ..run.simulation import StepSample
 from ..scenario import preset as preset_io
-from ..scenario.objects import DraggedObject, StepMotion
+from ..scenario.objects import DraggedObject
 from ..scenario.preset import Preset, PresetFile
-from ..scenario.vision import build_sensor
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
 from .figure_pool import POOL
-from .motion_modes import Oscillation, make_motion
+from .motion_modes import DRAG, make_motion
 from .pacing import Pacing
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
@@ -66,7 +66,8 @@ class Session:
         self.figure: FigureRun | None = None
         self.last_sample: StepSample | None = None
         self.error: str | None = None
-        self.gui = gui_mod.build_gui(view.gui, titles, self.post)
+        title = titles[preset_names.index(preset_name)] if preset_name in preset_names else None
+        self.gui = gui_mod.build_gui(view.gui, titles, self.post, title)
         self.robot: Robot | None = None
         self.scene = None
         self._load_preset(preset_name, draggable=True)
@@ -111,16 +112,8 @@ class Session:
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
             self.robot = Robot(self.case.robot)
-        self.sim = Simulation(
-            self.robot,
-            self.case.params,
-            StepMotion((0.0, 0.0)),
-            dt=self.case.dt,
-            q0=self.case.q0,
-            sensor=build_sensor(self.case.sensor, self.case.dt),
-            contact=self.case.contact,
-        )
-        self.motion_mode = "drag" if draggable else self.case.obj.motion
+        self.sim = build_simulation(self.case, self.robot)
+        self.motion_mode = DRAG if draggable else self.case.obj.motion
         x0 = self.sim.x0_world
         self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)
         if robot_changed:
@@ -151,14 +144,16 @@ class Session:
 
     def _rebuild_motion(self, initial: bool = False) -> None:
         """The object's motion for the current mode (a dragged LED starts where the object is now)."""
-        g = self.gui
         current = None if initial else self.sim.motion.state(self.sim.t).position
-        oscillation = Oscillation(g.amplitude.value, g.period.value, g.direction_deg.value)
-        self.sim.motion = make_motion(
-            self.motion_mode, self.case.obj, self.sim.x0_world, self.sim.t, oscillation, current
-        )
+        mode = self.motion_mode
+        spec = self.case.obj if mode == DRAG else self.gui.motion.build(mode, self.case.obj)
+        self.sim.motion = make_motion(mode, spec, self.sim.x0_world, self.sim.t, current)
         if isinstance(self.sim.motion, DraggedObject):
             self.dragged = self.sim.motion
+
+    def _rebuild_sensor(self, model: str) -> None:
+        """The sensor of ``model`` as the Sensor folder shows it (a fresh one: its history restarts)."""
+        self.sim.sensor = self.gui.sensor.build(model, self.case.sensor).build(self.sim.dt)
 
     def _restart(self) -> None:
         self.sim.reset()
@@ -231,13 +226,18 @@ class Session:
         elif kind == "motion":
             if payload is not None:
                 self.motion_mode = payload
+                g.motion.show_entry(payload)
             self._rebuild_motion()
+        elif kind == "sensor":
+            g.sensor.show_entry(g.sensor.dropdown.value)
+            self._rebuild_sensor(g.sensor.dropdown.value)
         elif kind in ("drag", "click"):
-            if self.motion_mode != "drag":
-                self.motion_mode = "drag"
+            if self.motion_mode != DRAG:
+                self.motion_mode = DRAG
                 self._rebuild_motion()
                 with self._quiet():
-                    g.motion.value = "drag"
+                    g.motion.dropdown.value = DRAG
+                    g.motion.show_entry(DRAG)
             if kind == "click":
                 self.dragged.place(payload)
                 self.scene.gizmo.position = (payload[0], payload[1], 0.0)
@@ -253,7 +253,7 @@ class Session:
         elif kind == "reset":
             self._load_preset(
                 self.preset_file.name,
-                draggable=self.motion_mode == "drag",
+                draggable=self.motion_mode == DRAG,
                 case_index=[c.label for c in self.preset_file.cases].index(self.case.label),
             )
             self._set_playing(True)
@@ -314,7 +314,7 @@ class Session:
             sim.params.virtual.r,
             trail_ee,
             trail_obj,
-            gizmo_follows=self.motion_mode != "drag",
+            gizmo_follows=self.motion_mode != DRAG,
         )
 
     def _publish(self, now: float) -> None:
