@@ -5,6 +5,7 @@ eigenvalues of eqs. 21-23 per eigen-direction i. Checked in the eigenbasis, buil
 """
 
 import math
+import tomllib
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from vbic_demo.exceptions import PresetError
 from vbic_demo.physics.impedance import virtual_contact
 from vbic_demo.run import runner
 from vbic_demo.scenario import preset
+from vbic_demo.scenario.resources import presets_dir
 
 ANGLE = math.radians(30.0)
 T = np.array([[math.cos(ANGLE), math.sin(ANGLE)], [-math.sin(ANGLE), math.cos(ANGLE)]])  # rows: eigenvectors
@@ -60,7 +62,8 @@ def test_object_on_an_eigen_direction_pushes_the_end_point_straight_back_to_its_
     # K̃_e x = K̃_o(depth) (x_r − r), x_r = d − x the object's distance, depth = r − x_r.
     e1 = T[1]
     d = 0.15
-    raw = dict(preset.load("fig6").raw, object={"motion": "step", "position": (d * e1).tolist()})
+    raw = tomllib.loads((presets_dir() / "fig6.toml").read_text(encoding="utf-8"))
+    raw.update(sweep=[], object={"motion": "step", "position": (d * e1).tolist()})
     r = runner.run_case(preset.from_dict(raw, "fig6 (eigen)", overrides=overrides()).cases[0], duration=2.0)
     xy = np.stack([r.column("x") - r.column("x")[0], r.column("y") - r.column("y")[0]], axis=1)
     along, across = xy @ e1, xy @ T[0]
