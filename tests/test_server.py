@@ -22,12 +22,13 @@ def server():
     srv.close()
 
 
-def wait_for(predicate, timeout: float = 5.0) -> bool:
+async def until(predicate, timeout: float = 5.0) -> bool:
+    """Poll ``predicate`` without blocking the event loop (the tabs' websockets keep reading)."""
     end = time.perf_counter() + timeout
     while time.perf_counter() < end:
         if predicate():
             return True
-        time.sleep(0.02)
+        await asyncio.sleep(0.02)
     return predicate()
 
 
@@ -41,15 +42,17 @@ async def open_tab(srv: DemoServer) -> HeadlessClient:
 def test_tab_gets_its_own_session_and_closing_frees_it(server):
     async def scenario():
         first, second = await open_tab(server), await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 2)
+        assert await until(lambda: len(server.sessions) == 2)
         sessions = list(server.sessions.values())
         assert sessions[0] is not sessions[1] and sessions[0].sim is not sessions[1].sim
         assert all(s.alive for s in sessions)
         await first.__aexit__(None, None, None)
-        assert wait_for(lambda: len(server.sessions) == 1)
-        assert wait_for(lambda: not sessions[0].alive)
+        assert await until(lambda: len(server.sessions) == 1)
+        (kept,) = server.sessions.values()
+        (closed,) = [s for s in sessions if s is not kept]
+        assert await until(lambda: not closed.alive) and kept.alive
         await second.__aexit__(None, None, None)
-        assert wait_for(lambda: len(server.sessions) == 0)
+        assert await until(lambda: len(server.sessions) == 0)
 
     asyncio.run(scenario())
 
@@ -81,10 +84,10 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
 
     async def scenario():
         tab = await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 1)
+        assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         await tab.set_control("K_o (N/m)", 100.0)
-        assert wait_for(lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko[0] == 100.0)
+        assert await until(lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko[0] == 100.0)
         x_d = np.array(session.sim.x_desired_world)
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
         await tab.read_for(2.5)
@@ -105,7 +108,7 @@ def test_unusable_slider_combination_is_refused_and_the_loop_lives(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 1)
+        assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         before = session.sim.params.virtual.M[0, 0]
         await tab.set_control("M_o (kg)", -1.0)
@@ -122,12 +125,12 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 1)
+        assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         await tab.set_control("B_o (N s/m)", -200.0)
         x_d = session.sim.x_desired_world
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
-        assert wait_for(lambda: session.error is not None, timeout=10.0)
+        assert await until(lambda: session.error is not None, timeout=10.0)
         assert not session.pacing.playing
         q = np.array(session.sim.joints.q)
         await tab.__aexit__(None, None, None)
@@ -147,7 +150,7 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 1)
+        assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         g = session.gui
         seen = []
@@ -181,11 +184,11 @@ def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert wait_for(lambda: len(server.sessions) == 1)
+        assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         title = next(t for n, t in zip(server.names, server.titles) if n == "fig9")
         await tab.set_control("Preset", title)
-        assert wait_for(lambda: session.robot.name == "kobelco3", timeout=5.0)
+        assert await until(lambda: session.robot.name == "kobelco3", timeout=5.0)
         await tab.read_for(0.5)
         g = session.gui
         shown = {key: g.pairs[key][0].value for key in ("me", "be", "ke", "mo", "bo", "ko")}

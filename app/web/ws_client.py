@@ -98,6 +98,7 @@ class HeadlessClient:
             self.url,
             subprotocols=[f"viser-v{viser.__version__}"],
             max_size=None,
+            max_queue=None,  # never pause reading: a closing handshake is not stuck behind unread frames
             open_timeout=10,
             origin=self.origin,
             **({"sock": sock} if sock else {"local_addr": self.local_addr}),
