@@ -21,6 +21,7 @@ import pytest
 from vbic_demo import cli
 from vbic_demo.physics.controller import operational_inertia
 from vbic_demo.run import runner, simulation
+from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset, resources
 from vbic_demo.scenario.resources import presets_dir
 
@@ -66,7 +67,7 @@ def recorded_steps(case, steps, monkeypatch):
         return original(robot, state, tau, *args, **kwargs)
 
     monkeypatch.setattr(simulation, "plant_step", spy)
-    sim = runner.make_simulation(case)
+    sim = build_simulation(case)
     samples = [sim.step() for _ in range(steps)]
     return [(*s, sample) for s, sample in zip(seen, samples)], sim
 
@@ -126,7 +127,7 @@ def test_point_jacobian_is_the_derivative_of_the_point():
     from vbic_demo.physics import whole_arm
     from vbic_demo.scenario.whole_arm import ArmPoint
 
-    sim = runner.make_simulation(elbow_case())
+    sim = build_simulation(elbow_case())
     rng = np.random.default_rng(3)
     for q in rng.uniform(-np.pi, np.pi, (5, 4)):
         for link, fraction in ((2, 0.0), (2, 0.5), (4, 1.0)):
@@ -170,7 +171,7 @@ def test_sum_priority_disturbs_the_endpoint_by_jt_f(monkeypatch):
 
 @pytest.mark.parametrize("priority", ["nullspace", "sum"])
 def test_static_object_with_damping_the_arm_comes_to_rest(priority):
-    sim = runner.make_simulation(elbow_case(priority))
+    sim = build_simulation(elbow_case(priority))
     energies = []
     for k in range(8000):
         sim.step()
