@@ -20,7 +20,7 @@ import pytest
 
 from vbic_demo import cli
 from vbic_demo.physics.controller import operational_inertia
-from vbic_demo.run import runner, simulation
+from vbic_demo.run import simulation
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset, resources
 from vbic_demo.scenario.resources import presets_dir
