@@ -7,6 +7,7 @@ while a float multiply costs ~30 ns; so task-space quantities are ``Vec2`` tuple
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -56,3 +57,15 @@ def frozen(a) -> np.ndarray:
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
+
+
+class FrozenArrays:
+    """Mixin for a frozen dataclass: every numpy array field becomes a read-only float copy
+    (``frozen``) at construction, so nothing derived from it can go stale. A subclass with its own
+    ``__post_init__`` calls ``super().__post_init__()`` first."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name) if f.init else None  # (derived fields are set later)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                object.__setattr__(self, f.name, frozen(value))

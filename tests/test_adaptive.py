@@ -1,6 +1,6 @@
 """Adaptive virtual impedance, eqs. 21-23 (T = I), per axis i:
 
-M_o = depth / r · M_max,  B_o = 2 ω_n ζ (M_e + M_o) − B_e,  K_o = ω_n² (M_e + M_o) − K_e
+B_o = 2 ω_n ζ (M_e + M_o) − B_e (21),  K_o = ω_n² (M_e + M_o) − K_e (22),  M_o = depth / r · M_max (23)
 depth = |dX_o| = r − |X_o − X| inside the sphere; everything 0 outside.
 """
 
@@ -32,9 +32,9 @@ def params():
 
 
 def expected(depth: float, i: int) -> tuple[float, float, float]:
-    m_o = depth / R * MMAX[i]  # eq. 21
-    b_o = 2.0 * OMEGA[i] * ZETA[i] * (ME[i] + m_o) - BE[i]  # eq. 22
-    k_o = OMEGA[i] ** 2 * (ME[i] + m_o) - KE[i]  # eq. 23
+    m_o = depth / R * MMAX[i]  # eq. 23
+    b_o = 2.0 * OMEGA[i] * ZETA[i] * (ME[i] + m_o) - BE[i]  # eq. 21
+    k_o = OMEGA[i] ** 2 * (ME[i] + m_o) - KE[i]  # eq. 22
     return m_o, b_o, k_o
 
 

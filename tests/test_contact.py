@@ -31,9 +31,9 @@ def planar4():
     return Robot("planar4")
 
 
-def params(me=1.0, be=20.0, ke=100.0, mo=0.0, bo=0.0, ko=0.0, xd=(0.0, 0.0)) -> ControlParams:
+def params(me=1.0, be=20.0, ke=100.0, mo=0.0, bo=0.0, ko=0.0, x_desired=(0.0, 0.0)) -> ControlParams:
     return ControlParams(
-        EndpointImpedance(D2(me), D2(be), D2(ke), np.array(xd)), VirtualImpedance(0.3, D2(mo), D2(bo), D2(ko))
+        EndpointImpedance(D2(me), D2(be), D2(ke), np.array(x_desired)), VirtualImpedance(0.3, D2(mo), D2(bo), D2(ko))
     )
 
 
@@ -139,15 +139,17 @@ def _closed_loop_bounce(robot, damping):
     cp = ContactParams(True, RHO, K_C, damping)
     x0 = robot.tip_position(robot.q0)
     ball = (x0[0] + 0.17, x0[1])
-    sim = Simulation(robot, params(be=0.0, xd=(0.1, 0.0)), StepMotion(ball), contact=cp)
-    xd = sim.x_desired_world
+    sim = Simulation(robot, params(be=0.0, x_desired=(0.1, 0.0)), StepMotion(ball), contact=cp)
+    x_d = sim.x_desired_world
     energies, forces = [], []
     for _ in range(400):
         sim.step()
         dyn = robot.task_dynamics(*sim.joints)
-        (x, y), (vx, vy) = dyn.x_ee_world, dyn.xd_ee_world
+        (x, y), (vx, vy) = dyn.x_ee_world, dyn.xdot_ee_world
         depth = max(0.0, RHO - math.hypot(x - ball[0], y - ball[1]))
-        energies.append(0.5 * (vx * vx + vy * vy) + 50.0 * ((x - xd[0]) ** 2 + (y - xd[1]) ** 2) + 0.5 * K_C * depth**2)
+        energies.append(
+            0.5 * (vx * vx + vy * vy) + 50.0 * ((x - x_d[0]) ** 2 + (y - x_d[1]) ** 2) + 0.5 * K_C * depth**2
+        )
         forces.append(sim.f_ext != (0.0, 0.0))
     on = np.nonzero(forces)[0]
     gaps = np.nonzero(np.diff(on) > 1)[0]

@@ -153,7 +153,7 @@ BAD = [
     ({"endpoint.M": [[1.0, 2.0], [2.0, 1.0]]}, "endpoint.M"),  # eigenvalues 3, −1
     ({"virtual.M": [-1.0, -1.0]}, "virtual.M"),  # M_e + M_o = 0
     ({"virtual.M": [1.0, 1.0], "virtual.phi_deg": 180.0}, "virtual.M"),  # R(180°) M_o = −M_e
-    ({"virtual.adaptive": dict(ADAPTIVE, M_max=[-1.0, 0.5])}, "virtual.adaptive"),  # eq. 21: M_o < 0
+    ({"virtual.adaptive": dict(ADAPTIVE, M_max=[-1.0, 0.5])}, "virtual.adaptive"),  # eq. 23: M_o < 0
     # eq. 23 reaches M_o = M_max at the centre: R(180°) diag(1.5) makes M_e + M_o = −0.5 kg there
     ({"virtual.adaptive": dict(ADAPTIVE, M_max=[1.5, 1.5]), "virtual.phi_deg": 180.0}, "virtual.adaptive.M_max"),
 ]

@@ -45,9 +45,9 @@ def test_eq8_rates_are_the_derivatives_of_dxo():
 def test_app_eq8_rates_match_the_reference():
     rng = np.random.default_rng(4)
     for _ in range(20):
-        x_r, xd_r = rng.uniform(-0.2, 0.2, 2), rng.uniform(-1, 1, 2)
-        _, _, _, q, c = ref.eq8_rates(x_r, xd_r, np.zeros(2), 0.3)
-        got = exact_rates(tuple(x_r), tuple(xd_r), 0.3)
+        x_r, xdot_r = rng.uniform(-0.2, 0.2, 2), rng.uniform(-1, 1, 2)
+        _, _, _, q, c = ref.eq8_rates(x_r, xdot_r, np.zeros(2), 0.3)
+        got = exact_rates(tuple(x_r), tuple(xdot_r), 0.3)
         np.testing.assert_allclose(np.array(got.Q).reshape(2, 2), q, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(got.c, c, rtol=1e-12, atol=1e-12)
 
@@ -107,7 +107,7 @@ def test_singular_effective_inertia_is_refused_cleanly():
             assert rho < 0.1 / (1 - 0.02) + 1e-3  # refused only near or past the singular radius
             refused += 1
             continue
-        assert rho > 0.1 and np.all(np.isfinite(out.xdd)) and np.all(np.isfinite(out.f_virtual))
+        assert rho > 0.1 and np.all(np.isfinite(out.xddot)) and np.all(np.isfinite(out.f_virtual))
     assert refused > 100  # every ρ below the singular radius
     # a run that starts there pauses with the cause named, nothing non-finite
     case = preset.load("fig5", {"virtual.kinematics": "exact", "object.position": [0.05, 0.0]}).cases[2]

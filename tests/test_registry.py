@@ -56,7 +56,7 @@ class Biased:
     def build(self, dt: float):
         return self
 
-    def measure(self, true_state: ObjectState, t: float, x_ee, xd_ee) -> ObjectState:
+    def measure(self, true_state: ObjectState, t: float, x_ee, xdot_ee) -> ObjectState:
         if not self.enabled:
             return true_state
         x, y = true_state.position

@@ -83,7 +83,7 @@ def test_endpoint_velocity_is_jacobian_times_joint_speed(robot):
     for q in postures(robot.nq, seed=6):
         v = rng.uniform(-2.0, 2.0, robot.nq)
         dyn = robot.task_dynamics(q, v)
-        np.testing.assert_allclose(dyn.xd_ee_world, dyn.jac @ v, atol=1e-12)
+        np.testing.assert_allclose(dyn.xdot_ee_world, dyn.jac @ v, atol=1e-12)
 
 
 def test_jdot_qdot_is_the_derivative_of_jacobian_along_the_motion(robot):

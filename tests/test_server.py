@@ -87,7 +87,9 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
         assert await until(lambda: len(server.sessions) == 1)
         session = next(iter(server.sessions.values()))
         await tab.set_control("K_o (N/m)", 100.0)
-        assert await until(lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko[0] == 100.0)
+        assert await until(
+            lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko_rot[0] == 100.0
+        )
         x_d = np.array(session.sim.x_desired_world)
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
         await tab.read_for(2.5)

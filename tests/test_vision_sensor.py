@@ -126,16 +126,16 @@ def test_relative_camera_sees_x_r_delayed():
     arm = lambda t: ((0.02 * t, -0.01 * t), (0.02, -0.01))  # the end-point moves at constant velocity
     seen = []
     for n in range(200):
-        x, xd = arm(n * dt)
-        seen.append(sensor.measure(sine(n * dt), n * dt, x, xd))
+        x, xdot = arm(n * dt)
+        seen.append(sensor.measure(sine(n * dt), n * dt, x, xdot))
     for n in range(lag + 1, 200):
         te = (n - lag) * dt
-        obj, (x, xd) = sine(te), arm(te)
+        obj, (x, xdot) = sine(te), arm(te)
         assert isinstance(seen[n], RelativeState)
         assert seen[n].x_r == pytest.approx((obj.position[0] - x[0], obj.position[1] - x[1]), abs=1e-15)
-        assert seen[n].xd_r == pytest.approx((obj.velocity[0] - xd[0], obj.velocity[1] - xd[1]), abs=1e-15)
+        assert seen[n].xdot_r == pytest.approx((obj.velocity[0] - xdot[0], obj.velocity[1] - xdot[1]), abs=1e-15)
         # Ẍ_r = Ẍ_o − Ẍ: the arm's acceleration is zero here
-        assert seen[n].xdd_r == pytest.approx(obj.acceleration, abs=1e-9)
+        assert seen[n].xddot_r == pytest.approx(obj.acceleration, abs=1e-9)
 
 
 def test_the_arm_answers_the_measured_object_its_path_shifts_by_the_latency(simulate):

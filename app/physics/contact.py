@@ -18,7 +18,7 @@ ideal force sensor), so eq. 9 with F_ext is the paper's impedance on contact.
 
 Substeps: at a 1 ms control period a stiff contact on a light arm is a fast
 spring (ω = √(k_c/λ_min(Λ)), ≈ 130 rad/s for 2e4 N/m on planar4). Near or in
-contact the plant takes h = dt/n with ω h ≤ 0.1 (and c_c h/λ_min ≤ 0.1), so the
+contact the plant takes h_sub = dt/n with ω h_sub ≤ 0.1 (and c_c h_sub/λ_min ≤ 0.1), so the
 semi-implicit Euler integration keeps the contact energy to a fraction of a
 percent (tests/test_contact.py measures it); far from contact it takes the
 usual steps, so a run with contact off costs what it did.
@@ -70,7 +70,7 @@ def near(x: Vec2, xdot: Vec2, x_obj: Vec2, xdot_obj: Vec2, params: ContactParams
 
 
 def substeps_for(params: ContactParams, jac: np.ndarray, m_inv: np.ndarray, dt: float) -> int:
-    """n with ω h ≤ 0.1 and c_c h / m ≤ 0.1, h = dt/n, for the arm's lightest task inertia m = λ_min(Λ)."""
+    """n with ω h_sub ≤ 0.1 and c_c h_sub / m ≤ 0.1, h_sub = dt/n, for the arm's lightest task inertia m = λ_min(Λ)."""
     inv_lam = np.dot(jac, np.dot(m_inv, jac.T))  # Λ⁻¹ = J M⁻¹ Jᵀ; its largest eigenvalue is 1/λ_min(Λ)
     p, q, s = float(inv_lam[0, 0]), 0.5 * float(inv_lam[0, 1] + inv_lam[1, 0]), float(inv_lam[1, 1])
     inv_m = 0.5 * (p + s) + math.hypot(0.5 * (p - s), q)

@@ -79,9 +79,9 @@ def control_torque(
     """
     lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
     if params.plain or params.virtual.injection == "eq9":
-        task = task_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext)
+        task = task_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     else:  # eq. 10 literal: τ_o = Jᵀ F_o
-        task = general_acceleration(dyn.x_ee_world, dyn.xd_ee_world, x_desired, obj_measured, params, f_ext, lam)
+        task = general_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext, lam)
     nullspace = params.nullspace
     tau0 = None
     if nullspace.active:
@@ -91,8 +91,8 @@ def control_torque(
     if tau_links is not None and links_in_nullspace:
         tau0 = tau_links if tau0 is None else tau0 + tau_links
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt).tolist()
-    ax = task.xdd[0] - dyn.jdot_qdot[0] + bias[0]
-    ay = task.xdd[1] - dyn.jdot_qdot[1] + bias[1]
+    ax = task.xddot[0] - dyn.jdot_qdot[0] + bias[0]
+    ay = task.xddot[1] - dyn.jdot_qdot[1] + bias[1]
     f_cmd = np.array((lam[0] * ax + lam[1] * ay - f_ext[0], lam[2] * ax + lam[3] * ay - f_ext[1]))
     tau = np.dot(f_cmd, dyn.jac)
     if tau0 is not None:

@@ -30,14 +30,14 @@ class Eq8Rates(NamedTuple):
     c: Vec2
 
 
-def exact_rates(x_r: Vec2, xd_r: Vec2, r: float) -> Eq8Rates:
+def exact_rates(x_r: Vec2, xdot_r: Vec2, r: float) -> Eq8Rates:
     rho = math.hypot(x_r[0], x_r[1])
     if rho == 0.0:
         return Eq8Rates(IDENTITY, ZERO2)
     ax, ay = x_r[0] / rho, x_r[1] / rho
     k = r / rho
     p00, p01, p11 = 1.0 - ax * ax, -ax * ay, 1.0 - ay * ay  # P = I − a aᵀ
-    vx, vy = xd_r
+    vx, vy = xdot_r
     adx, ady = (p00 * vx + p01 * vy) / rho, (p01 * vx + p11 * vy) / rho  # ȧ
     rho_dot = ax * vx + ay * vy
     ad_v = adx * vx + ady * vy

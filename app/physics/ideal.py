@@ -19,7 +19,7 @@ class TaskState(NamedTuple):
     """X_v, m and Ẋ_v, m/s, world frame."""
 
     x: Vec2
-    xd: Vec2
+    xdot: Vec2
 
 
 def ideal_step(
@@ -34,9 +34,9 @@ def ideal_step(
     """Advance X_v by ``dt``; the object, and F_ext (the measured contact force), held over the period
     as the controller sees them."""
     (x0, x1), (v0, v1) = state
-    h = dt / substeps
+    h_sub = dt / substeps
     for _ in range(substeps):
-        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xdd
-        v0, v1 = v0 + a0 * h, v1 + a1 * h
-        x0, x1 = x0 + v0 * h, x1 + v1 * h
+        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xddot
+        v0, v1 = v0 + a0 * h_sub, v1 + a1 * h_sub
+        x0, x1 = x0 + v0 * h_sub, x1 + v1 * h_sub
     return TaskState((x0, x1), (v0, v1))

@@ -44,14 +44,16 @@ def virtual_contact(x_ee: Vec2, x_obj: Vec2, params: ControlParams) -> VirtualCo
     scale = 1.0 - r / dist if dist > 0.0 else 0.0  # a = 0 at the centre (eq. 7): dX_o = X_r = 0
     dx_o = (rx * scale, ry * scale)
     if params.virtual.adaptive is None:
-        return VirtualContact(True, dx_o, r - dist, params.mo, params.bo, params.ko)
+        return VirtualContact(True, dx_o, r - dist, params.mo_rot, params.bo_rot, params.ko_rot)
     return VirtualContact(True, dx_o, r - dist, *adaptive_impedance(r - dist, params))
 
 
 def adaptive_impedance(depth: float, params: ControlParams) -> tuple[Mat2, Mat2, Mat2]:
     """Eqs. 21-23 per eigen-direction i for an object ``depth`` = |dX_o| inside the surface:
 
-        M̃_o = |dX_o| / r · M_max,  B̃_o = 2 ω_n ζ (M̃_e + M̃_o) − B̃_e,  K̃_o = ω_n² (M̃_e + M̃_o) − K̃_e
+        M̃_o = |dX_o| / r · M_max                 (23)
+        B̃_o = 2 ω_n ζ (M̃_e + M̃_o) − B̃_e         (21)
+        K̃_o = ω_n² (M̃_e + M̃_o) − K̃_e            (22)
 
     then M_o = Tᵀ M̃_o T … (eqs. 18-20), each multiplied by R(φ) like the constant impedance.
     With T = I (diagonal M_e, B_e, K_e) the tilde values are the diagonals.

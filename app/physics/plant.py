@@ -33,7 +33,7 @@ def plant_step(
     tau_ext: np.ndarray | None = None,
     load: Load | None = None,
 ) -> JointState:
-    """Advance eq. 1 by ``dt`` with τ held: v ← v + θ̈ h, θ ← θ + v h, h = dt / substeps.
+    """Advance eq. 1 by ``dt`` with τ held: v ← v + θ̈ h_sub, θ ← θ + v h_sub, h_sub = dt / substeps.
 
     tau_ext: Jᵀ F_ext, the external force mapped to joints, held (None: none).
     load:    an external joint torque re-evaluated at every substep, ``load(θ, θ̇, s)`` at the
@@ -41,13 +41,13 @@ def plant_step(
     """
     q, v = state
     tau_total = tau if tau_ext is None else tau + tau_ext
-    h = dt / substeps
+    h_sub = dt / substeps
     for i in range(substeps):
         tau_i = tau_total
         if load is not None:
-            extra = load(q, v, i * h)
+            extra = load(q, v, i * h_sub)
             if extra is not None:
                 tau_i = tau_total + extra
-        v = v + robot.forward_dynamics(q, v, tau_i) * h
-        q = q + v * h
+        v = v + robot.forward_dynamics(q, v, tau_i) * h_sub
+        q = q + v * h_sub
     return JointState(q, v)

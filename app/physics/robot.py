@@ -27,7 +27,7 @@ class TaskDynamics(NamedTuple):
     """Everything the control law needs at one state (world frame, plane x-y).
 
     x_ee_world:  X, end-point position, m
-    xd_ee_world: Ẋ = J θ̇, m/s
+    xdot_ee_world: Ẋ = J θ̇, m/s
     jac:         J, task Jacobian ∂X/∂θ (2, n)
     jdot_qdot:   J̇ θ̇, end-point acceleration at θ̈ = 0, m/s²
     m_inv:       M(θ)⁻¹ (n, n)
@@ -36,7 +36,7 @@ class TaskDynamics(NamedTuple):
     """
 
     x_ee_world: Vec2
-    xd_ee_world: Vec2
+    xdot_ee_world: Vec2
     jac: np.ndarray
     jdot_qdot: Vec2
     m_inv: np.ndarray
@@ -108,7 +108,7 @@ class Robot:
         model, data, fid = self.model, self.data, self.tip_frame_id
         pin.forwardKinematics(model, data, q, v, self._zero)
         x = pin.updateFramePlacement(model, data, fid).translation.tolist()
-        xd = pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist()
+        xdot = pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist()
         jdot_qdot = pin.getFrameClassicalAcceleration(model, data, fid, _WORLD).linear.tolist()
         jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)[:2]
         m_inv = pin.computeMinverse(model, data, q)
@@ -119,7 +119,7 @@ class Robot:
             h = h - g
         if self.has_friction:
             h = h + self.friction * v
-        return TaskDynamics((x[0], x[1]), (xd[0], xd[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
+        return TaskDynamics((x[0], x[1]), (xdot[0], xdot[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
 
     def tip_jacobian(self, q: np.ndarray) -> tuple[Vec2, np.ndarray]:
         """X(θ), m, and the task Jacobian J (2, n) in one pass (the contact's substeps)."""

@@ -34,29 +34,29 @@ SINGULAR_INERTIA = 0.02
 class TaskAcceleration(NamedTuple):
     """Solution of eqs. 8-9 at one instant.
 
-    xdd:       Ẍ, the end-point acceleration eq. 9 prescribes, m/s²
+    xddot:       Ẍ, the end-point acceleration eq. 9 prescribes, m/s²
     f_virtual: F_o, virtual force from the object on the end-point, N (eq. 8)
     contact:   the sphere geometry and the impedance in force
     """
 
-    xdd: Vec2
+    xddot: Vec2
     f_virtual: Vec2
     contact: VirtualContact
 
 
 def task_acceleration(
-    x: Vec2, xd: Vec2, x_desired: Vec2, obj: Seen, params: ControlParams, f_ext: Vec2 = ZERO2
+    x: Vec2, xdot: Vec2, x_desired: Vec2, obj: Seen, params: ControlParams, f_ext: Vec2 = ZERO2
 ) -> TaskAcceleration:
     """Ẍ and F_o from eqs. 8-9 for the end-point state (X, Ẋ), X_d and the measured object.
 
     Written out in scalars (row-major ``Mat2``): this runs twice per 1 ms step.
     """
     if not params.plain or obj.__class__ is RelativeState:
-        return general_acceleration(x, xd, x_desired, obj, params, f_ext)
+        return general_acceleration(x, xdot, x_desired, obj, params, f_ext)
     contact = virtual_contact(x, obj.position, params)
     b, k = params.be, params.ke
     ex, ey = x[0] - x_desired[0], x[1] - x_desired[1]  # dX
-    vx, vy = xd  # dẊ (X_d at rest)
+    vx, vy = xdot  # dẊ (X_d at rest)
     rx = f_ext[0] - b[0] * vx - b[1] * vy - k[0] * ex - k[1] * ey  # F_ext − B_e dẊ − K_e dX
     ry = f_ext[1] - b[2] * vx - b[3] * vy - k[2] * ex - k[3] * ey
     if not contact.inside:
@@ -90,7 +90,7 @@ def _add(*vs: Vec2) -> Vec2:
 
 def general_acceleration(
     x: Vec2,
-    xd: Vec2,
+    xdot: Vec2,
     x_desired: Vec2,
     obj: Seen,
     params: ControlParams,
@@ -110,27 +110,27 @@ def general_acceleration(
     """
     relative = obj.__class__ is RelativeState
     if relative:
-        x_r, xd_r = obj.x_r, obj.xd_r
+        x_r, xdot_r = obj.x_r, obj.xdot_r
     else:
         x_r = (obj.position[0] - x[0], obj.position[1] - x[1])
-        xd_r = (obj.velocity[0] - xd[0], obj.velocity[1] - xd[1])
+        xdot_r = (obj.velocity[0] - xdot[0], obj.velocity[1] - xdot[1])
     contact = virtual_contact(ZERO2, x_r, params)
     b, k = params.be, params.ke
     ex, ey = x[0] - x_desired[0], x[1] - x_desired[1]
     r_force = (
-        f_ext[0] - b[0] * xd[0] - b[1] * xd[1] - k[0] * ex - k[1] * ey,
-        f_ext[1] - b[2] * xd[0] - b[3] * xd[1] - k[2] * ex - k[3] * ey,
+        f_ext[0] - b[0] * xdot[0] - b[1] * xdot[1] - k[0] * ex - k[1] * ey,
+        f_ext[1] - b[2] * xdot[0] - b[3] * xdot[1] - k[2] * ex - k[3] * ey,
     )
     free = _mv(params.me_inv, r_force)  # M_e⁻¹ R: Ẍ without F_o
     if not contact.inside:
         return TaskAcceleration(free, ZERO2, contact)
     m = contact.M
-    q, c = exact_rates(x_r, xd_r, params.virtual.r) if params.virtual.kinematics == "exact" else (IDENTITY, ZERO2)
-    f_known = _add(_mv(contact.B, _mv(q, xd_r)), _mv(contact.K, contact.dx_o), _mv(m, c))
+    q, c = exact_rates(x_r, xdot_r, params.virtual.r) if params.virtual.kinematics == "exact" else (IDENTITY, ZERO2)
+    f_known = _add(_mv(contact.B, _mv(q, xdot_r)), _mv(contact.K, contact.dx_o), _mv(m, c))
     a_mat = params.me if inertia is None else inertia
     mq = _mm(m, q)
     if relative:
-        f_virtual = _add(f_known, _mv(mq, obj.xdd_r))
+        f_virtual = _add(f_known, _mv(mq, obj.xddot_r))
         return TaskAcceleration(_add(free, _mv(inv(a_mat), f_virtual)), f_virtual, contact)
     eff = madd(a_mat, mq)
     det, det_a = eff[0] * eff[3] - eff[1] * eff[2], a_mat[0] * a_mat[3] - a_mat[1] * a_mat[2]
@@ -138,14 +138,14 @@ def general_acceleration(
         raise SingularInertiaError(_singular_message(params, inertia is not None, eff, det_a, x_r))
     oa = obj.acceleration
     rhs = _add(_mv(a_mat, free), _mv(mq, oa), f_known)
-    xdd = _mv(inv(eff), rhs)
-    f_virtual = _add(_mv(mq, (oa[0] - xdd[0], oa[1] - xdd[1])), f_known)
-    return TaskAcceleration(xdd, f_virtual, contact)
+    xddot = _mv(inv(eff), rhs)
+    f_virtual = _add(_mv(mq, (oa[0] - xddot[0], oa[1] - xddot[1])), f_known)
+    return TaskAcceleration(xddot, f_virtual, contact)
 
 
 def effective_inertia(params: ControlParams, x_r: Vec2, depth_impedance: Mat2 | None = None) -> Mat2:
     """M_e + M_o Q: the inertia the loop (M_e + M_o Q) Ẍ = … divides by (Q = I for a constant a)."""
-    m = params.mo if depth_impedance is None else depth_impedance
+    m = params.mo_rot if depth_impedance is None else depth_impedance
     if params.virtual.kinematics != "exact":
         return madd(params.me, m)
     return madd(params.me, _mm(m, exact_rates(x_r, ZERO2, params.virtual.r).Q))

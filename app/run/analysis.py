@@ -42,7 +42,7 @@ def totals(params: ControlParams, depth: float = 0.0) -> tuple[np.ndarray, np.nd
     if params.virtual.adaptive is not None:
         m_o, b_o, k_o = adaptive_impedance(depth, params)
     else:
-        m_o, b_o, k_o = params.mo, params.bo, params.ko
+        m_o, b_o, k_o = params.mo_rot, params.bo_rot, params.ko_rot
     as_matrix = lambda m: np.array(m, dtype=float).reshape(2, 2)
     return endpoint.M + as_matrix(m_o), endpoint.B + as_matrix(b_o), endpoint.K + as_matrix(k_o)
 

@@ -19,6 +19,7 @@ from typing import TextIO
 
 import numpy as np
 
+from ..mat2 import FrozenArrays
 from ..physics.robot import Robot
 from ..physics.whole_arm import clearance_series, measured_links
 from ..scenario.preset import Preset
@@ -48,7 +49,7 @@ EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact", "clearance")  # after q1..qn
 
 
 @dataclass(frozen=True)
-class RunResult:
+class RunResult(FrozenArrays):
     """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn + EXTRA_COLUMNS).
 
     near_singular_steps: steps on which the damped inverse was used.

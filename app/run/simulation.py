@@ -92,7 +92,7 @@ class Simulation:
     def x_desired_world(self) -> Vec2:
         """X_d = X(0) + the preset's offset, m (cached per parameter set)."""
         if self._x_d_for is not self.params:
-            offset = self.params.endpoint.xd_offset
+            offset = self.params.endpoint.x_desired_offset
             self._x_d = (self.x0_world[0] + float(offset[0]), self.x0_world[1] + float(offset[1]))
             self._x_d_for = self.params
         return self._x_d
@@ -114,8 +114,8 @@ class Simulation:
         obj_true = self.motion.state(self.t)
         q, v = self.joints
         dyn = self.robot.task_dynamics(q, v)
-        self._check(dyn.xd_ee_world, v)
-        obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xd_ee_world)
+        self._check(dyn.xdot_ee_world, v)
+        obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
         f_ext, load, substeps = ZERO2, None, self.substeps
         if self.contact.enabled:
             f_ext, load, substeps = self._contact(dyn, obj_true)
@@ -158,7 +158,7 @@ class Simulation:
 
     def _contact(self, dyn, obj) -> tuple[Vec2, ContactLoad | None, int]:
         """F_ext = F_c now (an ideal force sensor), and the plant's contact load and substeps near contact."""
-        cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xd_ee_world
+        cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xdot_ee_world
         f_ext = contact_force(x, xdot, obj.position, obj.velocity, cp).force
         if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
             self._touching = False
@@ -181,14 +181,14 @@ class Simulation:
             self._points_for = whole_arm.points
         return link_spheres(self.robot, self._located, q, v, obj_seen, whole_arm)
 
-    def _check(self, xd_ee: Vec2, v: np.ndarray) -> None:
+    def _check(self, xdot_ee: Vec2, v: np.ndarray) -> None:
         """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.
 
         Checked every step on floats already at hand (end-point and X_v speeds; NaN fails
         the comparisons), and on the joint speeds every 64th step (null-space runaway).
         """
-        ideal_xd = self.ideal.xd
-        speed = abs(xd_ee[0]) + abs(xd_ee[1]) + abs(ideal_xd[0]) + abs(ideal_xd[1])
+        ideal_xdot = self.ideal.xdot
+        speed = abs(xdot_ee[0]) + abs(xdot_ee[1]) + abs(ideal_xdot[0]) + abs(ideal_xdot[1])
         if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED**2):
             return
         t, cause = self.t, self.diagnose()

@@ -20,7 +20,7 @@ from ..exceptions import ParameterError
 from .schema import Table
 
 RADIUS_MAX = 1.0  # m
-STIFFNESS_MAX = 1.0e6  # N/m: the plant substeps to ω h ≤ 0.1 (about 25 substeps on planar4 here)
+STIFFNESS_MAX = 1.0e6  # N/m: the plant substeps to ω h_sub ≤ 0.1 (about 25 substeps on planar4 here)
 DAMPING_MAX = 1.0e4  # N s/m
 
 

@@ -15,10 +15,10 @@ from ..mat2 import ZERO2, Vec2
 class DifferenceEstimator:
     """Backward differences of the received frames, h_k = t_k − t_{k−1}:
 
-        v_k = (p_k − p_{k−1}) / h_k  ≈ Ẋ(t_k − h/2)      a_k = (v_k − v_{k−1}) / h_k  ≈ Ẍ(t_k − h)
+        v_k = (p_k − p_{k−1}) / h_k  ≈ Ẋ(t_k − dt_frame/2)      a_k = (v_k − v_{k−1}) / h_k  ≈ Ẍ(t_k − dt_frame)
 
     Zero until two (resp. three) frames have arrived. Noise of half-width n is
-    amplified to ~n/h in v and ~n/h² in a: the reason for ``FilterEstimator``.
+    amplified to ~n/dt_frame in v and ~n/h² in a: the reason for ``FilterEstimator``.
     """
 
     def __init__(self) -> None:
@@ -33,9 +33,9 @@ class DifferenceEstimator:
         if self._t is None or t <= self._t:
             self._t, self._p = t, p
             return ZERO2, ZERO2
-        h = t - self._t
-        v = ((p[0] - self._p[0]) / h, (p[1] - self._p[1]) / h)
-        a = ZERO2 if self._v is None else ((v[0] - self._v[0]) / h, (v[1] - self._v[1]) / h)
+        dt_frame = t - self._t
+        v = ((p[0] - self._p[0]) / dt_frame, (p[1] - self._p[1]) / dt_frame)
+        a = ZERO2 if self._v is None else ((v[0] - self._v[0]) / dt_frame, (v[1] - self._v[1]) / dt_frame)
         self._t, self._p, self._v = t, p, v
         return v, a
 
@@ -48,9 +48,9 @@ class FilterEstimator:
     i.e. p̂ = H(s) p, Ẋ ≈ s H(s) p, Ẍ ≈ s² H(s) p with H(s) = ω² / (s + ω)².
     Between frames the input is the straight line from the previous position to
     the new one (known when the new frame arrives), and the state is advanced
-    exactly: with slope g = (p_k − p_{k−1}) / h, e = p̂ − p, the shifted state
-    (e + 2g/ω, p̂' − g) obeys the unforced filter, whose flow over h is
-    e^{−ωh} [[1 + ωh, h], [−ω²h, 1 − ωh]]. The first frame starts the filter at rest on it.
+    exactly: with slope g = (p_k − p_{k−1}) / dt_frame, e = p̂ − p, the shifted state
+    (e + 2g/ω, p̂' − g) obeys the unforced filter, whose flow over dt_frame is
+    e^{−ωh} [[1 + ωh, dt_frame], [−ω²h, 1 − ωh]]. The first frame starts the filter at rest on it.
     """
 
     def __init__(self, cutoff_hz: float) -> None:
@@ -68,13 +68,16 @@ class FilterEstimator:
         if self._t is None or t <= self._t:
             self._t, self._p, self._ph, self._vh = t, p, [p[0], p[1]], [0.0, 0.0]
             return ZERO2, ZERO2
-        h = t - self._t
-        decay = math.exp(-w * h)
+        dt_frame = t - self._t
+        decay = math.exp(-w * dt_frame)
         acc = [0.0, 0.0]
         for i in range(2):
-            g = (p[i] - self._p[i]) / h
+            g = (p[i] - self._p[i]) / dt_frame
             e, v = self._ph[i] - self._p[i] + 2.0 * g / w, self._vh[i] - g
-            e, v = decay * ((1.0 + w * h) * e + h * v), decay * (-w * w * h * e + (1.0 - w * h) * v)
+            e, v = (
+                decay * ((1.0 + w * dt_frame) * e + dt_frame * v),
+                decay * (-w * w * dt_frame * e + (1.0 - w * dt_frame) * v),
+            )
             e, v = e - 2.0 * g / w, v + g
             self._ph[i], self._vh[i] = p[i] + e, v
             acc[i] = -w * w * e - 2.0 * w * v

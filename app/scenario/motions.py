@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..mat2 import FrozenArrays
 from .keys import AngleSlider, Checkbox, Slider, key
 from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
 from .registry import Registry
@@ -21,7 +22,7 @@ MOTIONS = Registry("object", "motion")
 
 
 @dataclass(frozen=True, kw_only=True)
-class Step:
+class Step(FrozenArrays):
     """The object sits at ``position`` (m from X(0)) from t = 0: a step input (Figs. 5, 9)."""
 
     position: np.ndarray = key("vector", doc="m, from X(0)")
@@ -31,7 +32,7 @@ class Step:
 
 
 @dataclass(frozen=True, kw_only=True)
-class Oscillate:
+class Oscillate(FrozenArrays):
     """X_o(t) = X(0) + center + amplitude sin(2π t / period + phase) u, u = direction / |direction| (Figs. 4, 6)."""
 
     center: np.ndarray = key("vector", (0.0, 0.0), doc="m, from X(0)")
@@ -51,7 +52,7 @@ class Oscillate:
 
 
 @dataclass(frozen=True, kw_only=True)
-class Path:
+class Path(FrozenArrays):
     """Piecewise-linear through ``waypoints`` (m from X(0)) at ``speed``, closed when ``loop`` (Fig. 10)."""
 
     waypoints: np.ndarray = key("points", doc="m, from X(0)")

@@ -152,12 +152,12 @@ class DraggedObject:
         if self._t is None or t < self._t:
             self._t = t
         while t - self._t > 1e-12:
-            h = min(self.dt_max, t - self._t)
+            dt_step = min(self.dt_max, t - self._t)
             (px, py), (vx, vy), _ = self._state
             w = self.omega
             ax = w * w * (self.target[0] - px) - 2.0 * w * vx
             ay = w * w * (self.target[1] - py) - 2.0 * w * vy
-            vx, vy = vx + ax * h, vy + ay * h
-            self._state = ObjectState((px + vx * h, py + vy * h), (vx, vy), (ax, ay))
-            self._t += h
+            vx, vy = vx + ax * dt_step, vy + ay * dt_step
+            self._state = ObjectState((px + vx * dt_step, py + vy * dt_step), (vx, vy), (ax, ay))
+            self._t += dt_step
         return self._state

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..mat2 import Mat2, flat, frozen, inv, rotation, sym_eigs
+from ..mat2 import FrozenArrays, Mat2, flat, frozen, inv, rotation, sym_eigs
 from . import keys
 from .whole_arm import WholeArm
 
@@ -22,23 +22,23 @@ INJECTIONS = ("eq9", "literal")
 
 
 @dataclass(frozen=True)
-class EndpointImpedance:
+class EndpointImpedance(FrozenArrays):
     """Desired end-point impedance, eq. 2 / eq. 9.
 
     M: M_e, kg (2, 2), positive definite
     B: B_e, N s/m (2, 2)
     K: K_e, N/m (2, 2)
-    xd_offset: X_d − X(0), m (2,); the equilibrium relative to the initial end-point
+    x_desired_offset: X_d − X(0), m (2,); the equilibrium relative to the initial end-point
     """
 
     M: np.ndarray
     B: np.ndarray
     K: np.ndarray
-    xd_offset: np.ndarray = field(default_factory=lambda: frozen([0.0, 0.0]))
+    x_desired_offset: np.ndarray = field(default_factory=lambda: frozen([0.0, 0.0]))
 
 
 @dataclass(frozen=True)
-class AdaptiveGains:
+class AdaptiveGains(FrozenArrays):
     """Adaptive virtual impedance, eqs. 21-23, per axis (T = I).
 
     zeta:    ζ⁽ⁱ⁾, damping ratio of the closed loop inside the sphere (2,)
@@ -52,7 +52,7 @@ class AdaptiveGains:
 
 
 @dataclass(frozen=True)
-class VirtualImpedance:
+class VirtualImpedance(FrozenArrays):
     """Virtual sphere and impedance between end-point and object, eqs. 6-8.
 
     r:       sphere radius, m
@@ -110,9 +110,9 @@ class ControlParams:
     # Cached for the 1 ms loop (``mat2`` float tuples): R(φ), R(φ)M_o, R(φ)B_o, R(φ)K_o,
     # M_e, B_e, K_e, M_e⁻¹ and (M_e + R(φ)M_o)⁻¹.
     rot: Mat2 = field(init=False, repr=False, compare=False)
-    mo: Mat2 = field(init=False, repr=False, compare=False)
-    bo: Mat2 = field(init=False, repr=False, compare=False)
-    ko: Mat2 = field(init=False, repr=False, compare=False)
+    mo_rot: Mat2 = field(init=False, repr=False, compare=False)
+    bo_rot: Mat2 = field(init=False, repr=False, compare=False)
+    ko_rot: Mat2 = field(init=False, repr=False, compare=False)
     me: Mat2 = field(init=False, repr=False, compare=False)
     be: Mat2 = field(init=False, repr=False, compare=False)
     ke: Mat2 = field(init=False, repr=False, compare=False)
@@ -131,9 +131,9 @@ class ControlParams:
         rot = self.virtual.rotation
         cache = {
             "rot": rot,
-            "mo": rot @ self.virtual.M,
-            "bo": rot @ self.virtual.B,
-            "ko": rot @ self.virtual.K,
+            "mo_rot": rot @ self.virtual.M,
+            "bo_rot": rot @ self.virtual.B,
+            "ko_rot": rot @ self.virtual.K,
             "me": self.endpoint.M,
             "be": self.endpoint.B,
             "ke": self.endpoint.K,
@@ -158,7 +158,7 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         ("endpoint.M", endpoint.M),
         ("endpoint.B", endpoint.B),
         ("endpoint.K", endpoint.K),
-        ("endpoint.Xd", endpoint.xd_offset),
+        ("endpoint.Xd", endpoint.x_desired_offset),
         ("virtual.M", virtual.M),
         ("virtual.B", virtual.B),
         ("virtual.K", virtual.K),

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ParameterError, PresetError
+from ..mat2 import FrozenArrays
 from . import toml_file
 from .contact import CONTACT_OFF, ContactParams, read_contact
 from .motions import MOTIONS
@@ -40,7 +41,7 @@ SECTIONS: dict[str, type] = {}
 
 
 @dataclass(frozen=True)
-class Preset:
+class Preset(FrozenArrays):
     """One runnable case: robot, posture, timing, control parameters and object."""
 
     title: str

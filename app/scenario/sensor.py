@@ -35,15 +35,15 @@ class RelativeState(NamedTuple):
     """X_r = X_o − X (m), Ẋ_r (m/s), Ẍ_r (m/s²) as measured by a camera that sees X_r."""
 
     x_r: Vec2
-    xd_r: Vec2
-    xdd_r: Vec2
+    xdot_r: Vec2
+    xddot_r: Vec2
 
 
 Seen = ObjectState | RelativeState
 
 
 class ObjectSensor(Protocol):
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen: ...
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen: ...
 
     def reset(self) -> None: ...
 
@@ -55,7 +55,7 @@ class PerfectSensor:
     def build(self, dt: float) -> ObjectSensor:
         return self
 
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
         return true_state
 
     def reset(self) -> None:

@@ -111,15 +111,15 @@ class VisionSensor:
         if self._estimator is not None:
             self._estimator.reset()
 
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
         if self._pending is not None:  # Ẍ_r(t_e) = Ẍ_o(t_e) − Ẍ(t_e), Ẍ(t_e) = (Ẋ(t_e + dt) − Ẋ(t_e)) / dt
-            frame, xd_then = self._pending
+            frame, xdot_then = self._pending
             ao = frame[4]
-            frame[4] = (ao[0] - (xd_ee[0] - xd_then[0]) / self.dt, ao[1] - (xd_ee[1] - xd_then[1]) / self.dt)
+            frame[4] = (ao[0] - (xdot_ee[0] - xdot_then[0]) / self.dt, ao[1] - (xdot_ee[1] - xdot_then[1]) / self.dt)
             self._pending = None
         rate = self.spec.rate
         if rate is None or t >= self._k / rate - self._eps:
-            self._expose(true_state, t, x_ee, xd_ee)
+            self._expose(true_state, t, x_ee, xdot_ee)
             if rate is not None:
                 self._k = math.floor(t * rate + 1e-6) + 1
         queue = self._queue
@@ -127,12 +127,12 @@ class VisionSensor:
             self._receive(queue.popleft())
         if self._frame is None:  # nothing has arrived yet: the first frame, as it was at t = 0
             self._frame, self._derivs = queue[0], None
-        return self._output(true_state, t, x_ee, xd_ee)
+        return self._output(true_state, t, x_ee, xdot_ee)
 
-    def _expose(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> None:
+    def _expose(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> None:
         (px, py), (vx, vy) = true_state.position, true_state.velocity
         if self._relative:
-            px, py, vx, vy = px - x_ee[0], py - x_ee[1], vx - xd_ee[0], vy - xd_ee[1]
+            px, py, vx, vy = px - x_ee[0], py - x_ee[1], vx - xdot_ee[0], vy - xdot_ee[1]
         noise = self.spec.noise
         if noise:
             ex, ey = self._rng.uniform(-noise, noise, 2).tolist()
@@ -142,19 +142,19 @@ class VisionSensor:
             return
         frame = [t + self.spec.latency, t, (px, py), (vx, vy), true_state.acceleration]
         if self._relative and self._estimator is None:
-            self._pending = (frame, xd_ee)
+            self._pending = (frame, xdot_ee)
         self._queue.append(frame)
 
     def _receive(self, frame: list) -> None:
         self._frame = frame
         self._derivs = None if self._estimator is None else self._estimator.update(frame[1], frame[2])
 
-    def _output(self, true_state: ObjectState, t: float, x_ee: Vec2, xd_ee: Vec2) -> Seen:
+    def _output(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
         _, exposure, p, v, a = self._frame
         if self._estimator is not None:
             v, a = self._derivs or ((0.0, 0.0), (0.0, 0.0))
         elif self._relative and t - exposure < self._eps:  # used at its own exposure: close the loop now
-            return ObjectState((x_ee[0] + p[0], x_ee[1] + p[1]), (xd_ee[0] + v[0], xd_ee[1] + v[1]), a)
+            return ObjectState((x_ee[0] + p[0], x_ee[1] + p[1]), (xdot_ee[0] + v[0], xdot_ee[1] + v[1]), a)
         if self._relative:
             return RelativeState(p, v, a)
         return ObjectState(p, v, a)

@@ -26,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..mat2 import Mat2, flat, frozen
+from ..mat2 import FrozenArrays, Mat2, flat, frozen
 from . import resources
 
 PRIORITIES = ("nullspace", "sum")
@@ -48,7 +48,7 @@ class Chain(NamedTuple):
 
 
 @dataclass(frozen=True)
-class WholeArm:
+class WholeArm(FrozenArrays):
     """Link spheres and how their torques reach the joints.
 
     enabled:  off by default (the paper's arm: the links feel nothing)
@@ -70,6 +70,7 @@ class WholeArm:
     k: Mat2 = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if not (math.isfinite(self.r) and self.r > 0.0):
             raise ParameterError("whole_arm.r", f"radius must be > 0 m, got {self.r}")
         for key, value in (("whole_arm.B", self.B), ("whole_arm.K", self.K)):

@@ -81,7 +81,7 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
         _with_diagonal(ep.M, values["me"]),
         _with_diagonal(ep.B, values["be"]),
         _with_diagonal(ep.K, values["ke"]),
-        ep.xd_offset,
+        ep.x_desired_offset,
     )
     adaptive = None
     if values["adaptive"]:

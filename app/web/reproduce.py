@@ -69,9 +69,9 @@ def _predictions(presets: PresetFile, t: np.ndarray, axis: str) -> tuple[tuple[i
     out = []
     for i, case in enumerate(presets.cases):
         if case.obj.motion == "step":
-            predicted = predicted_step(case.params, case.obj.position - case.params.endpoint.xd_offset, t)
+            predicted = predicted_step(case.params, case.obj.position - case.params.endpoint.x_desired_offset, t)
             if predicted is not None and "xy"[predicted[0]] == axis:
-                out.append((i, predicted[1] + case.params.endpoint.xd_offset[predicted[0]]))
+                out.append((i, predicted[1] + case.params.endpoint.x_desired_offset[predicted[0]]))
     return tuple(out)
 
 
