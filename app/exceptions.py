@@ -31,9 +31,13 @@ class RobotError(VbicError):
 
 
 class DivergenceError(VbicError):
-    """The simulation left any physical range; the message says why."""
+    """The simulation left any physical range; the message says why.
 
-    def __init__(self, t: float, cause: str) -> None:
+    ``cause`` is structured (``run.analysis.Concern``: a ``Cause``, the axis, the value); its
+    ``str`` is the line shown to the user.
+    """
+
+    def __init__(self, t: float, cause: object) -> None:
         self.t, self.cause = t, cause
         super().__init__(f"simulation diverged at t = {t:.3f} s: {cause}")
 

@@ -10,6 +10,7 @@ dX = K_o (d − r) / (K_e + K_o).
 from __future__ import annotations
 
 import math
+from enum import Enum
 from typing import NamedTuple
 
 import numpy as np
@@ -28,12 +29,40 @@ class AxisReadout(NamedTuple):
     zeta: float
 
 
+class Cause(Enum):
+    """Why a closed loop goes wrong: eq. 14's totals, the integrator, or what a run itself met."""
+
+    UNSTABLE = "unstable inside the sphere"  # M_e + M_o or B_e + B_o <= 0 on an axis
+    NO_SPRING = "no restoring spring inside the sphere"  # K_e + K_o <= 0 on an axis
+    COARSE_STEP = "the 1-step integrator is too coarse"  # omega_n * dt > 0.2
+    SINGULAR_INERTIA = "singular effective inertia"  # M_e + M_o Q not invertible (exact eq. 8)
+    RUNAWAY = "joint speed runaway"  # no eq. 14 reason: a singular posture, most likely
+    NON_FINITE = "non-finite state"  # a number beyond double precision
+
+
+class Concern(NamedTuple):
+    """One structured reason: its ``cause``, the axis ('x', 'y', or '' when not per axis), the
+    offending value (a total in SI units, or omega_n*dt), and the line a user reads."""
+
+    cause: Cause
+    text: str
+    axis: str = ""
+    value: float = math.nan
+
+    def __str__(self) -> str:
+        return self.text
+
+
 class Readout(NamedTuple):
-    """Both axes inside the sphere, with the warnings a user should see."""
+    """Both axes inside the sphere, with the concerns a user should see (``warnings``: their text)."""
 
     x: AxisReadout
     y: AxisReadout
-    warnings: tuple[str, ...]
+    concerns: tuple[Concern, ...]
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return tuple(c.text for c in self.concerns)
 
 
 def totals(params: ControlParams, depth: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -57,20 +86,30 @@ def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
     """Eq. 14 per axis, and warnings: a total ≤ 0 (unstable or no spring) or ω_n·dt too large."""
     m, b, k = totals(params, depth)
     axes = [axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])) for i in range(2)]
-    warnings = []
+    concerns = []
     for name, axis in zip("xy", axes):
         for label, value in (("M", axis.M), ("B", axis.B), ("K", axis.K)):
-            if value <= 0.0:
-                warnings.append(
-                    f"{label}_e + {label}_o = {value:.3g} <= 0 on {name}: "
-                    + ("no restoring spring inside the sphere" if label == "K" else "unstable inside the sphere")
-                )
+            if not math.isfinite(value):
+                text = f"{label}_e + {label}_o = {value} on {name}: not a finite number"
+                concerns.append(Concern(Cause.NON_FINITE, text, name, value))
+            elif value <= 0.0:
+                cause = Cause.NO_SPRING if label == "K" else Cause.UNSTABLE
+                text = f"{label}_e + {label}_o = {value:.3g} <= 0 on {name}: {cause.value}"
+                concerns.append(Concern(cause, text, name, value))
         if math.isfinite(axis.omega_n) and axis.omega_n * dt > 0.2:
-            warnings.append(f"omega_n*dt = {axis.omega_n * dt:.2f} on {name}: the 1-step integrator is too coarse")
+            wn_dt = axis.omega_n * dt
+            concerns.append(
+                Concern(
+                    Cause.COARSE_STEP, f"omega_n*dt = {wn_dt:.2f} on {name}: {Cause.COARSE_STEP.value}", name, wn_dt
+                )
+            )
     endpoint_wn = math.sqrt(max(float(np.max(np.diag(params.endpoint.K) / np.diag(params.endpoint.M))), 0.0))
     if endpoint_wn * dt > 0.2:
-        warnings.append(f"endpoint omega_n*dt = {endpoint_wn * dt:.2f}: the 1-step integrator is too coarse")
-    return Readout(axes[0], axes[1], tuple(warnings))
+        wn_dt = endpoint_wn * dt
+        concerns.append(
+            Concern(Cause.COARSE_STEP, f"endpoint omega_n*dt = {wn_dt:.2f}: {Cause.COARSE_STEP.value}", "", wn_dt)
+        )
+    return Readout(axes[0], axes[1], tuple(concerns))
 
 
 def static_displacement_axis(k_e: float, k_o: float, d: float, r: float) -> float:

@@ -28,7 +28,7 @@ from ..scenario.objects import Motion
 from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from ..scenario.whole_arm import check_robot
-from .analysis import readout
+from .analysis import Cause, Concern, readout
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
 MAX_TASK_SPEED = 100.0  # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
@@ -129,7 +129,7 @@ class Simulation:
         except SingularInertiaError as err:
             t = self.t
             self.reset()
-            raise DivergenceError(t, str(err)) from None
+            raise DivergenceError(t, Concern(Cause.SINGULAR_INERTIA, str(err))) from None
         contact = out.task.contact
         sample = StepSample(
             self.t,
@@ -191,13 +191,37 @@ class Simulation:
         speed = abs(xdot_ee[0]) + abs(xdot_ee[1]) + abs(ideal_xdot[0]) + abs(ideal_xdot[1])
         if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED**2):
             return
-        t, cause = self.t, self.diagnose()
+        seen = Cause.RUNAWAY if math.isfinite(speed) and np.isfinite(v).all() else Cause.NON_FINITE
+        t, cause = self.t, self.diagnose(seen)
         self.reset()
         raise DivergenceError(t, cause)
 
-    def diagnose(self) -> str:
-        """Name the likely cause of a blow-up from eq. 14's totals."""
-        warnings = [w for w in readout(self.params, self.dt).warnings if "<= 0" in w or "omega_n*dt" in w]
-        if warnings:
-            return warnings[0]
-        return f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
+    def check_finite(self, sample: StepSample) -> None:
+        """DivergenceError (and reset) if the state after the last step, or its force, is not finite.
+
+        Once per rendered frame (not per step): ``_check`` finds NaN only at the next step, and a
+        paused session (single steps) would draw the state before that.
+        """
+        q, v = self.joints
+        x, xdot = self.ideal.x, self.ideal.xd
+        f = sample.f_virtual
+        if (
+            np.isfinite(q).all()
+            and np.isfinite(v).all()
+            and math.isfinite(x[0] + x[1] + xdot[0] + xdot[1] + f[0] + f[1])
+        ):
+            return
+        t, cause = self.t, self.diagnose(Cause.NON_FINITE)
+        self.reset()
+        raise DivergenceError(t, cause)
+
+    def diagnose(self, seen: Cause = Cause.RUNAWAY) -> Concern:
+        """The likely cause of a blow-up: the first of eq. 14's concerns, else what the run saw."""
+        concerns = readout(self.params, self.dt).concerns
+        if concerns:
+            return concerns[0]
+        if seen is Cause.NON_FINITE:
+            return Concern(seen, "the state became non-finite (a parameter too large for double precision?)")
+        return Concern(
+            seen, f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
+        )

@@ -26,6 +26,7 @@ from ..scenario.preset import Preset, PresetFile
 from . import gui as gui_mod
 from .controls import params_from_values, values_from_params
 from .figure_pool import POOL
+from .guard import frame_problem
 from .motion_modes import DRAG, make_motion
 from .pacing import Pacing
 from .plots import History
@@ -286,6 +287,7 @@ class Session:
                 if sim.steps % every == 0:
                     self.history.push(sample)
             if done:
+                sim.check_finite(sample)  # before the frame that would draw it
                 self.last_sample = sample
                 self._changed = True
         except DivergenceError as err:
@@ -328,6 +330,9 @@ class Session:
         if not changed and not status_due:
             return
         scene_frame = self._frame()
+        if (problem := frame_problem(scene_frame)) is not None:
+            self._withhold(problem)
+            changed = False  # nothing of this frame is drawn
         plot_period = 1.0 / PLOT_HZ if load.frame_hz > 0.9 * FRAME_HZ else 2.0 / PLOT_HZ
         with self.view.atomic():
             if changed:
@@ -336,8 +341,17 @@ class Session:
                     self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
                 self._update_status(scene_frame)
-            if scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
+            if problem is None and scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
                 self._update_readout()
+
+    def _withhold(self, problem: str) -> None:
+        """A frame that is not finite is never drawn: pause, say what, until Reset (or new values)."""
+        self._set_playing(False)
+        self.history.clear()
+        self.last_sample = None
+        if self.error != (error := f"not drawn: {problem}"):  # said once, not every frame
+            self.error = error
+            self.view.notify("Simulation paused", f"{error}. Change the parameters, or press 'Reset to preset'.")
 
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
