@@ -68,6 +68,14 @@ def serve_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=number(1, 65535, whole=True), default=8080, help="TCP port (default 8080)")
     p.add_argument("--preset", type=preset_name, default="fig4", help="preset shown first (default fig4)")
     p.add_argument("--shared", action="store_true", help="one simulation shared by every tab")
+    p.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        metavar="ORIGIN",
+        help="also accept pages from ORIGIN, e.g. https://demo.example.org behind a proxy (repeatable; "
+        "by default only the app's own page, at whatever address it was reached, may connect)",
+    )
 
 
 def preset_name(text: str) -> str:
@@ -83,7 +91,7 @@ def preset_name(text: str) -> str:
 def command_serve(args: argparse.Namespace) -> int:
     from .web.server import serve
 
-    return serve(args.host, args.port, args.preset, args.shared)
+    return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin))
 
 
 # --- run ---------------------------------------------------------------------------------------

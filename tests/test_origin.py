@@ -98,3 +98,11 @@ def test_every_interface_prints_a_warning_and_real_urls():
     assert f"serving http://localhost:{port}" in lines[0]
     assert "warning: listening on every network interface" in lines[1]
     assert f":{port}" in lines[2] and "http://" in lines[2]
+
+
+def test_allow_origin_flag_takes_origins_and_refuses_anything_else(capsys):
+    from vbic_demo.cli import main
+
+    assert main(["--allow-origin", "demo.example.org", "--port", str(free_port())]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--allow-origin 'demo.example.org'" in err[0]
