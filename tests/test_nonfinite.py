@@ -13,6 +13,7 @@ import pytest
 from vbic_demo.exceptions import DivergenceError
 from vbic_demo.run import runner, simulation
 from vbic_demo.run.analysis import Cause
+from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.server import DemoServer
@@ -134,7 +135,7 @@ def test_divergence_cause_is_structured_from_eq_14():
 
 
 def test_a_run_that_turns_non_finite_says_so_not_a_stale_eq_14_reason(monkeypatch):
-    sim = runner.make_simulation(preset.load("fig4").cases[0])
+    sim = build_simulation(preset.load("fig4").cases[0])
     sample = sim.step()
     sim.joints = type(sim.joints)(sim.joints.q, sim.joints.v * np.inf)
     with pytest.raises(DivergenceError) as info:
