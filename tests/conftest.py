@@ -1,6 +1,9 @@
-"""Shared fixtures: a cached runner, so a preset case simulated for one test is reused by the next."""
+"""Shared fixtures: a cached runner, so a preset case simulated for one test is reused by the next;
+``--screenshot PATH``, where the browser test saves its picture (default: a temporary folder)."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
@@ -8,6 +11,22 @@ from vbic_demo.run import runner
 from vbic_demo.scenario import preset
 
 _RUNS: dict = {}
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--screenshot",
+        metavar="PATH",
+        default=None,
+        help="save the browser test's screenshot here (the README's: docs/screenshot.png)",
+    )
+
+
+@pytest.fixture
+def screenshot_path(request, tmp_path):
+    """Where the browser test saves its screenshot: --screenshot PATH, else a temporary folder."""
+    chosen = request.config.getoption("--screenshot")
+    return Path(chosen) if chosen else tmp_path / "screenshot.png"
 
 
 @pytest.fixture(scope="session")

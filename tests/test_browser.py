@@ -4,7 +4,9 @@ The LED is dragged with the mouse on the viser transform-controls gizmo (its x a
 server's own state says whether the drag arrived and whether the end-point was pushed away.
 The screen position of scene points comes from projecting them with the camera the browser
 reports to the server, cross-checked against the LED's red pixels in a screenshot.
-Writes docs/screenshot.png (the arm pushed, the LED inside the orange sphere).
+Saves a screenshot (the arm pushed, the LED inside the orange sphere) to a temporary folder;
+the README's picture is made by the same test:
+``python -m pytest tests/test_browser.py --screenshot docs/screenshot.png``.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ import os
 import shutil
 import socket
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,8 +33,6 @@ from viser import transforms as tf  # noqa: E402
 from vbic_demo.web.scene import SPHERE_IN_RGB  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-SCREENSHOT = ROOT / "docs" / "screenshot.png"
 VIEWPORT = {"width": 1400, "height": 900}
 CHROMIUM_ARGS = [
     "--no-sandbox",
@@ -112,7 +111,7 @@ def browser_page(demo):
             browser.close()
 
 
-def test_browser_drag_led_pushes_end_point(demo, browser_page):
+def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     app, page = demo, browser_page
     # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
     _wait(lambda: len(app.sessions) == 1, 20, "the browser's session")
@@ -217,7 +216,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
 
     # 6. the picture for the docs: the arm pushed, the LED in the orange ("inside") sphere, the panel
     time.sleep(1.0)  # let the push settle towards its static displacement (about 75 mm)
-    SCREENSHOT.parent.mkdir(exist_ok=True)
+    screenshot_path.parent.mkdir(parents=True, exist_ok=True)
 
     def orange_shot():
         png = page.screenshot(full_page=True)
@@ -226,4 +225,4 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page):
         ]
         return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
 
-    SCREENSHOT.write_bytes(_wait(orange_shot, 8, "the sphere to be drawn orange (object inside)", period=0.2))
+    screenshot_path.write_bytes(_wait(orange_shot, 8, "the sphere to be drawn orange (object inside)", period=0.2))

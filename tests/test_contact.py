@@ -21,6 +21,8 @@ from vbic_demo.scenario.contact import ContactParams
 from vbic_demo.scenario.objects import PathMotion, StepMotion
 from vbic_demo.scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
 
+import reference as ref
+
 K_C, C_C, RHO = 2.0e4, 50.0, 0.05
 CONTACT = ContactParams(True, RHO, K_C, C_C)
 D2 = lambda a: np.diag([a, a])
@@ -106,7 +108,7 @@ def _bounce_energy(robot, damping, stiffness=K_C):
     x0, jac = robot.tip_jacobian(robot.q0)
     ball = StepMotion((x0[0] + RHO + 0.01, x0[1]))
     state = JointState(robot.q0.copy(), np.linalg.pinv(jac) @ np.array([0.5, 0.0]))
-    before = robot.kinetic_energy(*state)
+    before = ref.kinetic_energy(*state, robot.name)
     touched, sub = False, 1
     for _ in range(200):
         x, jac = robot.tip_jacobian(state.q)
@@ -117,7 +119,7 @@ def _bounce_energy(robot, damping, stiffness=K_C):
         if touched and load.peak == 0.0:
             break
     assert touched and load.peak == 0.0, "one complete bounce"
-    return before, robot.kinetic_energy(*state), sub
+    return before, ref.kinetic_energy(*state, robot.name), sub
 
 
 @pytest.mark.parametrize("stiffness", [K_C, 1.0e6])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -10,12 +11,15 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path):
+    # built from a copy of what the wheel is made of, so setuptools' build/ lands in tmp_path
+    source = tmp_path / "source"
+    for name in ("app", "robots", "presets"):
+        shutil.copytree(REPO / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / name, source / name)
     target = tmp_path / "site"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(REPO)],
-        check=True,
-        capture_output=True,
-    )
+    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps"]
+    subprocess.run([*install, "--target", str(target), str(source)], check=True, capture_output=True)
     probe = (
         "import sys; sys.path.insert(0, sys.argv[1]); "
         "from vbic_demo.scenario.resources import robots_dir, presets_dir, robot_names, preset_names; "

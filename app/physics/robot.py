@@ -62,7 +62,6 @@ class Robot:
         self.name = name
         meta = robot_file.read(robots_dir(), name)  # RobotError naming the file and key
         self.urdf_path = meta.urdf
-        self.description: str = meta.description
         try:
             self.model = pin.buildModelFromUrdf(str(self.urdf_path))
         except (ValueError, RuntimeError) as err:
@@ -133,9 +132,6 @@ class Robot:
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         return pin.crba(self.model, self.data, q).copy()
-
-    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
-        return float(0.5 * v @ self.mass_matrix(q) @ v)
 
     def body_poses(self, q: np.ndarray) -> list[LinkPose]:
         """World pose of every URDF link (body frame), base to tip, for drawing."""
