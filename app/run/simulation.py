@@ -203,7 +203,7 @@ class Simulation:
         paused session (single steps) would draw the state before that.
         """
         q, v = self.joints
-        x, xdot = self.ideal.x, self.ideal.xd
+        x, xdot = self.ideal.x, self.ideal.xdot
         f = sample.f_virtual
         if (
             np.isfinite(q).all()
