@@ -16,6 +16,7 @@ import os
 import signal
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -147,7 +148,9 @@ def command_run(args: argparse.Namespace) -> int:
             print(f"note: {line}", file=sys.stderr)
     try:
         with _sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
-            results = [_run_one(runner, case) for case in loaded.cases]
+            with warnings.catch_warnings():  # numpy's overflow notes on the way to a DivergenceError: its line says it
+                warnings.simplefilter("ignore", RuntimeWarning)
+                results = [_run_one(runner, case) for case in loaded.cases]
             try:
                 rows = runner.write_csv(out, results, args.every)
             except OSError as err:

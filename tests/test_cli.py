@@ -109,6 +109,9 @@ BAD_INPUT = {
     "serve --port text": (["serve", "--port", "http"], "--port"),
     "bench --sessions 1000": (["bench", "--sessions", "1000"], "--sessions"),
     "unknown command word": (["simulate", "fig4"], "simulate"),
+    "--out empty": (["run", "fig4", "--out", ""], "--out"),
+    "--out name too long": (["run", "fig4", "--out", "x" * 300], "--out"),
+    "PRESET name too long": (["run", "x" * 300, "--out", "X.csv"], "cannot be opened"),
 }
 
 

@@ -73,9 +73,12 @@ def test_object_motions_refuse_what_their_equations_cannot_use(make, key):
         make()
 
 
-def test_a_period_of_zero_from_a_file_is_named():
+@pytest.mark.parametrize("period", [0.0, 1e-300, 0.0019])
+def test_a_period_under_two_control_periods_from_a_file_is_named(period):
+    # fig4 samples X_o every dt = 1 ms: a period under 2 dt aliases (1e-300 s overflowed A (2π/T)² to inf).
     with pytest.raises(PresetError, match=r"^fig4\.toml: object\.period: "):
-        preset.load("fig4", {"object.period": 0.0})
+        preset.load("fig4", {"object.period": period})
+    assert preset.load("fig4", {"object.period": 0.002}).base.obj.period == 0.002
 
 
 def test_duration_over_dt_is_held_to_the_memory_budget():

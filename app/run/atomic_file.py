@@ -28,7 +28,7 @@ def atomic_output(path: Path | str, binary: bool = False) -> Iterator[IO]:
     disk and renamed over ``path`` (one atomic step). Any exception, Ctrl-C included, removes the
     temporary file and leaves an existing file at ``path`` untouched. OutputError names the path.
     """
-    target, mode = _writable_target(Path(path))
+    target, mode = _writable_target(str(path))
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
     except OSError as err:
@@ -49,19 +49,24 @@ def atomic_output(path: Path | str, binary: bool = False) -> Iterator[IO]:
         raise
 
 
-def _writable_target(path: Path) -> tuple[Path, int]:
+def _writable_target(path: str) -> tuple[Path, int]:
     """(the real path to replace, the permission bits it gets) or OutputError."""
-    target = Path(os.path.realpath(path))  # through a symlink: replace the file it points to
-    if target.is_dir():
-        raise OutputError(str(path), "is a folder; give a file name, e.g. out.csv")
-    if target.exists() and not target.is_file():
-        raise OutputError(str(path), "is not a regular file (a FIFO, socket or device); give a file name")
-    if not target.parent.is_dir():
-        raise OutputError(str(path), f"cannot be written: folder '{target.parent}' does not exist")
-    if target.exists():
-        if not os.access(target, os.W_OK):
-            raise OutputError(str(path), "is read-only")
-        return target, stat.S_IMODE(target.stat().st_mode)
+    if not path:
+        raise OutputError(path, "is empty; give a file name, e.g. out.csv")
+    try:
+        target = Path(os.path.realpath(path))  # through a symlink: replace the file it points to
+        if target.is_dir():
+            raise OutputError(path, "is a folder; give a file name, e.g. out.csv")
+        if target.exists() and not target.is_file():
+            raise OutputError(path, "is not a regular file (a FIFO, socket or device); give a file name")
+        if not target.parent.is_dir():
+            raise OutputError(path, f"cannot be written: folder '{target.parent}' does not exist")
+        if target.exists():
+            if not os.access(target, os.W_OK):
+                raise OutputError(path, "is read-only")
+            return target, stat.S_IMODE(target.stat().st_mode)
+    except OSError as err:  # e.g. a name too long for the file system
+        raise OutputError(path[:80], f"cannot be used ({err.strerror})") from None
     umask = os.umask(0)
     os.umask(umask)
     return target, 0o666 & ~umask

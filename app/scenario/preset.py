@@ -82,13 +82,16 @@ def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFi
 
 def resolve(name_or_path: str) -> Path:
     path = Path(name_or_path)
-    if path.suffix == ".toml":
-        if not path.is_file():
-            raise PresetError(str(path), "", "no such file")
-        return path
-    candidate = presets_dir() / f"{name_or_path}.toml"
-    if not candidate.is_file():
-        raise PresetError(f"{name_or_path}", "", f"no such preset (have: {', '.join(preset_names())})")
+    try:
+        if path.suffix == ".toml":
+            if not path.is_file():
+                raise PresetError(str(path), "", "no such file")
+            return path
+        candidate = presets_dir() / f"{name_or_path}.toml"
+        if not candidate.is_file():
+            raise PresetError(name_or_path or "''", "", f"no such preset (have: {', '.join(preset_names())})")
+    except OSError as err:  # e.g. a name too long for the file system
+        raise PresetError(name_or_path[:60], "", f"cannot be opened ({err.strerror})") from None
     return candidate
 
 
@@ -160,6 +163,8 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     params = _control(top, source)
     params = _whole_arm(top, robot, params)
     obj = MOTIONS.read(top)
+    if obj.motion == "oscillate" and obj.period < 2.0 * dt:  # sampled every dt, a faster one aliases
+        top.fail("object.period", f"{obj.period:g} s is shorter than two control periods (2 dt = {2 * dt:g} s)")
     sensor = SENSORS.read(top)
     tables = tuple((name, Section(name, cls).read(top)) for name, cls in SECTIONS.items())
     contact = read_contact(top.take_table("contact"))
