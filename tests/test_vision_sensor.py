@@ -152,3 +152,16 @@ def test_the_arm_answers_the_measured_object_its_path_shifts_by_the_latency(simu
     # the CSV's measured object is the true one, 50 steps late
     np.testing.assert_allclose(late.column("xo_meas")[lag:], late.column("xo")[:-lag], atol=1e-12)
     np.testing.assert_array_equal(base.column("xo_meas"), base.column("xo"))
+
+
+def test_panel_values_carry_the_readings_of_eqs_8_and_10():
+    from vbic_demo.scenario import preset
+    from vbic_demo.web.controls import params_from_values, values_from_params
+
+    base = preset.load("fig5_exact").cases[1].params  # exact
+    values = values_from_params(base)
+    assert (values["kinematics"], values["injection"]) == ("exact", "eq9")
+    values["injection"] = "literal"
+    again = params_from_values(values, base)
+    assert (again.virtual.kinematics, again.virtual.injection) == ("exact", "literal")
+    assert not again.plain and base.plain is False

@@ -59,6 +59,8 @@ def values_from_params(params: ControlParams) -> dict:
         "ns_enabled": ns.enabled,
         "dn": ns.damping,
         "kn": ns.stiffness,
+        "kinematics": vt.kinematics,
+        "injection": vt.injection,
     }
     gains = vt.adaptive or AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
     values.update(
@@ -95,6 +97,8 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
         _with_diagonal(vt.K, values["ko"]),
         float(values["phi_deg"]),
         adaptive,
+        str(values.get("kinematics", vt.kinematics)),
+        str(values.get("injection", vt.injection)),
     )
     ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
     nullspace = NullSpace(**ns)

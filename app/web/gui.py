@@ -14,6 +14,7 @@ import numpy as np
 import viser
 
 from ..scenario.motions import MOTIONS
+from ..scenario.params import INJECTIONS, KINEMATICS
 from ..scenario.preset import Preset
 from ..scenario.sensor import SENSORS
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
@@ -51,6 +52,8 @@ class GuiHandles:
     status: viser.GuiMarkdownHandle
     readout: viser.GuiMarkdownHandle
     plots: LivePlots
+    kinematics: viser.GuiDropdownHandle  # [virtual] kinematics (eq. 8 reading)
+    injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
 
 
 def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
@@ -109,8 +112,24 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     with gui.add_folder("Object (LED)"):
         gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
         motion = RegistryPanel.add(gui, MOTIONS, "Motion", post, "motion", extra=(DRAG,))
-    with gui.add_folder("Sensor", expand_by_default=False):
+    with gui.add_folder("Vision sensor", expand_by_default=False):
+        gui.add_markdown(
+            "What the controller sees of the LED (the paper's PSD camera: +-3 mm, 2.6 ms); "
+            "the pale ghost LED is the measurement."
+        )
         sensor = RegistryPanel.add(gui, SENSORS, "Sensor model", post, "sensor")
+    with gui.add_folder("Readings of eqs. 8, 10", expand_by_default=False):
+        kinematics = gui.add_dropdown(
+            "Eq. 8 kinematics",
+            KINEMATICS,
+            initial_value="constant_a",
+            hint="exact: a's own derivatives, (M_e + M_o Q) Xddot = ...",
+        )
+        injection = gui.add_dropdown(
+            "Eq. 10 injection", INJECTIONS, initial_value="eq9", hint="literal: tau_o = J^T F_o as printed"
+        )
+    kinematics.on_update(lambda _: post("values", "kinematics"))
+    injection.on_update(lambda _: post("values", "injection"))
 
     with gui.add_folder("Analysis (eq. 14)"):
         readout = gui.add_markdown("")
@@ -169,6 +188,8 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         status,
         readout,
         plots,
+        kinematics,
+        injection,
     )
 
 
@@ -208,6 +229,8 @@ def read_values(h: GuiHandles) -> dict:
         "dn": h.dn.value,
         "kn": h.kn.value,
         "anisotropic": h.anisotropic.value,
+        "kinematics": h.kinematics.value,
+        "injection": h.injection.value,
     }
     for key, (x, y) in h.pairs.items():
         values[key] = (x.value, y.value if h.anisotropic.value else x.value)
@@ -224,6 +247,8 @@ def write_values(h: GuiHandles, values: dict) -> None:
     h.adaptive.value = values["adaptive"]
     h.ns_enabled.value = values["ns_enabled"]
     h.anisotropic.value = values["anisotropic"]
+    h.kinematics.value = values["kinematics"]
+    h.injection.value = values["injection"]
     show_layout(h)
 
 

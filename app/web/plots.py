@@ -1,7 +1,7 @@
 """Live plots (viser uPlot): a rolling window of decimated samples, published at ~10 Hz.
 
 ``History`` is a pure-numpy ring buffer of the columns below; ``LivePlots``
-builds the five uPlot panels and publishes the window into them.
+builds the uPlot panels and publishes the window into them.
 
 Each chart's x axis is the time before now, t − t_now, pinned to [−10 s, 0] by a
 fixed x ``range`` (and every update spans exactly that range: a point at −10 s
@@ -34,7 +34,7 @@ import viser
 
 from ..run.simulation import StepSample
 
-COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey")  # world frame, SI; e in mm
+COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas")  # world frame, SI; e in mm
 LIVE_SPAN_S = 10.0
 
 
@@ -62,6 +62,7 @@ class History:
             math.hypot(*s.f_virtual),
             1e3 * (s.x_ee_world[0] - s.x_ideal_world[0]),
             1e3 * (s.x_ee_world[1] - s.x_ideal_world[1]),
+            s.x_obj_seen_world[0],  # what the vision sensor delivered (issue 9)
         )
         self.count += 1
 
@@ -152,6 +153,13 @@ PANELS = (
         (_series("e_x (mm)", "#1f77b4"), _series("e_y (mm)", "#ff7f0e")),
         {"y": {"range": soft_range(-0.01, 0.01)}},
         ({}, {"label": "mm"}),
+    ),
+    Panel(
+        "x_o true vs measured, m from x_d (Vision sensor)",
+        (("xo", "x", 1.0), ("xo_meas", "x", 1.0)),
+        (_series("x_o true (m)", "#d62728"), _series("x_o measured (m)", "#e0a000", dash=[4, 3])),
+        {"y": {"range": soft_range(-0.05, 0.05)}},
+        ({}, {"label": "m"}),
     ),
 )
 

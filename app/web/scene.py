@@ -42,6 +42,7 @@ class SceneFrame:
     trail_ee: np.ndarray  # (N, 2)
     trail_obj: np.ndarray  # (N, 2)
     gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
+    x_obj_seen: tuple[float, float] | None = None  # the vision sensor's measurement (None: the true LED)
 
 
 @dataclass
@@ -58,6 +59,7 @@ class SceneHandles:
     trail_ee: viser.LineSegmentsHandle
     trail_obj: viser.LineSegmentsHandle
     last_inside: list[bool]
+    ghost: viser.IcosphereHandle | None = None  # the measured LED (issue 9)
 
 
 def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
@@ -176,8 +178,11 @@ def build_scene(
         thickness=2.0,
         thickness_units="screen",
     )
+    # The LED as the controller saw it: a pale ghost, shown only when it differs from the true one.
+    ghost = scene.add_icosphere("/led_seen", radius=0.03, color=(255, 200, 60), opacity=0.55, visible=False)
+    scene.add_label("/led_seen/label", "measured", font_screen_scale=0.7, position=(0.03, -0.03, 0.0))
     return SceneHandles(
-        bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force, trail_ee, trail_obj, [False]
+        bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force, trail_ee, trail_obj, [False], ghost
     )
 
 
@@ -199,6 +204,11 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         handles.ring.colors = np.array(rgb, np.uint8)
         handles.last_inside[0] = frame.inside
     handles.led.position = _xyz(frame.x_obj)
+    if handles.ghost is not None:
+        if frame.x_obj_seen is not None:
+            handles.ghost.position = _xyz(frame.x_obj_seen, 0.01)
+        if handles.ghost.visible != (frame.x_obj_seen is not None):
+            handles.ghost.visible = frame.x_obj_seen is not None
     if frame.gizmo_follows:
         handles.gizmo.position = _xyz(frame.x_obj)
     fx, fy = frame.f_virtual

@@ -317,6 +317,7 @@ class Session:
             trail_ee,
             trail_obj,
             gizmo_follows=self.motion_mode != DRAG,
+            x_obj_seen=None if s is None or s.x_obj_seen_world == s.x_obj_world else s.x_obj_seen_world,
         )
 
     def _publish(self, now: float) -> None:
@@ -365,7 +366,9 @@ class Session:
         obj = np.array(sim.motion.state(sim.t).position)
         x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
         depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
-        self.gui.readout.content = analysis_markdown(sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world))
+        self.gui.readout.content = analysis_markdown(
+            sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world), obj - x_ee
+        )
 
     # ----- reproduce figure (in the process pool) -----
     def _start_figure(self) -> None:
