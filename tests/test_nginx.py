@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 
+from vbic_demo.scenario import preset
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.ws_client import HeadlessClient
 
@@ -30,6 +31,7 @@ if not os.environ.get("CI") and not os.path.exists(NGINX):
 
 RECIPE = Path(__file__).resolve().parents[1] / "deploy" / "nginx-vbic-demo.conf"
 PRESETS = ("fig4", "fig9")  # server i opens on PRESETS[i]
+SERVER_TITLES = {preset.load(name).base.title for name in PRESETS}
 
 
 def recipe_for(backends: list[int], listen: int) -> str:
@@ -107,8 +109,9 @@ async def landed_on(port: int, client_address: str) -> str:
         end = time.perf_counter() + 30.0  # a loaded machine builds a panel slowly
         while time.perf_counter() < end:
             await tab.read_for(0.2)
-            if "Sweep case" in tab.controls:  # the panel is built; the preset's own title follows it
-                await tab.read_for(0.5)
+            # The panel is built; the preset's own title follows it (the dropdown first shows its
+            # first option, the alphabetically first preset: wait for one of the servers' own).
+            if "Sweep case" in tab.controls and tab.value("Preset") in SERVER_TITLES:
                 return tab.value("Preset")
     raise AssertionError(f"no panel for a tab from {client_address}")
 
