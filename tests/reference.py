@@ -156,3 +156,117 @@ def rk4(accel, x0, v0, t_end: float, h: float):
         v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
         out[k + 1] = x
     return np.arange(n + 1) * h, out
+
+
+def eq9_task_rk4(t_end: float, obj, m_e, b_e, k_e, r: float, impedance, h: float = 2e-3):
+    """Eq. 9 with eq. 8 (``a`` held constant over a step, DESIGN §2) integrated by RK4 in task space,
+    positions relative to X_d = X(0), from rest at 0; the arm realizes this exactly (eq. 10).
+
+    obj(t) → (X_o, Ẋ_o, Ẍ_o) as (x, y) pairs; impedance(depth) → (M_o, B_o, K_o), 2×2 in force
+    as row-major 4-tuples (``constant``, ``adaptive``).
+    inside (|X_r| < r): (M_e + M_o) Ẍ = M_o Ẍ_o − B_e Ẋ − K_e X + B_o (Ẋ_o − Ẋ) + K_o dX_o,
+                         X_r = X_o − X, dX_o = X_r − r X_r / |X_r|, depth = r − |X_r|
+    outside:             M_e Ẍ = −B_e Ẋ − K_e X
+    Written in floats (2×2 algebra by hand) to keep the tests fast. Returns t (n+1,), X (n+1, 2).
+    """
+    m_e, b_e, k_e = (_flat(a) for a in (m_e, b_e, k_e))
+
+    def accel(t, x, v):
+        xo, vo, ao = obj(t)
+        xr = (xo[0] - x[0], xo[1] - x[1])
+        dist = math.hypot(*xr)
+        bv, kx = _mv(b_e, v), _mv(k_e, x)
+        rest = (-bv[0] - kx[0], -bv[1] - kx[1])
+        if dist >= r:
+            return _solve(m_e, rest)
+        m_o, b_o, k_o = impedance(r - dist)
+        scale = 1.0 - r / dist if dist > 0.0 else 0.0
+        ma, bw, kd = _mv(m_o, ao), _mv(b_o, (vo[0] - v[0], vo[1] - v[1])), _mv(k_o, (xr[0] * scale, xr[1] * scale))
+        total = tuple(p + q for p, q in zip(m_e, m_o))
+        return _solve(total, (ma[0] + rest[0] + bw[0] + kd[0], ma[1] + rest[1] + bw[1] + kd[1]))
+
+    def ahead(y, dy, f):  # y + f·dy for pairs
+        return (y[0] + f * dy[0], y[1] + f * dy[1])
+
+    n = int(round(t_end / h))
+    xs = np.zeros((n + 1, 2))
+    x, v = (0.0, 0.0), (0.0, 0.0)
+    for k in range(n):
+        t = k * h
+        a1 = accel(t, x, v)
+        x2, v2 = ahead(x, v, 0.5 * h), ahead(v, a1, 0.5 * h)
+        a2 = accel(t + 0.5 * h, x2, v2)
+        x3, v3 = ahead(x, v2, 0.5 * h), ahead(v, a2, 0.5 * h)
+        a3 = accel(t + 0.5 * h, x3, v3)
+        x4, v4 = ahead(x, v3, h), ahead(v, a3, h)
+        a4 = accel(t + h, x4, v4)
+        x = tuple(x[i] + h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + v4[i]) for i in range(2))
+        v = tuple(v[i] + h / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]) for i in range(2))
+        xs[k + 1] = x
+    return np.arange(n + 1) * h, xs
+
+
+def _flat(m) -> tuple[float, float, float, float]:
+    a = np.asarray(m, dtype=float)
+    return tuple(float(c) for c in (np.diag(a) if a.ndim == 1 else a).reshape(4))
+
+
+def _mv(m, v):
+    return (m[0] * v[0] + m[1] * v[1], m[2] * v[0] + m[3] * v[1])
+
+
+def _solve(m, b):
+    """m⁻¹ b for a 2×2 m by Cramer's rule."""
+    det = m[0] * m[3] - m[1] * m[2]
+    return ((m[3] * b[0] - m[1] * b[1]) / det, (m[0] * b[1] - m[2] * b[0]) / det)
+
+
+def constant(m_o, b_o, k_o):
+    """A constant virtual impedance (matrices or diagonals), e.g. R(φ) M_o … for Fig. 5."""
+    flat = tuple(_flat(a) for a in (m_o, b_o, k_o))
+    return lambda depth: flat
+
+
+def oscillation(center, amplitude: float, period: float, phase_deg: float, direction=(1.0, 0.0)):
+    """X_o(t) = center + A sin(2π t / T + φ₀) u (DESIGN §4's oscillate), with its derivatives."""
+    norm = math.hypot(*direction)
+    (cx, cy), (ux, uy) = center, (direction[0] / norm, direction[1] / norm)
+    w, phase = 2.0 * math.pi / period, math.radians(phase_deg)
+
+    def obj(t):
+        p, dp, ddp = amplitude * math.sin(w * t + phase), amplitude * w * math.cos(w * t + phase), 0.0
+        ddp = -w * w * p
+        return (cx + p * ux, cy + p * uy), (dp * ux, dp * uy), (ddp * ux, ddp * uy)
+
+    return obj
+
+
+def closed_path(points, speed: float):
+    """A closed polygon through ``points`` at constant ``speed`` (DESIGN §4's path, loop = true)."""
+    pts = np.asarray(points, dtype=float)
+    pts = np.vstack([pts, pts[:1]])
+    seg = np.diff(pts, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+
+    def obj(t):
+        s = (speed * t) % starts[-1]
+        i = min(int(np.searchsorted(starts, s, side="right")) - 1, len(seg) - 1)
+        u = seg[i] / lengths[i]
+        p = pts[i] + u * (s - starts[i])
+        return (float(p[0]), float(p[1])), (speed * float(u[0]), speed * float(u[1])), (0.0, 0.0)
+
+    return obj
+
+
+def adaptive(zeta, omega_n, m_max, m_e, b_e, k_e, r: float):
+    """Eqs. 21-23 per axis (T = I): B_o = 2 ω_n ζ (M_e + M_o) − B_e (21), K_o = ω_n² (M_e + M_o) − K_e (22),
+    M_o = depth / r · M_max (23); diagonal matrices of a depth."""
+
+    def impedance(depth):
+        m_o = [depth / r * m_max[i] for i in range(2)]
+        b_o = [2.0 * omega_n[i] * zeta[i] * (m_e[i] + m_o[i]) - b_e[i] for i in range(2)]
+        k_o = [omega_n[i] ** 2 * (m_e[i] + m_o[i]) - k_e[i] for i in range(2)]
+        return tuple((d[0], 0.0, 0.0, d[1]) for d in (m_o, b_o, k_o))
+
+    return impedance

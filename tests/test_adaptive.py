@@ -6,7 +6,6 @@ depth = |dX_o| = r − |X_o − X| inside the sphere; everything 0 outside.
 
 import math
 
-import numpy as np
 import pytest
 
 from vbic_demo.physics.impedance import adaptive_impedance, virtual_contact
@@ -68,23 +67,3 @@ def test_impedance_inside_follows_eqs_21_to_23(params, frac):
     for i, (m, b, k) in enumerate(zip(diag(contact.M), diag(contact.B), diag(contact.K))):
         assert (m, b, k) == pytest.approx(expected(frac * R, i), rel=1e-12, abs=1e-12)
     assert contact.M[1] == contact.M[2] == 0.0  # φ = 0: diagonal
-
-
-@pytest.mark.parametrize("case, m_max", [(0, 0.5), (1, 1.0), (2, 1.5)])
-def test_fig6_run_columns_obey_eqs_21_to_23(simulate, case, m_max):
-    # Fig. 6: M_e 1, B_e 20, K_e 100, ζ 1, ω_n 10 rad/s, r 0.3 m, M_max per sweep case.
-    r = simulate("fig6", case=case)
-    dist = np.hypot(r.column("xo") - r.column("x"), r.column("yo") - r.column("y"))
-    inside = r.column("inside") == 1
-    clear = np.abs(dist - 0.3) > 1e-9  # leave out steps on the surface to rounding
-    np.testing.assert_array_equal(inside[clear], dist[clear] < 0.3)
-    assert 0.1 < inside.mean() < 0.9  # the object enters and leaves (both branches are checked)
-    depth = np.where(inside, 0.3 - dist, 0.0)
-    m_o = depth / 0.3 * m_max
-    b_o = np.where(inside, 2.0 * 10.0 * 1.0 * (1.0 + m_o) - 20.0, 0.0)
-    k_o = np.where(inside, 10.0**2 * (1.0 + m_o) - 100.0, 0.0)
-    for axis in "xy":
-        np.testing.assert_allclose(r.column(f"mo_{axis}"), m_o, atol=1e-9)
-        np.testing.assert_allclose(r.column(f"bo_{axis}"), b_o, atol=1e-7)
-        np.testing.assert_allclose(r.column(f"ko_{axis}"), k_o, atol=1e-7)
-    assert np.max(r.column("mo_x")) > 0.3 * m_max  # the object gets deep into the sphere

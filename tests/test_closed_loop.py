@@ -23,48 +23,13 @@ def test_endpoint_follows_ideal_trajectory_within_one_percent(simulate, name, ca
     assert ref.endpoint_error(result) < 0.01 * ref.peak_displacement(result)
 
 
-def fig4_eq9_rk4(t_end: float, k_o: float, h: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
-    """Eq. 9 with eq. 8 (a constant, DESIGN §2) for Fig. 4's set-up, by RK4; all motion is along x.
-
-    dX = X − X(0); X_o − X(0) = 0.45 + 0.3 sin(π t + π/2); X_r = X_o − X, dX_o = X_r − r sign(X_r);
-    inside (|X_r| < r):  (M_e + M_o) dẌ = M_o Ẍ_o − B_e dẊ − K_e dX + B_o (Ẋ_o − dẊ) + K_o dX_o
-    outside:             M_e dẌ = −B_e dẊ − K_e dX
-    """
-    m_e, b_e, k_e, m_o, b_o, r = 1.0, 20.0, 100.0, 0.5, 10.0, 0.3
-    w, amp, centre, phase = math.pi, 0.3, 0.45, math.pi / 2
-
-    def accel(t, x, v):
-        xo = centre + amp * math.sin(w * t + phase)
-        vo = amp * w * math.cos(w * t + phase)
-        ao = -amp * w * w * math.sin(w * t + phase)
-        xr = xo - x
-        if abs(xr) >= r:
-            return (-b_e * v - k_e * x) / m_e
-        dxo = xr - r * math.copysign(1.0, xr)
-        return (m_o * ao - b_e * v - k_e * x + b_o * (vo - v) + k_o * dxo) / (m_e + m_o)
-
-    n = int(round(t_end / h))
-    xs = np.empty(n + 1)
-    x = v = 0.0
-    xs[0] = 0.0
-    for k in range(n):
-        t = k * h
-        a1 = accel(t, x, v)
-        x2, v2 = x + 0.5 * h * v, v + 0.5 * h * a1
-        a2 = accel(t + 0.5 * h, x2, v2)
-        x3, v3 = x + 0.5 * h * v2, v + 0.5 * h * a2
-        a3 = accel(t + 0.5 * h, x3, v3)
-        x4, v4 = x + h * v3, v + h * a3
-        a4 = accel(t + h, x4, v4)
-        x += h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
-        v += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-        xs[k + 1] = x
-    return np.arange(n + 1) * h, xs
-
-
 def test_fig4_endpoint_is_eq9_integrated_independently(simulate):
     result = simulate("fig4", case=1)  # sweep case K_o = 50 N/m
-    t_ref, dx_ref = fig4_eq9_rk4(6.0, k_o=50.0)
+    # eq. 9 with eq. 8 by RK4: Fig. 4's LED (centre 0.45 m, amplitude 0.3 m, period 2 s, phase 90°)
+    obj = ref.oscillation((0.45, 0.0), 0.3, 2.0, 90.0)
+    impedance = ref.constant((0.5, 0.5), (10.0, 10.0), (50.0, 50.0))
+    t_ref, x_ref = ref.eq9_task_rk4(6.0, obj, (1.0, 1.0), (20.0, 20.0), (100.0, 100.0), 0.3, impedance, h=5e-4)
+    dx_ref = x_ref[:, 0]
     t = result.column("t")
     dx_ref_at_t = np.interp(t, t_ref, dx_ref)
     x, y = result.column("x"), result.column("y")

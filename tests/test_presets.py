@@ -197,13 +197,13 @@ VALID_TOML = (
 
 @pytest.mark.parametrize("file_name", ["mine.toml", "my preset.toml"])
 def test_title_defaults_to_the_file_name(tmp_path, file_name):
-    # DESIGN §4: optional `title`, default the file name (here: its stem, as for the shipped files).
+    # DESIGN §4: optional `title`, default the file name: its stem, as for the shipped files.
     path = tmp_path / file_name
     path.write_text(VALID_TOML + '[[sweep]]\nlabel = "one"\n')
     loaded = preset.load(str(path))
     stem = file_name.removesuffix(".toml")
-    assert loaded.base.title in (stem, file_name)
-    assert all(case.title in (stem, file_name) for case in loaded.cases)
+    assert loaded.base.title == stem
+    assert [case.title for case in loaded.cases] == [stem]
 
 
 def test_file_that_is_not_utf8_is_named(tmp_path):

@@ -55,6 +55,14 @@ def test_final_displacement_is_the_rotated_static_equilibrium(simulate, case, ph
     np.testing.assert_allclose(final_displacement(simulate("fig5", case=case)), expected, atol=0.001)
 
 
+@pytest.mark.parametrize("phi, readme_mm", [(0.0, (-50.0, 0.0)), (45.0, (-28.1, -50.1)), (90.0, (54.0, -72.0))])
+def test_readme_numbers_are_the_rotated_equilibrium(phi, readme_mm):
+    # README, Fig. 5: φ = 0°: (−50.0, 0.0) mm; ±45°: (−28.1, ∓50.1) mm; ±90°: (+54.0, ∓72.0) mm
+    for sign in (1.0, -1.0):
+        expected = (readme_mm[0], sign * readme_mm[1])
+        np.testing.assert_allclose(1000.0 * equilibrium(sign * phi), expected, atol=0.06)
+
+
 def test_equilibrium_solver_reproduces_the_unrotated_closed_form():
     # The Newton solver itself, at φ = 0: K_o (d − r) / (K_e + K_o) along x.
     np.testing.assert_allclose(equilibrium(0.0), [K_O * (0.15 - R_SPHERE) / (K_E + K_O), 0.0], atol=1e-12)

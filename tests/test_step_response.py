@@ -43,6 +43,10 @@ def test_fig9_underdamped_overshoot_and_peak_time(simulate):
     k = int(np.argmin(dy))  # FINAL < 0: the peak is the most negative point
     assert dy[k] / FINAL - 1.0 == pytest.approx(overshoot, abs=0.01)
     assert t[k] == pytest.approx(peak_time, rel=0.05)
+    # the README's Fig. 9 row: ζ = 0.72 / 0.98 / 1.31, overshoot 3.8 %, peak −51.9 mm
+    zetas = [ref.zeta_omega(M, B_E + b_o, K)[0] for b_o in FIG9_B_O]
+    assert np.round(zetas, 2).tolist() == [0.72, 0.98, 1.31]
+    assert (round(100 * overshoot, 1), round(1000 * FINAL * (1 + overshoot), 1)) == (3.8, -51.9)
 
 
 @pytest.mark.parametrize("case", [1, 2])
