@@ -193,8 +193,8 @@ def deviation(result):
 
 
 def test_whole_arm_preset_story(story):
-    off, nullspace, added = story
-    assert [r.label for r in story] == ["off", "nullspace", "sum"]
+    nullspace, added, off = story
+    assert [r.label for r in story] == ["nullspace", "sum", "off"]
     assert off.column("inside").max() == 0 and nullspace.column("inside").max() == 0  # outside the hand's sphere
     assert off.column("clearance").min() < 0.005  # m: without link spheres the LED reaches the arm
     assert nullspace.column("clearance").min() > off.column("clearance").min() + 0.05  # gained >= 5 cm
@@ -205,7 +205,7 @@ def test_whole_arm_preset_story(story):
 
 
 def test_clearance_column_is_the_distance_to_links_1_to_3(story):
-    result = story[0]
+    result = story[2]  # off: the LED reaches into the arm
     q = np.stack([result.column(f"q{i}") for i in range(1, 5)], axis=1)
     obj = np.stack([result.column("xo"), result.column("yo")], axis=1)
     for k in range(0, len(q), 250):

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..scenario.params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from ..scenario.whole_arm import WholeArm
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,9 @@ def values_from_params(params: ControlParams) -> dict:
         zeta=tuple(gains.zeta.tolist()), omega_n=tuple(gains.omega_n.tolist()), m_max=tuple(gains.m_max.tolist())
     )
     values["anisotropic"] = any(values[s.key][0] != values[s.key][1] for s in PAIRED)
+    wa = params.whole_arm  # the Whole arm folder: isotropic sliders on the diagonals' x entries
+    values.update(wa_enabled=wa.enabled, wa_priority=wa.priority, wa_r=wa.r, wa_b=float(wa.B[0, 0]),
+                  wa_k=float(wa.K[0, 0]))  # fmt: skip
     return values
 
 
@@ -102,4 +106,13 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
     )
     ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
     nullspace = NullSpace(**ns)
-    return ControlParams(endpoint, virtual, nullspace)
+    return ControlParams(endpoint, virtual, nullspace, _whole_arm(values, base.whole_arm))
+
+
+def _whole_arm(values: dict, base: WholeArm) -> WholeArm:
+    """The Whole arm folder's values over ``base`` (its points and off-diagonal terms kept)."""
+    if "wa_enabled" not in values:
+        return base
+    b, k = (float(values["wa_b"]),) * 2, (float(values["wa_k"]),) * 2
+    return WholeArm(bool(values["wa_enabled"]), base.points, float(values["wa_r"]), _with_diagonal(base.B, b),
+                    _with_diagonal(base.K, k), str(values["wa_priority"]))  # fmt: skip

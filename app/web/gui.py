@@ -17,6 +17,7 @@ from ..scenario.motions import MOTIONS
 from ..scenario.params import INJECTIONS, KINEMATICS
 from ..scenario.preset import Preset
 from ..scenario.sensor import SENSORS
+from . import whole_arm_panel
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .motion_modes import DRAG
 from .plots import LivePlots
@@ -54,6 +55,7 @@ class GuiHandles:
     plots: LivePlots
     kinematics: viser.GuiDropdownHandle  # [virtual] kinematics (eq. 8 reading)
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
+    whole_arm: whole_arm_panel.WholeArmGui | None = None
 
 
 def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
@@ -159,6 +161,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         ns_enabled.on_update(lambda _: post("values", "ns_enabled"))
         dn = _slider(gui, "D_n (N m s/rad)", 0.0, 50.0, 0.5, 5.0, post, "null-space joint damping")
         kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
+    whole_arm = whole_arm_panel.build_folder(gui, post)
     with gui.add_folder("Live plots (last 10 s)"):
         plots = LivePlots.build(gui)
     assert set(pairs) == {s.key for s in PAIRED}
@@ -190,6 +193,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         plots,
         kinematics,
         injection,
+        whole_arm,
     )
 
 
@@ -234,6 +238,7 @@ def read_values(h: GuiHandles) -> dict:
     }
     for key, (x, y) in h.pairs.items():
         values[key] = (x.value, y.value if h.anisotropic.value else x.value)
+    values.update(whole_arm_panel.read(h.whole_arm))
     return values
 
 
@@ -249,6 +254,7 @@ def write_values(h: GuiHandles, values: dict) -> None:
     h.anisotropic.value = values["anisotropic"]
     h.kinematics.value = values["kinematics"]
     h.injection.value = values["injection"]
+    whole_arm_panel.write(h.whole_arm, values)
     show_layout(h)
 
 

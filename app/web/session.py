@@ -18,12 +18,15 @@ import viser
 
 from ..exceptions import DivergenceError, ParameterError, VbicError
 from ..physics.robot import Robot
+from ..physics.whole_arm import chain_positions, clearance, measured_links
 from ..run.factory import build_simulation
 from ..run.simulation import StepSample
 from ..scenario import preset as preset_io
 from ..scenario.objects import DraggedObject
 from ..scenario.preset import Preset, PresetFile
+from ..scenario.whole_arm import check_robot
 from . import gui as gui_mod
+from . import whole_arm_panel
 from .controls import params_from_values, values_from_params
 from .figure_pool import POOL
 from .guard import frame_problem
@@ -71,6 +74,7 @@ class Session:
         self.gui = gui_mod.build_gui(view.gui, titles, self.post, title)
         self.robot: Robot | None = None
         self.scene = None
+        self.link_spheres: whole_arm_panel.SphereNodes | None = None
         self._load_preset(preset_name, draggable=True)
 
     # ----- events (any thread) -----
@@ -119,6 +123,11 @@ class Session:
         self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)
         if robot_changed:
             self._build_scene()
+        points = check_robot(self.case.robot, self.case.params.whole_arm)
+        self.link_spheres = whole_arm_panel.build_spheres(
+            self.view.scene, len(points), None if robot_changed else self.link_spheres
+        )
+        self._clearance_links = measured_links(self.robot.nq, points)
         self._write_gui()
         self._restart()
 
@@ -127,6 +136,7 @@ class Session:
             title = self.titles[self.names.index(self.preset_file.name)]
             gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases], self.motion_mode)
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
+            whole_arm_panel.show_note(self.gui.whole_arm, self.case.robot, self.case.params.whole_arm)
         self._update_readout()
 
     def _apply_values(self) -> None:
@@ -134,7 +144,11 @@ class Session:
         with self._quiet():
             gui_mod.show_layout(g)
         try:
-            self.sim.params = params_from_values(gui_mod.read_values(g), self.case.params)
+            params = params_from_values(gui_mod.read_values(g), self.case.params)
+            check_robot(self.case.robot, params.whole_arm)  # e.g. "nullspace" on an arm with no null space
+            self.sim.params = params
+            with self._quiet():
+                whole_arm_panel.show_note(g.whole_arm, self.case.robot, params.whole_arm)
         except (ParameterError, ZeroDivisionError) as err:
             self.view.notify("Parameters not applied", f"{err}. The previous values stay in force.")
             with self._quiet():
@@ -338,6 +352,8 @@ class Session:
         with self.view.atomic():
             if changed:
                 draw(self.scene, scene_frame)
+                links = self.last_sample.links if self.last_sample is not None else None
+                whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
                 if gates.due("plots", now, plot_period):
                     self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
@@ -359,7 +375,12 @@ class Session:
         near_singular = self.last_sample is not None and self.last_sample.near_singular
         self.gui.status.content = status_markdown(
             self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
-        )
+        ) + self._clearance_line(f)
+
+    def _clearance_line(self, f: SceneFrame) -> str:
+        """The LED's clearance to links 1..n−1 (and any link carrying a sphere), as the CSV's ``clearance``."""
+        gap = clearance(chain_positions(self.robot, self.sim.joints.q), self._clearance_links, f.x_obj)
+        return f"  \nclearance LED ↔ links: {100.0 * gap:.1f} cm"
 
     def _update_readout(self) -> None:
         sim = self.sim
