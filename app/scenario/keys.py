@@ -77,8 +77,24 @@ class Dropdown(_Shown):
     label: str
 
 
-Control = Slider | AngleSlider | Checkbox | Dropdown
-KINDS = ("float", "int", "bool", "str", "vector", "points", "matrix")
+@dataclass(frozen=True)
+class DiagonalSlider:
+    """A GUI slider for a 2×2 ``matrix`` key: the slider is both diagonal entries (isotropic)."""
+
+    label: str
+    lo: float
+    hi: float
+    step: float
+
+    def to_gui(self, value: Any) -> float:
+        return float(value[0][0])
+
+    def from_gui(self, value: float) -> np.ndarray:
+        return frozen(np.diag([value, value]))
+
+
+Control = Slider | AngleSlider | Checkbox | Dropdown | DiagonalSlider
+KINDS = ("float", "int", "bool", "str", "names", "vector", "points", "matrix")
 
 
 @dataclass(frozen=True)
@@ -115,6 +131,8 @@ class Key:
             return table.take_bool(name, self.default)
         if self.kind == "str":
             return table.take_str(name, self.default, choices=self.choices)
+        if self.kind == "names":
+            return table.take_names(name, self.default)
         default = self.default if self.default is REQUIRED else np.asarray(self.default, dtype=float).tolist()
         if self.kind == "vector":
             value = table.take_vector(name, self.length, default)

@@ -27,7 +27,7 @@ from .resources import default_posture, preset_names, presets_dir, robot_names
 from .schema import Table
 from .sensor import SENSORS
 from .vision import SensorSpec  # (importing vision registers [sensor] model "vision")
-from .whole_arm import PRIORITIES, WholeArm, check_robot, default_points
+from .whole_arm import WholeArm, check_robot, default_points
 
 MAX_DURATION = 3600.0  # s, the key ``duration`` (and ``vbic-demo run --duration``)
 # A run keeps every step of every case in memory (~20 floats a step): 4e6 steps is ~0.6 GiB,
@@ -205,27 +205,11 @@ def _control(top: Table, source: str) -> ControlParams:
 
 
 def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:
-    """``[whole_arm]`` (link spheres, ref. [15]); absent: off, with the robot's default points."""
-    wa = top.take_table("whole_arm") or Table({}, top.source, "whole_arm")
-    if wa.has("M"):
-        wa.fail(
-            "M",
-            "not offered: the link spheres' algebraic loop through the joint accelerations is not closed (use B and K)",
-        )
-    points = wa._get("points", list(default_points(robot)))
-    if not (isinstance(points, list) and all(isinstance(p, str) for p in points)):
-        wa.fail("points", 'expected a list of point names, e.g. ["joint2", "link2:0.5"]')
-    defaults = WholeArm()
+    """``[whole_arm]`` (link spheres, ref. [15]); absent: off, at the robot's default points."""
+    whole_arm = Section("whole_arm", WholeArm).read(top)
+    if not whole_arm.points:
+        whole_arm = dataclasses.replace(whole_arm, points=default_points(robot))
     try:
-        whole_arm = WholeArm(
-            wa.take_bool("enabled", False),
-            tuple(points),
-            wa.take_float("r", defaults.r, lo=0.0, hi=5.0, lo_open=True),
-            wa.take_matrix("B", defaults.B.tolist()),
-            wa.take_matrix("K", defaults.K.tolist()),
-            wa.take_str("priority", defaults.priority, choices=PRIORITIES),
-        )
-        wa.finish()
         check_robot(robot, whole_arm)
     except ParameterError as err:
         raise PresetError(top.source, err.key, err.problem) from None

@@ -72,6 +72,13 @@ class Table:
             self.fail(name, f"{number:g} out of range (must be {bound})")
         return number
 
+    def take_names(self, name: str, default: Any = REQUIRED) -> tuple[str, ...]:
+        """A list of strings (names), as a tuple."""
+        value = self._get(name, default)
+        if not (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)):
+            self.fail(name, f'expected a list of names ["a", "b"], got {_show(value)}')
+        return tuple(value)
+
     def take_vector(self, name: str, length: int, default: Any = REQUIRED) -> np.ndarray:
         value = self._get(name, default)
         numbers = [_number(v) for v in value] if isinstance(value, list) else None

@@ -26,8 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..mat2 import FrozenArrays, Mat2, flat, frozen
-from . import resources
+from ..mat2 import FrozenArrays, Mat2, flat
+from . import keys, resources
 
 PRIORITIES = ("nullspace", "sum")
 TASK_DIM = 2  # the end-point task is planar (l = 2)
@@ -47,24 +47,31 @@ class Chain(NamedTuple):
     links: tuple[str, ...]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class WholeArm(FrozenArrays):
-    """Link spheres and how their torques reach the joints.
+    """Link spheres and how their torques reach the joints: the ``[whole_arm]`` table.
 
     enabled:  off by default (the paper's arm: the links feel nothing)
-    points:   the sphere-carrying points, as written (``"joint3"``, ``"link2:0.5"``)
+    points:   the sphere-carrying points, as written (``"joint3"``, ``"link2:0.5"``); empty: the
+              robot's every joint but the base (``default_points``, filled in by the preset)
     r:        sphere radius, m (one for all points)
     B, K:     virtual damping N s/m and stiffness N/m (2, 2), world frame
     priority: "nullspace": Σ τ_k projected by (I − Jᵀ J̄ᵀ), the end-point keeps eq. 9 exactly;
               "sum": Σ τ_k added as it is, the end-point is pushed too
+    No ``M``: eq. 8's virtual inertia would need Ẍ of each point, an algebraic loop through θ̈
+    that is not closed here (a preset's ``M`` is refused as an unknown key).
     """
 
-    enabled: bool = False
-    points: tuple[str, ...] = ()
-    r: float = 0.15
-    B: np.ndarray = field(default_factory=lambda: frozen(np.diag([10.0, 10.0])))
-    K: np.ndarray = field(default_factory=lambda: frozen(np.diag([150.0, 150.0])))
-    priority: str = "nullspace"
+    enabled: bool = keys.key("bool", False, control=keys.Checkbox("Link spheres on"), doc="link spheres act")
+    points: tuple[str, ...] = keys.key("names", (), doc='"jointN" or "LINK:FRACTION"; [] = every joint but the base')
+    r: float = keys.key(
+        "float", 0.15, lo=0.0, hi=5.0, lo_open=True, control=keys.Slider("Link r (m)", 0.02, 0.5, 0.01), doc="m"
+    )
+    B: np.ndarray = keys.key("matrix", [10.0, 10.0], control=keys.DiagonalSlider("Link B (N s/m)", 0.0, 200.0, 1.0))
+    K: np.ndarray = keys.key("matrix", [150.0, 150.0], control=keys.DiagonalSlider("Link K (N/m)", 0.0, 1500.0, 5.0))
+    priority: str = keys.key(
+        "str", "nullspace", choices=PRIORITIES, control=keys.Dropdown("Priority"), doc="nullspace | sum"
+    )
     # Cached for the loop: B, K as row-major float tuples.
     b: Mat2 = field(init=False, repr=False, compare=False)
     k: Mat2 = field(init=False, repr=False, compare=False)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..scenario import keys
 from ..scenario.params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from ..scenario.whole_arm import WholeArm
 
@@ -68,9 +69,7 @@ def values_from_params(params: ControlParams) -> dict:
         zeta=tuple(gains.zeta.tolist()), omega_n=tuple(gains.omega_n.tolist()), m_max=tuple(gains.m_max.tolist())
     )
     values["anisotropic"] = any(values[s.key][0] != values[s.key][1] for s in PAIRED)
-    wa = params.whole_arm  # the Whole arm folder: isotropic sliders on the diagonals' x entries
-    values.update(wa_enabled=wa.enabled, wa_priority=wa.priority, wa_r=wa.r, wa_b=float(wa.B[0, 0]),
-                  wa_k=float(wa.K[0, 0]))  # fmt: skip
+    values["whole_arm"] = keys.gui_values(params.whole_arm)  # the Whole arm folder, from its declared keys
     return values
 
 
@@ -110,9 +109,5 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
 
 
 def _whole_arm(values: dict, base: WholeArm) -> WholeArm:
-    """The Whole arm folder's values over ``base`` (its points and off-diagonal terms kept)."""
-    if "wa_enabled" not in values:
-        return base
-    b, k = (float(values["wa_b"]),) * 2, (float(values["wa_k"]),) * 2
-    return WholeArm(bool(values["wa_enabled"]), base.points, float(values["wa_r"]), _with_diagonal(base.B, b),
-                    _with_diagonal(base.K, k), str(values["wa_priority"]))  # fmt: skip
+    """The Whole arm folder's values over ``base`` (its points kept)."""
+    return keys.with_gui_values(base, values["whole_arm"]) if "whole_arm" in values else base

@@ -1,9 +1,9 @@
 """The app's face of the link spheres (``physics.whole_arm``): a *Whole arm* folder and the spheres drawn.
 
-``build_folder`` adds the folder (enable, priority, r, B, K and a note); its callbacks only post
-"values" like every slider. ``build_spheres``/``draw_spheres`` create and move one translucent
-disc + ring per sphere-carrying point (orange while the LED is inside it) and one arrow per
-force F_k; the loop calls ``draw_spheres`` inside its one atomic batch per frame.
+``build_folder`` adds the folder from ``WholeArm``'s declared keys (enable, r, B, K, priority)
+and a note; its callbacks only post "values" like every slider. ``build_spheres``/``draw_spheres``
+create and move one translucent disc + ring per sphere-carrying point (orange while the LED is
+inside it) and one arrow per force F_k; the loop calls ``draw_spheres`` inside its one atomic batch per frame.
 """
 
 from __future__ import annotations
@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import viser
 
 from ..physics.whole_arm import LinkSpheres
-from ..scenario.whole_arm import PRIORITIES, WholeArm, note, redundancy
+from ..scenario.whole_arm import WholeArm, note, redundancy
+from . import table_controls
 
 SPHERE_OUT_RGB = (120, 120, 200)
 SPHERE_IN_RGB = (245, 140, 40)  # as the end-point's sphere with the object inside
@@ -28,40 +30,25 @@ RING_POINTS = 64
 
 @dataclass
 class WholeArmGui:
-    enabled: viser.GuiCheckboxHandle
-    priority: viser.GuiDropdownHandle
-    r: viser.GuiSliderHandle
-    b: viser.GuiSliderHandle
-    k: viser.GuiSliderHandle
+    controls: dict[str, Any]  # field name of WholeArm → its control (declared on the class's keys)
     note: viser.GuiMarkdownHandle
 
 
 def build_folder(gui: viser.GuiApi, post: Callable[[str, object], None]) -> WholeArmGui:
+    """The folder: one control per declared key of ``WholeArm`` (enable, r, B, K, priority) and a note."""
     with gui.add_folder("Whole arm (link spheres)", expand_by_default=False):
-        enabled = gui.add_checkbox("Link spheres on", False, hint="Virtual spheres on the links feel the LED too")
-        priority = gui.add_dropdown(
-            "Priority", PRIORITIES, initial_value="nullspace", hint="nullspace: the hand keeps eq. 9; sum: it is pushed"
-        )
-        r = gui.add_slider("Link r (m)", 0.02, 0.5, 0.01, 0.15, hint="radius of every link sphere")
-        b = gui.add_slider("Link B (N s/m)", 0.0, 200.0, 1.0, 10.0, hint="virtual damping of the link spheres")
-        k = gui.add_slider("Link K (N/m)", 0.0, 1500.0, 5.0, 150.0, hint="virtual stiffness of the link spheres")
+        controls = table_controls.add_controls(gui, WholeArm, post, "values")
         text = gui.add_markdown("")
-    for handle in (enabled, priority, r, b, k):
-        handle.on_update(lambda _: post("values", "whole_arm"))
-    return WholeArmGui(enabled, priority, r, b, k, text)
+    return WholeArmGui(controls, text)
 
 
 def read(h: WholeArmGui) -> dict:
-    return {"wa_enabled": h.enabled.value, "wa_priority": h.priority.value, "wa_r": h.r.value,
-            "wa_b": h.b.value, "wa_k": h.k.value}  # fmt: skip
+    return {"whole_arm": table_controls.values(h.controls)}
 
 
 def write(h: WholeArmGui, values: dict) -> None:
-    h.enabled.value = values["wa_enabled"]
-    h.priority.value = values["wa_priority"]
-    for handle, key in ((h.r, "wa_r"), (h.b, "wa_b"), (h.k, "wa_k")):
-        handle.min, handle.max = min(handle.min, values[key]), max(handle.max, values[key])
-        handle.value = values[key]
+    for name, value in values["whole_arm"].items():
+        table_controls.set_value(h.controls[name], value)
 
 
 def show_note(h: WholeArmGui, robot: str, whole_arm: WholeArm) -> None:
