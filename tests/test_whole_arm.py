@@ -305,3 +305,15 @@ def _value(v) -> str:
     if isinstance(v, list):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     return repr(v)
+
+
+def test_whole_arm_reproduce_figure_shows_clearance_and_deviation(story):
+    from vbic_demo.web.reproduce import _whole_arm_figure
+
+    run = _whole_arm_figure(preset.load("whole-arm"), story)
+    curves = dict(zip(run.labels, run.curves))
+    assert "clearance" in run.y_label and len(curves) == 6
+    assert curves["clearance: off"].min() < 0.005
+    assert curves["clearance: nullspace"].min() > curves["clearance: off"].min() + 0.05
+    assert curves["|X - X_d|: nullspace"].max() < 0.001 < 0.003 < curves["|X - X_d|: sum"].max()
+    assert b"clearance" in run.csv_bytes.splitlines()[0]

@@ -35,6 +35,7 @@ class FigureRun:
     object_curve: np.ndarray | None  # None for a fixed object (it would only squash the scale)
     csv_bytes: bytes
     predictions: tuple[tuple[int, np.ndarray], ...] = ()
+    y_label: str = ""  # what the curves are, when not the displacement along ``axis``
 
 
 def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> FigureRun:
@@ -45,6 +46,8 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> Figure
         robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
         results.append(run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n)))
     progress(1.0)
+    if any(case.params.whole_arm.enabled for case in presets.cases):
+        return _whole_arm_figure(presets, results)
     axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
     t = results[0].column("t")
     curves = tuple(np.interp(t, r.column("t"), r.column(axis) - r.column(axis)[0]) for r in results)
@@ -62,6 +65,29 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> Figure
         obj,
         buffer.getvalue().encode(),
         _predictions(presets, t, axis),
+    )
+
+
+def _whole_arm_figure(presets: PresetFile, results: list[RunResult]) -> FigureRun:
+    """The link spheres' story: each case's clearance LED ↔ links and its end-point deviation |X − X_d|."""
+    t = results[0].column("t")
+    clearance = [np.interp(t, r.column("t"), r.column("clearance")) for r in results]
+    deviation = []
+    for r, case in zip(results, presets.cases):
+        x_d = np.array([r.column("x")[0], r.column("y")[0]]) + case.params.endpoint.x_desired_offset
+        deviation.append(np.interp(t, r.column("t"), np.hypot(r.column("x") - x_d[0], r.column("y") - x_d[1])))
+    buffer = io.StringIO()
+    write_csv(buffer, results)
+    labels = tuple(f"clearance: {r.label}" for r in results) + tuple(f"|X - X_d|: {r.label}" for r in results)
+    return FigureRun(
+        presets.base.title,
+        labels,
+        t,
+        "clearance",
+        tuple(clearance + deviation),
+        None,
+        buffer.getvalue().encode(),
+        y_label="clearance LED-links and end-point deviation |X - X_d|, m",
     )
 
 
@@ -93,5 +119,5 @@ def show_figure(plot: viser.GuiUplotHandle, run: FigureRun) -> None:
     plot.series = tuple(series)
     obj = () if run.object_curve is None else (run.object_curve,)
     plot.data = (run.t, *run.curves, *obj, *(curve for _, curve in run.predictions))
-    plot.title = f"{run.title}: {run.axis} - {run.axis}(0), m"
+    plot.title = f"{run.title}: {run.y_label or f'{run.axis} - {run.axis}(0), m'}"
     plot.visible = True
