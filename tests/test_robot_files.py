@@ -57,6 +57,21 @@ BROKEN = {
         URDF.replace('"joint4" type="revolute"', '"joint4" type="ball"'),
         "robots/planar4.urdf: joint 'joint4': type 'ball' is not one of revolute, prismatic, fixed",
     ),
+    "two roots": (
+        "urdf",
+        URDF.replace('<child link="link4"/>', '<child link="link3"/>'),
+        "robots/planar4.urdf: links must form one tree (roots: base, link4)",
+    ),
+    "moving joint without limits": (
+        "urdf",
+        URDF.replace('<limit lower="-6.2832" upper="6.2832" effort="1000" velocity="100"/>', "", 1),
+        "robots/planar4.urdf: joint 'joint1': a revolute joint needs <limit",
+    ),
+    "a mass that is not a number": (
+        "urdf",
+        URDF.replace('<mass value="', '<mass value="x', 1),
+        "robots/planar4.urdf: <mass value=",
+    ),
     "dangling joint": (
         "urdf",
         URDF.replace('<child link="link4"/>', '<child link="link9"/>'),
@@ -67,7 +82,7 @@ BROKEN = {
 
 @pytest.mark.parametrize(("which", "text", "message"), BROKEN.values(), ids=BROKEN.keys())
 def test_a_broken_robot_file_is_one_line_naming_file_and_key(robots, which, text, message):
-    assert ('<child link="link4"/>' in URDF) and (Q0 in TOML)  # the edits above do change the files
+    assert text not in (TOML, URDF)  # the edit did change the file
     (robots / f"planar4.{which}").write_text(text)
     with pytest.raises(RobotError) as caught:
         robot_file.read(robots, "planar4")

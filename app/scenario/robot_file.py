@@ -8,6 +8,7 @@ one ``RobotError`` line naming the file and the key, e.g.
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,26 +60,86 @@ def read(folder: Path, name: str) -> RobotFile:
 
 
 def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str]]:
-    """(moving joint names, frame names: links then joints) of a URDF; RobotError if unusable."""
-    data = toml_file.read_capped(path, lambda problem: RobotError(f"{source}: {problem}"))
+    """(moving joint names, frame names: links then joints) of a URDF; RobotError if unusable.
+
+    Checks what urdfdom (Pinocchio's parser) would refuse, or complain about on stderr: names,
+    one tree, limits on moving joints, numbers where numbers go.
+    """
+
+    def fail(problem: str) -> RobotError:
+        return RobotError(f"{source}: {problem}")
+
+    data = toml_file.read_capped(path, fail)
     try:
         root = ET.fromstring(data)
     except ET.ParseError as err:
-        raise RobotError(f"{source}: not valid XML ({err})") from None
-    if root.tag != "robot":
-        raise RobotError(f"{source}: expected a <robot> element, got <{root.tag}>")
-    links = [link.get("name", "") for link in root.iter("link")]
-    joints = []
-    for joint in root.iter("joint"):
-        name, kind = joint.get("name", ""), joint.get("type", "")
+        raise fail(f"not valid XML ({err})") from None
+    if root.tag != "robot" or not root.get("name"):
+        raise fail("expected a <robot name=...> element")
+    _check_numbers(root, fail)
+    links = _unique_names(root.findall("link"), "link", fail)
+    joints = root.findall("joint")
+    joint_names = _unique_names(joints, "joint", fail)
+    children = []
+    for joint, name in zip(joints, joint_names):
+        kind = joint.get("type", "")
         if kind not in JOINT_TYPES:
-            raise RobotError(f"{source}: joint '{name}': type '{kind}' is not one of {', '.join(JOINT_TYPES)}")
+            raise fail(f"joint '{name}': type '{kind}' is not one of {', '.join(JOINT_TYPES)}")
+        if kind != "fixed" and joint.find("limit") is None:
+            raise fail(f"joint '{name}': a {kind} joint needs <limit effort=... velocity=...>")
         for end in ("parent", "child"):
             element = joint.find(end)
             if element is None or element.get("link") not in links:
-                raise RobotError(f"{source}: joint '{name}': <{end} link=...> must name one of its links")
-        joints.append((name, kind))
-    moving = [name for name, kind in joints if kind != "fixed"]
+                raise fail(f"joint '{name}': <{end} link=...> must name one of its links")
+        children.append(joint.find("child").get("link"))
+    roots = [link for link in links if link not in children]
+    if len(roots) != 1 or len(set(children)) != len(children):
+        raise fail(f"links must form one tree (roots: {', '.join(roots) or 'none'})")
+    moving = [name for joint, name in zip(joints, joint_names) if joint.get("type") != "fixed"]
     if not moving:
-        raise RobotError(f"{source}: no moving joint")
-    return moving, links + [name for name, _ in joints]
+        raise fail("no moving joint")
+    return moving, links + joint_names
+
+
+# Attributes urdfdom reads as numbers: (element, attribute) → how many.
+_NUMBERS = {
+    "xyz": 3,
+    "rpy": 3,
+    "size": 3,
+    "rgba": 4,
+    "value": 1,
+    "radius": 1,
+    "length": 1,
+    "lower": 1,
+    "upper": 1,
+    "effort": 1,
+    "velocity": 1,
+    "damping": 1,
+    "friction": 1,
+    **{f"i{a}": 1 for a in ("xx", "xy", "xz", "yy", "yz", "zz")},
+}
+_NUMBER_ELEMENTS = ("origin", "axis", "box", "color", "mass", "cylinder", "sphere", "limit", "dynamics", "inertia")
+
+
+def _check_numbers(root: ET.Element, fail) -> None:
+    for element in root.iter():
+        if element.tag not in _NUMBER_ELEMENTS:
+            continue
+        for attribute, text in element.attrib.items():
+            count = _NUMBERS.get(attribute)
+            if count is None:
+                continue
+            try:
+                numbers = [float(part) for part in text.split()]
+            except ValueError:
+                numbers = []
+            if len(numbers) != count or not all(math.isfinite(n) for n in numbers):
+                raise fail(f'<{element.tag} {attribute}="{text[:30]}">: expected {count} finite number(s)')
+
+
+def _unique_names(elements: list[ET.Element], kind: str, fail) -> list[str]:
+    names = [element.get("name", "") for element in elements]
+    for name in names:
+        if not name or names.count(name) > 1:
+            raise fail(f"every <{kind}> needs a name of its own (got '{name}')")
+    return names
