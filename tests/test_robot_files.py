@@ -100,7 +100,6 @@ def test_the_cli_names_the_robot_file_with_status_2(robots, monkeypatch, tmp_pat
     # Issue 6: a robot TOML without tip_frame was a KeyError traceback.
     (robots / "planar4.toml").write_text(TOML.replace('tip_frame = "tip"\n', ""))
     monkeypatch.setattr(resources, "robots_dir", lambda: robots)
-    monkeypatch.setattr(robot_module, "robots_dir", lambda: robots)
     monkeypatch.chdir(tmp_path)
     assert main(["run", "fig4", "--out", "X.csv"]) == 2
     assert capsys.readouterr().err == "vbic-demo: error: robots/planar4.toml: tip_frame: missing (required)\n"
@@ -110,7 +109,6 @@ def test_the_cli_names_the_robot_file_with_status_2(robots, monkeypatch, tmp_pat
 def test_pinocchio_reads_what_the_outline_read(robots, monkeypatch):
     # The XML outline (no Pinocchio) and Pinocchio's model agree on nq and the tip frame.
     monkeypatch.setattr(resources, "robots_dir", lambda: robots)
-    monkeypatch.setattr(robot_module, "robots_dir", lambda: robots)
     for name in ("planar4", "kobelco3"):
         arm = robot_module.Robot(name)
         assert arm.nq == len(robot_file.read(robots, name).q0)

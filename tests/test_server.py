@@ -33,9 +33,13 @@ async def until(predicate, timeout: float = 5.0) -> bool:
 
 
 async def open_tab(srv: DemoServer) -> HeadlessClient:
+    """A tab whose panel and LED gizmo have arrived (up to 20 s on a loaded machine)."""
     tab = HeadlessClient(srv.port)
     await tab.__aenter__()
-    await tab.read_for(0.6)
+    end = time.perf_counter() + 20.0
+    while ("K_n (N m/rad)" not in tab.controls or not tab.owner) and time.perf_counter() < end:
+        await tab.read_for(0.1)
+    await tab.read_for(0.2)
     return tab
 
 

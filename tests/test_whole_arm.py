@@ -247,10 +247,7 @@ def test_nullspace_on_an_arm_without_room_is_refused(tmp_path, monkeypatch, caps
     )
     (robots / "planar2.urdf").write_text(urdf[:cut] + tip)
     (robots / "planar2.toml").write_text('tip_frame = "tip"\nq0 = [1.0, -1.0]\n')
-    from vbic_demo.physics import robot
-
     monkeypatch.setattr(resources, "robots_dir", lambda: robots)
-    monkeypatch.setattr(robot, "robots_dir", lambda: robots)
     raw = tomllib.loads((presets_dir() / "whole-arm.toml").read_text())
     raw.pop("sweep")
     raw.update(robot="planar2", q0=[1.0, -1.0])

@@ -17,8 +17,8 @@ import pinocchio as pin
 
 from ..exceptions import RobotError
 from ..mat2 import Vec2
-from ..scenario import robot_file
-from ..scenario.resources import robot_names, robots_dir
+from ..scenario import resources
+from ..scenario.resources import robot_names
 
 _WORLD = pin.LOCAL_WORLD_ALIGNED
 
@@ -60,7 +60,7 @@ class Robot:
         if name not in robot_names():
             raise RobotError(f"unknown robot '{name}' (have: {', '.join(robot_names())})")
         self.name = name
-        meta = robot_file.read(robots_dir(), name)  # RobotError naming the file and key
+        meta = resources.robot(name)  # RobotError naming the file and key
         self.urdf_path = meta.urdf
         try:
             self.model = pin.buildModelFromUrdf(str(self.urdf_path))

@@ -7,6 +7,7 @@ keeps them beside ``app/``.
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +40,16 @@ def preset_names() -> list[str]:
     return sorted(p.stem for p in presets_dir().glob("*.toml"))
 
 
+def robot(name: str) -> robot_file.RobotFile:
+    """The one entry per robot: ``robots/<name>.urdf`` and ``.toml`` read and validated once (no Pinocchio)."""
+    return _robot(robots_dir(), name)
+
+
+@cache
+def _robot(folder: Path, name: str) -> robot_file.RobotFile:
+    return robot_file.read(folder, name)
+
+
 def default_posture(name: str) -> np.ndarray:
-    """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad (no Pinocchio)."""
-    return robot_file.read(robots_dir(), name).q0
+    """The paper's initial posture θ(0) for a robot, from ``robots/<name>.toml``, rad."""
+    return robot(name).q0

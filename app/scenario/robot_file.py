@@ -30,6 +30,7 @@ class RobotFile:
     tip_frame:   the URDF frame (link or joint) whose origin is the end-point X
     q0:          θ(0), the paper's initial posture, rad, one entry per moving joint (read-only)
     urdf:        path of the URDF, for Pinocchio
+    joints:      the moving joints, base to tip (file order); links: each one's child link
     """
 
     name: str
@@ -37,12 +38,14 @@ class RobotFile:
     tip_frame: str
     q0: np.ndarray
     urdf: Path
+    joints: tuple[str, ...] = ()
+    links: tuple[str, ...] = ()
 
 
 def read(folder: Path, name: str) -> RobotFile:
     """Validate ``folder/<name>.urdf`` and ``folder/<name>.toml``; RobotError naming file and key."""
     urdf = folder / f"{name}.urdf"
-    joints, frames = _urdf_outline(urdf, f"{folder.name}/{urdf.name}")
+    joints, frames, links = _urdf_outline(urdf, f"{folder.name}/{urdf.name}")
     path = folder / f"{name}.toml"
     source = f"{folder.name}/{path.name}"
     try:
@@ -56,11 +59,12 @@ def read(folder: Path, name: str) -> RobotFile:
     except PresetError as err:
         raise RobotError(str(err)) from None
     q0.setflags(write=False)
-    return RobotFile(name, description, tip_frame, q0, urdf)
+    return RobotFile(name, description, tip_frame, q0, urdf, tuple(joints), tuple(links))
 
 
-def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str]]:
-    """(moving joint names, frame names: links then joints) of a URDF; RobotError if unusable.
+def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str], list[str]]:
+    """(moving joint names, frame names: links then joints, each moving joint's child link) of a URDF;
+    RobotError if unusable.
 
     Checks what urdfdom (Pinocchio's parser) would refuse, or complain about on stderr: names,
     one tree, limits on moving joints, numbers where numbers go.
@@ -95,10 +99,10 @@ def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str]]:
     roots = [link for link in links if link not in children]
     if len(roots) != 1 or len(set(children)) != len(children):
         raise fail(f"links must form one tree (roots: {', '.join(roots) or 'none'})")
-    moving = [name for joint, name in zip(joints, joint_names) if joint.get("type") != "fixed"]
+    moving = [i for i, joint in enumerate(joints) if joint.get("type") != "fixed"]
     if not moving:
         raise fail("no moving joint")
-    return moving, links + joint_names
+    return [joint_names[i] for i in moving], links + joint_names, [children[i] for i in moving]
 
 
 # Attributes urdfdom reads as numbers: (element, attribute) → how many.

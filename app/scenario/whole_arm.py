@@ -18,7 +18,6 @@ This module reads the URDF's joint and link names with the standard library
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass, field
 from functools import cache
 from typing import NamedTuple
@@ -91,15 +90,9 @@ class WholeArm(FrozenArrays):
 
 @cache
 def chain(robot: str) -> Chain:
-    """Movable joints (revolute/continuous/prismatic) of ``robots/<robot>.urdf`` in file order, with child links."""
-    root = ElementTree.parse(resources.robots_dir() / f"{robot}.urdf").getroot()
-    joints, links = [], []
-    for joint in root.iter("joint"):
-        if joint.get("type") in ("revolute", "continuous", "prismatic"):
-            joints.append(joint.get("name", ""))
-            child = joint.find("child")
-            links.append("" if child is None else child.get("link", ""))
-    return Chain(tuple(joints), tuple(links))
+    """Movable joints of ``robots/<robot>.urdf`` in file order, with child links (``resources.robot``)."""
+    meta = resources.robot(robot)
+    return Chain(meta.joints, meta.links)
 
 
 def redundancy(robot: str) -> int:
