@@ -11,14 +11,15 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path):
-    # built from a copy of what the wheel is made of, so setuptools' build/ lands in tmp_path
+    # built from a copy of what the wheel is made of, so setuptools' build/ lands in tmp_path;
+    # with this environment's setuptools (the test extra's), not a freshly downloaded one
     source = tmp_path / "source"
     for name in ("app", "robots", "presets"):
         shutil.copytree(REPO / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(REPO / name, source / name)
     target = tmp_path / "site"
-    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps"]
+    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation"]
     subprocess.run([*install, "--target", str(target), str(source)], check=True, capture_output=True)
     probe = (
         "import sys; sys.path.insert(0, sys.argv[1]); "
