@@ -151,5 +151,35 @@ def clearance(chain_xy: np.ndarray, links: tuple[int, ...], x_obj) -> float:
 
 
 def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, links: tuple[int, ...]) -> np.ndarray:
-    """``clearance`` at every row of a run (θ rows (N, n), X_o rows (N, 2)), m."""
-    return np.array([clearance(chain_positions(robot, q), links, xo) for q, xo in zip(q_rows, obj_rows)])
+    """``clearance`` at every row of a run (θ rows (N, n), X_o rows (N, 2)), m; vectorized over rows."""
+    chains = _planar_chains(robot, q_rows)
+    if chains is None:  # not a chain of z-axis revolute joints with unrotated placements: one FK per row
+        return np.array([clearance(chain_positions(robot, q), links, xo) for q, xo in zip(q_rows, obj_rows)])
+    idx = np.array(links)
+    a, d = chains[:, idx - 1], chains[:, idx] - chains[:, idx - 1]  # (N, L, 2): segment starts, vectors
+    w = obj_rows[:, None, :] - a
+    s = np.clip(np.einsum("nlj,nlj->nl", w, d) / np.maximum(np.einsum("nlj,nlj->nl", d, d), 1e-300), 0.0, 1.0)
+    gap = w - s[..., None] * d
+    return np.min(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
+
+
+def _planar_chains(robot: Robot, q_rows: np.ndarray) -> np.ndarray | None:
+    """Joint origins and tip for every row ((N, n + 1, 2)) of a planar arm, or None if it is not one.
+
+    P_1 = its placement; P_{i+1} = P_i + R(θ_1 + … + θ_i) l_i with l_i link i's vector (``link_vector``).
+    """
+    model, ids = robot.model, link_joints(robot)
+    placements = [model.jointPlacements[j] for j in ids]
+    if any(model.joints[j].shortname() != "JointModelRZ" for j in ids) or not all(
+        np.allclose(p.rotation, np.eye(3)) for p in placements[1:]
+    ):
+        return None
+    phi = np.cumsum(q_rows, axis=1) + math.atan2(placements[0].rotation[1, 0], placements[0].rotation[0, 0])
+    c, s = np.cos(phi), np.sin(phi)
+    out = np.empty((len(q_rows), len(ids) + 1, 2))
+    out[:, 0] = placements[0].translation[:2]
+    for i in range(len(ids)):
+        lx, ly = link_vector(robot, i + 1)[:2]
+        out[:, i + 1, 0] = out[:, i, 0] + c[:, i] * lx - s[:, i] * ly
+        out[:, i + 1, 1] = out[:, i, 1] + s[:, i] * lx + c[:, i] * ly
+    return out
