@@ -83,6 +83,8 @@ class Scheduler:
         self._lock = threading.Condition()
         self._heap: list[tuple[float, int, Tickable]] = []
         self._members: set[int] = set()  # id() of the registered sessions
+        self._valid: dict[int, int] = {}  # id() → the order number of its one valid heap entry
+        self._again: set[int] = set()
         self._ticking: Tickable | None = None
         self._order = itertools.count()
         self._thread: threading.Thread | None = None
@@ -90,10 +92,16 @@ class Scheduler:
     def __len__(self) -> int:
         return len(self._members)
 
+    def _push(self, due: float, session: Tickable) -> None:
+        """(Re)queue ``session`` at ``due``; any earlier entry of it becomes stale (lock held)."""
+        order = next(self._order)
+        self._valid[id(session)] = order
+        heapq.heappush(self._heap, (due, order, session))
+
     def add(self, session: Tickable) -> None:
         with self._lock:
             self._members.add(id(session))
-            heapq.heappush(self._heap, (time.perf_counter(), next(self._order), session))
+            self._push(time.perf_counter(), session)
             if self._thread is None or not self._thread.is_alive():
                 self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
                 self._thread.start()
@@ -103,9 +111,21 @@ class Scheduler:
         """Unregister; on return the session is not being ticked and never will be again."""
         with self._lock:
             self._members.discard(id(session))
+            self._valid.pop(id(session), None)
             self._lock.notify()
             if threading.current_thread() is not self._thread:
                 self._lock.wait_for(lambda: self._ticking is not session, timeout)
+
+    def hurry(self, session: Tickable) -> None:
+        """Tick ``session`` as soon as possible (a user's input: its frame should not wait a period)."""
+        with self._lock:
+            if id(session) not in self._members:
+                return
+            if self._ticking is session:
+                self._again.add(id(session))  # input during its tick: tick it again right after
+            else:
+                self._push(time.perf_counter(), session)
+                self._lock.notify()
 
     def has(self, session: Tickable) -> bool:
         return id(session) in self._members
@@ -114,8 +134,8 @@ class Scheduler:
         """The session due soonest, once it is due; None when no session is left."""
         with self._lock:
             while True:
-                while self._heap and id(self._heap[0][2]) not in self._members:
-                    heapq.heappop(self._heap)  # removed sessions leave the queue lazily
+                while self._heap and self._valid.get(id(self._heap[0][2])) != self._heap[0][1]:
+                    heapq.heappop(self._heap)  # removed sessions and superseded entries leave lazily
                 if not self._heap:
                     self._thread = None
                     return None
@@ -138,7 +158,9 @@ class Scheduler:
                 with self._lock:
                     self._ticking = None
                     if id(session) in self._members:
-                        heapq.heappush(self._heap, (max(start + self.load.period, end), next(self._order), session))
+                        again = id(session) in self._again
+                        self._again.discard(id(session))
+                        self._push(end if again else max(start + self.load.period, end), session)
                     self._lock.notify_all()
 
 

@@ -14,6 +14,7 @@ import viser
 from ..exceptions import UsageError, VbicError
 from ..scenario import preset as preset_io
 from ..scenario.resources import preset_names
+from . import physics_link
 from .origin import parse_allowed
 from .session import Session
 from .view import View
@@ -63,6 +64,7 @@ class DemoServer:
             preset_io.load(preset)  # raises the precise PresetError
         self.preset, self.shared = preset, shared
         check_port(host, port)
+        physics_link.pool()  # the physics worker processes: forked now, before the server's threads exist
         # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         with contextlib.redirect_stdout(io.StringIO()):

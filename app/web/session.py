@@ -1,37 +1,40 @@
-"""One live simulation with its panel and scene: the loop thread owns all state.
+"""One live simulation with its panel and scene.
 
-GUI and scene callbacks only ``post`` events to a queue. Each frame (~30 Hz)
-the loop drains the queue, advances the physics by wall time × speed in 1 ms
-control steps, and publishes the scene in one atomic batch (plots at ~10 Hz).
+GUI and scene callbacks only ``post`` events to a queue (and ask the scheduler for an
+early tick). The scheduler's one thread ticks every session: a tick drains the queue
+(parameters, motion, drags … are sent to the worker process that steps this session's
+simulation in real time), mirrors the worker's newest snapshot, and publishes the scene
+in one atomic batch (plots at ~10 Hz). The tick owns all the session's state.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
-import time
 from concurrent.futures import Future
 from contextlib import contextmanager
 
 import numpy as np
 import viser
 
-from ..exceptions import DivergenceError, ParameterError, VbicError
-from ..physics.robot import Robot
+from ..exceptions import ParameterError, VbicError
+from ..physics.robot import LinkPose, Robot
 from ..physics.whole_arm import chain_positions, clearance, measured_links
 from ..run.factory import build_simulation
-from ..run.simulation import StepSample
+from ..run.simulation import Simulation, StepSample
 from ..scenario import preset as preset_io
 from ..scenario.objects import DraggedObject
 from ..scenario.preset import Preset, PresetFile
 from ..scenario.whole_arm import check_robot
 from . import gui as gui_mod
-from . import whole_arm_panel
+from . import physics_link, whole_arm_panel
 from .controls import params_from_values, values_from_params
 from .figure_pool import POOL
 from .guard import frame_problem
+from .live_physics import Snapshot
 from .motion_modes import DRAG, make_motion
 from .pacing import Pacing
+from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, show_figure
@@ -40,6 +43,7 @@ from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera
 
 PLOT_HZ = 10.0  # live plots refreshed per second (5 when the server is busy)
+FRESH_WAIT = 0.02  # s a tick waits for the worker's snapshot that follows a user's input
 STATUS_PERIOD, READOUT_PERIOD = 0.25, 0.5  # s between status / eq. 14 read-out refreshes
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
@@ -55,12 +59,18 @@ class Session:
         preset_names: list[str],
         titles: list[str],
         scheduler: Scheduler | None = None,
+        workers: WorkerPool | None = None,
     ) -> None:
         self.view = view
         self.names, self.titles = preset_names, titles
         self.events: queue.SimpleQueue = queue.SimpleQueue()
         self._stop = threading.Event()
         self.scheduler = scheduler or SCHEDULER
+        self.link = (workers or physics_link.pool()).link()  # the worker process that steps our simulation
+        self.sim: LinkedSimulation | None = None
+        self._snapshot: Snapshot | None = None
+        self._fresh = 0  # frame request whose answer the next tick waits for (0: none)
+        self._errors_seen = 0
         self._gates = Gates()
         self._changed = True  # something to draw since the last frame
         self._figure_job: tuple[int, Future] | None = None  # (token, future) of a Reproduce in the pool
@@ -82,6 +92,7 @@ class Session:
         if threading.current_thread() is self._writer:
             return  # the echo of our own write to a control (viser fires on_update synchronously)
         self.events.put((kind, payload))
+        self.scheduler.hurry(self)
 
     @contextmanager
     def _quiet(self):
@@ -97,7 +108,6 @@ class Session:
         """Hand the session to the scheduler (one thread ticks every session)."""
         if self._stop.is_set():
             return  # stopped before it started (a tab closed during set-up): never scheduled
-        self._last_tick = time.perf_counter()
         self.scheduler.add(self)
 
     def stop(self, timeout: float = 2.0) -> None:
@@ -105,6 +115,7 @@ class Session:
         self._stop.set()
         self.scheduler.remove(self, timeout)
         self._cancel_figure()
+        self.link.close()
 
     @property
     def alive(self) -> bool:
@@ -117,7 +128,7 @@ class Session:
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
             self.robot = Robot(self.case.robot)
-        self.sim = build_simulation(self.case, self.robot)
+        self._link_simulation(build_simulation(self.case, self.robot))
         self.motion_mode = DRAG if draggable else self.case.obj.motion
         x0 = self.sim.x0_world
         self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)
@@ -130,6 +141,15 @@ class Session:
         self._clearance_links = measured_links(self.robot.nq, points)
         self._write_gui()
         self._restart()
+
+    def _link_simulation(self, sim: Simulation) -> None:
+        """Hand ``sim`` to our worker; from now on ``self.sim`` mirrors it (see physics_link)."""
+        playing, speed = self.pacing.playing, self.pacing.speed
+        if self.sim is None:
+            self.sim = LinkedSimulation(sim, self.link, 1, playing, speed)
+        else:
+            self.sim = self.sim.reopen(sim, playing, speed)
+        self._snapshot = None
 
     def _write_gui(self) -> None:
         with self._quiet():
@@ -159,12 +179,12 @@ class Session:
 
     def _rebuild_motion(self, initial: bool = False) -> None:
         """The object's motion for the current mode (a dragged LED starts where the object is now)."""
-        current = None if initial else self.sim.motion.state(self.sim.t).position
+        current = None if initial else self._object_position()
         mode = self.motion_mode
         spec = self.case.obj if mode == DRAG else self.gui.motion.build(mode, self.case.obj)
         self.sim.motion = make_motion(mode, spec, self.sim.x0_world, self.sim.t, current)
         if isinstance(self.sim.motion, DraggedObject):
-            self.dragged = self.sim.motion
+            self.dragged = self.sim.motion  # our copy; the worker moves its own (LinkedSimulation.drag)
 
     def _rebuild_sensor(self, model: str) -> None:
         """The sensor of ``model`` as the Sensor folder shows it (a fresh one: its history restarts)."""
@@ -178,7 +198,7 @@ class Session:
         start = self.sim.motion.state(0.0).position
         self.scene.gizmo.position = (start[0], start[1], 0.0)
         self.last_sample = None
-        self.pacing.budget = 0.0
+        self._snapshot = None
 
     # ----- scene -----
     def _build_scene(self) -> None:
@@ -199,8 +219,7 @@ class Session:
 
     # ----- the loop (one tick per frame, on the scheduler's thread) -----
     def tick(self, now: float) -> None:
-        """Drain the events, run the physics owed since the last tick, publish one frame."""
-        wall, self._last_tick = now - self._last_tick, now
+        """Drain the events (commands to our worker), mirror its newest snapshot, publish one frame."""
         if self._stop.is_set():  # stopped while it was being added: leave the schedule
             self.scheduler.remove(self)
             return
@@ -208,9 +227,7 @@ class Session:
             self._drain()
             if self._figure_job is not None:
                 self._poll_figure()
-            advanced = self._advance(min(wall, 0.5)) if self.pacing.playing else 0.0
-            if self.pacing.playing:
-                self.pacing.measure(wall, advanced)
+            self._receive()
             self._publish(now)
         except VbicError as err:  # a bad preset or input: say so, keep serving
             self.view.notify("Error", str(err))
@@ -220,12 +237,16 @@ class Session:
             self.view.notify("Simulation paused", self.error)
 
     def _drain(self) -> None:
+        handled = False
         while True:
             try:
                 kind, payload = self.events.get_nowait()
             except queue.Empty:
-                return
+                break
             self._handle(kind, payload)
+            handled = True
+        if handled:  # the frame after an input shows its effect: ask for a snapshot after the commands
+            self._fresh = self.link.request(fresh=True)
 
     def _handle(self, kind: str, payload: object) -> None:
         g = self.gui
@@ -254,17 +275,18 @@ class Session:
                     g.motion.dropdown.value = DRAG
                     g.motion.show_entry(DRAG)
             if kind == "click":
-                self.dragged.place(payload)
+                self.sim.place(payload)
                 self.scene.gizmo.position = (payload[0], payload[1], 0.0)
             else:
-                self.dragged.target = payload
+                self.sim.drag(payload)
         elif kind == "play":
             self.pacing.playing = not self.pacing.playing
+            self.sim.control("play", self.pacing.playing)
             g.play.label = "Pause" if self.pacing.playing else "Play"
             g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
         elif kind == "single_step":
             self._set_playing(False)
-            self._steps(1)
+            self.sim.control("step", 1)
         elif kind == "reset":
             self._load_preset(
                 self.preset_file.name,
@@ -274,6 +296,7 @@ class Session:
             self._set_playing(True)
         elif kind == "speed":
             self.pacing.speed = float(g.speed.value)
+            self.sim.control("speed", self.pacing.speed)
         elif kind == "reset_view" and payload is not None:
             self.aim(payload)
         elif kind == "reproduce":
@@ -286,38 +309,43 @@ class Session:
         if self.pacing.playing != playing:
             self._handle("play", None)
 
-    def _advance(self, wall: float) -> float:
-        """Run the control steps wall × speed owes; returns the simulated seconds advanced."""
-        return self._steps(self.pacing.owed_steps(wall, self.sim.dt)) * self.sim.dt
-
-    def _steps(self, n: int) -> int:
-        every = max(1, round(1.0 / (HISTORY_HZ * self.sim.dt)))
-        sim = self.sim
-        done = 0
-        try:
-            for _ in range(n):
-                sample = sim.step()
-                done += 1
-                if sim.steps % every == 0:
-                    self.history.push(sample)
-            if done:
-                sim.check_finite(sample)  # before the frame that would draw it
-                self.last_sample = sample
-                self._changed = True
-        except DivergenceError as err:
-            self.error = str(err)
-            self._set_playing(False)
+    def _receive(self) -> None:
+        """Mirror the newest snapshot from our worker (waiting briefly for the one after an input)."""
+        snap = self.link.take(self._fresh, wait=FRESH_WAIT if self._fresh else 0.0)
+        self._fresh = 0
+        self.link.request()  # the next one, ready for the next tick
+        if snap is None or snap.epoch != self.sim.epoch:
+            return  # nothing new, or from before our last reset
+        self._snapshot = snap
+        self.sim.mirror(snap)
+        for sample in snap.samples:
+            self.history.push(sample)
+        self.last_sample = snap.last
+        self.pacing.rtf = snap.rtf
+        self._changed = True
+        if snap.error_count > self._errors_seen:  # diverged (the worker paused it)
+            self._errors_seen = snap.error_count
+            self.error = snap.error
             self.history.clear()
-            self.last_sample = None
-            self.view.notify("Simulation paused", f"{err}. Change the parameters, or press 'Reset to preset'.")
-        return done
+            self.pacing.playing = True  # so that _set_playing updates the button
+            self._set_playing(False)
+            self.view.notify("Simulation paused", f"{snap.error}. Change the parameters, or press 'Reset to preset'.")
+
+    def _object_position(self) -> tuple[float, float]:
+        """The object's true position now (from the worker's last snapshot)."""
+        if self._snapshot is not None:
+            return self._snapshot.x_obj
+        return self.sim.motion.state(self.sim.t).position
 
     # ----- publishing -----
     def _frame(self) -> SceneFrame:
-        sim, s = self.sim, self.last_sample
-        bodies = sim.robot.body_poses(sim.joints.q)  # one forward kinematics for the whole frame
+        sim, s, snap = self.sim, self.last_sample, self._snapshot
+        if snap is None:
+            bodies = sim.robot.body_poses(sim.joints.q)
+        else:  # the worker's forward kinematics
+            bodies = [LinkPose(name, np.array((x, y, 0.0)), yaw) for name, x, y, yaw in snap.bodies]
         tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
-        obj = sim.motion.state(sim.t).position
+        obj = self._object_position()
         f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0, 0.0), False)
         trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS)
         return SceneFrame(
@@ -384,7 +412,7 @@ class Session:
 
     def _update_readout(self) -> None:
         sim = self.sim
-        obj = np.array(sim.motion.state(sim.t).position)
+        obj = np.array(self._object_position())
         x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
         depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
         self.gui.readout.content = analysis_markdown(

@@ -1,0 +1,205 @@
+"""The viser process's end of the physics workers: a pool of processes, one link per session.
+
+``WorkerPool`` starts one worker process per core (``worker.worker_main``) and a
+receiver thread per worker that files each incoming ``Snapshot`` with its session's
+``Link``. A session talks to its simulation only through ``LinkedSimulation``: it reads
+like the ``Simulation`` it wraps (parameters, dt, X(0), X_d, and t, steps, joints as of
+the last snapshot), and what the session writes to it (``params``, ``motion``, ``sensor``
+…, ``reset()``, a drag) is applied here and sent to the worker, which owns the real one.
+"""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+import os
+import threading
+
+from ..run.simulation import Simulation
+from ..scenario.objects import DraggedObject
+from .live_physics import Snapshot
+from .worker import worker_main
+
+MIRRORED = ("t", "steps", "joints")  # the worker's state, copied into the session's Simulation per snapshot
+
+
+class Link:
+    """One session's end of its worker: commands out (in order), snapshots in."""
+
+    def __init__(self, pool: WorkerPool, worker: int, sid: int) -> None:
+        self.pool, self.worker, self.sid = pool, worker, sid
+        self._arrived = threading.Condition()
+        self._latest: Snapshot | None = None
+        self._latest_n = 0  # number of the request the newest snapshot answers
+        self._sent_n = 0
+        self._taken_n = 0
+        self.closed = False
+
+    def send(self, *message) -> None:
+        if not self.closed:
+            self.pool.send(self.worker, message)
+
+    def do(self, kind: str, value: object = None) -> None:
+        self.send("do", self.sid, kind, value)
+
+    def request(self, fresh: bool = False) -> int:
+        """Ask for a snapshot (one in flight, unless ``fresh``: then one that shows every command sent
+        so far); returns the request's number."""
+        with self._arrived:
+            if self.closed or (not fresh and self._sent_n > self._latest_n):
+                return self._sent_n
+            self._sent_n += 1
+            n = self._sent_n
+        self.send("frame", self.sid, n)  # (one thread, the scheduler's, requests: numbers go out in order)
+        return n
+
+    def take(self, at_least: int = 0, wait: float = 0.0) -> Snapshot | None:
+        """The newest snapshot not taken yet, waiting up to ``wait`` s for the answer to request
+        ``at_least``; None if there is none."""
+        with self._arrived:
+            if wait > 0.0:
+                self._arrived.wait_for(lambda: self._latest_n >= at_least, wait)
+            if self._latest_n <= self._taken_n:
+                return None
+            self._taken_n = self._latest_n
+            snapshot, self._latest = self._latest, None
+            return snapshot
+
+    def deliver(self, n: int, snapshot: Snapshot) -> None:
+        with self._arrived:
+            if n > self._latest_n:
+                self._latest, self._latest_n = snapshot, n
+                self._arrived.notify_all()
+
+    def close(self) -> None:
+        if not self.closed:
+            self.send("close", self.sid)
+            self.closed = True
+            self.pool.forget(self)
+
+
+class LinkedSimulation:
+    """A ``Simulation`` stepped by a worker: writes go there too; t, steps, joints mirror its snapshots."""
+
+    def __init__(self, sim: Simulation, link: Link, epoch: int, playing: bool, speed: float) -> None:
+        object.__setattr__(self, "_sim", sim)
+        object.__setattr__(self, "_link", link)
+        object.__setattr__(self, "epoch", epoch)
+        state = {k: v for k, v in vars(sim).items() if k != "robot"}  # the worker has its own Robot
+        link.send("open", link.sid, (sim.robot.name, state), epoch, playing, speed)
+
+    def __getattr__(self, name: str):
+        return getattr(self._sim, name)
+
+    def __setattr__(self, name: str, value) -> None:
+        setattr(self._sim, name, value)
+        self._link.do("set", (name, value))
+
+    def reopen(self, sim: Simulation, playing: bool, speed: float) -> LinkedSimulation:
+        """The same link for a new simulation (another preset or case); older snapshots are ignored."""
+        return LinkedSimulation(sim, self._link, self.epoch + 1, playing, speed)
+
+    def reset(self) -> None:
+        """Back to t = 0 here and in the worker; snapshots from before are ignored (their epoch)."""
+        self._sim.reset()
+        object.__setattr__(self, "epoch", self.epoch + 1)
+        self._link.do("reset", self.epoch)
+
+    def step(self):
+        raise RuntimeError("a linked simulation is stepped by its worker")
+
+    def control(self, kind: str, value: object = None) -> None:
+        """A pacing command for the worker: "play" (bool), "speed" (float), "step" (n, pauses)."""
+        self._link.do(kind, value)
+
+    def drag(self, target: tuple[float, float]) -> None:
+        if isinstance(self._sim.motion, DraggedObject):
+            self._sim.motion.target = target
+        self._link.do("drag", target)
+
+    def place(self, point: tuple[float, float]) -> None:
+        if isinstance(self._sim.motion, DraggedObject):
+            self._sim.motion.place(point)
+        self._link.do("place", point)
+
+    def mirror(self, snapshot: Snapshot) -> None:
+        for name in MIRRORED:
+            setattr(self._sim, name, getattr(snapshot, name))
+
+
+class WorkerPool:
+    """One physics process per core; sessions pinned to the least loaded one."""
+
+    def __init__(self, workers: int | None = None) -> None:
+        n = workers or max(1, os.cpu_count() or 1)
+        # fork: fast and before the viser server's threads exist (the first pool is made first thing)
+        context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+        self._conns, self._procs, self._locks = [], [], []
+        for i in range(n):
+            ours, theirs = context.Pipe()
+            process = context.Process(target=worker_main, args=(theirs,), name=f"vbic-physics-{i}", daemon=True)
+            process.start()
+            theirs.close()
+            self._conns.append(ours)
+            self._procs.append(process)
+            self._locks.append(threading.Lock())
+        self._links: dict[int, Link] = {}
+        self._lock = threading.Lock()
+        self._ids = itertools.count()
+        for i in range(n):
+            threading.Thread(target=self._receive, args=(i,), name=f"vbic-physics-rx-{i}", daemon=True).start()
+
+    def __len__(self) -> int:
+        return len(self._conns)
+
+    def link(self) -> Link:
+        with self._lock:
+            loads = [0] * len(self._conns)
+            for link in self._links.values():
+                loads[link.worker] += 1
+            link = Link(self, loads.index(min(loads)), next(self._ids))
+            self._links[link.sid] = link
+            return link
+
+    def forget(self, link: Link) -> None:
+        with self._lock:
+            self._links.pop(link.sid, None)
+
+    def sessions_per_worker(self) -> list[int]:
+        with self._lock:
+            loads = [0] * len(self._conns)
+            for link in self._links.values():
+                loads[link.worker] += 1
+            return loads
+
+    def send(self, worker: int, message: tuple) -> None:
+        with self._locks[worker]:
+            try:
+                self._conns[worker].send(message)
+            except (BrokenPipeError, OSError):
+                pass  # the worker is gone (shutting down): nothing to deliver to
+
+    def _receive(self, worker: int) -> None:
+        conn = self._conns[worker]
+        while True:
+            try:
+                _, sid, n, snapshot = conn.recv()
+            except (EOFError, OSError):
+                return
+            with self._lock:
+                link = self._links.get(sid)
+            if link is not None:
+                link.deliver(n, snapshot)
+
+
+_POOL: WorkerPool | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def pool() -> WorkerPool:
+    """The process's worker pool (started on first use: every server of the process shares it)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = WorkerPool()
+        return _POOL

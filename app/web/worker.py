@@ -1,0 +1,88 @@
+"""Physics worker processes: the sessions' simulations, off the viser process's interpreter.
+
+One worker per core; each session is pinned to one worker (the least loaded when it
+opens). A worker steps its sessions round-robin in deadline order, every QUANTUM of
+wall time each, so 30 simulations share a core without a thread each; it answers a
+frame request with the session's ``Snapshot``. Messages are pickled tuples on a pipe:
+
+    viser → worker   ("open", sid, (robot name, Simulation attributes), epoch, playing, speed)
+                     ("close", sid)
+                     ("do", sid, kind, value)    (a LivePhysics command)
+                     ("frame", sid, n)           ("quit",)
+    worker → viser   ("frame", sid, n, snapshot)   (the answer to frame request n)
+
+Commands and frame requests of one session travel on one pipe in order, so a frame
+always shows every command sent before it.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import sys
+import time
+
+from ..physics.robot import Robot
+from .live_physics import LivePhysics, restore
+
+QUANTUM = 0.004  # s of wall time between two advances of one session (4 control steps at 1 ms)
+
+
+def worker_main(conn) -> None:
+    """The worker process's loop (until "quit" or the viser process goes away)."""
+    robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
+    physics: dict[int, LivePhysics] = {}
+    heap: list[tuple[float, int, int]] = []
+    order = itertools.count()
+    while True:
+        timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
+        try:
+            if conn.poll(timeout):
+                while True:
+                    if not _handle(conn, conn.recv(), physics, robots, heap, order):
+                        return
+                    if not conn.poll(0):
+                        break
+        except (EOFError, OSError):
+            return  # the viser process is gone
+        now = time.perf_counter()
+        while heap and heap[0][0] <= now:
+            _, _, sid = heapq.heappop(heap)
+            live = physics.get(sid)
+            if live is not None:
+                live.advance(now)
+                heapq.heappush(heap, (max(now, time.perf_counter()) + QUANTUM, next(order), sid))
+
+
+def _handle(conn, message: tuple, physics, robots, heap, order) -> bool:
+    try:
+        return _dispatch(conn, message, physics, robots, heap, order)
+    except (EOFError, OSError):
+        raise
+    except Exception as err:  # one session's bad command must not stop the worker's other sessions
+        print(f"vbic-demo physics worker: {message[0]} failed: {type(err).__name__}: {err}", file=sys.stderr)
+        return True
+
+
+def _dispatch(conn, message: tuple, physics, robots, heap, order) -> bool:
+    kind, args = message[0], message[1:]
+    if kind == "quit":
+        return False
+    if kind == "open":
+        sid, (robot_name, state), epoch, playing, speed = args
+        robot = robots.get(robot_name) or robots.setdefault(robot_name, Robot(robot_name))
+        physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
+        heapq.heappush(heap, (time.perf_counter() + QUANTUM, next(order), sid))
+    elif kind == "close":
+        physics.pop(args[0], None)  # its heap entry is dropped when it comes up
+    elif kind == "do":
+        sid, command, value = args
+        if sid in physics:
+            physics[sid].apply(command, value)
+    elif kind == "frame":
+        sid, n = args
+        live = physics.get(sid)
+        if live is not None:
+            live.advance(time.perf_counter())
+            conn.send(("frame", sid, n, live.snapshot()))
+    return True
