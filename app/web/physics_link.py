@@ -131,7 +131,7 @@ class WorkerPool:
     """One physics process per core; sessions pinned to the least loaded one."""
 
     def __init__(self, workers: int | None = None) -> None:
-        n = workers or max(1, os.cpu_count() or 1)
+        n = workers or _workers_from_env() or max(1, os.cpu_count() or 1)
         # fork: fast and before the viser server's threads exist (the first pool is made first thing)
         context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
         self._conns, self._procs, self._locks = [], [], []
@@ -190,6 +190,12 @@ class WorkerPool:
                 link = self._links.get(sid)
             if link is not None:
                 link.deliver(n, snapshot)
+
+
+def _workers_from_env() -> int | None:
+    """VBIC_DEMO_WORKERS=N: N physics processes (several servers sharing one machine split its cores)."""
+    value = os.environ.get("VBIC_DEMO_WORKERS", "")
+    return max(1, min(64, int(value))) if value.isdigit() else None
 
 
 _POOL: WorkerPool | None = None

@@ -73,6 +73,7 @@ class Session:
         self._errors_seen = 0
         self._gates = Gates()
         self._changed = True  # something to draw since the last frame
+        self._plots_stale = True  # the plots have not shown the history's last change yet
         self._figure_job: tuple[int, Future] | None = None  # (token, future) of a Reproduce in the pool
         self._writer: threading.Thread | None = None
         self.pacing = Pacing()
@@ -280,8 +281,11 @@ class Session:
             else:
                 self.sim.drag(payload)
         elif kind == "play":
-            self.pacing.playing = not self.pacing.playing
-            self.sim.control("play", self.pacing.playing)
+            playing = not self.pacing.playing
+            self.sim.control("play", playing)
+            if not playing:  # the samples the worker took before pausing are shown before we say paused
+                self._sync()
+            self.pacing.playing = playing
             g.play.label = "Pause" if self.pacing.playing else "Play"
             g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
         elif kind == "single_step":
@@ -314,6 +318,13 @@ class Session:
         snap = self.link.take(self._fresh, wait=FRESH_WAIT if self._fresh else 0.0)
         self._fresh = 0
         self.link.request()  # the next one, ready for the next tick
+        self._apply(snap)
+
+    def _sync(self, wait: float = 1.0) -> None:
+        """Mirror a snapshot that shows every command sent so far (waiting up to ``wait`` s)."""
+        self._apply(self.link.take(self.link.request(fresh=True), wait=wait))
+
+    def _apply(self, snap: Snapshot | None) -> None:
         if snap is None or snap.epoch != self.sim.epoch:
             return  # nothing new, or from before our last reset
         self._snapshot = snap
@@ -369,8 +380,9 @@ class Session:
             return
         gates, load = self._gates, self.scheduler.load
         changed, self._changed = self._changed, False
+        self._plots_stale |= changed
         status_due = gates.due("status", now, STATUS_PERIOD)
-        if not changed and not status_due:
+        if not changed and not status_due and not self._plots_stale:
             return
         scene_frame = self._frame()
         if (problem := frame_problem(scene_frame)) is not None:
@@ -382,8 +394,9 @@ class Session:
                 draw(self.scene, scene_frame)
                 links = self.last_sample.links if self.last_sample is not None else None
                 whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
-                if gates.due("plots", now, plot_period):
-                    self.gui.plots.publish(self.history, self.sim.x_desired_world)
+            if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
+                self._plots_stale = False  # (the last change too, though nothing else changed since)
+                self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
                 self._update_status(scene_frame)
             if problem is None and scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
