@@ -1,5 +1,5 @@
 """Adding a motion or a sensor is one class plus one registry entry: a dummy of each validates in a
-preset, reaches the simulation, and gets its GUI controls, with no other edit."""
+preset (and through --set), reaches the simulation, and gets its GUI controls, with no other edit."""
 
 from __future__ import annotations
 
@@ -94,6 +94,10 @@ def test_a_registered_motion_is_validated_and_simulated(registered):
     np.testing.assert_allclose(
         samples[-1].x_obj_world, (x0[0] + 0.2 * math.cos(2.0 * t), x0[1] + 0.2 * math.sin(2.0 * t)), atol=1e-12
     )
+    overridden = preset.from_dict(raw, "circle.toml", overrides={"object.omega": 3.0}).base.obj  # --set
+    assert (overridden.radius, overridden.omega) == (0.2, 3.0)
+    with pytest.raises(PresetError, match=r"^circle\.toml: object\.omega: -1 out of range"):
+        preset.from_dict(raw, "circle.toml", overrides={"object.omega": -1.0})
     for bad, where in (({"radius": -1.0}, "object.radius"), ({"radius": 0.2, "spin": 1}, "object.spin")):
         with pytest.raises(PresetError, match=rf"^circle\.toml: {where}: "):
             preset.from_dict(dict(FIG5, object={"motion": "circle", **bad}), "circle.toml")
