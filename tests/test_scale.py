@@ -54,3 +54,39 @@ def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement
     for curve in figure.curves:
         assert curve[-1] == pytest.approx(400.0 * (0.2 - 0.3) / (400.0 + 400.0), abs=1e-3)
     assert np.all(np.isfinite(figure.t))
+
+
+def test_the_physics_workers_end_with_their_server():
+    """A server killed (SIGTERM, no clean-up of its own) leaves none of its worker processes behind."""
+    import subprocess
+    import sys
+    import urllib.request
+
+    port = free_port()
+    server = subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", "--port", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    try:
+        assert wait_for(lambda: _serves(urllib.request, port), timeout=90.0), "the server did not start"
+        workers = subprocess.run(["pgrep", "-P", str(server.pid)], capture_output=True, text=True).stdout.split()
+        assert workers, "no physics worker process"
+    finally:
+        server.terminate()
+        server.wait(10)
+    assert wait_for(lambda: not [w for w in workers if _running(int(w))], timeout=5.0), f"workers {workers} outlived it"
+
+
+def _serves(request, port: int) -> bool:
+    try:
+        with request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
+            return response.status == 200
+    except OSError:
+        return False
+
+
+def _running(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False

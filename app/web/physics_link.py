@@ -137,7 +137,12 @@ class WorkerPool:
         self._conns, self._procs, self._locks = [], [], []
         for i in range(n):
             ours, theirs = context.Pipe()
-            process = context.Process(target=worker_main, args=(theirs,), name=f"vbic-physics-{i}", daemon=True)
+            # The child closes its copies of our ends (fork inherits them): else it never sees EOF
+            # when this process dies, and outlives it.
+            inherited = (*self._conns, ours)
+            process = context.Process(
+                target=worker_main, args=(theirs, inherited), name=f"vbic-physics-{i}", daemon=True
+            )
             process.start()
             theirs.close()
             self._conns.append(ours)

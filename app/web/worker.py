@@ -28,8 +28,13 @@ from .live_physics import LivePhysics, restore
 QUANTUM = 0.004  # s of wall time between two advances of one session (4 control steps at 1 ms)
 
 
-def worker_main(conn) -> None:
-    """The worker process's loop (until "quit" or the viser process goes away)."""
+def worker_main(conn, inherited=()) -> None:
+    """The worker process's loop (until "quit" or the viser process goes away: EOF on ``conn``).
+
+    inherited: the viser process's ends of the pipes, copied into this process by fork: closed here.
+    """
+    for other in inherited:
+        other.close()
     robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
     physics: dict[int, LivePhysics] = {}
     heap: list[tuple[float, int, int]] = []
