@@ -57,6 +57,18 @@ MISSING_TEXTS_JS = """labels => {
 }"""
 CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
 DRAG_M = 0.6  # how far left the LED is dragged (m): from 0.75 m to 0.15 m ahead of X(0)
+# Upper bounds for a loaded 2-core machine: Chromium's software WebGL then draws ~1 frame/s and its
+# main thread can stall for tens of seconds, so every Playwright call may wait that long (its own
+# default is 30 s). A fast machine passes as soon as the condition holds.
+PAGE_TIMEOUT_MS = 180_000
+SLOW_S = 60.0  # s for the server or the page to show one action's outcome
+# resolves after n animation frames of the page: drawn frames, not wall time
+FRAMES_JS = """n => new Promise(done => {
+    const f = () => (--n > 0 ? requestAnimationFrame(f) : done());
+    requestAnimationFrame(f);
+})"""
+# the 3-D scene's WebGL canvas: viser puts a 0x0 canvas before it, and the uPlot charts come after
+SCENE_CANVAS = 'canvas:not([width="0"])'
 
 
 def _free_port() -> int:
@@ -102,6 +114,8 @@ def browser_page(demo):
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
         try:
             pg = browser.new_page(viewport=VIEWPORT)
+            pg.set_default_timeout(PAGE_TIMEOUT_MS)
+            pg.set_default_navigation_timeout(PAGE_TIMEOUT_MS)
             errors: list[str] = []
             pg.on("pageerror", lambda err: errors.append(str(err)))
             pg.goto(demo.url)
@@ -114,20 +128,20 @@ def browser_page(demo):
 def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     app, page = demo, browser_page
     # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
-    _wait(lambda: len(app.sessions) == 1, 20, "the browser's session")
+    _wait(lambda: len(app.sessions) == 1, SLOW_S, "the browser's session")
     ((client_id, session),) = app.sessions.items()
     client = app.server.get_clients()[client_id]
     cam = client.camera
     sim = session.sim
     # read the state from the loop's last StepSample (immutable, swapped in whole): calling the
     # robot's kinematics from this thread would share its pinocchio data with the loop thread
-    first = _wait(lambda: session.last_sample, 10, "the simulation to step")
+    first = _wait(lambda: session.last_sample, SLOW_S, "the simulation to step")
     x0 = np.array(sim.x0_world)
     (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
     aimed = np.array([cx, cy - 0.02 * height, height])
     _wait(
         lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3),
-        15,
+        SLOW_S,
         "the browser to report the top-down camera",
     )
     led0 = np.array(first.x_obj_world)
@@ -140,7 +154,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # (one round trip: with software WebGL each Playwright action waits for a slow frame)
     labels = ["Reproduce figure", "K_o (N/m)", "M_e (kg)", "r (m)", "phi (deg)", "Pause"]
     try:
-        page.wait_for_function(f"labels => ({MISSING_TEXTS_JS})(labels).length === 0", arg=labels, timeout=60_000)
+        page.wait_for_function(f"labels => ({MISSING_TEXTS_JS})(labels).length === 0", arg=labels)
     except PlaywrightTimeout:
         missing = page.evaluate(MISSING_TEXTS_JS, labels)
         pytest.fail(f"controls not shown in the panel: {missing}")
@@ -148,11 +162,13 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     page.evaluate(CLOSE_TOASTS_JS)
 
     # 3. the 3-D canvas is rendered, not blank
-    canvas = page.locator("canvas").first
+    canvas = page.locator(SCENE_CANVAS).first
     box = canvas.bounding_box()
     assert box and box["width"] > 600 and box["height"] > 600, f"scene canvas too small: {box}"
-    time.sleep(0.5)  # a few frames after the camera settled
-    img = _pixels(canvas.screenshot())
+    page.evaluate(FRAMES_JS, 3)  # a few drawn frames after the camera settled
+    # the canvas's pixels as shown (a clip of the page: an element screenshot also waits for the
+    # element to keep one box over two animation frames, which a stalled page may not give in time)
+    img = _pixels(page.screenshot(clip=box))
     background = np.median(img.reshape(-1, 3), axis=0)
     non_background = np.mean(np.any(np.abs(img - background) > 12, axis=-1))
     colours = len(np.unique((img // 8).reshape(-1, 3), axis=0))
@@ -181,7 +197,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # 4. static push: K_o = 100 N/m (the slider posts its own "values" event; post again to be sure)
     session.gui.pairs["ko"][0].value = 100.0
     session.post("values", None)
-    _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, 5, "K_o = 100 N/m to be applied")
+    _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, SLOW_S, "K_o = 100 N/m to be applied")
 
     # drag with the mouse: press on the gizmo's x arrow (0.15 m along +x from the LED), move left 0.6 m
     grab = led_px + (0.15 * px_per_m, 0.0)
@@ -199,7 +215,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
         return abs(target[0] - expected[0]) < 0.08 and abs(target[1] - expected[1]) < 0.03
 
     try:
-        _wait(dragged, 5, "the drag to reach the server")
+        _wait(dragged, SLOW_S, "the drag to reach the server")
     except pytest.fail.Exception:
         pytest.fail(f"the mouse drag moved the LED's target to {session.dragged.target}, expected about {expected}")
 
@@ -210,7 +226,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
         done = sample.inside and np.hypot(*(obj - x)) < r and x0[0] - x[0] > 0.01 and away
         return sample if done else None
 
-    sample = _wait(pushed, 6, "the end-point to be pushed away from the LED inside the sphere")
+    sample = _wait(pushed, SLOW_S, "the end-point to be pushed away from the LED inside the sphere")
     assert np.hypot(*(np.array(sample.x_obj_world) - sample.x_ee_world)) < r
     assert x0[0] - sample.x_ee_world[0] > 0.01
 
@@ -225,4 +241,4 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
         ]
         return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
 
-    screenshot_path.write_bytes(_wait(orange_shot, 8, "the sphere to be drawn orange (object inside)", period=0.2))
+    screenshot_path.write_bytes(_wait(orange_shot, SLOW_S, "the sphere to be drawn orange (object inside)", period=0.2))
