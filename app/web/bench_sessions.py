@@ -164,6 +164,9 @@ def bench_sessions(n: int, seconds: float) -> int:
     try:
         if not ours.poll(120.0) or ours.recv() != "ready":
             raise RuntimeError("the tabs did not start")
+        end = time.perf_counter() + 120.0  # a panel is sent while its session is still being set up
+        while len(server.sessions) < n and time.perf_counter() < end:
+            time.sleep(0.1)
         time.sleep(WARMUP)
         rows, cpu = _measure(server, ours, seconds)
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
@@ -210,7 +213,7 @@ def _measure(server: DemoServer, conn, seconds: float) -> tuple[list[tuple[float
     return rows, cpu
 
 
-def _reproduce_under_load(server: DemoServer, conn, timeout: float = 300.0) -> None:
+def _reproduce_under_load(server: DemoServer, conn, timeout: float = 180.0) -> None:
     """One tab runs Reproduce figure (in the pool process); every session's rtf meanwhile."""
     sims0, wall0 = _sim_times(server), time.perf_counter()
     conn.send("reproduce")
