@@ -165,3 +165,11 @@ def test_panel_values_carry_the_readings_of_eqs_8_and_10():
     again = params_from_values(values, base)
     assert (again.virtual.kinematics, again.virtual.injection) == ("exact", "literal")
     assert not again.plain and base.plain is False
+
+
+def test_rate_slider_zero_means_every_control_step():
+    from vbic_demo.scenario import keys
+
+    assert keys.gui_values(SensorSpec())["rate"] == 0.0
+    assert keys.with_gui_values(SensorSpec(rate=385.0), {"rate": 0.0}).rate is None
+    assert keys.with_gui_values(SensorSpec(), {"rate": 100.0}).rate == 100.0

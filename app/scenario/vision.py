@@ -43,6 +43,17 @@ ESTIMATORS = ("true", "difference", "filter")
 MEASURES = ("object", "relative")
 
 
+@dataclass(frozen=True)
+class RateSlider(Slider):
+    """The frame rate's slider: 0 stands for "a frame every control step" (rate = None)."""
+
+    def to_gui(self, value: float | None) -> float:
+        return 0.0 if value is None else float(value)
+
+    def from_gui(self, value: float) -> float | None:
+        return None if value <= 0.0 else float(value)
+
+
 @dataclass(frozen=True, kw_only=True)
 class SensorSpec:
     """The ``[sensor]`` table (DESIGN §6).
@@ -57,7 +68,15 @@ class SensorSpec:
     measures:  "object" (sees X_o) | "relative" (sees X_r = X_o − X)
     """
 
-    rate: float | None = key("float", None, lo=0.0, hi=1e6, lo_open=True, doc="Hz")
+    rate: float | None = key(
+        "float",
+        None,
+        lo=0.0,
+        hi=1e6,
+        lo_open=True,
+        doc="Hz",
+        control=RateSlider("frame rate (Hz, 0 = every step)", 0.0, 1000.0, 5.0),
+    )
     latency: float = key("float", 0.0, lo=0.0, hi=10.0, control=Slider("latency (s)", 0.0, 0.2, 0.005))
     noise: float = key("float", 0.0, lo=0.0, hi=1.0, control=Slider("noise (m, +-)", 0.0, 0.01, 0.0005))
     seed: int = key("int", 0, lo=0.0, hi=2.0**63)
