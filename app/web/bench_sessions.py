@@ -3,8 +3,9 @@
 The server runs in this process; the N tabs (websocket clients, the object oscillating
 through the sphere in each) run in a child process, as browsers would elsewhere, so
 their decoding does not take the server's interpreter. Prints, per session, the
-real-time factor over the measured period (simulated seconds advanced / wall seconds,
-speed 1) and the frames its tab received per second; the time from launch to page
+lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
+worker measures it) during the measured period, the same as the tab's frames show it
+(Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page
 served; the event → physics → frame latency (a drag sent by a tab until the frame with
 the LED moved reaches it); the same sessions while one tab runs *Reproduce figure*; and
 a summary with the server process's CPU and the machine's load average (other
@@ -194,20 +195,33 @@ def bench_sessions(n: int, seconds: float) -> int:
     return 0
 
 
+def _worker_rtfs(server: DemoServer, seconds: float) -> dict[int, float]:
+    """Every session's lowest RTF as its worker measures it (2-s windows), sampled over ``seconds``."""
+    low: dict[int, float] = {}
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        time.sleep(0.5)
+        for key, s in list(server.sessions.items()):
+            low[key] = min(low.get(key, float("inf")), s.pacing.rtf)
+    return low
+
+
 def _measure(server: DemoServer, conn, seconds: float) -> tuple[list[tuple[float, float]], float]:
+    """Per session: the worker's lowest RTF over the period, Δ(simulated t seen here) / Δwall, frames/s."""
     cpu0 = _cpu_seconds()
     conn.send("counts")
     counts0, sims0, wall0 = conn.recv(), _sim_times(server), time.perf_counter()
-    time.sleep(seconds)
+    low = _worker_rtfs(server, seconds)
     conn.send("counts")
     counts1, sims1, wall1 = conn.recv(), _sim_times(server), time.perf_counter()
     wall = wall1 - wall0
     cpu = 100.0 * (_cpu_seconds() - cpu0) / wall
-    rtfs = _rtfs(sims0, sims1, wall)
+    seen = _rtfs(sims0, sims1, wall)
     rows = []
-    for i, (rtf, (f0, b0, t0), (f1, b1, t1)) in enumerate(zip(rtfs, counts0, counts1)):
+    for i, (key, shown, (f0, b0, t0), (f1, b1, t1)) in enumerate(zip(sims0, seen, counts0, counts1)):
         fps, kib = (f1 - f0) / (t1 - t0), (b1 - b0) / (t1 - t0) / 1024
-        print(f"session {i:2d} rtf {rtf:.3f}  frames {fps:5.1f}/s  {kib:6.0f} KiB/s")
+        rtf = low.get(key, float("nan"))
+        print(f"session {i:2d} rtf {rtf:.3f}  (as shown {shown:.3f})  frames {fps:5.1f}/s  {kib:6.0f} KiB/s")
         rows.append((rtf, fps))
     print(f"measured over {wall:.1f} s; {_load()}")
     return rows, cpu
@@ -227,9 +241,10 @@ def _reproduce_under_load(server: DemoServer, conn, timeout: float = 180.0) -> N
         print(f"reproduce under load: no figure within {timeout:.0f} s")
         return
     wall = time.perf_counter() - wall0
-    rtfs = _rtfs(sims0, _sim_times(server), wall)
+    shown = _rtfs(sims0, _sim_times(server), wall)
+    rtfs = list(_worker_rtfs(server, 0.5).values())  # the worker's last 2-s window, at the figure's end
     print(
         f"reproduce under load: {done[0].preset_file.name} ({len(done[0].figure.curves)} cases) in {wall:.1f} s "
         f"in the pool process; meanwhile {len(rtfs)} sessions rtf min {min(rtfs):.3f} "
-        f"median {statistics.median(rtfs):.3f} (target >= 0.98); {_load()}"
+        f"median {statistics.median(rtfs):.3f} (as shown: min {min(shown):.3f}) (target >= 0.98); {_load()}"
     )
