@@ -4,6 +4,7 @@ the session goes on, and Reset to preset always recovers. Over viser's websocket
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import math
 import time
 
@@ -244,3 +245,21 @@ def test_conformance_follows_the_message_annotations():
     assert "expected a number" in conformance(True, float)  # a bool is not a number
     assert conformance(None, tuple[float, float] | None) is None
     assert "expected one of" in conformance("drag", Literal["click", "rect-select"])
+
+
+def test_every_event_type_has_exactly_one_handler():
+    """The session's dispatch is checked at import (``events.exhaustive``); a new event without its
+    handler, or a handler for no event, is a TypeError naming it."""
+    from vbic_demo.web import events
+    from vbic_demo.web.session import Session
+
+    assert set(Session._HANDLERS) == set(events.EVENT_TYPES)
+
+    @dataclasses.dataclass(frozen=True)
+    class Unheard:
+        pass
+
+    with pytest.raises(TypeError, match="missing \\['ValuesEdited'"):
+        events.exhaustive({t: None for t in events.EVENT_TYPES[1:]})
+    with pytest.raises(TypeError, match="unknown \\['Unheard'\\]"):
+        events.exhaustive({**Session._HANDLERS, Unheard: None})

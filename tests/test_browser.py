@@ -30,6 +30,7 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 from viser import transforms as tf  # noqa: E402
 
+from vbic_demo.web.events import ValuesEdited  # noqa: E402
 from vbic_demo.web.scene import SPHERE_IN_RGB  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
 
@@ -196,7 +197,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
 
     # 4. static push: K_o = 100 N/m (the slider posts its own "values" event; post again to be sure)
     session.gui.pairs["ko"][0].value = 100.0
-    session.post("values", None)
+    session.post(ValuesEdited("test"))
     _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, SLOW_S, "K_o = 100 N/m to be applied")
 
     # drag with the mouse: press on the gizmo's x arrow (0.15 m along +x from the LED), move left 0.6 m

@@ -21,6 +21,7 @@ if not os.environ.get("CI") and not chromium_available():
 import numpy as np  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
+from vbic_demo.web.events import PlayPressed, ResetPressed  # noqa: E402
 from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
 
@@ -99,7 +100,7 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
         return
     playing = session.pacing.playing
     if playing:
-        session.post("play")
+        session.post(PlayPressed())
         wait_for(lambda: not session.pacing.playing, 5, "the pause")
         time.sleep(0.1)
     newest = session.history.window()[-1:]
@@ -117,7 +118,7 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
 
     _poll(newest_shown, what)
     if playing:
-        session.post("play")
+        session.post(PlayPressed())
 
 
 def test_live_plots_keep_the_present(page, session):
@@ -133,15 +134,15 @@ def test_live_plots_keep_the_present(page, session):
         ("case 2", lambda: setattr(g.case, "value", g.case.options[2])),
         ("speed 2x", lambda: setattr(g.speed, "value", 2.0)),
         ("anisotropic", lambda: setattr(g.anisotropic, "value", True)),
-        ("reset", lambda: session.post("reset")),
+        ("reset", lambda: session.post(ResetPressed())),
         ("speed 0.1x", lambda: setattr(g.speed, "value", 0.1)),
         (
             "preset = Fig. 4",
             lambda: setattr(g.preset, "value", next(t for t in session.titles if t.startswith("Fig. 4"))),
         ),
         ("speed 1x", lambda: setattr(g.speed, "value", 1.0)),
-        ("pause", lambda: session.post("play")),
-        ("play", lambda: session.post("play")),
+        ("pause", lambda: session.post(PlayPressed())),
+        ("play", lambda: session.post(PlayPressed())),
     ]
     for what, act in actions:
         act()

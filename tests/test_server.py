@@ -11,6 +11,7 @@ import pytest
 
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.events import PlayPressed
 from vbic_demo.web.server import DemoServer, check_port
 from vbic_demo.web.ws_client import HeadlessClient
 
@@ -169,7 +170,7 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
             g.phi_deg.value = float(rng.uniform(-180, 180))
             g.adaptive.value = bool(rng.integers(2))
             if not session.pacing.playing:
-                session.post("play")
+                session.post(PlayPressed())
             await tab.read_for(0.1)
             if session.last_sample is not None:
                 seen.append(session.last_sample)

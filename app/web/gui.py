@@ -1,13 +1,12 @@
 """The control panel of one view: folders of sliders, buttons and read-outs.
 
 ``build_gui`` creates every control and returns a ``GuiHandles``; each
-callback only posts an event (kind, payload) to the session's queue. The loop
+callback only posts an event (``events.py``) to the session's queue. The loop
 reads slider values and writes them back (``write_values``) — never a callback.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,13 +16,13 @@ from ..scenario.motions import MOTIONS
 from ..scenario.params import INJECTIONS, KINEMATICS
 from ..scenario.preset import Preset
 from ..scenario.sensor import SENSORS
+from . import events as ev
 from . import whole_arm_panel
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
+from .events import Post
 from .motion_modes import DRAG
 from .plots import LivePlots
 from .table_controls import RegistryPanel, set_value
-
-Post = Callable[[str, object], None]
 
 
 @dataclass
@@ -57,25 +56,29 @@ class GuiHandles:
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
     whole_arm: whole_arm_panel.WholeArmGui | None = None
 
+    def single_sliders(self) -> dict[str, viser.GuiSliderHandle]:
+        """The sliders without an x/y pair, by their key in the values dict (``controls``)."""
+        return {"r": self.r, "phi_deg": self.phi_deg, "dn": self.dn, "kn": self.kn}
+
 
 def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
     x = gui.add_slider(s.label, s.lo, s.hi, s.step, s.lo, hint=f"{s.label} (x; y too unless anisotropic)")
     y = gui.add_slider(
         s.label.replace(" (", " y ("), s.lo, s.hi, s.step, s.lo, visible=False, hint=f"{s.label} along y"
     )
-    x.on_update(lambda _: post("values", s.key))
-    y.on_update(lambda _: post("values", s.key))
+    x.on_update(lambda _: post(ev.ValuesEdited(s.key)))
+    y.on_update(lambda _: post(ev.ValuesEdited(s.key)))
     return x, y
 
 
 def _slider(gui, label, lo, hi, step, value, post: Post, hint: str) -> viser.GuiSliderHandle:
     handle = gui.add_slider(label, lo, hi, step, value, hint=hint)
-    handle.on_update(lambda _: post("values", label))
+    handle.on_update(lambda _: post(ev.ValuesEdited(label)))
     return handle
 
 
 def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: str | None = None) -> GuiHandles:
-    """Every folder of the panel, the preset dropdown at ``title``; events go to ``post(kind, payload)``."""
+    """Every folder of the panel, the preset dropdown at ``title``; events go to ``post(event)``."""
     with gui.add_folder("Paper figure"):
         preset = gui.add_dropdown("Preset", preset_titles, initial_value=title or preset_titles[0])
         description = gui.add_markdown("")
@@ -93,10 +96,10 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
             visible=False,
         )
         download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
-    preset.on_update(lambda e: post("preset", e.target.value))
-    case.on_update(lambda e: post("case", e.target.value))
-    reproduce.on_click(lambda _: post("reproduce", None))
-    download.on_click(lambda e: post("download", e.client))
+    preset.on_update(lambda e: post(ev.PresetChosen(e.target.value)))
+    case.on_update(lambda e: post(ev.CaseChosen(e.target.value)))
+    reproduce.on_click(lambda _: post(ev.ReproducePressed()))
+    download.on_click(lambda e: post(ev.DownloadPressed(e.client)))
 
     with gui.add_folder("Simulation"):
         status = gui.add_markdown("")
@@ -105,21 +108,21 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         reset = gui.add_button("Reset to preset", icon=viser.Icon.REFRESH)
         speed = gui.add_slider("Speed (x real time)", 0.1, 2.0, 0.1, 1.0)
         reset_view = gui.add_button("Reset view", icon=viser.Icon.CAMERA)
-    play.on_click(lambda _: post("play", None))
-    single_step.on_click(lambda _: post("single_step", None))
-    reset.on_click(lambda _: post("reset", None))
-    speed.on_update(lambda _: post("speed", None))
-    reset_view.on_click(lambda e: post("reset_view", e.client))
+    play.on_click(lambda _: post(ev.PlayPressed()))
+    single_step.on_click(lambda _: post(ev.SingleStepPressed()))
+    reset.on_click(lambda _: post(ev.ResetPressed()))
+    speed.on_update(lambda _: post(ev.SpeedEdited()))
+    reset_view.on_click(lambda e: post(ev.ViewReset(e.client)))
 
     with gui.add_folder("Object (LED)"):
         gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
-        motion = RegistryPanel.add(gui, MOTIONS, "Motion", post, "motion", extra=(DRAG,))
+        motion = RegistryPanel.add(gui, MOTIONS, "Motion", post, ev.MotionEdited, extra=(DRAG,))
     with gui.add_folder("Vision sensor", expand_by_default=False):
         gui.add_markdown(
             "What the controller sees of the LED (the paper's PSD camera: +-3 mm, 2.6 ms); "
             "the pale ghost LED is the measurement."
         )
-        sensor = RegistryPanel.add(gui, SENSORS, "Sensor model", post, "sensor")
+        sensor = RegistryPanel.add(gui, SENSORS, "Sensor model", post, ev.SensorEdited)
     with gui.add_folder("Readings of eqs. 8, 10", expand_by_default=False):
         kinematics = gui.add_dropdown(
             "Eq. 8 kinematics",
@@ -130,8 +133,8 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         injection = gui.add_dropdown(
             "Eq. 10 injection", INJECTIONS, initial_value="eq9", hint="literal: tau_o = J^T F_o as printed"
         )
-    kinematics.on_update(lambda _: post("values", "kinematics"))
-    injection.on_update(lambda _: post("values", "injection"))
+    kinematics.on_update(lambda _: post(ev.ValuesEdited("kinematics")))
+    injection.on_update(lambda _: post(ev.ValuesEdited("injection")))
 
     with gui.add_folder("Analysis (eq. 14)"):
         readout = gui.add_markdown("")
@@ -141,7 +144,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         anisotropic = gui.add_checkbox(
             "Anisotropic (x, y apart)", False, hint="Unticked, each y value follows its x value"
         )
-        anisotropic.on_update(lambda _: post("values", "anisotropic"))
+        anisotropic.on_update(lambda _: post(ev.ValuesEdited("anisotropic")))
         for s in ENDPOINT_SLIDERS:
             pairs[s.key] = _pair(gui, s, post)
     with gui.add_folder("Virtual impedance (eqs. 6-8)"):
@@ -151,14 +154,14 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
             pairs[s.key] = _pair(gui, s, post)
     with gui.add_folder("Adaptive impedance (eqs. 21-23)", expand_by_default=False):
         adaptive = gui.add_checkbox("Adaptive (replaces M_o, B_o, K_o)", False)
-        adaptive.on_update(lambda _: post("values", "adaptive"))
+        adaptive.on_update(lambda _: post(ev.ValuesEdited("adaptive")))
         for s in ADAPTIVE_SLIDERS:
             pairs[s.key] = _pair(gui, s, post)
     with gui.add_folder("Null space", expand_by_default=False):
         ns_enabled = gui.add_checkbox(
             "Null-space damping on", True, hint="Off = the paper's law exactly (posture drifts)"
         )
-        ns_enabled.on_update(lambda _: post("values", "ns_enabled"))
+        ns_enabled.on_update(lambda _: post(ev.ValuesEdited("ns_enabled")))
         dn = _slider(gui, "D_n (N m s/rad)", 0.0, 50.0, 0.5, 5.0, post, "null-space joint damping")
         kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
     whole_arm = whole_arm_panel.build_folder(gui, post)
@@ -225,13 +228,10 @@ def mark_edited(h: GuiHandles, case_labels: list[str]) -> None:
 
 def read_values(h: GuiHandles) -> dict:
     """The slider state as the dict ``controls.params_from_values`` reads (y follows x unless anisotropic)."""
-    values = {
-        "r": h.r.value,
-        "phi_deg": h.phi_deg.value,
+    values = {key: handle.value for key, handle in h.single_sliders().items()}
+    values |= {
         "adaptive": h.adaptive.value,
         "ns_enabled": h.ns_enabled.value,
-        "dn": h.dn.value,
-        "kn": h.kn.value,
         "anisotropic": h.anisotropic.value,
         "kinematics": h.kinematics.value,
         "injection": h.injection.value,
@@ -247,8 +247,8 @@ def write_values(h: GuiHandles, values: dict) -> None:
     for key, (x, y) in h.pairs.items():
         for handle, value in zip((x, y), values[key]):
             set_value(handle, value)
-    for key in ("r", "phi_deg", "dn", "kn"):
-        set_value(getattr(h, key), values[key])
+    for key, handle in h.single_sliders().items():
+        set_value(handle, values[key])
     h.adaptive.value = values["adaptive"]
     h.ns_enabled.value = values["ns_enabled"]
     h.anisotropic.value = values["anisotropic"]

@@ -26,6 +26,7 @@ from ..scenario import preset as preset_io
 from ..scenario.objects import DraggedObject
 from ..scenario.preset import Preset, PresetFile
 from ..scenario.whole_arm import check_robot
+from . import events as ev
 from . import gui as gui_mod
 from . import physics_link, whole_arm_panel
 from .controls import params_from_values, values_from_params
@@ -89,10 +90,10 @@ class Session:
         self._load_preset(preset_name, draggable=True)
 
     # ----- events (any thread) -----
-    def post(self, kind: str, payload: object = None) -> None:
+    def post(self, event: ev.Event) -> None:
         if threading.current_thread() is self._writer:
             return  # the echo of our own write to a control (viser fires on_update synchronously)
-        self.events.put((kind, payload))
+        self.events.put(event)
         self.scheduler.hurry(self)
 
     @contextmanager
@@ -208,8 +209,8 @@ class Session:
             self.view.scene,
             self.robot,
             self.case.q0,
-            on_drag=lambda p: self.post("drag", p),
-            on_click=lambda p: self.post("click", p),
+            on_drag=lambda p: self.post(ev.LedDragged(p)),
+            on_click=lambda p: self.post(ev.FloorClicked(p)),
         )
         for client in self.view.clients():
             self.aim(client)
@@ -241,77 +242,117 @@ class Session:
         handled = False
         while True:
             try:
-                kind, payload = self.events.get_nowait()
+                event = self.events.get_nowait()
             except queue.Empty:
                 break
-            self._handle(kind, payload)
+            self._handle(event)
             handled = True
         if handled:  # the frame after an input shows its effect: ask for a snapshot after the commands
             self._fresh = self.link.request(fresh=True)
 
-    def _handle(self, kind: str, payload: object) -> None:
-        g = self.gui
+    def _handle(self, event: ev.Event) -> None:
         self._changed = True
-        if kind == "values":
-            self._apply_values()
-        elif kind == "preset":
-            self._load_preset(self.names[self.titles.index(payload)])
-        elif kind == "case":
-            labels = [c.label for c in self.preset_file.cases]
-            if payload in labels:  # (choosing the case again after editing sliders reloads it)
-                self._load_preset(self.preset_file.name, case_index=labels.index(payload))
-        elif kind == "motion":
-            if payload is not None:
-                self.motion_mode = payload
-                g.motion.show_entry(payload)
+        self._HANDLERS[type(event)](self, event)
+
+    def _on_values(self, _: ev.ValuesEdited) -> None:
+        self._apply_values()
+
+    def _on_preset(self, e: ev.PresetChosen) -> None:
+        self._load_preset(self.names[self.titles.index(e.title)])
+
+    def _on_case(self, e: ev.CaseChosen) -> None:
+        labels = [c.label for c in self.preset_file.cases]
+        if e.label in labels:  # (choosing the case again after editing sliders reloads it)
+            self._load_preset(self.preset_file.name, case_index=labels.index(e.label))
+
+    def _on_motion(self, e: ev.MotionEdited) -> None:
+        if e.mode is not None:
+            self.motion_mode = e.mode
+            self.gui.motion.show_entry(e.mode)
+        self._rebuild_motion()
+
+    def _on_sensor(self, _: ev.SensorEdited) -> None:
+        g = self.gui
+        g.sensor.show_entry(g.sensor.dropdown.value)
+        self._rebuild_sensor(g.sensor.dropdown.value)
+
+    def _to_drag_mode(self) -> None:
+        if self.motion_mode != DRAG:
+            self.motion_mode = DRAG
             self._rebuild_motion()
-        elif kind == "sensor":
-            g.sensor.show_entry(g.sensor.dropdown.value)
-            self._rebuild_sensor(g.sensor.dropdown.value)
-        elif kind in ("drag", "click"):
-            if self.motion_mode != DRAG:
-                self.motion_mode = DRAG
-                self._rebuild_motion()
-                with self._quiet():
-                    g.motion.dropdown.value = DRAG
-                    g.motion.show_entry(DRAG)
-            if kind == "click":
-                self.sim.place(payload)
-                self.scene.gizmo.position = (payload[0], payload[1], 0.0)
-            else:
-                self.sim.drag(payload)
-        elif kind == "play":
-            playing = not self.pacing.playing
-            self.sim.control("play", playing)
-            if not playing:  # the samples the worker took before pausing are shown before we say paused
-                self._sync()
-            self.pacing.playing = playing
-            g.play.label = "Pause" if self.pacing.playing else "Play"
-            g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
-        elif kind == "single_step":
-            self._set_playing(False)
-            self.sim.control("step", 1)
-        elif kind == "reset":
-            self._load_preset(
-                self.preset_file.name,
-                draggable=self.motion_mode == DRAG,
-                case_index=[c.label for c in self.preset_file.cases].index(self.case.label),
-            )
-            self._set_playing(True)
-        elif kind == "speed":
-            self.pacing.speed = float(g.speed.value)
-            self.sim.control("speed", self.pacing.speed)
-        elif kind == "reset_view" and payload is not None:
-            self.aim(payload)
-        elif kind == "reproduce":
-            self._start_figure()
-        elif kind == "download" and self.figure is not None:
-            for client in [payload] if payload is not None else self.view.clients():
+            with self._quiet():
+                self.gui.motion.dropdown.value = DRAG
+                self.gui.motion.show_entry(DRAG)
+
+    def _on_drag(self, e: ev.LedDragged) -> None:
+        self._to_drag_mode()
+        self.sim.drag(e.position)
+
+    def _on_click(self, e: ev.FloorClicked) -> None:
+        self._to_drag_mode()
+        self.sim.place(e.position)
+        self.scene.gizmo.position = (e.position[0], e.position[1], 0.0)
+
+    def _on_play(self, _: ev.PlayPressed | None = None) -> None:
+        g = self.gui
+        playing = not self.pacing.playing
+        self.sim.control("play", playing)
+        if not playing:  # the samples the worker took before pausing are shown before we say paused
+            self._sync()
+        self.pacing.playing = playing
+        g.play.label = "Pause" if self.pacing.playing else "Play"
+        g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
+
+    def _on_single_step(self, _: ev.SingleStepPressed) -> None:
+        self._set_playing(False)
+        self.sim.control("step", 1)
+
+    def _on_reset(self, _: ev.ResetPressed) -> None:
+        self._load_preset(
+            self.preset_file.name,
+            draggable=self.motion_mode == DRAG,
+            case_index=[c.label for c in self.preset_file.cases].index(self.case.label),
+        )
+        self._set_playing(True)
+
+    def _on_speed(self, _: ev.SpeedEdited) -> None:
+        self.pacing.speed = float(self.gui.speed.value)
+        self.sim.control("speed", self.pacing.speed)
+
+    def _on_view_reset(self, e: ev.ViewReset) -> None:
+        if e.client is not None:
+            self.aim(e.client)
+
+    def _on_reproduce(self, _: ev.ReproducePressed) -> None:
+        self._start_figure()
+
+    def _on_download(self, e: ev.DownloadPressed) -> None:
+        if self.figure is not None:
+            for client in [e.client] if e.client is not None else self.view.clients():
                 client.send_file_download(f"{self.preset_file.name}.csv", self.figure.csv_bytes)
+
+    _HANDLERS = ev.exhaustive(
+        {
+            ev.ValuesEdited: _on_values,
+            ev.PresetChosen: _on_preset,
+            ev.CaseChosen: _on_case,
+            ev.MotionEdited: _on_motion,
+            ev.SensorEdited: _on_sensor,
+            ev.LedDragged: _on_drag,
+            ev.FloorClicked: _on_click,
+            ev.PlayPressed: _on_play,
+            ev.SingleStepPressed: _on_single_step,
+            ev.ResetPressed: _on_reset,
+            ev.SpeedEdited: _on_speed,
+            ev.ViewReset: _on_view_reset,
+            ev.ReproducePressed: _on_reproduce,
+            ev.DownloadPressed: _on_download,
+        }
+    )
 
     def _set_playing(self, playing: bool) -> None:
         if self.pacing.playing != playing:
-            self._handle("play", None)
+            self._on_play()
 
     def _receive(self) -> None:
         """Mirror the newest snapshot from our worker (waiting briefly for the one after an input)."""

@@ -2,7 +2,8 @@
 
 ``add_controls`` puts one control per key that declares one; ``RegistryPanel`` is a
 dropdown over a registry's entries (object motions, sensors) with each entry's
-controls, only the chosen entry's visible. Callbacks only post ``(event, None)``;
+controls, only the chosen entry's visible. Callbacks only post ``event(None)`` (a control) or
+``event(name)`` (the dropdown);
 the loop reads the values back (``values``) and builds the entry (``starting`` +
 ``keys.with_gui_values``).
 """
@@ -20,10 +21,11 @@ from ..scenario import keys
 from ..scenario import preset as preset_io
 from ..scenario.registry import Registry
 
-Post = Callable[[str, object], None]
+Post = Callable[[Any], None]  # events.Post (an event in, nothing out)
+MakeEvent = Callable[[Any], Any]  # chosen entry name, or None for one of its controls → an event
 
 
-def add_controls(gui: viser.GuiApi, cls: type, post: Post, event: str) -> dict[str, Any]:
+def add_controls(gui: viser.GuiApi, cls: type, post: Post, event: MakeEvent) -> dict[str, Any]:
     """One control per key of ``cls`` that declares one (field name → handle), each posting ``event``."""
     handles = {}
     for name, spec in keys.keys(cls).items():
@@ -37,7 +39,7 @@ def add_controls(gui: viser.GuiApi, cls: type, post: Post, event: str) -> dict[s
             handle = gui.add_dropdown(control.label, spec.choices, hint=hint)
         else:
             handle = gui.add_slider(control.label, control.lo, control.hi, control.step, control.lo, hint=hint)
-        handle.on_update(lambda _: post(event, None))
+        handle.on_update(lambda _: post(event(None)))
         handles[name] = handle
     return handles
 
@@ -69,10 +71,12 @@ class RegistryPanel:
     controls: dict[str, dict[str, Any]]
 
     @classmethod
-    def add(cls, gui: viser.GuiApi, registry: Registry, label: str, post: Post, event: str, extra=()) -> RegistryPanel:
+    def add(
+        cls, gui: viser.GuiApi, registry: Registry, label: str, post: Post, event: MakeEvent, extra=()
+    ) -> RegistryPanel:
         options = (*extra, *registry.names)
         dropdown = gui.add_dropdown(label, options, initial_value=options[0])
-        dropdown.on_update(lambda e: post(event, e.target.value))
+        dropdown.on_update(lambda e: post(event(e.target.value)))
         controls = {name: add_controls(gui, entry, post, event) for name, entry in registry.entries.items()}
         panel = cls(registry, dropdown, controls)
         panel.show_entry(options[0])

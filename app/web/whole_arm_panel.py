@@ -1,7 +1,7 @@
 """The app's face of the link spheres (``physics.whole_arm``): a *Whole arm* folder and the spheres drawn.
 
 ``build_folder`` adds the folder from ``WholeArm``'s declared keys (enable, r, B, K, priority)
-and a note; its callbacks only post "values" like every slider. ``build_spheres``/``draw_spheres``
+and a note; its callbacks only post ``ValuesEdited`` like every slider. ``build_spheres``/``draw_spheres``
 create and move one translucent disc + ring per sphere-carrying point (orange while the LED is
 inside it) and one arrow per force F_k; the loop calls ``draw_spheres`` inside its one atomic batch per frame.
 """
@@ -9,7 +9,6 @@ inside it) and one arrow per force F_k; the loop calls ``draw_spheres`` inside i
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,6 +18,7 @@ import viser
 from ..physics.whole_arm import LinkSpheres
 from ..scenario.whole_arm import WholeArm, note, redundancy
 from . import table_controls
+from .events import Post, ValuesEdited
 
 SPHERE_OUT_RGB = (120, 120, 200)
 SPHERE_IN_RGB = (245, 140, 40)  # as the end-point's sphere with the object inside
@@ -34,10 +34,10 @@ class WholeArmGui:
     note: viser.GuiMarkdownHandle
 
 
-def build_folder(gui: viser.GuiApi, post: Callable[[str, object], None]) -> WholeArmGui:
+def build_folder(gui: viser.GuiApi, post: Post) -> WholeArmGui:
     """The folder: one control per declared key of ``WholeArm`` (enable, r, B, K, priority) and a note."""
     with gui.add_folder("Whole arm (link spheres)", expand_by_default=False):
-        controls = table_controls.add_controls(gui, WholeArm, post, "values")
+        controls = table_controls.add_controls(gui, WholeArm, post, lambda _: ValuesEdited("whole_arm"))
         text = gui.add_markdown("")
     return WholeArmGui(controls, text)
 
