@@ -127,7 +127,7 @@ def test_a_registered_sensor_is_what_the_controller_sees(registered):
 def test_registered_entries_get_their_gui_controls(registered):
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        h = gui_mod.build_gui(server.gui, ["fig5"], lambda kind, payload: None)
+        h = gui_mod.build_gui(server.gui, ["fig5"], lambda event: None)
         assert "circle" in h.motion.dropdown.options and "biased" in h.sensor.dropdown.options
         radius, omega = h.motion.controls["circle"]["radius"], h.motion.controls["circle"]["omega"]
         assert (radius.label, radius.min, radius.max) == ("Radius (m)", 0.01, 0.5)
