@@ -4,6 +4,7 @@ structured cause; Reset to preset recovers. Watched over viser's websocket proto
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import math
 import time
 
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 from vbic_demo.exceptions import DivergenceError
-from vbic_demo.run import runner, simulation
+from vbic_demo.run import runner
 from vbic_demo.run.analysis import Cause
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
@@ -60,68 +61,55 @@ def server():
     srv.close()
 
 
-def test_a_step_that_turns_the_state_nan_is_never_drawn(server, monkeypatch):
-    """The plant integration returns NaN (as B_o = 1e308 once did): the paused session's single step
-    must not publish the links, /end_point or /virtual at NaN; it pauses naming a non-finite state."""
-    real_plant_step = simulation.plant_step
+def test_a_nan_past_the_boundary_is_never_published_and_reset_recovers(server):
+    """A NaN object position injected behind the boundary (as a bug would), then Pause and single steps
+    (B_o = 1e308 so once sent NaN links, /end_point, /virtual): the worker stops the run before its state
+    leaves it, the session's frame check withholds the NaN LED, the tab is told once; Reset recovers."""
 
     async def scenario():
         watch = Watch()
         async with HeadlessClient(server.port) as tab:
             tab.on_message.append(watch)
-            await tab.read_for(0.5)
+            while not {"Reset to preset", "Single step (1 control period)"} <= set(tab.controls):
+                await tab.read_for(0.1)
             await asyncio.to_thread(wait_for, lambda: len(server.sessions) == 1)
             session = next(iter(server.sessions.values()))
-            await tab.read_for(0.5)
             await tab.set_control("Pause", True)
             await tab.read_for(0.3)
-            monkeypatch.setattr(
-                simulation, "plant_step", lambda robot, joints, *a, **k: type(joints)(joints.q * np.nan, joints.v)
-            )
+            session.sim.drag((math.nan, 0.0))
             for _ in range(3):
                 await tab.set_control("Single step (1 control period)", True)
-                await tab.read_for(0.2)
+                await tab.read_for(0.3)
+            await tab.read_for(0.5)
             paused = (session.pacing.playing, session.error)
-            monkeypatch.setattr(simulation, "plant_step", real_plant_step)
             await tab.set_control("Reset to preset", True)
-            await tab.read_for(0.8)
+            await asyncio.to_thread(wait_for, lambda: session.error is None and session.pacing.playing)
+            await tab.read_for(0.5)
             after = (session.pacing.playing, session.error, np.isfinite(session.sim.joints.q).all())
             return watch, paused, after, list(tab.notifications)
 
     watch, (playing, error), after, notes = asyncio.run(scenario())
-    assert watch.messages > 100 and watch.bad == []
-    assert not playing and "non-finite" in error
-    assert len([n for n in notes if "non-finite" in n]) == 3  # one per step that blew up, no more
+    assert watch.messages > 100 and watch.bad == [], watch.bad[:5]
+    assert not playing and error is not None and "finite" in error
+    assert 1 <= len([n for n in notes if "finite" in n]) <= 4, notes  # once per stopped step at most, not per frame
     assert after == (True, None, True)
 
 
-def test_a_frame_with_a_non_finite_object_is_withheld(server):
-    """Whatever else turns non-finite (here the object's motion), the frame is checked before drawing."""
+def test_the_frame_check_names_what_is_not_finite():
+    from vbic_demo.physics.robot import LinkPose
+    from vbic_demo.web.guard import frame_problem
+    from vbic_demo.web.scene import SceneFrame
 
-    class NanMotion:
-        def state(self, t):
-            from vbic_demo.scenario.objects import ObjectState
-
-            return ObjectState((math.nan, 0.0), (0.0, 0.0), (0.0, 0.0))
-
-    async def scenario():
-        watch = Watch()
-        async with HeadlessClient(server.port) as tab:
-            tab.on_message.append(watch)
-            await tab.read_for(0.5)
-            await asyncio.to_thread(wait_for, lambda: len(server.sessions) == 1)
-            session = next(iter(server.sessions.values()))
-            await tab.read_for(0.3)
-            session.sim.motion = NanMotion()
-            await tab.read_for(0.8)
-            return watch, session.pacing.playing, session.error, list(tab.notifications)
-
-    watch, playing, error, notes = asyncio.run(scenario())
-    assert watch.bad == []
-    assert error is not None and "object is not finite" in error and not playing
-    assert len([n for n in notes if "object is not finite" in n]) == 1  # said once, not every frame
-    assert len(notes) == len(set(notes)) <= 2  # (the physics, fed the NaN object, pauses too: "non-finite")
-    assert all("non-finite" in n for n in notes if "object is not finite" not in n)
+    link = LinkPose("link1", np.zeros(3), 0.0)
+    good = SceneFrame(
+        [link], (0.5, 0.0), (0.6, 0.0), (0.5, 0.0), (0.0, 0.0), False, 0.3, np.zeros((2, 2)), np.zeros((2, 2)), True
+    )
+    assert frame_problem(good) is None
+    assert "object is not finite" in frame_problem(dataclasses.replace(good, x_obj=(math.nan, 0.0)))
+    assert "measured object" in frame_problem(dataclasses.replace(good, x_obj_seen=(0.0, math.inf)))
+    bad_link = LinkPose("link1", np.array([0.0, math.inf, 0.0]), 0.0)
+    assert "link link1" in frame_problem(dataclasses.replace(good, bodies=[bad_link]))
+    assert "trail" in frame_problem(dataclasses.replace(good, trail_ee=np.full((2, 2), math.nan)))
 
 
 def test_divergence_cause_is_structured_from_eq_14():

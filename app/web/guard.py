@@ -25,6 +25,7 @@ def frame_problem(frame: SceneFrame) -> str | None:
         "X_d": frame.x_desired,
         "virtual force": frame.f_virtual,
         "sphere radius": (frame.r,),
+        "measured object": frame.x_obj_seen or (0.0,),
     }
     for name, values in points.items():
         if not all(math.isfinite(v) for v in values):

@@ -196,6 +196,7 @@ class Session:
         self.sim.reset()
         self.history.clear()
         self.error = None
+        self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self._rebuild_motion(initial=True)
         start = self.sim.motion.state(0.0).position
         self.scene.gizmo.position = (start[0], start[1], 0.0)
@@ -448,9 +449,10 @@ class Session:
         self._set_playing(False)
         self.history.clear()
         self.last_sample = None
-        if self.error != (error := f"not drawn: {problem}"):  # said once, not every frame
-            self.error = error
-            self.view.notify("Simulation paused", f"{error}. Change the parameters, or press 'Reset to preset'.")
+        self.error = f"not drawn: {problem}"
+        if self._withheld != problem:  # said once, not every frame (until Reset)
+            self._withheld = problem
+            self.view.notify("Simulation paused", f"{self.error}. Change the parameters, or press 'Reset to preset'.")
 
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
