@@ -143,9 +143,9 @@ def test_fuzz_500_rounds_keeps_the_server_up_finite_and_serving(caplog, capfd):
         f"\nfuzz: {ROUNDS} rounds in {fuzz_seconds:.2f} s, {watch.messages} messages checked, "
         f"{len(srv.gate.refused)} refused, {notes} notifications, errors {errors}"
     )
-    assert alive == [True]
+    assert alive == [True], (alive, errors)
     assert not any(e and e.startswith("internal error") for e in errors), errors
     assert watch.messages > 500 and watch.bad == [], watch.bad[:5]
     assert "Traceback" not in out.out + out.err + logs, (out.err + logs)[-2000:]
     assert 0 < notes <= len(srv.gate.refused)
-    assert applied == 100.0
+    assert applied == 100.0, "a fresh tab's K_o slider did not reach its session"

@@ -85,7 +85,10 @@ class ClientGate:
         async def checked(*args, **kwargs):
             while True:
                 raw = await recv(*args, **kwargs)
-                refusal = check_frame(raw, targets)
+                try:
+                    refusal = check_frame(raw, targets)
+                except Exception as err:  # a bug in a check must not close the tab: refuse, say which
+                    refusal = Refusal("message", f"could not be checked ({type(err).__name__}: {err})")
                 if refusal is None:
                     return raw
                 self._refuse(client_id, refusal, raw, targets)
