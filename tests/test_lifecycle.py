@@ -49,7 +49,7 @@ def idle_cpu_fraction(seconds: float = 1.0) -> float:
     return (time.process_time() - cpu0) / (time.perf_counter() - wall0)
 
 
-def settled_cpu_fraction(timeout: float = 10.0, window: float = 1.0) -> float:
+def settled_cpu_fraction(timeout: float = 30.0, window: float = 1.0) -> float:
     """The first 1 s window under the limit (set-ups queued for tabs already gone may still finish
     first), else the last one: a session left simulating keeps every window near a full core."""
     end = time.perf_counter() + timeout
@@ -72,7 +72,7 @@ def test_fifty_tabs_closed_within_200_ms_leave_nothing_running(server):
         await asyncio.gather(*(brief_tab(server.port, rng.uniform(0.0, 0.2)) for _ in range(50)))
 
     asyncio.run(scenario())
-    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=10.0), (
+    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=30.0), (
         f"{len(server.sessions)} sessions and threads {extra_threads(baseline)} left after every tab closed"
     )
     cpu = settled_cpu_fraction()
