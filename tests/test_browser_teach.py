@@ -44,6 +44,7 @@ def page(app):
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
         try:
             pg = browser.new_page(viewport={"width": 1600, "height": 1000})
+            pg.set_default_timeout(180_000)  # a loaded 2-core machine stalls software WebGL pages > 30 s
             errors: list[str] = []
             pg.on("pageerror", lambda err: errors.append(str(err)))
             pg.goto(app.url)
