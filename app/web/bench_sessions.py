@@ -25,6 +25,8 @@ import sys
 import time
 import urllib.request
 
+import websockets
+
 from .scheduler import SCHEDULER
 from .server import DemoServer
 from .ws_client import HeadlessClient
@@ -137,8 +139,11 @@ async def _tabs_main(port: int, n: int, conn) -> None:
 
 
 async def _read_forever(tab: HeadlessClient) -> None:
-    while True:
-        await tab.read_for(1.0, count_only=True)
+    try:
+        while True:
+            await tab.read_for(1.0, count_only=True)
+    except websockets.ConnectionClosed:
+        return  # the bench is closing its tabs
 
 
 def _tabs_process(port: int, n: int, conn) -> None:
