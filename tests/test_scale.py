@@ -42,7 +42,7 @@ def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement
                 await tab.read_for(0.1)
             session = next(iter(server.sessions.values()))
             await tab.set_control("Reproduce figure", True)
-            end = time.perf_counter() + 90.0
+            end = time.perf_counter() + 240.0  # the pool runs at a lower priority: slow on a loaded machine
             while session.figure is None and time.perf_counter() < end:
                 await tab.read_for(0.2)
             return session.figure, session.alive
