@@ -18,6 +18,7 @@ from ..scenario.preset import Preset
 from ..scenario.sensor import SENSORS
 from . import events as ev
 from . import whole_arm_panel
+from .contact_panel import ContactControls, build_contact_folder
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .events import Post
 from .motion_modes import DRAG
@@ -55,6 +56,7 @@ class GuiHandles:
     kinematics: viser.GuiDropdownHandle  # [virtual] kinematics (eq. 8 reading)
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
     whole_arm: whole_arm_panel.WholeArmGui | None = None
+    contact: ContactControls | None = None  # the Contact folder (issue 10)
 
     def single_sliders(self) -> dict[str, viser.GuiSliderHandle]:
         """The sliders without an x/y pair, by their key in the values dict (``controls``)."""
@@ -165,6 +167,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         dn = _slider(gui, "D_n (N m s/rad)", 0.0, 50.0, 0.5, 5.0, post, "null-space joint damping")
         kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
     whole_arm = whole_arm_panel.build_folder(gui, post)
+    contact = build_contact_folder(gui, post)
     with gui.add_folder("Live plots (last 10 s)"):
         plots = LivePlots.build(gui)
     assert set(pairs) == {s.key for s in PAIRED}
@@ -197,6 +200,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         kinematics,
         injection,
         whole_arm,
+        contact=contact,
     )
 
 

@@ -29,6 +29,8 @@ from ..scenario.whole_arm import check_robot
 from . import events as ev
 from . import gui as gui_mod
 from . import physics_link, whole_arm_panel
+from .contact_panel import contact_status, read_contact, write_contact
+from .contact_view import add_contact_nodes, draw_contact
 from .controls import params_from_values, values_from_params
 from .figure_pool import POOL
 from .guard import frame_problem
@@ -159,6 +161,7 @@ class Session:
             gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases], self.motion_mode)
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
             whole_arm_panel.show_note(self.gui.whole_arm, self.case.robot, self.case.params.whole_arm)
+            write_contact(self.gui.contact, self.case.contact)
         self._update_readout()
 
     def _apply_values(self) -> None:
@@ -178,6 +181,15 @@ class Session:
         with self._quiet():
             gui_mod.mark_edited(g, [c.label for c in self.preset_file.cases])
         self._update_readout()
+
+    def _apply_contact(self) -> None:
+        """The Contact folder's values into the simulation (between steps), or a notice and the old ones."""
+        try:
+            self.sim.contact = read_contact(self.gui.contact)
+        except ParameterError as err:
+            self.view.notify("Contact not applied", f"{err}. The previous values stay in force.")
+            with self._quiet():
+                write_contact(self.gui.contact, self.sim.contact)
 
     def _rebuild_motion(self, initial: bool = False) -> None:
         """The object's motion for the current mode (a dragged LED starts where the object is now)."""
@@ -213,6 +225,7 @@ class Session:
             on_drag=lambda p: self.post(ev.LedDragged(p)),
             on_click=lambda p: self.post(ev.FloorClicked(p)),
         )
+        self.contact_view = add_contact_nodes(self.view.scene)
         for client in self.view.clients():
             self.aim(client)
 
@@ -255,8 +268,11 @@ class Session:
         self._changed = True
         self._HANDLERS[type(event)](self, event)
 
-    def _on_values(self, _: ev.ValuesEdited) -> None:
-        self._apply_values()
+    def _on_values(self, e: ev.ValuesEdited) -> None:
+        if e.key == "contact":  # the Contact folder (issue 10)
+            self._apply_contact()
+        else:
+            self._apply_values()
 
     def _on_preset(self, e: ev.PresetChosen) -> None:
         self._load_preset(self.names[self.titles.index(e.title)])
@@ -436,6 +452,8 @@ class Session:
                 draw(self.scene, scene_frame)
                 links = self.last_sample.links if self.last_sample is not None else None
                 whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
+                f_contact = self.last_sample.f_contact if self.last_sample is not None else (0.0, 0.0)
+                draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
                 self._plots_stale = False  # (the last change too, though nothing else changed since)
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)
@@ -457,9 +475,11 @@ class Session:
     def _update_status(self, f: SceneFrame) -> None:
         p = self.pacing
         near_singular = self.last_sample is not None and self.last_sample.near_singular
-        self.gui.status.content = status_markdown(
+        text = status_markdown(
             self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
         ) + self._clearance_line(f)
+        f_contact = self.last_sample.f_contact if self.last_sample is not None else (0.0, 0.0)
+        self.gui.status.content = text + "  \n" + contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
 
     def _clearance_line(self, f: SceneFrame) -> str:
         """The LED's clearance to links 1..n−1 (and any link carrying a sphere), as the CSV's ``clearance``."""
