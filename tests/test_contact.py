@@ -24,7 +24,7 @@ from vbic_demo.scenario.params import ControlParams, EndpointImpedance, VirtualI
 import reference as ref
 
 K_C, C_C, RHO = 2.0e4, 50.0, 0.05
-CONTACT = ContactParams(True, RHO, K_C, C_C)
+CONTACT = ContactParams(enabled=True, radius=RHO, stiffness=K_C, damping=C_C)
 D2 = lambda a: np.diag([a, a])
 
 
@@ -104,7 +104,7 @@ def test_static_object_pushed_in_gives_the_static_balance(planar4, ko):
 def _bounce_energy(robot, damping, stiffness=K_C):
     """Free arm (τ = 0, no friction on planar4) thrown at 0.5 m/s at a fixed ball: its kinetic
     energy plus the contact's ½ k_c δ² before and after the bounce (conserved without damping)."""
-    cp = ContactParams(True, RHO, stiffness, damping)
+    cp = ContactParams(enabled=True, radius=RHO, stiffness=stiffness, damping=damping)
     x0, jac = robot.tip_jacobian(robot.q0)
     ball = StepMotion((x0[0] + RHO + 0.01, x0[1]))
     state = JointState(robot.q0.copy(), np.linalg.pinv(jac) @ np.array([0.5, 0.0]))
@@ -138,7 +138,7 @@ def test_contact_damping_dissipates_over_a_bounce(planar4):
 def _closed_loop_bounce(robot, damping):
     """Under eq. 9 with B_e = 0, X_d 0.1 m ahead, a fixed ball 0.17 m ahead: the end-point swings
     into it at ≈ 1 m/s. E = ½ M_e |Ẋ|² + ½ K_e |dX|² + ½ k_c δ² before and after the first bounce."""
-    cp = ContactParams(True, RHO, K_C, damping)
+    cp = ContactParams(enabled=True, radius=RHO, stiffness=K_C, damping=damping)
     x0 = robot.tip_position(robot.q0)
     ball = (x0[0] + 0.17, x0[1])
     sim = Simulation(robot, params(be=0.0, x_desired=(0.1, 0.0)), StepMotion(ball), contact=cp)
@@ -249,6 +249,6 @@ def test_bad_contact_input_is_one_line_exit_2(tmp_path, setting, key):
 
 def test_bad_contact_values_refused_by_the_params():
     with pytest.raises(Exception, match="contact.stiffness"):
-        ContactParams(True, RHO, -1.0, C_C)
+        ContactParams(enabled=True, radius=RHO, stiffness=-1.0, damping=C_C)
     with pytest.raises(Exception, match="contact.radius"):
-        ContactParams(True, 0.0, K_C, C_C)
+        ContactParams(enabled=True, radius=0.0, stiffness=K_C, damping=C_C)

@@ -14,4 +14,4 @@ def build_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
         robot = Robot(case.robot)
     motion = case.obj.build(robot.tip_position(case.q0))
     sensor = case.sensor.build(case.dt)
-    return Simulation(robot, case.params, motion, dt=case.dt, q0=case.q0, sensor=sensor, contact=case.contact)
+    return Simulation(robot, case.params, motion, dt=case.dt, q0=case.q0, sensor=sensor, contact=case.table("contact"))

@@ -19,7 +19,7 @@ import numpy as np
 from ..exceptions import ParameterError, PresetError
 from ..mat2 import FrozenArrays
 from . import toml_file
-from .contact import CONTACT_OFF, ContactParams, read_contact
+from .contact import ContactParams
 from .motions import MOTIONS
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .registry import Section
@@ -37,7 +37,7 @@ MAX_STEPS = 4_000_000
 
 # Tables without a selector, one class each (fields declared with ``keys.key``): name → class.
 # A new table is one class and one entry here; ``Preset.table(name)`` holds it (absent: defaults).
-SECTIONS: dict[str, type] = {}
+SECTIONS: dict[str, type] = {"contact": ContactParams}
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,6 @@ class Preset(FrozenArrays):
     obj: Any  # an entry of motions.MOTIONS (``obj.motion`` names it); ``obj.build(X(0))`` is the Motion
     sensor: Any = SensorSpec()  # an entry of sensor.SENSORS (``sensor.model``); ``sensor.build(dt)``
     label: str = ""
-    contact: ContactParams = CONTACT_OFF
     tables: tuple[tuple[str, Any], ...] = ()  # (name, instance) of every SECTIONS table (picklable, frozen)
 
     def table(self, name: str) -> Any:
@@ -167,11 +166,8 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
         top.fail("object.period", f"{obj.period:g} s is shorter than two control periods (2 dt = {2 * dt:g} s)")
     sensor = SENSORS.read(top)
     tables = tuple((name, Section(name, cls).read(top)) for name, cls in SECTIONS.items())
-    contact = read_contact(top.take_table("contact"))
     top.finish()
-    return Preset(
-        title, figure, description, robot, q0, duration, dt, params, obj, sensor, label or title, contact, tables
-    )
+    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, sensor, label or title, tables)
 
 
 def _control(top: Table, source: str) -> ControlParams:

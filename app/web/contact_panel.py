@@ -1,29 +1,25 @@
-"""The *Contact* folder (issue 10): a body on the LED, its radius, stiffness and damping; the read-out.
+"""The *Contact* folder (issue 10), made from ``[contact]``'s declared keys, and its read-out line.
 
-Callbacks only post ``("contact", None)``; the session reads the controls (``read_contact``), builds
-``ContactParams`` (which refuses what is out of range, naming the key) and swaps it into the
-simulation between steps.
+The controls come from ``ContactParams``' key declarations (``table_controls.add_controls``):
+enable, radius, stiffness, damping. Callbacks only post ``("contact", None)``; the session
+reads them back (``read_contact``: ``ContactParams`` refuses what is out of range, naming the
+key) and swaps the result into the simulation between steps.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from typing import Any
 
 import viser
 
+from ..scenario import keys
 from ..scenario.contact import ContactParams
+from .table_controls import add_controls, show, values
 
 Post = Callable[[str, object], None]
-
-
-@dataclass
-class ContactControls:
-    enabled: viser.GuiCheckboxHandle
-    radius: viser.GuiSliderHandle
-    stiffness: viser.GuiSliderHandle
-    damping: viser.GuiSliderHandle
+ContactControls = dict[str, Any]  # field name → handle
 
 
 def build_contact_folder(gui: viser.GuiApi, post: Post) -> ContactControls:
@@ -32,29 +28,16 @@ def build_contact_folder(gui: viser.GuiApi, post: Post) -> ContactControls:
             "A real body on the LED: a penalty contact F_c with the end-effector, felt by the arm "
             "through Jᵀ F_c and measured as F_ext of eq. 9 (an ideal force sensor)."
         )
-        enabled = gui.add_checkbox("Contact on", False, hint="The LED carries a ball that can hit the end-effector")
-        radius = gui.add_slider(
-            "rho (m)", 0.01, 0.3, 0.005, 0.05, hint="object + end-effector radii: they touch at |X - X_o| = rho"
-        )
-        stiffness = gui.add_slider("k_c (N/m)", 100.0, 1.0e5, 100.0, 2.0e4, hint="contact stiffness")
-        damping = gui.add_slider("c_c (N s/m)", 0.0, 500.0, 1.0, 50.0, hint="contact damping along the normal")
-    controls = ContactControls(enabled, radius, stiffness, damping)
-    for handle in (enabled, radius, stiffness, damping):
-        handle.on_update(lambda _: post("contact", None))
-    return controls
+        return add_controls(gui, ContactParams, post, "contact")
 
 
-def read_contact(c: ContactControls) -> ContactParams:
-    """ContactParams from the controls; ParameterError (naming the key) if out of range."""
-    return ContactParams(bool(c.enabled.value), float(c.radius.value), float(c.stiffness.value), float(c.damping.value))
+def read_contact(controls: ContactControls, current: ContactParams) -> ContactParams:
+    """``current`` with the folder's values; ParameterError (naming the key) if out of range."""
+    return keys.with_gui_values(current, values(controls))
 
 
-def write_contact(c: ContactControls, params: ContactParams) -> None:
-    """Show ``params`` (widening a slider's range when a preset is beyond it)."""
-    c.enabled.value = params.enabled
-    for handle, value in ((c.radius, params.radius), (c.stiffness, params.stiffness), (c.damping, params.damping)):
-        handle.min, handle.max = min(handle.min, value), max(handle.max, value)
-        handle.value = value
+def write_contact(controls: ContactControls, params: ContactParams) -> None:
+    show(controls, params)
 
 
 def contact_status(params: ContactParams, f_contact, peak: float) -> str:

@@ -161,7 +161,7 @@ class Session:
             gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases], self.motion_mode)
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
             whole_arm_panel.show_note(self.gui.whole_arm, self.case.robot, self.case.params.whole_arm)
-            write_contact(self.gui.contact, self.case.contact)
+            write_contact(self.gui.contact, self.case.table("contact"))
         self._update_readout()
 
     def _apply_values(self) -> None:
@@ -185,7 +185,7 @@ class Session:
     def _apply_contact(self) -> None:
         """The Contact folder's values into the simulation (between steps), or a notice and the old ones."""
         try:
-            self.sim.contact = read_contact(self.gui.contact)
+            self.sim.contact = read_contact(self.gui.contact, self.sim.contact)
         except ParameterError as err:
             self.view.notify("Contact not applied", f"{err}. The previous values stay in force.")
             with self._quiet():
