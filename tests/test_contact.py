@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-from vbic_demo.physics.contact import ContactLoad, contact_force, substeps_for
+from vbic_demo.physics.contact import ContactLoad, contact_force, lightest_task_inertia, substeps_for
 from vbic_demo.physics.plant import JointState, plant_step
 from vbic_demo.physics.robot import Robot
 from vbic_demo.run.simulation import Simulation
@@ -112,7 +112,8 @@ def _bounce_energy(robot, damping, stiffness=K_C):
     touched, sub = False, 1
     for _ in range(200):
         x, jac = robot.tip_jacobian(state.q)
-        sub = max(sub, substeps_for(cp, jac, np.linalg.inv(robot.mass_matrix(state.q)), 0.001))
+        mass = lightest_task_inertia(jac, np.linalg.inv(robot.mass_matrix(state.q)))  # τ = 0: the arm alone
+        sub = max(sub, substeps_for(cp, mass, 0.001))
         load = ContactLoad(robot, ball, 0.0, cp)
         state = plant_step(robot, state, np.zeros(robot.nq), 0.001, sub, load=load)
         touched |= load.peak > 0.0
@@ -124,7 +125,7 @@ def _bounce_energy(robot, damping, stiffness=K_C):
 
 @pytest.mark.parametrize("stiffness", [K_C, 1.0e6])
 def test_plant_conserves_energy_through_an_undamped_bounce(planar4, stiffness):
-    """Substeps to ω h ≤ 0.1 keep a stiff bounce's energy to 0.5 % (1e6 N/m: several substeps)."""
+    """Substeps to ω h ≤ 0.01 keep a stiff bounce's energy to 0.5 % (1e6 N/m: tens of substeps)."""
     before, after, substeps = _bounce_energy(planar4, 0.0, stiffness)
     assert after == pytest.approx(before, rel=5e-3)
     assert substeps >= (4 if stiffness > 1e5 else 1)
@@ -160,24 +161,33 @@ def _closed_loop_bounce(robot, damping):
     return energies[on[0] - 1], energies[end + 1]
 
 
-def test_closed_loop_bounce_dissipates_with_damping_and_keeps_energy_without(planar4):
-    """The sampled force feedback (F_ext held over 1 ms) adds no energy at 2e4 N/m: without contact
-    damping the bounce keeps its energy to 1 %; with 50 N s/m it loses some (no gain over a bounce)."""
-    before, after = _closed_loop_bounce(planar4, 0.0)
-    assert after == pytest.approx(before, rel=1e-2)
-    before, after = _closed_loop_bounce(planar4, C_C)
-    assert after < 0.9 * before
+@pytest.mark.parametrize("damping, gains", [(0.0, True), (5.0, True), (20.0, False), (C_C, False)])
+def test_sampled_force_feedback_needs_contact_damping(planar4, damping, gains):
+    """F_ext is sampled and held for dt, so on average it lags F_c by dt/2: a negative damping
+    k_c dt/2 = 10 N s/m on the end-point eq. 9 makes as light as M_e. Undamped, a bounce gains
+    about exp(2πζ) − 1 = 25 % (ζ = (k_c dt/2) / (2√(k_c M_e))); c_c = 5 N s/m (half of k_c dt/2)
+    still gains; c_c = 20 N s/m (twice) and the preset's 50 N s/m dissipate: no gain over a bounce."""
+    before, after = _closed_loop_bounce(planar4, damping)
+    if gains:
+        assert after > before
+    else:
+        assert after < 0.95 * before
+    if damping == 0.0:
+        zeta = (K_C * 0.001 / 2) / (2 * math.sqrt(K_C * 1.0))
+        assert after / before == pytest.approx(math.exp(2 * math.pi * zeta), rel=0.1)
 
 
 # ----- the contact preset -----
 
 
-def _eq9_impact(seconds=2.5, h=1e-5):
+def _eq9_impact(sampled: bool, seconds=2.5, h=1e-5):
     """Eq. 9 along x integrated on its own (M_e ẍ + B_e ẋ + K_e x = F_c, X_d = X(0)) against the preset's
-    ball: from 0.5 m ahead to X(0) and back at 0.5 m/s. Returns peak F_c, contact time (s), peak |x|."""
+    ball: from 0.5 m ahead to X(0) and back at 0.5 m/s; ``sampled``: ẍ evaluated every 1 ms and held
+    (F_ext sampled, as the controller sees it). Returns peak F_c, contact time (s), peak |x|."""
     me, be, ke = 1.0, 20.0, 100.0
-    x = v = 0.0
+    x = v = a = 0.0
     peak_f, contact_t, peak_x = 0.0, 0.0, 0.0
+    per_sample = round(0.001 / h)
     for i in range(int(seconds / h)):
         s = (0.5 * i * h) % 1.0
         xo, vo = (0.5 - s, -0.5) if s < 0.5 else (s - 0.5, 0.5)
@@ -186,7 +196,9 @@ def _eq9_impact(seconds=2.5, h=1e-5):
         if depth > 0.0:
             spring = K_C * depth
             f = spring + min(spring, max(-spring, C_C * (v - vo)))  # δ̇ = ẋ − ẋ_o, pushing −x
-        v += (-f - be * v - ke * x) / me * h
+        if not sampled or i % per_sample == 0:
+            a = (-f - be * v - ke * x) / me
+        v += a * h
         x += v * h
         peak_f, contact_t, peak_x = max(peak_f, f), contact_t + h * (f > 0.0), max(peak_x, abs(x))
     return peak_f, contact_t, peak_x
@@ -200,13 +212,16 @@ def _story(result):
 
 
 def test_contact_preset_plain_impedance_is_eq9_on_contact(simulate):
-    """Plain impedance: the arm's bump matches eq. 9 with F_ext = F_c integrated on its own."""
+    """Plain impedance: the arm's bump is eq. 9 with F_ext = F_c sampled at 1 ms, integrated on its
+    own; and within a few % of continuous eq. 9 (the sampling's k_c dt/2 makes the bump a little harder)."""
     peak_f, contact_t, peak_x = _story(simulate("contact", case=0))
-    ref_f, ref_t, ref_x = _eq9_impact()
+    ref_f, ref_t, ref_x = _eq9_impact(sampled=True)
     assert ref_f > 50.0  # about v √(k_c M_e) = 71 N: an impact
-    assert peak_f == pytest.approx(ref_f, rel=0.03)
+    assert peak_f == pytest.approx(ref_f, rel=0.025)
     assert contact_t == pytest.approx(ref_t, abs=0.003)
     assert peak_x == pytest.approx(ref_x, rel=0.02)
+    continuous_f, _, continuous_x = _eq9_impact(sampled=False)
+    assert peak_f == pytest.approx(continuous_f, rel=0.06) and peak_x == pytest.approx(continuous_x, rel=0.02)
 
 
 @pytest.mark.parametrize("case", [1, 2])

@@ -16,12 +16,17 @@ The arm feels it through Jᵀ F_c in eq. 1 (``ContactLoad``, evaluated at every
 plant substep); the controller reads F_ext = F_c at the sample instant (an
 ideal force sensor), so eq. 9 with F_ext is the paper's impedance on contact.
 
-Substeps: at a 1 ms control period a stiff contact on a light arm is a fast
-spring (ω = √(k_c/λ_min(Λ)), ≈ 130 rad/s for 2e4 N/m on planar4). Near or in
-contact the plant takes h_sub = dt/n with ω h_sub ≤ 0.1 (and c_c h_sub/λ_min ≤ 0.1), so the
-semi-implicit Euler integration keeps the contact energy to a fraction of a
-percent (tests/test_contact.py measures it); far from contact it takes the
-usual steps, so a run with contact off costs what it did.
+Substeps. The controller samples F_ext every dt and holds its torque; the arm in between is a
+continuous body on a stiff spring. Plant and controller stepping together (one substep) would
+hold the contact force too, and that lockstep hides the sampled loop's physics: the held force
+lags F_c by dt/2 on average, a negative damping of k_c dt/2 (10 N s/m at 2e4 N/m and 1 ms) on the
+end-point that eq. 9 makes as light as M_e. So near contact the plant takes n substeps with
+ω h_sub ≤ 0.01, ω = √(k_c/m), m the lighter of M_e and the arm's own λ_min(Λ): 15 substeps at
+2e4 N/m with M_e = 1 kg, where the bounce's energy has converged to about 1 % (the substep count
+halved or doubled moves it by ~1 %). Measured (tests/test_contact.py): an undamped bounce gains
+energy (+19 % at 2e4 N/m; exp(2πζ) = +25 % with ζ = (k_c dt/2)/(2√(k_c M_e))), c_c = 5 N s/m
+still gains, c_c = 20 N s/m loses: dissipative once c_c > k_c dt/2. Far from contact the plant
+takes its usual steps, so a run with contact off costs what it did.
 """
 
 from __future__ import annotations
@@ -36,8 +41,8 @@ from ..scenario.contact import ContactParams
 from ..scenario.objects import Motion
 from .robot import Robot
 
-OMEGA_H_MAX = 0.1  # ω h per substep near contact
-SUBSTEPS_MAX = 64  # at most this many plant substeps per control period
+OMEGA_H_MAX = 0.01  # ω h_sub per plant substep near contact
+SUBSTEPS_MAX = 100  # at most this many plant substeps per control period
 
 
 class ContactForce(NamedTuple):
@@ -69,12 +74,19 @@ def near(x: Vec2, xdot: Vec2, x_obj: Vec2, xdot_obj: Vec2, params: ContactParams
     return gap <= 2.0 * speed * dt + 1e-4
 
 
-def substeps_for(params: ContactParams, jac: np.ndarray, m_inv: np.ndarray, dt: float) -> int:
-    """n with ω h_sub ≤ 0.1 and c_c h_sub / m ≤ 0.1, h_sub = dt/n, for the arm's lightest task inertia m = λ_min(Λ)."""
-    inv_lam = np.dot(jac, np.dot(m_inv, jac.T))  # Λ⁻¹ = J M⁻¹ Jᵀ; its largest eigenvalue is 1/λ_min(Λ)
+def lightest_task_inertia(jac: np.ndarray, m_inv: np.ndarray) -> float:
+    """λ_min(Λ), kg: 1 / the largest eigenvalue of Λ⁻¹ = J M⁻¹ Jᵀ (the arm's lightest direction)."""
+    inv_lam = np.dot(jac, np.dot(m_inv, jac.T))
     p, q, s = float(inv_lam[0, 0]), 0.5 * float(inv_lam[0, 1] + inv_lam[1, 0]), float(inv_lam[1, 1])
-    inv_m = 0.5 * (p + s) + math.hypot(0.5 * (p - s), q)
-    rate = max(math.sqrt(params.stiffness * inv_m), params.damping * inv_m)  # 1/s
+    return 1.0 / (0.5 * (p + s) + math.hypot(0.5 * (p - s), q))
+
+
+def substeps_for(params: ContactParams, mass: float, dt: float) -> int:
+    """n with ω h_sub ≤ OMEGA_H_MAX and c_c h_sub / m ≤ OMEGA_H_MAX, h_sub = dt/n, ω = √(k_c/m).
+
+    mass: m, the lightest inertia the contact meets, kg (min of M_e and λ_min(Λ): see above).
+    """
+    rate = max(math.sqrt(params.stiffness / mass), params.damping / mass)  # 1/s
     return min(SUBSTEPS_MAX, max(1, math.ceil(rate * dt / OMEGA_H_MAX - 1e-9)))
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..exceptions import DivergenceError, SingularInertiaError
 from ..mat2 import ZERO2, Vec2, diag
-from ..physics.contact import ContactLoad, contact_force, near, substeps_for
+from ..physics.contact import ContactLoad, contact_force, lightest_task_inertia, near, substeps_for
 from ..physics.controller import control_torque
 from ..physics.ideal import TaskState, ideal_step
 from ..physics.plant import JointState, plant_step
@@ -163,7 +163,10 @@ class Simulation:
         if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
             self._touching = False
             return f_ext, None, self.substeps
-        substeps = max(self.substeps, substeps_for(cp, dyn.jac, dyn.m_inv, self.dt))
+        a, b, c, d = self.params.me  # λ_min of M_e's symmetric part: eq. 9 makes the end-point that light
+        me_min = 0.5 * (a + d) - math.hypot(0.5 * (a - d), 0.5 * (b + c))
+        mass = min(lightest_task_inertia(dyn.jac, dyn.m_inv), me_min)
+        substeps = max(self.substeps, substeps_for(cp, mass, self.dt))
         return f_ext, ContactLoad(self.robot, self.motion, self.t, cp), substeps
 
     def _track_peak(self, peak: float) -> None:
