@@ -39,6 +39,7 @@ class Snapshot(NamedTuple):
     last:      the last step's sample (None before the first step or after a divergence)
     playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
     error, error_count: the last divergence or failure, and how many there were
+    contact_peak: the largest |F_c| of the current or last touch, N (over plant substeps)
     """
 
     epoch: int
@@ -54,6 +55,7 @@ class Snapshot(NamedTuple):
     rtf: float
     error: str | None
     error_count: int
+    contact_peak: float = 0.0
 
 
 class LivePhysics:
@@ -152,6 +154,7 @@ class LivePhysics:
             p.rtf,
             self.error,
             self.error_count,
+            sim.contact_peak,
         )
 
 

@@ -20,7 +20,8 @@ from ..scenario.objects import DraggedObject
 from .live_physics import Snapshot
 from .worker import worker_main
 
-MIRRORED = ("t", "steps", "joints")  # the worker's state, copied into the session's Simulation per snapshot
+# the worker's state, copied into the session's Simulation per snapshot
+MIRRORED = ("t", "steps", "joints", "contact_peak")
 
 
 class Link:
