@@ -1,7 +1,7 @@
 """The *Contact* folder (issue 10), made from ``[contact]``'s declared keys, and its read-out line.
 
 The controls come from ``ContactParams``' key declarations (``table_controls.add_controls``):
-enable, radius, stiffness, damping. Callbacks only post ``("contact", None)``; the session
+enable, radius, stiffness, damping. Callbacks only post ``ValuesEdited("contact")``; the session
 reads them back (``read_contact``: ``ContactParams`` refuses what is out of range, naming the
 key) and swaps the result into the simulation between steps.
 """
@@ -16,6 +16,7 @@ import viser
 
 from ..scenario import keys
 from ..scenario.contact import ContactParams
+from .events import ValuesEdited
 from .table_controls import add_controls, show, values
 
 Post = Callable[[str, object], None]
@@ -28,7 +29,7 @@ def build_contact_folder(gui: viser.GuiApi, post: Post) -> ContactControls:
             "A real body on the LED: a penalty contact F_c with the end-effector, felt by the arm "
             "through Jᵀ F_c and measured as F_ext of eq. 9 (an ideal force sensor)."
         )
-        return add_controls(gui, ContactParams, post, "contact")
+        return add_controls(gui, ContactParams, post, lambda _: ValuesEdited("contact"))
 
 
 def read_contact(controls: ContactControls, current: ContactParams) -> ContactParams:
