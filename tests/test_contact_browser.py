@@ -24,6 +24,7 @@ if not os.environ.get("CI") and not os.path.exists(CHROMIUM):
 from PIL import Image  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
+from vbic_demo.web import events as ev  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
 
 ARGS = [
@@ -104,15 +105,15 @@ def test_browser_contact_bump_shows_body_force_and_peak(tmp_path):
                 x, y = session.sim.x0_world
                 camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
                 session.gui.speed.value = 0.1  # as the speed slider would: a bump lasts ~1 s of wall time
-                session.post("motion", "path")  # the preset's own motion: in at 0.5 m/s, 5 cm past touch
+                session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s, 5 cm past touch
                 _wait(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
-                session.post("play")  # pause: the ball near, not touching
+                session.post(ev.PlayPressed())  # pause: the ball near, not touching
                 _wait(lambda: not session.pacing.playing, 10, "the pause")
                 time.sleep(1.0)
                 apart = page.screenshot(path=str(tmp_path / "contact_apart.png"), clip=box, timeout=120_000)
-                session.post("play")
+                session.post(ev.PlayPressed())
                 _wait(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
-                session.post("play")  # pause during the bump
+                session.post(ev.PlayPressed())  # pause during the bump
                 _wait(lambda: not session.pacing.playing, 10, "the pause")
                 assert session.last_sample.f_contact != (0.0, 0.0), "paused while pushing"
                 peak = session.sim.contact_peak
