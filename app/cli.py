@@ -1,4 +1,4 @@
-"""``vbic-demo`` command line: serve (the default, no command word), run, presets, bench.
+"""``vbic-demo`` command line: serve (the default, no command word), run, figure, presets, bench.
 
 One argparse parser; each command is one ``Command`` entry (its flags and its handler), so a new
 command is a function plus an entry, and a new flag one line in its command's ``flags``.
@@ -223,6 +223,35 @@ def bench_flags(p: argparse.ArgumentParser) -> None:
     )
 
 
+# --- figure ------------------------------------------------------------------------------------
+
+
+def figure_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("preset", metavar="PRESET", help="a name from 'vbic-demo presets' or a .toml path")
+    p.add_argument("--out", metavar="FILE.png", required=True, help="the PNG, replaced whole at the end")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], help="as for 'run' (repeatable)")
+    p.add_argument("--no-analytic", action="store_true", help="leave out eq. 14's analytic curves")
+
+
+def command_figure(args: argparse.Namespace) -> int:
+    from .run.atomic_file import atomic_output
+    from .run.figure import render_png
+    from .run.figure_data import run_figure
+    from .scenario import preset
+
+    if not args.out.lower().endswith(".png"):
+        raise UsageError(f"--out: '{args.out[:60]}' is not a .png file name")
+    loaded = preset.load(args.preset, parse_overrides(args.set))
+    try:
+        with _sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
+            run = run_figure(loaded)
+            out.write(render_png(run, analytic=not args.no_analytic))
+    except OutputError as err:
+        raise UsageError(f"--out: {err}") from None
+    print(f"{args.out}: {len(run.labels)} case(s), {len(run.panels)} panel(s)")
+    return 0
+
+
 def command_bench(args: argparse.Namespace) -> int:
     if args.sessions:
         from .web.bench_sessions import bench_sessions
@@ -241,6 +270,7 @@ COMMANDS = (
         command_serve,
     ),
     Command("run", "simulate a preset headless and write its CSV", run_flags, command_run),
+    Command("figure", "reproduce a preset's figure as a PNG in the paper's layout", figure_flags, command_figure),
     Command("presets", "list the presets with their titles", lambda p: None, command_presets),
     Command("bench", "physics / server benchmark", bench_flags, command_bench),
 )

@@ -137,6 +137,8 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
 def test_a_drag_beyond_the_floor_is_refused_naming_the_limit(server):
     async def scenario():
         tab, session = await tab_and_session(server)
+        await tab.set_control("Motion", "drag")  # (fig4 opens oscillating)
+        await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag" and hasattr(session, "dragged"))
         before = session.dragged.target
         await tab.drag("/led_gizmo", 1e6, 0.0)
         await tab.read_for(0.5)

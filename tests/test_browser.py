@@ -30,8 +30,9 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 from viser import transforms as tf  # noqa: E402
 
+from vbic_demo.web import events as ev  # noqa: E402
 from vbic_demo.web.events import ValuesEdited  # noqa: E402
-from vbic_demo.web.scene import SPHERE_IN_RGB  # noqa: E402
+from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
 
 VIEWPORT = {"width": 1400, "height": 900}
@@ -136,6 +137,11 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     sim = session.sim
     # read the state from the loop's last StepSample (immutable, swapped in whole): calling the
     # robot's kinematics from this thread would share its pinocchio data with the loop thread
+    # fig4 opens with its LED oscillating: park it (drag mode) at its start, 0.75 m ahead, and restart
+    session.post(ev.MotionEdited("drag"))
+    session.post(ev.ResetPressed())
+    _wait(lambda: session.motion_mode == "drag" and session.sim.t < 1.0, SLOW_S, "the restart in drag mode")
+    sim = session.sim
     first = _wait(lambda: session.last_sample, SLOW_S, "the simulation to step")
     x0 = np.array(sim.x0_world)
     (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
@@ -201,7 +207,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, SLOW_S, "K_o = 100 N/m to be applied")
 
     # drag with the mouse: press on the gizmo's x arrow (0.15 m along +x from the LED), move left 0.6 m
-    grab = led_px + (0.15 * px_per_m, 0.0)
+    grab = led_px + (0.6 * GIZMO_SCALE * px_per_m, 0.0)
     page.mouse.move(*grab)
     page.mouse.down()
     page.mouse.move(grab[0] - DRAG_M * px_per_m, grab[1], steps=6)

@@ -21,6 +21,7 @@ if not os.environ.get("CI") and not chromium_available():
 import numpy as np  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
+from vbic_demo.web import events as ev  # noqa: E402
 from vbic_demo.web.events import PlayPressed, ResetPressed  # noqa: E402
 from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns  # noqa: E402
 from vbic_demo.web.server import DemoServer  # noqa: E402
@@ -120,6 +121,113 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     _poll(newest_shown, what)
     if playing:
         session.post(PlayPressed())
+
+
+def _texts(page) -> str:
+    return page.evaluate("() => document.body.innerText")
+
+
+def _preset(session, prefix: str) -> None:
+    session.gui.preset.value = next(t for t in session.titles if t.startswith(prefix))
+    wait_for(lambda: session.preset_file.base.title.startswith(prefix), 20, f"preset {prefix}")
+    time.sleep(0.5)  # (the loop is still writing the preset's values into the panel)
+
+
+def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_path):
+    """Fig. 4 opens oscillating on K_o = 100 N/m: the arm gives way (static balance K_e dX = K_o dX_o,
+    so dX < 0 while the LED is inside) within a few seconds; the try-this line and scene key show."""
+    g = session.gui
+    assert session.case.label == "K_o = 100 N/m" and session.motion_mode == "oscillate"
+    x0 = session.sim.x0_world[0]
+    wait_for(
+        lambda: session.last_sample and session.last_sample.inside and session.last_sample.x_ee_world[0] < x0 - 0.01,
+        10,
+        "the end-point to give way (10 mm) while the LED is inside",
+    )
+    assert session.scene.spring.visible or not session.last_sample.inside  # the spring-damper dX_o, drawn inside
+    wait_for(lambda: "Try this:" in _texts(page) and "Scene key" in _texts(page), 30, "the try-this line and key")
+    # presets in figure order, Fig. 5 opens on phi = 0
+    figures = [n for n in session.names if n in ("fig4", "fig5", "fig6", "fig9", "fig10")]
+    assert figures == ["fig4", "fig5", "fig6", "fig9", "fig10"] and list(g.preset.options) == session.titles
+    _preset(session, "Fig. 5:")
+    assert session.case.label == "phi = 0 deg" and g.phi_deg.value == 0.0
+    # typing a value equal to a case shows that case; another value says "edited"
+    _preset(session, "Fig. 4")
+    ko = g.pairs["ko"][0]
+    for value, shown in ((50.0, "K_o = 50 N/m"), (55.0, "(edited"), (100.0, "K_o = 100 N/m")):
+        ko.value = value
+        wait_for(lambda shown=shown: g.case.value.startswith(shown), 10, f"the case shown for K_o = {value}")
+    for size in ((1600, 1000), (1280, 720)):
+        page.set_viewport_size({"width": size[0], "height": size[1]})
+        time.sleep(1.0)
+        page.screenshot(path=str(tmp_path / f"opening_{size[0]}x{size[1]}.png"), timeout=120_000)
+    page.set_viewport_size({"width": 1600, "height": 1000})
+
+
+def test_paused_clock_readout_and_camera_lock(page, app, session):
+    g = session.gui
+    _preset(session, "Fig. 9:")  # the LED sits inside the sphere from t = 0
+    wait_for(lambda: "Static dX for the object held here: (" in g.readout.content, 10, "the static dX read-out")
+    session.post(ev.FloorClicked((session.sim.x0_world[0] + 1.0, session.sim.x0_world[1] - 1.0)))  # far outside
+    wait_for(lambda: "none (the object is outside" in g.readout.content, 10, "the static dX to clear")
+    session.post(PlayPressed())
+    wait_for(lambda: not session.pacing.playing, 5, "the pause")
+    t = session.sim.t
+    session.post(ev.SingleStepPressed())
+    wait_for(lambda: session.sim.t > t, 5, "the single step")
+    clock = f"t = {session.sim.t:.3f} s"
+    wait_for(lambda: clock in _texts(page), 30, f"'{clock}' in the status")
+    session.post(PlayPressed())
+    # the locked camera returns to top-down after an orbit; with Orbit ticked it stays
+    client = app.server.get_clients()[next(iter(app.sessions))]
+    look = np.array(client.camera.look_at)
+    client.camera.position = (look[0] + 1.0, look[1], 0.5)
+    wait_for(
+        lambda: (
+            -(np.array(client.camera.look_at) - client.camera.position)[2]
+            / np.linalg.norm(np.array(client.camera.look_at) - client.camera.position)
+            > 0.99
+        ),
+        20,
+        "the camera back to top-down",
+    )
+    g.orbit.value = True
+    time.sleep(0.5)
+    client.camera.position = (look[0] + 1.0, look[1], 0.5)
+    time.sleep(2.0)
+    assert client.camera.position[2] < 0.6  # left where the user put it
+    g.orbit.value = False
+
+
+def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
+    _preset(session, "Fig. 9:")
+    page.evaluate(CLOSE_TOASTS_JS)
+    wait_for(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
+    page.get_by_role("button", name="Reproduce figure").click(timeout=60_000)
+    wait_for(lambda: session._figure_job is not None, 20, "the run to start")
+    assert session.gui.reproduce.disabled  # one run per tab: the button is off while it runs
+    session.post(ev.ReproducePressed())  # a click that still got through is refused
+    wait_for(lambda: session.figure is not None, 120, "the figure")
+    titles = lambda: [c["title"] for c in page.evaluate(CHARTS_JS)]  # noqa: E731
+    wait_for(
+        lambda: any("(a) dy(t)" in t for t in titles()) and any("(b) e_y(t)" in t for t in titles()),
+        30,
+        "Fig. 9 (a) and (b) in the panel",
+    )
+    with page.expect_download(timeout=60_000) as download:
+        page.get_by_role("button", name="Download CSV").click(timeout=60_000)  # one click
+    path = tmp_path / download.value.suggested_filename
+    download.value.save_as(path)
+    assert path.name == "fig9.csv" and path.read_text().startswith("case,t,x,y,")
+    with page.expect_download(timeout=60_000) as download:
+        page.get_by_role("button", name="Download PNG").click(timeout=60_000)
+    png = tmp_path / download.value.suggested_filename
+    download.value.save_as(png)
+    assert png.name == "fig9.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    page.screenshot(path=str(tmp_path / "figure.png"), full_page=True, timeout=120_000)
+    _preset(session, "Fig. 4")  # the figure belongs to Fig. 9: gone
+    wait_for(lambda: not any("(a) dy(t)" in t for t in titles()), 30, "the Fig. 9 figure to clear")
+    assert session.figure is None and session.gui.download.disabled
 
 
 def test_live_plots_keep_the_present(page, session):

@@ -173,19 +173,19 @@ def test_no_command_word_means_serve():
 
 
 def test_a_new_command_is_one_entry(monkeypatch, capsys):
-    # What `vbic-demo figure PRESET --out FILE.png` will need: a flags function, a handler, one entry.
+    # What a command such as `vbic-demo figure PRESET --out FILE.png` needs: a flags function, a handler, one entry.
     def flags(p):
         p.add_argument("preset")
         p.add_argument("--out", required=True)
 
     def run(args):
-        print(f"figure of {args.preset} to {args.out}")
+        print(f"example of {args.preset} to {args.out}")
         return 0
 
-    monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (cli.Command("figure", "the paper's figure", flags, run),))
-    assert main(["figure", "fig4", "--out", "f.png"]) == 0
-    assert capsys.readouterr().out == "figure of fig4 to f.png\n"
-    assert main(["figure", "fig4"]) == 2
+    monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (cli.Command("example", "an example", flags, run),))
+    assert main(["example", "fig4", "--out", "f.png"]) == 0
+    assert capsys.readouterr().out == "example of fig4 to f.png\n"
+    assert main(["example", "fig4"]) == 2
     assert "--out" in capsys.readouterr().err
 
 

@@ -50,10 +50,12 @@ def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement
     figure, alive = asyncio.run(scenario())
     assert figure is not None and alive
     assert POOL.pids() and os.getpid() not in POOL.pids()
-    assert figure.axis == "y" and len(figure.curves) == 3
-    for curve in figure.curves:
-        assert curve[-1] == pytest.approx(400.0 * (0.2 - 0.3) / (400.0 + 400.0), abs=1e-3)
-    assert np.all(np.isfinite(figure.t))
+    panel = figure.panels[0]  # (a) dy(t), mm
+    cases = [line for line in panel.lines if line.role == "case"]
+    assert panel.kind == "time" and panel.y_label.startswith("dy") and len(cases) == 3
+    for line in cases:
+        assert line.y[-1] == pytest.approx(1e3 * 400.0 * (0.2 - 0.3) / (400.0 + 400.0), abs=1.0)
+        assert np.all(np.isfinite(line.y))
 
 
 def test_the_physics_workers_end_with_their_server():

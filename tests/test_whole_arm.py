@@ -305,12 +305,12 @@ def _value(v) -> str:
 
 
 def test_whole_arm_reproduce_figure_shows_clearance_and_deviation(story):
-    from vbic_demo.web.reproduce import _whole_arm_figure
+    from vbic_demo.run.figure_data import figure_from_runs
 
-    run = _whole_arm_figure(preset.load("whole-arm"), story)
-    curves = dict(zip(run.labels, run.curves))
-    assert "clearance" in run.y_label and len(curves) == 6
-    assert curves["clearance: off"].min() < 0.005
-    assert curves["clearance: nullspace"].min() > curves["clearance: off"].min() + 0.05
-    assert curves["|X - X_d|: nullspace"].max() < 0.001 < 0.003 < curves["|X - X_d|: sum"].max()
+    run = figure_from_runs(preset.load("whole-arm"), story)  # the preset's [[panel]]s: clearance, deviation
+    clearance, deviation = ({line.label: line.y / 1e3 for line in p.lines if line.role == "case"} for p in run.panels)
+    assert [p.kind for p in run.panels] == ["clearance", "deviation"] and len(clearance) == len(deviation) == 3
+    assert clearance["off"].min() < 0.005
+    assert clearance["nullspace"].min() > clearance["off"].min() + 0.05
+    assert deviation["nullspace"].max() < 0.001 < 0.003 < deviation["sum"].max()
     assert b"clearance" in run.csv_bytes.splitlines()[0]

@@ -20,7 +20,10 @@ from ..exceptions import ParameterError, PresetError
 from ..mat2 import FrozenArrays
 from . import toml_file
 from .contact import ContactParams
+from .figure_layout import DEFAULT as DEFAULT_PANELS
+from .figure_layout import PanelSpec, read_panels
 from .motions import MOTIONS
+from .opening import Opening, read_opening
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .registry import Section
 from .resources import default_posture, preset_names, presets_dir, robot_names
@@ -70,6 +73,8 @@ class PresetFile:
     source: str
     base: Preset
     cases: tuple[Preset, ...]
+    panels: tuple[PanelSpec, ...] = DEFAULT_PANELS  # the reproduced figure's layout ([[panel]])
+    opening: Opening = Opening()  # the case the app shows first, the "try this" line ([app])
 
 
 def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFile:
@@ -101,6 +106,8 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
     sweep = raw.pop("sweep", [])
     if not isinstance(sweep, list) or not all(isinstance(e, dict) for e in sweep):
         raise PresetError(source, "sweep", "expected [[sweep]] tables")
+    panels = read_panels(raw.pop("panel", None), source)  # file-level: how the figure and app show it
+    app = raw.pop("app", None)
     title = Path(source).stem
     base = parse(raw, source, default_title=title)
     cases = []
@@ -117,7 +124,8 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
         cases.append(parse(case_raw, f"{source} sweep[{i}]", label, default_title=title))
     cases = tuple(cases) or (base,)
     _check_budget(cases, source)
-    return PresetFile(name or source, source, base, cases)
+    opening = read_opening(app, source, [c.label for c in cases])
+    return PresetFile(name or source, source, base, cases, panels, opening)
 
 
 def _check_budget(cases: tuple[Preset, ...], source: str) -> None:

@@ -7,6 +7,7 @@ keeps them beside ``app/``.
 
 from __future__ import annotations
 
+import re
 from functools import cache
 from pathlib import Path
 
@@ -37,7 +38,13 @@ def robot_names() -> list[str]:
 
 
 def preset_names() -> list[str]:
-    return sorted(p.stem for p in presets_dir().glob("*.toml"))
+    """Preset names, the paper's figures first in figure order (fig4, fig5, fig5_exact, ..., fig10), then the rest."""
+    return sorted((p.stem for p in presets_dir().glob("*.toml")), key=_natural)
+
+
+def _natural(name: str) -> tuple:
+    parts = tuple(int(part) if part.isdigit() else part for part in re.split(r"(\d+)", name))
+    return (not name.startswith("fig"), parts)
 
 
 def robot(name: str) -> robot_file.RobotFile:

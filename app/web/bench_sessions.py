@@ -249,7 +249,7 @@ def _reproduce_under_load(server: DemoServer, conn, timeout: float = 180.0) -> N
     shown = _rtfs(sims0, _sim_times(server), wall)
     rtfs = list(_worker_rtfs(server, 0.5).values())  # the worker's last 2-s window, at the figure's end
     print(
-        f"reproduce under load: {done[0].preset_file.name} ({len(done[0].figure.curves)} cases) in {wall:.1f} s "
+        f"reproduce under load: {done[0].preset_file.name} ({len(done[0].figure.labels)} cases) in {wall:.1f} s "
         f"in the pool process; meanwhile {len(rtfs)} sessions rtf min {min(rtfs):.3f} "
         f"median {statistics.median(rtfs):.3f} (as shown: min {min(shown):.3f}) (target >= 0.98); {_load()}"
     )

@@ -89,12 +89,25 @@ class ViewReset:
 
 @dataclass(frozen=True)
 class ReproducePressed:
-    """Reproduce figure."""
+    """Reproduce figure (``mine``: with the sliders as one more case)."""
+
+    mine: bool = False
+
+
+@dataclass(frozen=True)
+class FigureStyleEdited:
+    """The figure's *Show eq. 14* box."""
+
+
+@dataclass(frozen=True)
+class CameraMoved:
+    client: Any  # the viser ClientHandle whose camera moved (the top-down lock)
 
 
 @dataclass(frozen=True)
 class DownloadPressed:
     client: Any  # the viser ClientHandle to send the CSV to
+    what: str = "csv"  # "csv" | "png" (the shown figure's)
 
 
 Event = Union[  # noqa: UP007 (get_args needs the Union object)
@@ -112,6 +125,8 @@ Event = Union[  # noqa: UP007 (get_args needs the Union object)
     ViewReset,
     ReproducePressed,
     DownloadPressed,
+    FigureStyleEdited,
+    CameraMoved,
 ]
 EVENT_TYPES: tuple[type, ...] = get_args(Event)
 Post = Callable[[Event], None]

@@ -23,7 +23,32 @@ from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDER
 from .events import Post
 from .motion_modes import DRAG
 from .plots import LivePlots
+from .reproduce import EMPTY_TITLE, MAX_PANELS
 from .table_controls import RegistryPanel, set_value
+
+SCENE_KEY = "  \n".join(
+    (
+        "**Scene key** (grid: 0.1 m cells)",
+        "black dot: end-point X · green disc: X_d, where the end-point rests",
+        "red: the LED (object); its thin see-through arrows are its drag handle, not the world axes",
+        "blue disc: the virtual sphere of radius r, orange while the LED is inside",
+        "green zigzag: the virtual spring-damper dX_o, from the sphere's surface (r a) to the LED",
+        "magenta arrow: the virtual force F_o (1 cm per N) · trails: end-point (black), LED (red), last 3 s",
+        "after *Reproduce* on Figs. 5, 10: the cases' end-point paths, one colour each",
+    )
+)
+
+
+@dataclass
+class FigureHandles:
+    """The reproduced figure's part of the panel (see reproduce.py)."""
+
+    try_this: viser.GuiMarkdownHandle
+    reproduce_mine: viser.GuiButtonHandle
+    caption: viser.GuiMarkdownHandle
+    plots: list[viser.GuiUplotHandle]
+    analytic: viser.GuiCheckboxHandle
+    download_png: viser.GuiButtonHandle
 
 
 @dataclass
@@ -33,7 +58,7 @@ class GuiHandles:
     case: viser.GuiDropdownHandle
     reproduce: viser.GuiButtonHandle
     progress: viser.GuiProgressBarHandle
-    figure_plot: viser.GuiUplotHandle
+    figure: FigureHandles
     download: viser.GuiButtonHandle
     motion: RegistryPanel  # "drag" or an entry of MOTIONS, with each motion's controls
     sensor: RegistryPanel  # an entry of SENSORS, with its controls
@@ -50,6 +75,7 @@ class GuiHandles:
     reset: viser.GuiButtonHandle
     speed: viser.GuiSliderHandle
     reset_view: viser.GuiButtonHandle
+    orbit: viser.GuiCheckboxHandle
     status: viser.GuiMarkdownHandle
     readout: viser.GuiMarkdownHandle
     plots: LivePlots
@@ -85,19 +111,37 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         preset = gui.add_dropdown("Preset", preset_titles, initial_value=title or preset_titles[0])
         description = gui.add_markdown("")
         case = gui.add_dropdown("Sweep case", ["-"])
+        try_this = gui.add_markdown("")
         reproduce = gui.add_button(
             "Reproduce figure", icon=viser.Icon.PLAYER_PLAY, hint="Run every sweep case headless and overlay the curves"
         )
+        reproduce_mine = gui.add_button(
+            "Reproduce with my settings",
+            icon=viser.Icon.USER,
+            hint="The preset's cases plus one more: the sliders as they are now",
+        )
         progress = gui.add_progress_bar(0.0, visible=False)
-        figure_plot = gui.add_uplot(
-            (np.zeros(2), np.zeros(2)),
-            ({"label": "t (s)"}, {"label": "-"}),
-            title="Figure (run 'Reproduce figure')",
-            aspect=1.6,
-            scales={"x": {"time": False}},
-            visible=False,
+        caption = gui.add_markdown("")
+        plots = [
+            gui.add_uplot(
+                (np.zeros(2), np.zeros(2)),
+                ({"label": "t (s)"}, {"label": "-"}),
+                title=EMPTY_TITLE,
+                aspect=1.6,
+                scales={"x": {"time": False, "range": (0.0, 1.0)}},
+                visible=False,
+            )
+            for _ in range(MAX_PANELS)
+        ]
+        analytic = gui.add_checkbox(
+            "Show eq. 14 (dashed)", True, hint="eq. 14's analytic step response, where it applies"
         )
         download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
+        download_png = gui.add_button("Download PNG", icon=viser.Icon.PHOTO, disabled=True)
+    figure = FigureHandles(try_this, reproduce_mine, caption, plots, analytic, download_png)
+    reproduce_mine.on_click(lambda _: post(ev.ReproducePressed(mine=True)))
+    analytic.on_update(lambda _: post(ev.FigureStyleEdited()))
+    download_png.on_click(lambda e: post(ev.DownloadPressed(e.client, "png")))
     preset.on_update(lambda e: post(ev.PresetChosen(e.target.value)))
     case.on_update(lambda e: post(ev.CaseChosen(e.target.value)))
     reproduce.on_click(lambda _: post(ev.ReproducePressed()))
@@ -110,6 +154,9 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         reset = gui.add_button("Reset to preset", icon=viser.Icon.REFRESH)
         speed = gui.add_slider("Speed (x real time)", 0.1, 2.0, 0.1, 1.0)
         reset_view = gui.add_button("Reset view", icon=viser.Icon.CAMERA)
+        orbit = gui.add_checkbox("Orbit (free camera)", False, hint="Unticked, the camera stays top-down (pan, zoom)")
+        gui.add_markdown(SCENE_KEY)
+    orbit.on_update(lambda e: post(ev.ViewReset(e.client)) if not e.target.value else None)
     play.on_click(lambda _: post(ev.PlayPressed()))
     single_step.on_click(lambda _: post(ev.SingleStepPressed()))
     reset.on_click(lambda _: post(ev.ResetPressed()))
@@ -177,7 +224,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         case,
         reproduce,
         progress,
-        figure_plot,
+        figure,
         download,
         motion,
         sensor,
@@ -194,6 +241,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         reset,
         speed,
         reset_view,
+        orbit,
         status,
         readout,
         plots,
@@ -204,10 +252,14 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     )
 
 
-def show_preset(h: GuiHandles, title: str, case: Preset, case_labels: list[str], motion_mode: str) -> None:
-    """The preset's title, description, sweep cases and object motion (sliders: ``write_values``)."""
+def show_preset(
+    h: GuiHandles, title: str, case: Preset, case_labels: list[str], motion_mode: str, try_this: str = ""
+) -> None:
+    """The preset's title, description, "try this" line, sweep cases and object motion (sliders: ``write_values``)."""
     h.preset.value = title
     h.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
+    h.figure.try_this.content = f"**Try this:** {try_this}" if try_this else ""
+    h.figure.try_this.visible = bool(try_this)
     h.case.options = case_labels
     h.case.value = case.label
     h.case.visible = len(case_labels) > 1
@@ -228,6 +280,13 @@ def mark_edited(h: GuiHandles, case_labels: list[str]) -> None:
         h.case.options = [*case_labels, EDITED]
         h.case.value = EDITED
         h.case.visible = True
+
+
+def show_case(h: GuiHandles, case_labels: list[str], label: str) -> None:
+    """The case dropdown on ``label`` (the sliders equal that case), without the "(edited...)" entry."""
+    if list(h.case.options) != case_labels:
+        h.case.options = case_labels
+    h.case.value = label
 
 
 def read_values(h: GuiHandles) -> dict:

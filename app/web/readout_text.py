@@ -11,16 +11,25 @@ from ..scenario.params import ControlParams
 
 
 def analysis_markdown(
-    params: ControlParams, dt: float, depth: float, obj_from_xd: np.ndarray, x_r: np.ndarray | None = None
+    params: ControlParams,
+    dt: float,
+    depth: float,
+    obj_from_xd: np.ndarray,
+    x_r: np.ndarray | None = None,
+    held_inside: bool = True,
 ) -> str:
-    """Totals M, B, K, ζ, ω_n per axis (eq. 14, at ``depth`` in adaptive mode), static dX, warnings;
+    """Totals M, B, K, ζ, ω_n per axis (eq. 14, at ``depth`` in adaptive mode), warnings, the static dX
+    for the object held where it is (only while it is inside the sphere: outside there is none);
     with the exact eq. 8, the effective inertia M_e + M_o Q at the object's X_r = X_o − X."""
     info = readout(params, dt, depth)
     rows = ["| axis | M kg | B N s/m | K N/m | ζ | ω_n rad/s |", "|---|---|---|---|---|---|"]
     for name, a in (("x", info.x), ("y", info.y)):
         rows.append(f"| {name} | {a.M:.3g} | {a.B:.3g} | {a.K:.3g} | {a.zeta:.3g} | {a.omega_n:.3g} |")
-    static = static_displacement(params, obj_from_xd)
-    rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
+    if held_inside:
+        static = static_displacement(params, obj_from_xd)
+        rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
+    else:
+        rows.append("\nStatic dX for the object held here: none (the object is outside the sphere)")
     rows += _readings(params, depth, x_r)
     rows += [f"\n⚠ {w}" for w in info.warnings]
     return "\n".join(rows)
@@ -57,8 +66,9 @@ def status_markdown(
     server_notice: str | None = None,
 ) -> str:
     state = f"playing at {speed:.1f}x" if playing else "paused"
+    clock = f"{t:6.2f}" if playing else f"{t:.3f}"  # to the ms when paused (a single step is 1-3 ms)
     lines = [
-        f"t = {t:6.2f} s · {state} · RTF {rtf:.2f}",
+        f"t = {clock} s · {state} · RTF {rtf:.2f}",
         "object **inside** the sphere" if inside else "object outside the sphere",
     ]
     if near_singular:

@@ -1,123 +1,88 @@
-"""'Reproduce figure': run a preset's sweep cases off the live loop, overlay one curve per case.
+"""'Reproduce figure' in the app: the figure's panels in uPlot, its paths on the scene's floor.
 
-``run_figure`` is pure apart from its progress callback: it returns the overlay
-(common time base, the displacement along the axis the figure is about) and the
-CSV bytes; ``show_figure`` puts it in a uPlot panel.
+``run_figure`` (what the pool process runs) is ``run/figure_data.run_figure`` plus the PNG
+(``run/figure.py``), so the app's *Download PNG* is the same picture as ``vbic-demo figure``.
+``show_figure`` fills the panel's uPlot handles from a ``FigureRun``: time panels one line per
+case, the moving object on a right-hand axis, eq. 14's curves dashed and thinner (when
+``analytic``); x–y panels are drawn on the floor instead (``scene.show_paths``) and listed with
+their colours in ``legend_markdown``.
 """
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import replace
 
 import numpy as np
 import viser
 
-from ..physics.robot import Robot
-from ..run.analysis import predicted_step
-from ..run.runner import RunResult, run_case, write_csv
+from ..run.figure import render_png
+from ..run.figure_data import OBJECT_COLOUR, PALETTE, FigureRun, PanelData
+from ..run.figure_data import run_figure as compute_figure
 from ..scenario.preset import PresetFile
 
-
-@dataclass(frozen=True)
-class FigureRun:
-    """One curve per sweep case: ``curves[i]`` is the displacement X − X(0) along ``axis``, m.
-
-    predictions: (case index, eq. 14's analytic step response) for the cases where it applies.
-    """
-
-    title: str
-    labels: tuple[str, ...]
-    t: np.ndarray
-    axis: str
-    curves: tuple[np.ndarray, ...]
-    object_curve: np.ndarray | None  # None for a fixed object (it would only squash the scale)
-    csv_bytes: bytes
-    predictions: tuple[tuple[int, np.ndarray], ...] = ()
-    y_label: str = ""  # what the curves are, when not the displacement along ``axis``
+MAX_PANELS = 4  # uPlot handles kept for a figure's time panels
+SWATCHES = ("blue", "orange", "green", "red", "purple", "brown", "pink")  # PALETTE's colours, for the caption
+EMPTY_TITLE = "Figure (run 'Reproduce figure')"
 
 
 def run_figure(presets: PresetFile, progress: Callable[[float], None]) -> FigureRun:
-    results: list[RunResult] = []
-    robot = None
-    n = len(presets.cases)
-    for i, case in enumerate(presets.cases):
-        robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
-        results.append(run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n)))
-    progress(1.0)
-    if any(case.params.whole_arm.enabled for case in presets.cases):
-        return _whole_arm_figure(presets, results)
-    axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
-    t = results[0].column("t")
-    curves = tuple(np.interp(t, r.column("t"), r.column(axis) - r.column(axis)[0]) for r in results)
-    obj = None
-    if presets.base.obj.motion != "step":
-        obj = results[0].column(axis + "o") - results[0].column(axis)[0]
-    buffer = io.StringIO()
-    write_csv(buffer, results)
-    return FigureRun(
-        presets.base.title,
-        tuple(r.label for r in results),
-        t,
-        axis,
-        curves,
-        obj,
-        buffer.getvalue().encode(),
-        _predictions(presets, t, axis),
-    )
+    """The figure with its PNG (runs in the pool process)."""
+    run = compute_figure(presets, progress)
+    return replace(run, png_bytes=render_png(run))
 
 
-def _whole_arm_figure(presets: PresetFile, results: list[RunResult]) -> FigureRun:
-    """The link spheres' story: each case's clearance LED ↔ links and its end-point deviation |X − X_d|."""
-    t = results[0].column("t")
-    clearance = [np.interp(t, r.column("t"), r.column("clearance")) for r in results]
-    deviation = []
-    for r, case in zip(results, presets.cases):
-        x_d = np.array([r.column("x")[0], r.column("y")[0]]) + case.params.endpoint.x_desired_offset
-        deviation.append(np.interp(t, r.column("t"), np.hypot(r.column("x") - x_d[0], r.column("y") - x_d[1])))
-    buffer = io.StringIO()
-    write_csv(buffer, results)
-    labels = tuple(f"clearance: {r.label}" for r in results) + tuple(f"|X - X_d|: {r.label}" for r in results)
-    return FigureRun(
-        presets.base.title,
-        labels,
-        t,
-        "clearance",
-        tuple(clearance + deviation),
-        None,
-        buffer.getvalue().encode(),
-        y_label="clearance LED-links and end-point deviation |X - X_d|, m",
-    )
+def _series(panel: PanelData, analytic: bool) -> tuple[list[dict], list[np.ndarray]]:
+    t = next(line.x for line in panel.lines if line.role == "case")
+    series, data = [{"label": panel.x_label}], [t]
+    for line in panel.lines:
+        if line.role == "analytic" and not analytic:
+            continue
+        style = {"label": line.label, "scale": "obj" if line.right else "y"}
+        if line.role == "case":
+            style.update(stroke=PALETTE[line.case % len(PALETTE)], width=2)
+        elif line.role == "analytic":
+            style.update(stroke="#000000", width=1, dash=[4, 3])
+        else:
+            style.update(stroke=OBJECT_COLOUR, width=1, dash=[3, 3])
+        series.append(style)
+        y = line.y if len(line.x) == len(t) and np.array_equal(line.x, t) else np.interp(t, line.x, line.y)
+        data.append(np.ascontiguousarray(y, dtype=float))
+    return series, data
 
 
-def _predictions(presets: PresetFile, t: np.ndarray, axis: str) -> tuple[tuple[int, np.ndarray], ...]:
-    out = []
-    for i, case in enumerate(presets.cases):
-        if case.obj.motion == "step":
-            predicted = predicted_step(case.params, case.obj.position - case.params.endpoint.x_desired_offset, t)
-            if predicted is not None and "xy"[predicted[0]] == axis:
-                out.append((i, predicted[1] + case.params.endpoint.x_desired_offset[predicted[0]]))
-    return tuple(out)
+def show_figure(plots: list[viser.GuiUplotHandle], run: FigureRun, analytic: bool) -> None:
+    """Fill ``plots`` with the run's time panels (call inside one atomic batch); hide the rest."""
+    panels = [p for p in run.panels if not p.xy][: len(plots)]
+    for plot, panel in zip(plots, panels):
+        series, data = _series(panel, analytic)
+        right = any(s.get("scale") == "obj" for s in series)
+        t = data[0]
+        plot.series = tuple(series)
+        plot.scales = {"x": {"time": False, "range": (float(t[0]), float(t[-1]))}}  # the whole run, pinned
+        plot.axes = ({"label": panel.x_label}, {"label": panel.y_label}) + (
+            ({"scale": "obj", "side": 1, "label": panel.right_label, "grid": {"show": False}},) if right else ()
+        )
+        plot.data = tuple(data)
+        plot.title = f"{run.title}  {panel.title}"
+        plot.visible = True
+    for plot in plots[len(panels) :]:
+        plot.visible = False
 
 
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+def clear_figure(plots: list[viser.GuiUplotHandle]) -> None:
+    for plot in plots:
+        plot.visible = False
 
 
-def show_figure(plot: viser.GuiUplotHandle, run: FigureRun) -> None:
-    """One line per case, the object dashed, eq. 14's prediction dotted where it applies
-    (call inside one atomic batch: series and data change together)."""
-    series = [{"label": "t (s)"}] + [
-        {"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 2} for i, label in enumerate(run.labels)
-    ]
-    if run.object_curve is not None:
-        series.append({"label": f"{run.axis}_o", "stroke": "#888888", "width": 1, "dash": [4, 4]})
-    series += [
-        {"label": f"eq. 14: {run.labels[i]}", "stroke": PALETTE[i % len(PALETTE)], "width": 1, "dash": [2, 3]}
-        for i, _ in run.predictions
-    ]
-    plot.series = tuple(series)
-    obj = () if run.object_curve is None else (run.object_curve,)
-    plot.data = (run.t, *run.curves, *obj, *(curve for _, curve in run.predictions))
-    plot.title = f"{run.title}: {run.y_label or f'{run.axis} - {run.axis}(0), m'}"
-    plot.visible = True
+def legend_markdown(run: FigureRun | None, preset_title: str, running: bool = False) -> str:
+    """The figure's caption: whose figure it is, and the key of the paths drawn on the floor."""
+    if running:
+        return f"Reproducing **{preset_title}** ..."
+    if run is None:
+        return f"{EMPTY_TITLE}: *{preset_title}*"
+    lines = [f"**{run.title}** ({len(run.labels)} case(s))"]
+    if any(p.xy for p in run.panels):
+        key = ", ".join(f"{label} ({SWATCHES[i % len(SWATCHES)]})" for i, label in enumerate(run.labels))
+        lines.append(f"End-point paths drawn on the floor: {key}")
+    return "  \n".join(lines)

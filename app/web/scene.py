@@ -16,6 +16,7 @@ import numpy as np
 import viser
 
 from ..physics.robot import LinkPose, Robot
+from ..run.figure_data import PALETTE
 from .urdf_visuals import link_visuals
 
 SPHERE_OUT_RGB = (70, 130, 230)
@@ -25,6 +26,8 @@ FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
 # transparency sorting (far first) never hides the LED or X_d behind it
 RING_POINTS = 96
+GIZMO_SCALE = 0.15  # m: the drag handle's arrows
+SPRING_RGB = (30, 140, 60)
 FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
 
 
@@ -60,6 +63,7 @@ class SceneHandles:
     trail_obj: viser.LineSegmentsHandle
     last_inside: list[bool]
     ghost: viser.IcosphereHandle | None = None  # the measured LED (issue 9)
+    spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
 
 
 def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
@@ -111,7 +115,8 @@ def build_scene(
     desired = scene.add_cylinder(
         "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=_xyz(x_ee, 0.012)
     )
-    scene.add_label("/desired/label", "X_d", font_screen_scale=0.8, position=(0.03, 0.03, 0.0))
+    scene.add_label("/desired/label", "X_d", font_screen_scale=1.8, position=(0.03, -0.05, 0.0))
+    _scale_bar(scene, robot.reach)
     virtual = scene.add_frame("/virtual", show_axes=False, position=_xyz(x_ee))
     sphere = scene.add_icosphere(
         "/virtual/sphere",
@@ -133,9 +138,11 @@ def build_scene(
     led = scene.add_frame("/led", show_axes=False, position=_xyz(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
     scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
-    gizmo = scene.add_transform_controls(
+    gizmo = scene.add_transform_controls(  # small, thin, see-through: a handle on the LED, not world axes
         "/led_gizmo",
-        scale=0.25,
+        scale=GIZMO_SCALE,
+        line_width=1.5,
+        opacity=0.55,
         disable_rotations=True,
         active_axes=(True, True, False),
         depth_test=False,
@@ -178,12 +185,65 @@ def build_scene(
         thickness=2.0,
         thickness_units="screen",
     )
+    spring = scene.add_line_segments(
+        "/spring",
+        _segments(np.zeros((2, 2)), 0.03),
+        colors=np.array(SPRING_RGB, np.uint8),
+        thickness=3.0,
+        thickness_units="screen",
+        visible=False,
+    )
     # The LED as the controller saw it: a pale ghost, shown only when it differs from the true one.
     ghost = scene.add_icosphere("/led_seen", radius=0.03, color=(255, 200, 60), opacity=0.55, visible=False)
     scene.add_label("/led_seen/label", "measured", font_screen_scale=0.7, position=(0.03, -0.03, 0.0))
     return SceneHandles(
-        bodies, end_point, desired, virtual, sphere, ring, led, gizmo, force, trail_ee, trail_obj, [False], ghost
+        bodies,
+        end_point,
+        desired,
+        virtual,
+        sphere,
+        ring,
+        led,
+        gizmo,
+        force,
+        trail_ee,
+        trail_obj,
+        [False],
+        ghost,
+        spring,
     )
+
+
+def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
+    """A bar in metres on the floor, below the arm's base: ticks every 0.1 m, labelled."""
+    length = 0.5 if reach > 1.0 else 0.2
+    x0, y0, z = 0.0, -0.18 * reach, 0.002
+    ticks = [(x0 + k * 0.1, y0) for k in range(int(round(length / 0.1)) + 1)]
+    segments = [[(x0, y0, z), (x0 + length, y0, z)]] + [[(x, y - 0.015, z), (x, y + 0.015, z)] for x, y in ticks]
+    scene.add_line_segments(
+        "/scale_bar",
+        np.array(segments, np.float32),
+        colors=np.array((20, 20, 20), np.uint8),
+        thickness=2.5,
+        thickness_units="screen",
+    )
+    scene.add_label(
+        "/scale_bar/label", f"{length:g} m (ticks 0.1 m)", font_screen_scale=1.4, position=(x0 + length + 0.03, y0, z)
+    )
+
+
+def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -> np.ndarray:
+    """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, 2)."""
+    x_ee, x_obj = np.asarray(x_ee, float), np.asarray(x_obj, float)
+    x_r = x_obj - x_ee
+    dist = float(np.hypot(*x_r))
+    a = x_r / dist if dist > 0 else np.array([1.0, 0.0])
+    start = x_ee + r * a
+    s = np.linspace(0.0, 1.0, 2 * coils + 3)
+    side = np.zeros_like(s)
+    side[2:-2:2], side[3:-2:2] = width, -width
+    along = start + np.outer(s, x_obj - start)
+    return along + np.outer(side, (-a[1], a[0]))
 
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:
@@ -219,3 +279,30 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         handles.force.points = np.array([[start, end]], np.float32)
     handles.trail_ee.points = _segments(frame.trail_ee, 0.005)
     handles.trail_obj.points = _segments(frame.trail_obj, 0.005)
+    handles.spring.visible = frame.inside
+    if frame.inside:
+        handles.spring.points = _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)
+
+
+def _rgb(hex_colour: str) -> tuple[int, int, int]:
+    return tuple(int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
+
+
+def show_paths(scene: viser.SceneApi, old: list, paths) -> list:
+    """The reproduced figure's end-point paths on the floor, one colour per case (PALETTE);
+    removes the ``old`` ones. Returns the new handles."""
+    for handle in old:
+        handle.remove()
+    handles = []
+    for i, path in enumerate(paths):
+        colour = np.array(_rgb(PALETTE[i % len(PALETTE)]), np.uint8)
+        handles.append(
+            scene.add_line_segments(
+                f"/figure_path/{i}",
+                _segments(np.asarray(path), 0.004),
+                colors=colour,
+                thickness=3.0,
+                thickness_units="screen",
+            )
+        )
+    return handles

@@ -13,6 +13,7 @@ import queue
 import threading
 from concurrent.futures import Future
 from contextlib import contextmanager
+from dataclasses import replace
 
 import numpy as np
 import viser
@@ -40,10 +41,10 @@ from .pacing import Pacing
 from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
-from .reproduce import FigureRun, show_figure
-from .scene import SceneFrame, build_scene, draw
+from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
+from .scene import SceneFrame, build_scene, draw, show_paths
 from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
-from .view import View, aim_camera
+from .view import View, aim_camera, is_top_down
 
 PLOT_HZ = 10.0  # live plots refreshed per second (5 when the server is busy)
 FRESH_WAIT = 0.02  # s a tick waits for the worker's snapshot that follows a user's input
@@ -77,11 +78,14 @@ class Session:
         self._gates = Gates()
         self._changed = True  # something to draw since the last frame
         self._plots_stale = True  # the plots have not shown the history's last change yet
+        self._cameras: set[int] = set()  # clients whose camera moves we follow (the top-down lock)
+        self._readout_inside = False  # the object was inside when the eq. 14 read-out was last written
         self._figure_job: tuple[int, Future] | None = None  # (token, future) of a Reproduce in the pool
         self._writer: threading.Thread | None = None
         self.pacing = Pacing()
         self.history = History(int(HISTORY_SECONDS * HISTORY_HZ))
-        self.figure: FigureRun | None = None
+        self.figure: FigureRun | None = None  # the shown figure (always of the shown preset)
+        self.scene_paths: list = []  # the figure's paths on the floor
         self.last_sample: StepSample | None = None
         self.error: str | None = None
         title = titles[preset_names.index(preset_name)] if preset_name in preset_names else None
@@ -89,7 +93,8 @@ class Session:
         self.robot: Robot | None = None
         self.scene = None
         self.link_spheres: whole_arm_panel.SphereNodes | None = None
-        self._load_preset(preset_name, draggable=True)
+        self.preset_file: PresetFile | None = None
+        self._load_preset(preset_name)
 
     # ----- events (any thread) -----
     def post(self, event: ev.Event) -> None:
@@ -126,8 +131,15 @@ class Session:
         return self.scheduler.has(self) and not self._stop.is_set()
 
     # ----- preset and parameters (loop thread) -----
-    def _load_preset(self, name: str, draggable: bool = False, case_index: int = 0) -> None:
-        self.preset_file: PresetFile = preset_io.load(name)
+    def _load_preset(self, name: str, draggable: bool = False, case_index: int | None = None) -> None:
+        """Show preset ``name`` on ``case_index`` (default: the case its ``[app]`` opens on), in its own
+        object motion unless ``draggable``."""
+        previous = self.preset_file
+        self.preset_file = preset_io.load(name)
+        if previous is not None and previous.name != name:
+            self._clear_figure()
+        if case_index is None:
+            case_index = self.preset_file.opening.case_index
         self.case: Preset = self.preset_file.cases[case_index]
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
@@ -158,7 +170,16 @@ class Session:
     def _write_gui(self) -> None:
         with self._quiet():
             title = self.titles[self.names.index(self.preset_file.name)]
-            gui_mod.show_preset(self.gui, title, self.case, [c.label for c in self.preset_file.cases], self.motion_mode)
+            gui_mod.show_preset(
+                self.gui,
+                title,
+                self.case,
+                [c.label for c in self.preset_file.cases],
+                self.motion_mode,
+                self.preset_file.opening.try_this,
+            )
+            if self.figure is None:
+                self.gui.figure.caption.content = legend_markdown(None, self.preset_file.base.title)
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
             whole_arm_panel.show_note(self.gui.whole_arm, self.case.robot, self.case.params.whole_arm)
             write_contact(self.gui.contact, self.case.table("contact"))
@@ -178,8 +199,15 @@ class Session:
             self.view.notify("Parameters not applied", f"{err}. The previous values stay in force.")
             with self._quiet():
                 gui_mod.write_values(g, values_from_params(self.sim.params))
+        labels = [c.label for c in self.preset_file.cases]
+        shown = values_from_params(self.sim.params)
+        same = next((c for c in self.preset_file.cases if values_from_params(c.params) == shown), None)
         with self._quiet():
-            gui_mod.mark_edited(g, [c.label for c in self.preset_file.cases])
+            if same is None:
+                gui_mod.mark_edited(g, labels)
+            else:  # the sliders are a case again (e.g. K_o typed back to 100): say which
+                self.case = same
+                gui_mod.show_case(g, labels, same.label)
         self._update_readout()
 
     def _apply_contact(self) -> None:
@@ -218,6 +246,7 @@ class Session:
     # ----- scene -----
     def _build_scene(self) -> None:
         self.view.scene.reset()
+        self.scene_paths = []
         self.scene = build_scene(
             self.view.scene,
             self.robot,
@@ -230,8 +259,12 @@ class Session:
             self.aim(client)
 
     def aim(self, client) -> None:
-        """Top-down camera on the arm (any thread: reads only values fixed at preset load)."""
+        """Top-down camera on the arm (any thread: reads only values fixed at preset load); the camera
+        stays top-down unless *Orbit* is ticked (its moves post "camera", the loop puts it back)."""
         aim_camera(client, *self.camera_target)
+        if client.client_id not in self._cameras:
+            self._cameras.add(client.client_id)
+            client.camera.on_update(lambda _: self.post(ev.CameraMoved(client)))
 
     # ----- the loop (one tick per frame, on the scheduler's thread) -----
     def tick(self, now: float) -> None:
@@ -265,7 +298,7 @@ class Session:
             self._fresh = self.link.request(fresh=True)
 
     def _handle(self, event: ev.Event) -> None:
-        self._changed = True
+        self._changed |= not isinstance(event, ev.CameraMoved)  # (a camera move draws nothing)
         self._HANDLERS[type(event)](self, event)
 
     def _on_values(self, e: ev.ValuesEdited) -> None:
@@ -340,13 +373,27 @@ class Session:
         if e.client is not None:
             self.aim(e.client)
 
-    def _on_reproduce(self, _: ev.ReproducePressed) -> None:
-        self._start_figure()
+    def _on_reproduce(self, e: ev.ReproducePressed) -> None:
+        self._start_figure(mine=e.mine)
 
     def _on_download(self, e: ev.DownloadPressed) -> None:
+        """The shown figure's CSV or PNG, saved at once (one click: not a toast with a link)."""
         if self.figure is not None:
+            run = self.figure
+            name, data = (
+                (f"{run.preset}.png", run.png_bytes) if e.what == "png" else (f"{run.preset}.csv", run.csv_bytes)
+            )
             for client in [e.client] if e.client is not None else self.view.clients():
-                client.send_file_download(f"{self.preset_file.name}.csv", self.figure.csv_bytes)
+                client.send_file_download(name, data, save_immediately=True)
+
+    def _on_figure_style(self, _: ev.FigureStyleEdited) -> None:
+        if self.figure is not None:
+            with self.view.atomic():
+                show_figure(self.gui.figure.plots, self.figure, self.gui.figure.analytic.value)
+
+    def _on_camera(self, e: ev.CameraMoved) -> None:
+        if not self.gui.orbit.value and not is_top_down(e.client):
+            self.aim(e.client)  # locked: a tilt (or a browser's own first view) goes back to the arm, top-down
 
     _HANDLERS = ev.exhaustive(
         {
@@ -364,6 +411,8 @@ class Session:
             ev.ViewReset: _on_view_reset,
             ev.ReproducePressed: _on_reproduce,
             ev.DownloadPressed: _on_download,
+            ev.FigureStyleEdited: _on_figure_style,
+            ev.CameraMoved: _on_camera,
         }
     )
 
@@ -459,8 +508,11 @@ class Session:
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
                 self._update_status(scene_frame)
-            if problem is None and scene_frame.inside and gates.due("readout", now, READOUT_PERIOD):
+            entered_or_left = scene_frame.inside != self._readout_inside
+            due = scene_frame.inside and gates.due("readout", now, READOUT_PERIOD)
+            if problem is None and (entered_or_left or due):
                 self._update_readout()
+                self._readout_inside = scene_frame.inside
 
     def _withhold(self, problem: str) -> None:
         """A frame that is not finite is never drawn: pause, say what, until Reset (or new values)."""
@@ -491,21 +543,28 @@ class Session:
         obj = np.array(self._object_position())
         x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
         depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
+        inside = self.last_sample is not None and self.last_sample.inside
         self.gui.readout.content = analysis_markdown(
-            sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world), obj - x_ee
+            sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world), obj - x_ee, held_inside=inside
         )
 
     # ----- reproduce figure (in the process pool) -----
-    def _start_figure(self) -> None:
-        """One figure per session at a time, run in the pool process (see figure_pool)."""
+    def _start_figure(self, mine: bool = False) -> None:
+        """One figure per session at a time, run in the pool process (see figure_pool); ``mine`` adds
+        the sliders as they are now as one more case (the preset's object, the current parameters)."""
         if self._figure_job is not None:
             self.view.notify("Reproduce figure", "already running for this tab", color="yellow")
             return
-        self._figure_job = POOL.submit(self.preset_file)
+        presets = self.preset_file
+        if mine:
+            own = replace(self.case, params=self.sim.params, label="my settings")
+            presets = replace(presets, cases=(*presets.cases, own))
+        self._figure_job = POOL.submit(presets)
         g = self.gui
-        g.reproduce.disabled = True
+        g.reproduce.disabled = g.figure.reproduce_mine.disabled = True
         g.progress.value = 0.0
         g.progress.visible = True
+        g.figure.caption.content = legend_markdown(None, presets.base.title, running=True)
 
     def _poll_figure(self) -> None:
         """Progress of this session's figure; show it when done (called every tick)."""
@@ -518,10 +577,12 @@ class Session:
             return
         self._figure_job = None
         POOL.forget(token)
-        g.reproduce.disabled = False
+        g.reproduce.disabled = g.figure.reproduce_mine.disabled = False
         g.progress.visible = False
         try:
-            self._show_figure(future.result())
+            run = future.result()
+            if run.preset == self.preset_file.name:  # (a figure of a preset left meanwhile is dropped)
+                self._show_figure(run)
         except VbicError as err:
             self.view.notify("Reproduce figure failed", str(err))
         except Exception as err:  # the pool process died, or a bug in the figure: say so, keep serving
@@ -536,6 +597,25 @@ class Session:
 
     def _show_figure(self, run: FigureRun) -> None:
         self.figure = run
+        g = self.gui.figure
         with self.view.atomic():
-            show_figure(self.gui.figure_plot, run)
-            self.gui.download.disabled = False
+            show_figure(g.plots, run, g.analytic.value)
+            g.caption.content = legend_markdown(run, run.title)
+            g.analytic.visible = run.has_analytic
+            self.gui.download.disabled = g.download_png.disabled = False
+            self.scene_paths = show_paths(self.view.scene, self.scene_paths, run.paths if _has_path(run) else ())
+
+    def _clear_figure(self) -> None:
+        """The figure belongs to its preset: gone (and any run for it cancelled) when the preset changes."""
+        self._cancel_figure()
+        self.figure = None
+        g = self.gui
+        g.reproduce.disabled = g.figure.reproduce_mine.disabled = False
+        g.progress.visible = False
+        clear_figure(g.figure.plots)
+        g.download.disabled = g.figure.download_png.disabled = True
+        self.scene_paths = show_paths(self.view.scene, self.scene_paths, ())
+
+
+def _has_path(run: FigureRun) -> bool:
+    return any(p.xy for p in run.panels)

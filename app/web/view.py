@@ -6,6 +6,7 @@ from collections.abc import Callable
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
 
+import numpy as np
 import viser
 
 
@@ -36,3 +37,14 @@ def aim_camera(client: viser.ClientHandle, center: tuple[float, float], height: 
     client.camera.up_direction = (0.0, 0.0, 1.0)
     client.camera.position = (center[0], center[1] - 0.02 * height, height)
     client.camera.look_at = (center[0], center[1], 0.0)
+
+
+TOP_DOWN_MIN = 0.995  # |cos| of the view direction to -z beyond which the camera counts as top-down
+
+
+def is_top_down(client: viser.ClientHandle) -> bool:
+    """The camera looks (nearly) straight down at the floor."""
+    cam = client.camera
+    view = np.asarray(cam.look_at, float) - np.asarray(cam.position, float)
+    distance = float(np.linalg.norm(view))
+    return bool(np.all(np.isfinite(view))) and distance > 0.0 and -view[2] / distance >= TOP_DOWN_MIN

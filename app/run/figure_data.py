@@ -1,0 +1,228 @@
+"""A preset's figure as numbers: every sweep case simulated, then each ``[[panel]]`` of its layout.
+
+``run_figure`` is a pure function of the preset (apart from its progress callback) returning a
+frozen ``FigureRun``: the panels as lines (what to draw, in display units), the end-point's path
+per case (for the scene's floor) and the CSV bytes of the runs (``vbic-demo run`` format). The
+app's uPlot panels and the PNG export (``figure.py``) only draw a ``FigureRun``. Each panel kind
+of ``scenario/figure_layout.LAYOUTS`` has one function in ``PANEL_DATA`` here.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..physics.robot import Robot
+from ..scenario.figure_layout import LAYOUTS, QUANTITY_LABELS, PanelSpec
+from ..scenario.preset import PresetFile
+from .analysis import predicted_step
+from .runner import RunResult, run_case, write_csv
+
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+OBJECT_COLOUR = "#555555"
+PATH_POINTS = 400  # points per case kept for the floor drawing
+
+
+@dataclass(frozen=True)
+class Line:
+    """One curve: ``role`` "case" (solid, ``case``'s colour), "analytic" (eq. 14: dashed, thinner,
+    the case's colour), "object" (grey, dashed) or "marker" (a point, the fixed object);
+    ``right``: on the panel's right-hand axis."""
+
+    label: str
+    x: np.ndarray
+    y: np.ndarray
+    role: str
+    case: int = -1
+    right: bool = False
+
+
+@dataclass(frozen=True)
+class PanelData:
+    kind: str
+    title: str
+    x_label: str
+    y_label: str
+    lines: tuple[Line, ...]
+    xy: bool = False  # an x–y plot (equal scales) rather than over t
+    right_label: str = ""
+
+
+@dataclass(frozen=True)
+class FigureRun:
+    """The figure of preset ``preset``: ``panels`` in the layout's order, one case per ``labels`` entry.
+
+    paths[i]: the end-point's (N, 2) world path in case i (floor drawing); csv_bytes: every case's run.
+    """
+
+    preset: str
+    title: str
+    labels: tuple[str, ...]
+    panels: tuple[PanelData, ...]
+    paths: tuple[np.ndarray, ...]
+    csv_bytes: bytes
+    png_bytes: bytes = b""  # filled in by whoever renders it (the app's pool, figure.render_png)
+
+    @property
+    def has_analytic(self) -> bool:
+        return any(line.role == "analytic" for p in self.panels for line in p.lines)
+
+
+def run_figure(presets: PresetFile, progress: Callable[[float], None] = lambda f: None) -> FigureRun:
+    """Simulate every case of ``presets`` and lay out its panels (DivergenceError if a case blows up)."""
+    results: list[RunResult] = []
+    robot = None
+    n = len(presets.cases)
+    single = n == 1
+    for i, case in enumerate(presets.cases):
+        robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
+        result = run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n))
+        results.append(replace(result, label="end-point") if single and case.label == case.title else result)
+    progress(1.0)
+    return figure_from_runs(presets, results)
+
+
+def figure_from_runs(presets: PresetFile, results: list[RunResult]) -> FigureRun:
+    """The layout of ``presets`` applied to its cases' runs (one per case, in order)."""
+    letters = len(presets.panels) > 1
+    panels = tuple(
+        _titled(PANEL_DATA[spec.kind](presets, results, spec), spec, f"({chr(97 + k)}) " if letters else "")
+        for k, spec in enumerate(presets.panels)
+    )
+    buffer = io.StringIO()
+    write_csv(buffer, results)
+    paths = tuple(_decimate(np.column_stack([r.column("x"), r.column("y")])) for r in results)
+    return FigureRun(
+        presets.name, presets.base.title, tuple(r.label for r in results), panels, paths, buffer.getvalue().encode()
+    )
+
+
+def _titled(panel: PanelData, spec: PanelSpec, prefix: str) -> PanelData:
+    title = spec.get("title") or panel.title
+    return PanelData(panel.kind, prefix + title, panel.x_label, panel.y_label, panel.lines, panel.xy, panel.right_label)
+
+
+def _decimate(points: np.ndarray) -> np.ndarray:
+    step = max(1, len(points) // PATH_POINTS)
+    return np.ascontiguousarray(points[::step])
+
+
+def _axis(spec: PanelSpec, results: list[RunResult]) -> str:
+    axis = spec.get("axis")
+    if axis == "auto":
+        axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
+    return axis
+
+
+def _x_d(presets: PresetFile, i: int, r: RunResult) -> np.ndarray:
+    """X_d of case i: X(0) (the run's first row) + the preset's offset, m."""
+    return np.array([r.column("x")[0], r.column("y")[0]]) + presets.cases[i].params.endpoint.x_desired_offset
+
+
+def _object_moves(presets: PresetFile) -> bool:
+    return presets.base.obj.motion != "step"
+
+
+def _time(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    """dX along the axis in mm per case; the moving object (m) on the right; eq. 14 dashed."""
+    axis = _axis(spec, results)
+    a = "xy".index(axis)
+    lines = []
+    for i, r in enumerate(results):
+        x_d = _x_d(presets, i, r)
+        t = r.column("t")
+        lines.append(Line(r.label, t, 1e3 * (r.column(axis) - x_d[a]), "case", i))
+    if _object_moves(presets):
+        r = results[0]
+        lines.append(
+            Line(
+                f"object {axis}_o - {axis}_d (m)",
+                r.column("t"),
+                r.column(axis + "o") - _x_d(presets, 0, r)[a],
+                "object",
+                right=True,
+            )
+        )
+    if spec.get("analytic"):
+        for i, (case, r) in enumerate(zip(presets.cases, results)):
+            predicted = _analytic(case, r, a)
+            if predicted is not None:
+                lines.append(Line(f"eq. 14: {r.label}", r.column("t"), predicted, "analytic", i))
+    right = f"object {axis}_o - {axis}_d (m)" if _object_moves(presets) else ""
+    return PanelData(
+        "time", f"d{axis}(t)", "t (s)", LAYOUTS["time"].y_label.format(axis=axis), tuple(lines), right_label=right
+    )
+
+
+def _analytic(case, r: RunResult, a: int) -> np.ndarray | None:
+    """Eq. 14's step response dX_a(t) in mm, for a fixed object where it applies (else None)."""
+    if case.obj.motion != "step" or case.sensor != type(case.sensor)():
+        return None
+    offset = case.params.endpoint.x_desired_offset
+    predicted = predicted_step(case.params, case.obj.position - offset, r.column("t"))
+    if predicted is None or predicted[0] != a:
+        return None
+    return 1e3 * predicted[1]
+
+
+def _error(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    axis = _axis(spec, results)
+    lines = tuple(
+        Line(r.label, r.column("t"), 1e3 * (r.column(axis) - r.column(axis + "v")), "case", i)
+        for i, r in enumerate(results)
+    )
+    return PanelData(
+        "error", f"e_{axis}(t) = {axis} - {axis}_v", "t (s)", LAYOUTS["error"].y_label.format(axis=axis), lines
+    )
+
+
+def _path(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    """The end-point's path dX, dY in mm per case; the object's path (or place) in the same frame."""
+    lines = []
+    for i, r in enumerate(results):
+        x_d = _x_d(presets, i, r)
+        lines.append(Line(r.label, 1e3 * (r.column("x") - x_d[0]), 1e3 * (r.column("y") - x_d[1]), "case", i))
+    r = results[0]
+    x_d = _x_d(presets, 0, r)
+    xo, yo = 1e3 * (r.column("xo") - x_d[0]), 1e3 * (r.column("yo") - x_d[1])
+    if _object_moves(presets):
+        lines.append(Line("object", xo, yo, "object"))
+    else:
+        lines.append(Line("object (fixed)", xo[:1], yo[:1], "marker"))
+    return PanelData("path", "x-y path of the end-point", "dx (mm)", LAYOUTS["path"].y_label, tuple(lines), xy=True)
+
+
+def _impedance(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    q, axis = spec.get("quantity"), spec.get("axis")
+    lines = tuple(Line(r.label, r.column("t"), r.column(f"{q}_{axis}"), "case", i) for i, r in enumerate(results))
+    label = QUANTITY_LABELS[q]
+    return PanelData("impedance", f"{label.split()[0]}(t) along {axis}", "t (s)", label, lines)
+
+
+def _clearance(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    lines = tuple(Line(r.label, r.column("t"), 1e3 * r.column("clearance"), "case", i) for i, r in enumerate(results))
+    return PanelData("clearance", "clearance LED - links", "t (s)", LAYOUTS["clearance"].y_label, lines)
+
+
+def _deviation(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    lines = []
+    for i, r in enumerate(results):
+        x_d = _x_d(presets, i, r)
+        lines.append(
+            Line(r.label, r.column("t"), 1e3 * np.hypot(r.column("x") - x_d[0], r.column("y") - x_d[1]), "case", i)
+        )
+    return PanelData("deviation", "end-point deviation |X - X_d|", "t (s)", LAYOUTS["deviation"].y_label, tuple(lines))
+
+
+PANEL_DATA: dict[str, Callable[[PresetFile, list[RunResult], PanelSpec], PanelData]] = {
+    "time": _time,
+    "error": _error,
+    "path": _path,
+    "impedance": _impedance,
+    "clearance": _clearance,
+    "deviation": _deviation,
+}
+assert set(PANEL_DATA) == set(LAYOUTS), "every figure layout kind needs its PANEL_DATA function"
