@@ -70,10 +70,12 @@ def test_a_nan_past_the_boundary_is_never_published_and_reset_recovers(server):
         watch = Watch()
         async with HeadlessClient(server.port) as tab:
             tab.on_message.append(watch)
-            while not {"Reset to preset", "Single step (1 control period)"} <= set(tab.controls):
+            while not {"Reset to preset", "Single step (1 control period)", "Motion"} <= set(tab.controls):
                 await tab.read_for(0.1)
             await asyncio.to_thread(wait_for, lambda: len(server.sessions) == 1)
             session = next(iter(server.sessions.values()))
+            await tab.set_control("Motion", "drag")  # (fig4 opens oscillating: the LED must be the dragged one)
+            await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag")
             await tab.set_control("Pause", True)
             await tab.read_for(0.3)
             session.sim.drag((math.nan, 0.0))

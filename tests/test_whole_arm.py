@@ -250,6 +250,7 @@ def test_nullspace_on_an_arm_without_room_is_refused(tmp_path, monkeypatch, caps
     monkeypatch.setattr(resources, "robots_dir", lambda: robots)
     raw = tomllib.loads((presets_dir() / "whole-arm.toml").read_text())
     raw.pop("sweep")
+    raw.pop("panel", None)  # (arrays of tables: _dump writes plain tables only)
     raw.update(robot="planar2", q0=[1.0, -1.0])
     raw["whole_arm"]["points"] = ["joint2"]
     toml = tmp_path / "two.toml"
