@@ -267,3 +267,17 @@ def test_bad_contact_values_refused_by_the_params():
         ContactParams(enabled=True, radius=RHO, stiffness=-1.0, damping=C_C)
     with pytest.raises(Exception, match="contact.radius"):
         ContactParams(enabled=True, radius=0.0, stiffness=K_C, damping=C_C)
+
+
+def test_contact_figure_shows_the_bump_per_case(simulate):
+    """The preset's figure (its [[panel]]s): |F_c|(t) per case then x(t); the plain case's panel peaks at
+    eq. 9's sampled impact force, the virtual-sphere cases stay at or near zero."""
+    from vbic_demo.run.figure_data import figure_from_runs
+    from vbic_demo.scenario import preset
+
+    results = [simulate("contact", case=i) for i in range(3)]
+    run = figure_from_runs(preset.load("contact"), results)
+    assert [p.kind for p in run.panels] == ["contact", "time"]
+    force = [line.y for line in run.panels[0].lines if line.role == "case"]
+    assert len(force) == 3 and force[0].max() == pytest.approx(_eq9_impact(sampled=True)[0], rel=0.025)
+    assert max(force[1].max(), force[2].max()) <= 0.1 * force[0].max()

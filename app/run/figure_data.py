@@ -217,6 +217,11 @@ def _deviation(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -
     return PanelData("deviation", "end-point deviation |X - X_d|", "t (s)", LAYOUTS["deviation"].y_label, tuple(lines))
 
 
+def _contact(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    lines = tuple(Line(r.label, r.column("t"), r.column("f_contact"), "case", i) for i, r in enumerate(results))
+    return PanelData("contact", "contact force |F_c|", "t (s)", LAYOUTS["contact"].y_label, lines)
+
+
 PANEL_DATA: dict[str, Callable[[PresetFile, list[RunResult], PanelSpec], PanelData]] = {
     "time": _time,
     "error": _error,
@@ -224,5 +229,6 @@ PANEL_DATA: dict[str, Callable[[PresetFile, list[RunResult], PanelSpec], PanelDa
     "impedance": _impedance,
     "clearance": _clearance,
     "deviation": _deviation,
+    "contact": _contact,
 }
 assert set(PANEL_DATA) == set(LAYOUTS), "every figure layout kind needs its PANEL_DATA function"

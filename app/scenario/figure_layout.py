@@ -16,6 +16,7 @@ the figure computation ``run/figure_data.py``, the app's panel and the PNG expor
 - ``path``: the x–y path of the end-point, dX and dY in mm, equal scales; the object's path
   dashed (Figs. 5, 10). Also drawn on the scene's floor, one colour per case.
 - ``impedance``: M_o, B_o or K_o along the axis over t (Fig. 7).
+- ``contact``: |F_c|(t), N, per case (CSV ``f_contact``): the bump that the virtual sphere avoids.
 - ``clearance``: the LED's clearance to the links (CSV ``clearance``), mm; ``deviation``: |X − X_d|, mm
   (the whole-arm story: the links get out of the way while the hand holds still).
 
@@ -79,6 +80,13 @@ LAYOUTS: dict[str, LayoutKind] = {
             "the LED's clearance to the arm's links over t (the CSV's clearance, whole arm)",
         ),
         LayoutKind("deviation", {"title": _TITLE}, False, "|X - X_d| (mm)", "how far the end-point is from X_d over t"),
+        LayoutKind(
+            "contact",
+            {"title": _TITLE},
+            False,
+            "|F_c| (N)",
+            "the contact force's magnitude over t (the CSV's f_contact; 0 without [contact])",
+        ),
         LayoutKind(
             "impedance",
             {"quantity": Key("ko", ("mo", "bo", "ko")), "axis": Key("x", ("x", "y")), "title": _TITLE},
