@@ -92,3 +92,18 @@ def _running(pid: int) -> bool:
             return stat.read().split()[2] != "Z"
     except FileNotFoundError:
         return False
+
+
+def test_a_cancelled_figure_stops_in_the_pool_instead_of_running_to_the_end():
+    """A closed tab cancels its Reproduce (issue 6): a running figure stops at its next progress report,
+    so the pool process is free for the next tab's figure; it never returns a result."""
+    from vbic_demo.scenario import preset
+    from vbic_demo.web.figure_pool import FigureCancelled
+
+    long_run = preset.load("fig4", {"duration": 600.0})  # 3 cases x 600 s: minutes of CPU if not stopped
+    token, future = POOL.submit(long_run)
+    assert wait_for(lambda: POOL.progress(token) > 0.0 or future.done(), 120.0), "the figure never started"
+    POOL.cancel(token, future)
+    assert isinstance(future.exception(timeout=120.0), FigureCancelled)
+    token, short = POOL.submit(preset.load("fig9", {"duration": 0.2}))  # the pool serves the next one
+    assert short.result(timeout=120.0).panels

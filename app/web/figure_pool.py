@@ -22,12 +22,18 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from ..scenario.preset import PresetFile
 
 NICE = 10  # the pool process's niceness added to the server's (lower priority than the live tabs)
+CANCEL_SLOTS = 4096  # cancel flags shared with the pool, one per token modulo this
 _progress_queue = None  # in the pool process: where progress goes
+_cancelled = None  # in the pool process: the shared cancel flags
 
 
-def _init(progress_queue, nice: int) -> None:
-    global _progress_queue
-    _progress_queue = progress_queue
+class FigureCancelled(Exception):
+    """The tab that asked for a figure closed (or left it): the pool stops the run at its next progress report."""
+
+
+def _init(progress_queue, cancelled, nice: int) -> None:
+    global _progress_queue, _cancelled
+    _progress_queue, _cancelled = progress_queue, cancelled
     try:
         os.nice(nice)
     except OSError:
@@ -38,6 +44,8 @@ def _run(presets: PresetFile, token: int):
     from .reproduce import run_figure  # imported in the pool process
 
     def progress(fraction: float) -> None:
+        if _cancelled[token % CANCEL_SLOTS]:
+            raise FigureCancelled(f"figure {token} cancelled")
         _progress_queue.put((token, fraction))
 
     return run_figure(presets, progress)
@@ -51,6 +59,7 @@ class FigurePool:
         self._lock = threading.Lock()
         self._executor: ProcessPoolExecutor | None = None
         self._queue = None
+        self._cancelled = None
         self._progress: dict[int, float] = {}
         self._tokens = 0
 
@@ -58,8 +67,9 @@ class FigurePool:
         if self._executor is None:
             context = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
             self._queue = context.Queue()
+            self._cancelled = context.RawArray("b", CANCEL_SLOTS)
             self._executor = ProcessPoolExecutor(
-                self.workers, mp_context=context, initializer=_init, initargs=(self._queue, NICE)
+                self.workers, mp_context=context, initializer=_init, initargs=(self._queue, self._cancelled, NICE)
             )
         return self._executor
 
@@ -69,7 +79,18 @@ class FigurePool:
             self._tokens += 1
             token = self._tokens
             self._progress[token] = 0.0
-            return token, self._start().submit(_run, presets, token)
+            executor = self._start()
+            self._cancelled[token % CANCEL_SLOTS] = 0
+            return token, executor.submit(_run, presets, token)
+
+    def cancel(self, token: int, future: Future) -> None:
+        """Stop figure ``token``: a queued one never runs, a running one stops at its next progress report
+        (every 500 control steps), so a closed tab's figure does not keep the pool busy."""
+        future.cancel()
+        with self._lock:
+            if self._cancelled is not None:
+                self._cancelled[token % CANCEL_SLOTS] = 1
+            self._progress.pop(token, None)
 
     def progress(self, token: int) -> float:
         """Fraction done of figure ``token`` (0 while queued)."""

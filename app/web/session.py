@@ -590,9 +590,7 @@ class Session:
 
     def _cancel_figure(self) -> None:
         if self._figure_job is not None:
-            token, future = self._figure_job
-            future.cancel()  # a figure still queued never runs; a running one is left to finish, unread
-            POOL.forget(token)
+            POOL.cancel(*self._figure_job)  # queued: never runs; running: stops at its next progress report
             self._figure_job = None
 
     def _show_figure(self, run: FigureRun) -> None:
