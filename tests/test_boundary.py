@@ -265,3 +265,33 @@ def test_every_event_type_has_exactly_one_handler():
         events.exhaustive({t: None for t in events.EVENT_TYPES[1:]})
     with pytest.raises(TypeError, match="unknown \\['Unheard'\\]"):
         events.exhaustive({**Session._HANDLERS, Unheard: None})
+
+
+def test_an_oversized_frame_is_refused_from_its_header_and_the_server_goes_on(server):
+    """viser reads frames up to 50 MiB; a tab never sends more than MAX_FRAME_BYTES. A 20 MB frame is refused
+    by the parser from its length (close 1009, message too big) before it is read whole; a fresh tab works."""
+    import websockets
+
+    from vbic_demo.web.boundary import MAX_FRAME_BYTES
+
+    def rss_kib() -> int:
+        with open("/proc/self/status") as f:
+            return next(int(line.split()[1]) for line in f if line.startswith("VmRSS"))
+
+    async def scenario():
+        tab, _ = await tab_and_session(server)
+        before = rss_kib()
+        await tab.ws.send(b"\x80" + b"\0" * 20_000_000)
+        with pytest.raises(websockets.ConnectionClosed) as closed:
+            for _ in range(200):
+                await tab.ws.recv()
+        after = rss_kib()
+        fresh, session = await tab_and_session(server)
+        alive = session.alive
+        await fresh.__aexit__(None, None, None)
+        return closed.value.rcvd, before, after, alive
+
+    rcvd, before, after, alive = run(scenario())
+    assert rcvd is not None and rcvd.code == 1009  # websocket "message too big"
+    assert after - before < 20_000_000 // 1024 // 2  # the 20 MB were not read into the server
+    assert alive and MAX_FRAME_BYTES < 20_000_000

@@ -24,7 +24,7 @@ import msgspec
 import viser
 from viser import _messages as vm
 
-from .boundary import Refusal, check_frame
+from .boundary import MAX_FRAME_BYTES, Refusal, check_frame
 from .origin import origin_refusal
 
 POLICY_VIOLATION = 1008  # websocket close code
@@ -77,6 +77,10 @@ class ClientGate:
             self.closed_origins.append(reason)
             await ws.close(POLICY_VIOLATION, reason.encode()[:123].decode(errors="ignore"))
             return
+        # viser lets a frame be 50 MiB (its get_render); a tab's messages are under MAX_FRAME_BYTES, so the
+        # parser refuses a larger one from its length header (close 1009) instead of reading it whole.
+        if getattr(ws, "protocol", None) is not None and hasattr(ws.protocol, "max_message_size"):
+            ws.protocol.max_message_size = MAX_FRAME_BYTES
         ws.recv = self._checked_recv(ws.recv, conn.client_id)
 
     def _checked_recv(self, recv, client_id: int):
