@@ -173,3 +173,15 @@ def test_rate_slider_zero_means_every_control_step():
     assert keys.gui_values(SensorSpec())["rate"] == 0.0
     assert keys.with_gui_values(SensorSpec(rate=385.0), {"rate": 0.0}).rate is None
     assert keys.with_gui_values(SensorSpec(), {"rate": 100.0}).rate == 100.0
+
+
+def test_the_seed_has_a_gui_control_that_gives_that_seeds_noise():
+    """The Vision sensor folder's seed slider (a float in the browser) sets the whole-number seed: the noise
+    it gives is seed 7's, draw for draw."""
+    from vbic_demo.scenario import keys
+
+    at_rest = lambda t: ObjectState((0.1, -0.2), (0.0, 0.0), (0.0, 0.0))
+    from_gui = keys.with_gui_values(SensorSpec(noise=0.003), {"seed": 7.0})
+    assert "seed" in keys.controls(SensorSpec) and from_gui.seed == 7 and isinstance(from_gui.seed, int)
+    direct = positions(run(SensorSpec(noise=0.003, seed=7), 0.001, 100, at_rest)[1])
+    np.testing.assert_array_equal(positions(run(from_gui, 0.001, 100, at_rest)[1]), direct)

@@ -47,6 +47,14 @@ class Slider(_Shown):
 
 
 @dataclass(frozen=True)
+class IntSlider(Slider):
+    """A GUI slider for an ``int`` key (the slider's float is rounded to the whole number it shows)."""
+
+    def from_gui(self, value: Any) -> int:
+        return int(round(float(value)))
+
+
+@dataclass(frozen=True)
 class AngleSlider:
     """A GUI slider in degrees for a 2-vector ``direction`` key (shown as its angle from +x)."""
 

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..mat2 import Vec2
 from .estimators import DifferenceEstimator, FilterEstimator
-from .keys import Dropdown, Slider, key
+from .keys import Dropdown, IntSlider, Slider, key
 from .objects import ObjectState
 from .sensor import SENSORS, ObjectSensor, PerfectSensor, RelativeState, Seen
 
@@ -79,7 +79,7 @@ class SensorSpec:
     )
     latency: float = key("float", 0.0, lo=0.0, hi=10.0, control=Slider("latency (s)", 0.0, 0.2, 0.005))
     noise: float = key("float", 0.0, lo=0.0, hi=1.0, control=Slider("noise (m, +-)", 0.0, 0.01, 0.0005))
-    seed: int = key("int", 0, lo=0.0, hi=2.0**63)
+    seed: int = key("int", 0, lo=0.0, hi=2.0**63, control=IntSlider("noise seed", 0.0, 100.0, 1.0))
     dropout: float = key("float", 0.0, lo=0.0, hi=0.99, control=Slider("dropout (-)", 0.0, 0.9, 0.05))
     estimator: str = key("str", "true", choices=ESTIMATORS, control=Dropdown("estimator"))
     cutoff: float = key("float", 20.0, lo=0.0, hi=1e5, lo_open=True, control=Slider("cutoff (Hz)", 1.0, 100.0, 1.0))
