@@ -6,11 +6,11 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 import math
-import time
 
 import msgspec
 import numpy as np
 import pytest
+from polling import wait_for
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.boundary import check_frame, conformance
@@ -25,15 +25,6 @@ def server():
     srv = DemoServer(port=free_port(), preset="fig4")
     yield srv
     srv.close()
-
-
-def wait_for(predicate, timeout: float = 5.0) -> bool:
-    end = time.perf_counter() + timeout
-    while time.perf_counter() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return predicate()
 
 
 async def tab_and_session(srv: DemoServer):

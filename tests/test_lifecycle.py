@@ -12,6 +12,7 @@ import threading
 import time
 
 import pytest
+from polling import wait_for
 
 from vbic_demo.web import server as server_mod
 from vbic_demo.web.bench_sessions import free_port
@@ -26,15 +27,6 @@ def server():
     srv = DemoServer(port=free_port(), preset="fig4")
     yield srv
     srv.close()
-
-
-def wait_for(predicate, timeout: float) -> bool:
-    end = time.perf_counter() + timeout
-    while time.perf_counter() < end:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return predicate()
 
 
 def extra_threads(baseline: set[threading.Thread]) -> list[str]:

@@ -6,10 +6,10 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 import math
-import time
 
 import numpy as np
 import pytest
+from polling import wait_for
 
 from vbic_demo.exceptions import DivergenceError
 from vbic_demo.run import runner
@@ -43,15 +43,6 @@ class Watch:
     def __call__(self, message: dict) -> None:
         self.messages += 1
         self.bad += [f"{message['type']} {message.get('name', '')}{p}" for p in non_finite_in(message)]
-
-
-def wait_for(predicate, timeout: float = 5.0) -> bool:
-    end = time.perf_counter() + timeout
-    while time.perf_counter() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return predicate()
 
 
 @pytest.fixture

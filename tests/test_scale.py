@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+from polling import wait_for
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.figure_pool import POOL
@@ -20,15 +21,6 @@ def server():
     srv = DemoServer(port=free_port(), preset="fig9")
     yield srv
     srv.close()
-
-
-def wait_for(predicate, timeout: float) -> bool:
-    end = time.perf_counter() + timeout
-    while time.perf_counter() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return predicate()
 
 
 def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement(server):
