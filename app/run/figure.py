@@ -11,6 +11,8 @@ from __future__ import annotations
 import io
 import math
 
+import numpy as np
+
 from .figure_data import OBJECT_COLOUR, PALETTE, FigureRun, PanelData
 
 DPI = 150
@@ -26,7 +28,7 @@ def render_png(run: FigureRun, analytic: bool = True) -> bytes:
     n = len(run.panels)
     cols = 2 if n >= 4 else 1
     rows = math.ceil(n / cols)
-    size = (5.2, 5.6) if all(p.xy for p in run.panels) and n == 1 else (6.4 * cols, 3.4 * rows + 0.6)
+    size = _path_size(run.panels[0]) if n == 1 and run.panels[0].xy else (6.4 * cols, 3.4 * rows + 0.6)
     fig = Figure(figsize=size, dpi=DPI, layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False).ravel()
     for ax, panel in zip(axes, run.panels):
@@ -35,8 +37,19 @@ def render_png(run: FigureRun, analytic: bool = True) -> bytes:
         ax.set_visible(False)
     fig.suptitle(run.title, fontsize=11)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
+    # "tight": an equal-scale x–y panel is shorter than its slot; crop the blank band it leaves
+    fig.savefig(buffer, format="png", bbox_inches="tight", pad_inches=0.08)
     return buffer.getvalue()
+
+
+def _path_size(panel: PanelData, width: float = 5.2) -> tuple[float, float]:
+    """Figure size (in) for one x–y panel with equal scales: the axes box takes the data's aspect
+    (clipped to 0.2-1.7), plus room for the titles above and the labels and legend below."""
+    xs = np.concatenate([line.x for line in panel.lines])
+    ys = np.concatenate([line.y for line in panel.lines])
+    span_x, span_y = float(np.ptp(xs)), float(np.ptp(ys))
+    aspect = min(max(span_y / span_x, 0.2), 1.7) if span_x > 0 and span_y > 0 else 1.0
+    return width, (width - 0.9) * aspect + 1.3
 
 
 def _draw(ax, panel: PanelData, analytic: bool) -> None:
@@ -64,12 +77,15 @@ def _draw(ax, panel: PanelData, analytic: bool) -> None:
     if right is not None:
         right.set_ylabel(panel.right_label, color=OBJECT_COLOUR)
         right.tick_params(axis="y", colors=OBJECT_COLOUR)
+    from matplotlib.transforms import offset_copy
+
     # below the panel, so no curve is hidden under it
     ax.legend(
         handles=handles,
         fontsize=7,
         loc="upper center",
-        bbox_to_anchor=(0.5, -0.2),
+        bbox_to_anchor=(0.5, 0.0),  # a fixed 30 pt under the axes (below the x label), whatever their height
+        bbox_transform=offset_copy(ax.transAxes, fig=ax.figure, y=-30, units="points"),
         ncol=min(len(handles), 4),
         frameon=False,
     )
