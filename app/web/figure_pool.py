@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue
+import signal
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 
@@ -32,7 +33,9 @@ class FigureCancelled(Exception):
 
 
 def _init(progress_queue, cancelled, nice: int) -> None:
+    """The pool process's set-up. It ignores a terminal's Ctrl-C: the server shuts the pool down."""
     global _progress_queue, _cancelled
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _progress_queue, _cancelled = progress_queue, cancelled
     try:
         os.nice(nice)

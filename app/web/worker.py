@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import signal
 import sys
 import time
 
@@ -32,7 +33,10 @@ def worker_main(conn, inherited=()) -> None:
     """The worker process's loop (until "quit" or the viser process goes away: EOF on ``conn``).
 
     inherited: the viser process's ends of the pipes, copied into this process by fork: closed here.
+    A terminal's Ctrl-C reaches the whole process group: the worker ignores it and stops when the
+    viser process, which owns the shutdown, sends "quit" or goes away.
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     for other in inherited:
         other.close()
     robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions

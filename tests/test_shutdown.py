@@ -1,0 +1,57 @@
+"""Ctrl-C in the teacher's terminal stops the server quietly and leaves no process behind.
+
+A terminal's Ctrl-C sends SIGINT to the whole foreground process group: the viser process
+*and* its physics workers. The workers used to print a KeyboardInterrupt traceback each.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.ws_client import HeadlessClient
+
+
+async def _open_a_tab(port: int) -> None:
+    async with HeadlessClient(port) as tab:
+        await tab.read_for(1.5)
+        assert tab.positions, "the tab received no frame"
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_ctrl_c_stops_server_and_workers_without_a_traceback():
+    port = free_port()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True,  # its own process group, as a shell gives a foreground job
+    )
+    try:
+        assert "serving" in process.stdout.readline()
+        asyncio.run(_open_a_tab(port))  # a tab open, so a worker steps a session
+        os.killpg(process.pid, signal.SIGINT)  # what the terminal does on Ctrl-C
+        output, _ = process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 0, output
+    assert "Traceback" not in output and "KeyboardInterrupt" not in output, output
+    deadline = time.monotonic() + 5.0
+    while _group_alive(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _group_alive(process.pid), "a worker outlived the server"
