@@ -31,6 +31,6 @@ def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path)
     ).stdout.splitlines()
     assert Path(out[0]) == target / "vbic_demo" / "robots"
     assert Path(out[1]) == target / "vbic_demo" / "presets"
-    assert out[2] == "['kobelco3', 'planar4']"
+    assert out[2] == "['kobelco3', 'panda', 'planar4']"  # panda: its URDF from the example-robot-data package
     assert {"fig4", "fig5", "fig6", "fig9", "fig10"} <= set(eval(out[3]))
     assert not (target / "app").exists(), "the wheel must not install a top-level 'app' package"

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
+
 from ..mat2 import ZERO2, Vec2
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
 from .task_law import task_acceleration
+from .task_law_nd import task_acceleration_nd
 
 
 class TaskState(NamedTuple):
@@ -40,3 +43,21 @@ def ideal_step(
         v0, v1 = v0 + a0 * h_sub, v1 + a1 * h_sub
         x0, x1 = x0 + v0 * h_sub, x1 + v1 * h_sub
     return TaskState((x0, x1), (v0, v1))
+
+
+def ideal_step_nd(
+    state: TaskState,
+    x_desired,
+    obj: ObjectState,
+    params: ControlParams,
+    dt: float,
+    substeps: int = 1,
+    f_ext=None,
+) -> TaskState:
+    """``ideal_step`` for a task of any dimension d (``task_law_nd``; X_v, Ẋ_v tuples of d floats)."""
+    x, v = np.array(state.x, dtype=float), np.array(state.xdot, dtype=float)
+    h_sub = dt / substeps
+    for _ in range(substeps):
+        v = v + np.asarray(task_acceleration_nd(x, v, x_desired, obj, params, f_ext).xddot) * h_sub
+        x = x + v * h_sub
+    return TaskState(tuple(x.tolist()), tuple(v.tolist()))

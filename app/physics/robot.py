@@ -1,7 +1,9 @@
-"""A planar arm loaded from ``robots/<name>.urdf`` with Pinocchio.
+"""An arm loaded from ``robots/<name>.urdf`` (or a package's URDF) with Pinocchio.
 
 The URDF carries links, inertias and joint friction (``<dynamics damping>``);
-``robots/<name>.toml`` carries the tip frame and the paper's initial posture.
+``robots/<name>.toml`` carries the tip frame, the paper's initial posture, the task
+dimension d (2: the planar arms, X = (x, y); 3: the Panda, X = (x, y, z)) and the
+joints locked at 0 (``pin.buildReducedModel``: the Panda's fingers).
 Pinocchio's ABA ignores URDF damping, so friction is applied here, by the
 plant (``forward_dynamics``) and in the model the controller compensates
 (``task_dynamics``: ``h`` includes it, eq. 1 and 5).
@@ -24,11 +26,11 @@ _WORLD = pin.LOCAL_WORLD_ALIGNED
 
 
 class TaskDynamics(NamedTuple):
-    """Everything the control law needs at one state (world frame, plane x-y).
+    """Everything the control law needs at one state (world frame; d = 2: plane x-y, d = 3: space).
 
-    x_ee_world:  X, end-point position, m
+    x_ee_world:  X, end-point position, m (d floats)
     xdot_ee_world: Ẋ = J θ̇, m/s
-    jac:         J, task Jacobian ∂X/∂θ (2, n)
+    jac:         J, task Jacobian ∂X/∂θ (d, n)
     jdot_qdot:   J̇ θ̇, end-point acceleration at θ̈ = 0, m/s²
     m_inv:       M(θ)⁻¹ (n, n)
     h:           Coriolis/centrifugal + joint friction torque, N m (n,)  (eq. 1)
@@ -46,11 +48,13 @@ class TaskDynamics(NamedTuple):
 
 @dataclass(frozen=True)
 class LinkPose:
-    """Pose of one body for drawing: world position (3,) and rotation about z (rad)."""
+    """Pose of one body for drawing: world position (3,), rotation about z (rad; a planar arm's
+    whole rotation) and the full rotation as a unit quaternion (w, x, y, z) (4,)."""
 
     name: str
     position: np.ndarray
     yaw: float
+    wxyz: np.ndarray | None = None
 
 
 class Robot:
@@ -66,6 +70,11 @@ class Robot:
             self.model = pin.buildModelFromUrdf(str(self.urdf_path))
         except (ValueError, RuntimeError) as err:
             raise RobotError(f"{name}.urdf: Pinocchio cannot build it ({str(err).splitlines()[0]})") from None
+        if meta.locked:  # the reduced model: these joints held at 0
+            locked = [self.model.getJointId(joint) for joint in meta.locked]
+            self.model = pin.buildReducedModel(self.model, locked, pin.neutral(self.model))
+        self.task_dim: int = meta.task_dim
+        self.package_dirs = meta.package_dirs  # where the URDF's package:// meshes resolve
         self.data = self.model.createData()
         self.nq: int = self.model.nq
         if not self.model.existFrame(meta.tip_frame) or self.nq != len(meta.q0):
@@ -82,6 +91,9 @@ class Robot:
         self._zero = np.zeros(self.nq)
         self.reach: float = self._reach()
         self.gravity_free = self._gravity_free()
+        if self.task_dim == 3:  # the spatial task: X, Ẋ, J with z (bound once; the planar methods stay lean)
+            self.tip_position, self.tip_jacobian = self._tip_position_3d, self._tip_jacobian_3d
+            self.task_dynamics = self._task_dynamics_3d
 
     def _gravity_free(self) -> bool:
         """True when gravity does no work on the joints (every axis along gravity: g(θ) ≡ 0)."""
@@ -92,9 +104,14 @@ class Robot:
         )
 
     def _reach(self) -> float:
+        """Sum of the link lengths from the first joint to the tip (in the plane for d = 2), m."""
+        d = self.task_dim
         placements = [self.model.jointPlacements[j].translation for j in range(2, self.model.njoints)]
         tip = self.model.frames[self.tip_frame_id].placement.translation
-        return float(sum(np.linalg.norm(p[:2]) for p in placements) + np.linalg.norm(tip[:2]))
+        if self.model.frames[self.tip_frame_id].parentJoint != self.model.njoints - 1:  # a frame on an earlier joint
+            pin.framesForwardKinematics(self.model, self.data, self.q0)
+            tip = self.data.oMi[-1].actInv(self.data.oMf[self.tip_frame_id]).translation
+        return float(sum(np.linalg.norm(p[:d]) for p in placements) + np.linalg.norm(tip[:d]))
 
     def tip_position(self, q: np.ndarray) -> Vec2:
         """X(θ), m."""
@@ -120,6 +137,32 @@ class Robot:
             h = h + self.friction * v
         return TaskDynamics((x[0], x[1]), (xdot[0], xdot[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
 
+    def _tip_position_3d(self, q: np.ndarray) -> tuple[float, float, float]:
+        pin.forwardKinematics(self.model, self.data, q)
+        return tuple(pin.updateFramePlacement(self.model, self.data, self.tip_frame_id).translation.tolist())
+
+    def _task_dynamics_3d(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
+        """``task_dynamics`` for d = 3: X, Ẋ, J̇θ̇ with z, J (3, n); g(θ) as its own term (eqs. 3-5)."""
+        model, data, fid = self.model, self.data, self.tip_frame_id
+        pin.forwardKinematics(model, data, q, v, self._zero)
+        x = tuple(pin.updateFramePlacement(model, data, fid).translation.tolist())
+        xdot = tuple(pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist())
+        jdot_qdot = tuple(pin.getFrameClassicalAcceleration(model, data, fid, _WORLD).linear.tolist())
+        jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)[:3]
+        m_inv = pin.computeMinverse(model, data, q)
+        h = pin.nonLinearEffects(model, data, q, v)  # C θ̇ + g
+        g = None
+        if not self.gravity_free:
+            g = pin.computeGeneralizedGravity(model, data, q)
+            h = h - g
+        if self.has_friction:
+            h = h + self.friction * v
+        return TaskDynamics(x, xdot, jac, jdot_qdot, m_inv, h, g)
+
+    def _tip_jacobian_3d(self, q: np.ndarray) -> tuple[tuple[float, float, float], np.ndarray]:
+        jac = pin.computeFrameJacobian(self.model, self.data, q, self.tip_frame_id, _WORLD)[:3]
+        return tuple(self.data.oMf[self.tip_frame_id].translation.tolist()), jac
+
     def tip_jacobian(self, q: np.ndarray) -> tuple[Vec2, np.ndarray]:
         """X(θ), m, and the task Jacobian J (2, n) in one pass (the contact's substeps)."""
         jac = pin.computeFrameJacobian(self.model, self.data, q, self.tip_frame_id, _WORLD)[:2]
@@ -134,12 +177,14 @@ class Robot:
         return pin.crba(self.model, self.data, q).copy()
 
     def body_poses(self, q: np.ndarray) -> list[LinkPose]:
-        """World pose of every URDF link (body frame), base to tip, for drawing."""
+        """World pose of every URDF link (body frame), base to tip, for drawing (the locked fingers too)."""
         pin.framesForwardKinematics(self.model, self.data, q)
         poses = []
         for frame_id, frame in enumerate(self.model.frames):
             if frame.type == pin.FrameType.BODY:
                 placement = self.data.oMf[frame_id]
                 yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
-                poses.append(LinkPose(frame.name, placement.translation.copy(), yaw))
+                xyzw = pin.Quaternion(placement.rotation).coeffs()
+                wxyz = np.array([xyzw[3], xyzw[0], xyzw[1], xyzw[2]])
+                poses.append(LinkPose(frame.name, placement.translation.copy(), yaw, wxyz))
         return poses

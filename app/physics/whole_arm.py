@@ -134,10 +134,11 @@ def measured_links(n_links: int, points: tuple[ArmPoint, ...]) -> tuple[int, ...
 
 
 def chain_positions(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Joint origins of links 1..n and the tip, world x-y, m ((n + 1, 2))."""
+    """Joint origins of links 1..n and the tip, world x-y (x-y-z for a 3-D task), m ((n + 1, d))."""
     pin.forwardKinematics(robot.model, robot.data, q)
-    out = [robot.data.oMi[j].translation[:2] for j in link_joints(robot)]
-    out.append(pin.updateFramePlacement(robot.model, robot.data, robot.tip_frame_id).translation[:2])
+    d = robot.task_dim
+    out = [robot.data.oMi[j].translation[:d] for j in link_joints(robot)]
+    out.append(pin.updateFramePlacement(robot.model, robot.data, robot.tip_frame_id).translation[:d])
     return np.array(out)
 
 
@@ -147,7 +148,8 @@ def clearance(chain_xy: np.ndarray, links: tuple[int, ...], x_obj) -> float:
     d = chain_xy[list(links)] - a
     w = np.asarray(x_obj, dtype=float) - a
     s = np.clip(np.einsum("ij,ij->i", w, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
-    return float(np.min(np.hypot(*(w - s[:, None] * d).T)))
+    gap = w - s[:, None] * d
+    return float(np.min(np.hypot(*gap.T) if gap.shape[1] == 2 else np.linalg.norm(gap, axis=1)))
 
 
 def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, links: tuple[int, ...]) -> np.ndarray:

@@ -3,7 +3,8 @@
 Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
 then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
 0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
-``physics.whole_arm.clearance``; every run, whole_arm on or off)
+``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run (DESIGN §6)
+adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings.
 (SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -46,11 +47,23 @@ BASE_COLUMNS = (
     "inside",
 )
 EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact", "clearance")  # after q1..qn (DESIGN §6 extensions)
+# The 3-D run's columns: each task-space group gains its z sibling (DESIGN §6 names them).
+_Z_AFTER = {"y": "z", "yo": "zo", "yv": "zv", "fo_y": "fo_z", "mo_y": "mo_z", "bo_y": "bo_z", "ko_y": "ko_z"}
+_Z_AFTER["yo_meas"] = "zo_meas"
+
+
+def columns_for(dim: int, base: tuple[str, ...]) -> tuple[str, ...]:
+    """``base`` (BASE_COLUMNS or EXTRA_COLUMNS) for a task of dimension d: as it is for d = 2; for d = 3
+    every y-column followed by its z sibling."""
+    if dim == 2:
+        return base
+    return tuple(c for name in base for c in ((name, _Z_AFTER[name]) if name in _Z_AFTER else (name,)))
 
 
 @dataclass(frozen=True)
 class RunResult(FrozenArrays):
-    """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn + EXTRA_COLUMNS).
+    """One case's time series: ``data[:, i]`` is column ``columns[i]`` (BASE_COLUMNS + q1..qn + EXTRA_COLUMNS,
+    with the z columns for a 3-D robot: ``columns_for``).
 
     near_singular_steps: steps on which the damped inverse was used.
     """
@@ -73,24 +86,31 @@ def run_case(
     """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up."""
     sim = build_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
-    nq = sim.robot.nq
-    data = np.empty((n_steps + 1, len(BASE_COLUMNS) + nq + len(EXTRA_COLUMNS)))
-    q_end = len(BASE_COLUMNS) + nq
+    nq, d = sim.robot.nq, sim.robot.task_dim
+    base, extra = columns_for(d, BASE_COLUMNS), columns_for(d, EXTRA_COLUMNS)
+    data = np.empty((n_steps + 1, len(base) + nq + len(extra)))
+    g = [1 + i * d for i in range(8)]  # where each task-space group of d columns starts
+    inside, q_end = g[7], len(base) + nq
     for k in range(n_steps + 1):
         s = sim.step()
         row = data[k]
         row[0] = s.t
-        row[1:3], row[3:5], row[5:7], row[7:9] = s.x_ee_world, s.x_obj_world, s.x_ideal_world, s.f_virtual
-        row[9:11], row[11:13], row[13:15] = s.mo_diag, s.bo_diag, s.ko_diag
-        row[15] = s.inside
-        row[16:q_end] = s.q
-        row[q_end : q_end + 2] = s.x_obj_seen_world
-        row[q_end + 2] = math.hypot(*s.f_contact)
+        row[g[0] : g[1]], row[g[1] : g[2]], row[g[2] : g[3]] = s.x_ee_world, s.x_obj_world, s.x_ideal_world
+        row[g[3] : g[4]], row[g[4] : g[5]], row[g[5] : g[6]], row[g[6] : g[7]] = (
+            s.f_virtual,
+            s.mo_diag,
+            s.bo_diag,
+            s.ko_diag,
+        )
+        row[inside] = s.inside
+        row[inside + 1 : q_end] = s.q
+        row[q_end : q_end + d] = s.x_obj_seen_world
+        row[q_end + d] = math.hypot(*s.f_contact)
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
     links = measured_links(nq, check_robot(case.robot, case.params.whole_arm))
-    data[:, q_end + 3] = clearance_series(sim.robot, data[:, 16:q_end], data[:, 3:5], links)
-    columns = BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(nq)) + EXTRA_COLUMNS
+    data[:, q_end + d + 1] = clearance_series(sim.robot, data[:, inside + 1 : q_end], data[:, g[1] : g[2]], links)
+    columns = base + tuple(f"q{i + 1}" for i in range(nq)) + extra
     return RunResult(case.label, columns, data, sim.near_singular_steps)
 
 
@@ -100,10 +120,12 @@ def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: 
         with atomic_output(target) as f:
             return write_csv(f, results, every)
     results = list(results)
-    n_q = max(len(r.columns) for r in results) - len(BASE_COLUMNS) - len(EXTRA_COLUMNS)
+    dim = 3 if any("z" in r.columns for r in results) else 2
+    base, extra = columns_for(dim, BASE_COLUMNS), columns_for(dim, EXTRA_COLUMNS)
+    n_q = max(len(r.columns) for r in results) - len(base) - len(extra)
     writer = csv.writer(target)
-    writer.writerow(("case",) + BASE_COLUMNS + tuple(f"q{i + 1}" for i in range(n_q)) + EXTRA_COLUMNS)
-    inside_col = len(BASE_COLUMNS) - 1
+    writer.writerow(("case",) + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra)
+    inside_col = len(base) - 1
     rows = 0
     for case_index, result in enumerate(results):
         for row in result.data[::every]:

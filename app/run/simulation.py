@@ -15,11 +15,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..exceptions import DivergenceError, SingularInertiaError
+from ..exceptions import DivergenceError, ParameterError, SingularInertiaError
 from ..mat2 import ZERO2, Vec2, diag
 from ..physics.contact import ContactLoad, contact_force, lightest_task_inertia, near, substeps_for
 from ..physics.controller import control_torque
-from ..physics.ideal import TaskState, ideal_step
+from ..physics.controller_nd import control_torque_nd
+from ..physics.ideal import TaskState, ideal_step, ideal_step_nd
 from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
 from ..physics.whole_arm import LinkSpheres, link_spheres, locate
@@ -38,6 +39,7 @@ PLANT_DT_MAX = 0.001  # s: the plant substeps a longer control period to at most
 class StepSample(NamedTuple):
     """What one control step saw and did, at time t (before the step's integration).
 
+    Task-space vectors have d floats (the robot's ``task_dim``: 2 planar, 3 in space).
     x_ee_world, x_obj_world, x_ideal_world: X, X_o (true), X_v, m
     f_virtual: F_o, N; inside: object in the sphere; q: θ, rad (n,)
     mo_diag, bo_diag, ko_diag: diagonal of the virtual impedance in force (0 outside)
@@ -77,6 +79,13 @@ class Simulation:
         contact: ContactParams = CONTACT_OFF,
     ) -> None:
         self.robot, self.params, self.motion = robot, params, motion
+        self._no_force = ZERO2 if robot.task_dim == 2 else (0.0,) * robot.task_dim  # F_ext without contact
+        if robot.task_dim == 2:  # the planar fast path (scalars), or the general one for any d (numpy)
+            self._control, self._ideal, self._diag = control_torque, ideal_step, diag
+        else:
+            self._control, self._ideal, self._diag = control_torque_nd, ideal_step_nd, _diag_nd
+            if contact.enabled:
+                raise ParameterError("contact.enabled", f"contact is planar only (robot '{robot.name}' works in 3-D)")
         self.dt = dt
         self.substeps = max(1, math.ceil(dt / PLANT_DT_MAX - 1e-9))
         self.sensor: ObjectSensor = sensor or PerfectSensor()
@@ -93,7 +102,7 @@ class Simulation:
         """X_d = X(0) + the preset's offset, m (cached per parameter set)."""
         if self._x_d_for is not self.params:
             offset = self.params.endpoint.x_desired_offset
-            self._x_d = (self.x0_world[0] + float(offset[0]), self.x0_world[1] + float(offset[1]))
+            self._x_d = tuple(float(x) + float(o) for x, o in zip(self.x0_world, offset))
             self._x_d_for = self.params
         return self._x_d
 
@@ -101,11 +110,11 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.joints = JointState(self.q0.copy(), np.zeros(self.robot.nq))
-        self.ideal = TaskState(self.x0_world, ZERO2)
+        self.ideal = TaskState(self.x0_world, (0.0,) * self.robot.task_dim)
         self.near_singular_steps = 0
         self.contact_peak = 0.0  # largest |F_c| of the current (or last) contact, N, over substeps
         self._touching = False
-        self.f_ext = ZERO2
+        self.f_ext = self._no_force
         self.sensor.reset()
 
     def step(self) -> StepSample:
@@ -116,7 +125,7 @@ class Simulation:
         dyn = self.robot.task_dynamics(q, v)
         self._check(dyn.xdot_ee_world, v)
         obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
-        f_ext, load, substeps = ZERO2, None, self.substeps
+        f_ext, load, substeps = self._no_force, None, self.substeps
         if self.contact.enabled:
             f_ext, load, substeps = self._contact(dyn, obj_true)
         self.f_ext = f_ext
@@ -124,8 +133,8 @@ class Simulation:
             links = self._link_spheres(q, v, obj_seen) if params.whole_arm.enabled else None
             tau_links = None if links is None else links.tau
             nullspace = params.whole_arm.priority == "nullspace"
-            out = control_torque(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace)
-            ideal = ideal_step(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext)
+            out = self._control(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace)
+            ideal = self._ideal(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext)
         except SingularInertiaError as err:
             t = self.t
             self.reset()
@@ -139,9 +148,9 @@ class Simulation:
             out.task.f_virtual,
             contact.inside,
             q,
-            diag(contact.M),
-            diag(contact.B),
-            diag(contact.K),
+            self._diag(contact.M),
+            self._diag(contact.B),
+            self._diag(contact.K),
             out.near_singular,
             seen_position(obj_seen, dyn.x_ee_world),
             f_ext,
@@ -192,6 +201,8 @@ class Simulation:
         """
         ideal_xdot = self.ideal.xdot
         speed = abs(xdot_ee[0]) + abs(xdot_ee[1]) + abs(ideal_xdot[0]) + abs(ideal_xdot[1])
+        if len(xdot_ee) > 2:
+            speed += abs(xdot_ee[2]) + abs(ideal_xdot[2])
         if speed < MAX_TASK_SPEED and (self.steps & 63 or float(np.dot(v, v)) < MAX_JOINT_SPEED**2):
             return
         seen = Cause.RUNAWAY if math.isfinite(speed) and np.isfinite(v).all() else Cause.NON_FINITE
@@ -208,11 +219,7 @@ class Simulation:
         q, v = self.joints
         x, xdot = self.ideal.x, self.ideal.xdot
         f = sample.f_virtual
-        if (
-            np.isfinite(q).all()
-            and np.isfinite(v).all()
-            and math.isfinite(x[0] + x[1] + xdot[0] + xdot[1] + f[0] + f[1])
-        ):
+        if np.isfinite(q).all() and np.isfinite(v).all() and math.isfinite(sum(x) + sum(xdot) + sum(f)):
             return
         t, cause = self.t, self.diagnose(Cause.NON_FINITE)
         self.reset()
@@ -228,3 +235,8 @@ class Simulation:
         return Concern(
             seen, f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
         )
+
+
+def _diag_nd(m) -> tuple[float, ...]:
+    """The diagonal of a (d, d) array, as floats."""
+    return tuple(np.diag(m).tolist())

@@ -108,7 +108,8 @@ KINDS = ("float", "int", "bool", "str", "names", "vector", "points", "matrix")
 @dataclass(frozen=True)
 class Key:
     """How one preset key is read: ``kind`` (one of KINDS), default (REQUIRED: must be given),
-    range ``lo``..``hi`` (``lo_open``: lo itself refused), ``length`` of a vector, ``choices``
+    range ``lo``..``hi`` (``lo_open``: lo itself refused), ``length`` of a vector (and the size of a
+    matrix or point; None: the task dimension d of the table, a default padded with zeros), ``choices``
     of a string, ``nonzero`` (a vector must not be all zeros), the GUI ``control`` (None: none),
     and ``doc`` (meaning and unit)."""
 
@@ -117,7 +118,7 @@ class Key:
     lo: float = -math.inf
     hi: float = math.inf
     lo_open: bool = False
-    length: int = 2
+    length: int | None = None
     choices: tuple[str, ...] = ()
     nonzero: bool = False
     control: Control | None = None
@@ -141,15 +142,16 @@ class Key:
             return table.take_str(name, self.default, choices=self.choices)
         if self.kind == "names":
             return table.take_names(name, self.default)
-        default = self.default if self.default is REQUIRED else np.asarray(self.default, dtype=float).tolist()
+        dim = self.length or table.dim
+        default = self.default if self.default is REQUIRED else _sized(self.kind, self.default, dim)
         if self.kind == "vector":
-            value = table.take_vector(name, self.length, default)
+            value = table.take_vector(name, dim, default)
             if self.nonzero and not np.any(value):
-                table.fail(name, f"must not be {[0] * self.length}")
+                table.fail(name, f"must not be {[0] * dim}")
         elif self.kind == "points":
-            value = table.take_points(name, default)
+            value = table.take_points(name, default, dim)
         else:
-            value = table.take_matrix(name, default)
+            value = table.take_matrix(name, default, dim)
         return frozen(value)
 
 
@@ -195,6 +197,14 @@ def with_gui_values(instance: Any, values: dict[str, Any]) -> Any:
     """``instance`` with the fields that have controls set from the GUI's ``values``."""
     ctrls = controls(type(instance))
     return dataclasses.replace(instance, **{name: ctrls[name].from_gui(v) for name, v in values.items()})
+
+
+def _sized(kind: str, default: Any, dim: int) -> list:
+    """A default as a list for a d-dimensional key: a vector (or a diagonal) padded with zeros to d."""
+    value = np.asarray(default, dtype=float)
+    if kind in ("vector", "matrix") and value.ndim == 1 and len(value) < dim:
+        value = np.concatenate([value, np.zeros(dim - len(value))])
+    return value.tolist()
 
 
 def _as_array(kind: str, value: Any) -> np.ndarray:

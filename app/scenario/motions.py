@@ -1,6 +1,7 @@
 """The ``[object]`` table's motions: one registry entry each (keys, GUI controls, constructor).
 
-Positions are relative to the initial end-point X(0); ``build(x0_world)`` gives the
+Positions are relative to the initial end-point X(0), with d entries (the robot's task dimension:
+2, or 3 for a spatial arm; a vector key's default is padded with zeros); ``build(x0_world)`` gives the
 world-frame ``Motion`` of ``objects``. The GUI starts a motion a preset does not
 use from the shipped preset named in ``examples`` (Fig. 5's step, Fig. 4's
 oscillation, Fig. 10's path), so no value is written twice.
@@ -15,7 +16,7 @@ import numpy as np
 
 from ..mat2 import FrozenArrays
 from .keys import AngleSlider, Checkbox, Slider, key
-from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec2
+from .objects import Motion, OscillateMotion, PathMotion, StepMotion, vec
 from .registry import Registry
 
 MOTIONS = Registry("object", "motion")
@@ -28,7 +29,7 @@ class Step(FrozenArrays):
     position: np.ndarray = key("vector", doc="m, from X(0)")
 
     def build(self, x0_world) -> Motion:
-        return StepMotion(vec2(np.add(x0_world, self.position)))
+        return StepMotion(vec(np.add(x0_world, self.position)))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -43,10 +44,10 @@ class Oscillate(FrozenArrays):
 
     def build(self, x0_world) -> Motion:
         return OscillateMotion(
-            vec2(np.add(x0_world, self.center)),
+            vec(np.add(x0_world, self.center)),
             self.amplitude,
             self.period,
-            vec2(self.direction),
+            vec(self.direction),
             math.radians(self.phase_deg),
         )
 
@@ -60,7 +61,7 @@ class Path(FrozenArrays):
     loop: bool = key("bool", True, control=Checkbox("Loop"))
 
     def build(self, x0_world) -> Motion:
-        return PathMotion(tuple(vec2(np.add(x0_world, p)) for p in self.waypoints), self.speed, self.loop)
+        return PathMotion(tuple(vec(np.add(x0_world, p)) for p in self.waypoints), self.speed, self.loop)
 
 
 MOTIONS.register("step", Step, example="fig5")

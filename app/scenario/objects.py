@@ -1,4 +1,5 @@
-"""Object motions X_o(t) (the LED of the paper), world frame, as ``mat2.Vec2`` floats.
+"""Object motions X_o(t) (the LED of the paper), world frame, as tuples of d floats (``mat2.Vec2``
+for the planar arms, d = 3 for a spatial one; the planar case keeps its scalar code).
 
 Each motion answers ``state(t)`` with position, velocity and acceleration; the
 controller never reads these directly but through ``vbic_demo.scenario.sensor``.
@@ -31,8 +32,14 @@ def vec2(v) -> Vec2:
     return (float(v[0]), float(v[1]))
 
 
+def vec(v) -> tuple[float, ...]:
+    """A task-space vector of any dimension d as a tuple of floats."""
+    return tuple(float(c) for c in v)
+
+
 def at_rest(position) -> ObjectState:
-    return ObjectState(vec2(position), ZERO2, ZERO2)
+    zero = (0.0,) * len(position)
+    return ObjectState(vec(position), zero, zero)
 
 
 class Motion(Protocol):
@@ -49,7 +56,8 @@ class StepMotion:
         _finite("object.position", *self.position)
 
     def state(self, t: float) -> ObjectState:
-        return ObjectState(self.position, ZERO2, ZERO2)
+        zero = ZERO2 if len(self.position) == 2 else (0.0,) * len(self.position)
+        return ObjectState(self.position, zero, zero)
 
 
 def _finite(key: str, *values: float) -> None:
@@ -77,9 +85,11 @@ class OscillateMotion:
         if not (math.isfinite(self.amplitude) and self.amplitude >= 0.0):
             raise ParameterError("object.amplitude", f"must be a finite length >= 0 m, got {self.amplitude}")
         if math.hypot(*self.direction) == 0.0:
-            raise ParameterError("object.direction", "must not be [0, 0]")
+            raise ParameterError("object.direction", f"must not be {[0] * len(self.direction)}")
 
     def state(self, t: float) -> ObjectState:
+        if len(self.center) != 2:
+            return self._state_nd(t)
         w = 2.0 * math.pi / self.period
         norm = math.hypot(*self.direction)
         ux, uy = self.direction[0] / norm, self.direction[1] / norm
@@ -89,6 +99,17 @@ class OscillateMotion:
             (self.center[0] + a * s * ux, self.center[1] + a * s * uy),
             (a * w * c * ux, a * w * c * uy),
             (-a * w * w * s * ux, -a * w * w * s * uy),
+        )
+
+    def _state_nd(self, t: float) -> ObjectState:
+        w, a = 2.0 * math.pi / self.period, self.amplitude
+        norm = math.hypot(*self.direction)
+        s, c = math.sin(w * t + self.phase_rad), math.cos(w * t + self.phase_rad)
+        u = [d / norm for d in self.direction]
+        return ObjectState(
+            tuple(p + a * s * ui for p, ui in zip(self.center, u)),
+            tuple(a * w * c * ui for ui in u),
+            tuple(-a * w * w * s * ui for ui in u),
         )
 
 
@@ -121,10 +142,17 @@ class PathMotion:
             return at_rest(points[-1])
         s %= total
         i = min(bisect.bisect_right(starts, s) - 1, len(points) - 2)
-        (x0, y0), (x1, y1) = points[i], points[i + 1]
         length = starts[i + 1] - starts[i]
         if length <= 0.0:
             return at_rest(points[i])
+        if len(points[i]) != 2:
+            f, p, q = (s - starts[i]) / length, points[i], points[i + 1]
+            return ObjectState(
+                tuple(a + (b - a) * f for a, b in zip(p, q)),
+                tuple((b - a) / length * self.speed for a, b in zip(p, q)),
+                (0.0,) * len(p),
+            )
+        (x0, y0), (x1, y1) = points[i], points[i + 1]
         ux, uy = (x1 - x0) / length, (y1 - y0) / length
         f = s - starts[i]
         return ObjectState((x0 + ux * f, y0 + uy * f), (ux * self.speed, uy * self.speed), ZERO2)
@@ -144,13 +172,15 @@ class DraggedObject:
 
     def place(self, position) -> None:
         """Teleport (a click on the plane = a step input): the object sits there at rest."""
-        self.target = vec2(position)
+        self.target = vec(position)
         self._state = at_rest(position)
         self._t: float | None = None
 
     def state(self, t: float) -> ObjectState:
         if self._t is None or t < self._t:
             self._t = t
+        if len(self.target) != 2:
+            return self._state_nd(t)
         while t - self._t > 1e-12:
             dt_step = min(self.dt_max, t - self._t)
             (px, py), (vx, vy), _ = self._state
@@ -159,5 +189,19 @@ class DraggedObject:
             ay = w * w * (self.target[1] - py) - 2.0 * w * vy
             vx, vy = vx + ax * dt_step, vy + ay * dt_step
             self._state = ObjectState((px + vx * dt_step, py + vy * dt_step), (vx, vy), (ax, ay))
+            self._t += dt_step
+        return self._state
+
+    def _state_nd(self, t: float) -> ObjectState:
+        """``state`` for d ≠ 2 (numpy; the same filter per axis)."""
+        w = self.omega
+        p, v, _ = (np.array(c, dtype=float) for c in self._state)
+        target, a = np.array(self.target), np.zeros(len(self.target))
+        while t - self._t > 1e-12:
+            dt_step = min(self.dt_max, t - self._t)
+            a = w * w * (target - p) - 2.0 * w * v
+            v = v + a * dt_step
+            p = p + v * dt_step
+            self._state = ObjectState(tuple(p.tolist()), tuple(v.tolist()), tuple(a.tolist()))
             self._t += dt_step
         return self._state

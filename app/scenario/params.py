@@ -1,4 +1,5 @@
-"""Control parameters as frozen dataclasses (SI units; matrices are 2×2, world frame).
+"""Control parameters as frozen dataclasses (SI units; matrices are d×d, world frame; d = 2 for the
+planar arms, 3 for a spatial one: then every vector has 3 entries and R(φ) turns about ``axis``).
 
 Built by ``vbic_demo.scenario.preset`` from TOML, or by the web app from its sliders; either
 way through ``ControlParams.create``, which refuses a combination the control
@@ -13,7 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..mat2 import FrozenArrays, Mat2, flat, frozen, inv, rotation, sym_eigs
+from ..mat2 import FrozenArrays, Mat2, flat, frozen, inv
+from ..matn import Z_AXIS, min_sym_eig, rotation
 from . import keys
 from .whole_arm import WholeArm
 
@@ -25,10 +27,10 @@ INJECTIONS = ("eq9", "literal")
 class EndpointImpedance(FrozenArrays):
     """Desired end-point impedance, eq. 2 / eq. 9.
 
-    M: M_e, kg (2, 2), positive definite
-    B: B_e, N s/m (2, 2)
-    K: K_e, N/m (2, 2)
-    x_desired_offset: X_d − X(0), m (2,); the equilibrium relative to the initial end-point
+    M: M_e, kg (d, d), positive definite
+    B: B_e, N s/m (d, d)
+    K: K_e, N/m (d, d)
+    x_desired_offset: X_d − X(0), m (d,); the equilibrium relative to the initial end-point
     """
 
     M: np.ndarray
@@ -41,9 +43,9 @@ class EndpointImpedance(FrozenArrays):
 class AdaptiveGains(FrozenArrays):
     """Adaptive virtual impedance, eqs. 21-23, per axis (T = I).
 
-    zeta:    ζ⁽ⁱ⁾, damping ratio of the closed loop inside the sphere (2,)
-    omega_n: ω_n⁽ⁱ⁾, natural frequency inside the sphere, rad/s (2,)
-    m_max:   M_max⁽ⁱ⁾, virtual inertia at the sphere's centre, kg (2,)
+    zeta:    ζ⁽ⁱ⁾, damping ratio of the closed loop inside the sphere (d,)
+    omega_n: ω_n⁽ⁱ⁾, natural frequency inside the sphere, rad/s (d,)
+    m_max:   M_max⁽ⁱ⁾, virtual inertia at the sphere's centre, kg (d,)
     """
 
     zeta: np.ndarray
@@ -56,8 +58,9 @@ class VirtualImpedance(FrozenArrays):
     """Virtual sphere and impedance between end-point and object, eqs. 6-8.
 
     r:       sphere radius, m
-    M, B, K: M_o, kg; B_o, N s/m; K_o, N/m (2, 2), before rotation
+    M, B, K: M_o, kg; B_o, N s/m; K_o, N/m (d, d), before rotation
     phi_deg: φ, the force is R(φ) (M_o dẌ_o + B_o dẊ_o + K_o dX_o), degrees (Fig. 5)
+    axis:    the axis R(φ) turns about in 3-D (d = 3; a planar arm turns about z), any length
     adaptive: eqs. 21-23 replace M, B, K when set
     kinematics: "constant_a" (eq. 14's assumption: dẊ_o = Ẋ_o − Ẋ, dẌ_o = Ẍ_o − Ẍ) or
                 "exact" (eq. 8 with a's own derivatives, ``physics.eq8``)
@@ -72,10 +75,11 @@ class VirtualImpedance(FrozenArrays):
     adaptive: AdaptiveGains | None = None
     kinematics: str = "constant_a"
     injection: str = "eq9"
+    axis: np.ndarray = field(default_factory=lambda: frozen(Z_AXIS))
 
     @property
     def rotation(self) -> np.ndarray:
-        return rotation(math.radians(self.phi_deg))
+        return rotation(math.radians(self.phi_deg), self.M.shape[0], self.axis)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -122,11 +126,18 @@ class ControlParams:
     plain: bool = field(init=False, repr=False, compare=False)
     # Adaptive mode, eqs. 15-20: T (rows = the common eigenvectors of M_e, B_e, K_e), None when T = I.
     eigvecs: Mat2 | None = field(init=False, repr=False, compare=False)
+    # d, the task dimension (2: the cache above holds ``Mat2`` tuples; 3: read-only (3, 3) arrays).
+    dim: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check(self.endpoint, self.virtual, self.nullspace)
+        dim = self.endpoint.M.shape[0]
+        object.__setattr__(self, "dim", dim)
         object.__setattr__(self, "plain", self.virtual.kinematics == "constant_a" and self.virtual.injection == "eq9")
         t = None if self.virtual.adaptive is None else common_eigenvectors(self.endpoint)
+        if dim != 2:
+            self._cache_arrays(t)
+            return
         object.__setattr__(self, "eigvecs", None if t is None or np.allclose(t, np.eye(2)) else flat(t))
         rot = self.virtual.rotation
         cache = {
@@ -143,6 +154,25 @@ class ControlParams:
         object.__setattr__(self, "me_inv", inv(self.me))
         m_total = self.endpoint.M + (0.0 if self.virtual.adaptive else rot @ self.virtual.M)
         object.__setattr__(self, "m_total_inv", inv(flat(m_total)))
+
+    def _cache_arrays(self, t: np.ndarray | None) -> None:
+        """The cache for d ≠ 2: the same products as read-only (d, d) arrays (``physics.task_law_nd``)."""
+        rot = self.virtual.rotation
+        m_total = self.endpoint.M + (0.0 if self.virtual.adaptive else rot @ self.virtual.M)
+        cache = {
+            "rot": rot,
+            "mo_rot": rot @ self.virtual.M,
+            "bo_rot": rot @ self.virtual.B,
+            "ko_rot": rot @ self.virtual.K,
+            "me": self.endpoint.M,
+            "be": self.endpoint.B,
+            "ke": self.endpoint.K,
+            "me_inv": np.linalg.inv(self.endpoint.M),
+            "m_total_inv": np.linalg.inv(m_total),
+            "eigvecs": None if t is None or np.allclose(t, np.eye(len(t))) else t,
+        }
+        for name, value in cache.items():
+            object.__setattr__(self, name, None if value is None else frozen(value))
 
 
 MIN_MASS = 1e-6  # kg: smallest eigenvalue of M_e and of M_e + R(φ) M_o (their inverses are taken every step)
@@ -170,12 +200,16 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
             ("virtual.adaptive.omega_n", gains.omega_n),
             ("virtual.adaptive.M_max", gains.m_max),
         ]
+    dim = np.shape(endpoint.M)[0]
     for key, value in entries:
         if not np.all(np.isfinite(value)):
             raise ParameterError(key, "must be finite")
         if np.any(np.abs(value) > MAX_ENTRY):
             raise ParameterError(key, f"entries must be within +-{MAX_ENTRY:g} (SI units)")
-    if sym_eigs(endpoint.M)[0] < MIN_MASS:
+        if np.shape(value) not in ((dim, dim), (dim,)):
+            raise ParameterError(key, f"expected {dim} entries per axis (a {dim}-D task), got shape {np.shape(value)}")
+    _check_axis(virtual.axis, dim)
+    if min_sym_eig(endpoint.M) < MIN_MASS:
         raise ParameterError("endpoint.M", f"M_e must be positive definite, every eigenvalue >= {MIN_MASS:g} kg")
     if not (math.isfinite(virtual.r) and virtual.r > 0.0):
         raise ParameterError("virtual.r", f"radius must be > 0 m, got {virtual.r}")
@@ -188,16 +222,16 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         t = common_eigenvectors(endpoint)  # eqs. 15-17; ParameterError when there are none
         # M_o runs from 0 (surface) to Tᵀ diag(M_max) T (centre); the symmetric part's smallest eigenvalue is
         # concave along that segment, so both ends positive means M_e + R(φ) M_o stays invertible.
-        rot = rotation(math.radians(virtual.phi_deg))
-        if sym_eigs(endpoint.M + rot @ t.T @ np.diag(gains.m_max) @ t)[0] < MIN_MASS:
+        rot = virtual.rotation
+        if min_sym_eig(endpoint.M + rot @ t.T @ np.diag(gains.m_max) @ t) < MIN_MASS:
             raise ParameterError(
                 "virtual.adaptive.M_max",
                 "M_e + R(phi) diag(M_max) must be positive definite, "
                 f"every eigenvalue >= {MIN_MASS:g} kg (eq. 14 total inertia)",
             )
     else:
-        m_total = endpoint.M + rotation(math.radians(virtual.phi_deg)) @ virtual.M
-        if sym_eigs(m_total)[0] < MIN_MASS:
+        m_total = endpoint.M + virtual.rotation @ virtual.M
+        if min_sym_eig(m_total) < MIN_MASS:
             raise ParameterError(
                 "virtual.M",
                 "M_e + R(phi) M_o must be positive definite, "
@@ -213,6 +247,14 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
         or not (math.isfinite(nullspace.damping) and math.isfinite(nullspace.stiffness))
     ):
         raise ParameterError("nullspace", "damping and stiffness must be finite and >= 0")
+
+
+def _check_axis(axis: np.ndarray, dim: int) -> None:
+    """``virtual.axis``: 3 finite numbers, not all 0; a planar task turns about +z only."""
+    if np.shape(axis) != (3,) or not np.all(np.isfinite(axis)) or not np.any(axis):
+        raise ParameterError("virtual.axis", f"expected 3 finite numbers, not all 0, got {np.asarray(axis).tolist()}")
+    if dim == 2 and (axis[0] != 0.0 or axis[1] != 0.0 or axis[2] <= 0.0):
+        raise ParameterError("virtual.axis", "a planar robot turns R(phi) about z only: give [0, 0, 1] or leave it out")
 
 
 def common_eigenvectors(endpoint: EndpointImpedance) -> np.ndarray:
@@ -239,7 +281,11 @@ def common_eigenvectors(endpoint: EndpointImpedance) -> np.ndarray:
     combo = sum(m / s * w for (_, m), s, w in zip(mats, scale, (1.0, 0.7316, 0.4142)))
     _, vecs = np.linalg.eigh(0.5 * (combo + combo.T))
     t = vecs.T  # rows: eigenvectors
-    if abs(t[0, 0]) < abs(t[1, 0]):
-        t = t[::-1]
+    order, free = [], list(range(len(t)))
+    for axis in range(len(t)):  # row for axis i: the remaining eigenvector with the largest i-th component
+        best = max(free, key=lambda row: abs(t[row, axis]))
+        order.append(best)
+        free.remove(best)
+    t = t[order]
     t = t * np.where(np.diag(t) < 0.0, -1.0, 1.0)[:, None]
     return t

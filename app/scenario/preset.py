@@ -26,7 +26,7 @@ from .motions import MOTIONS
 from .opening import Opening, read_opening
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from .registry import Section
-from .resources import default_posture, preset_names, presets_dir, robot_names
+from .resources import default_posture, preset_names, presets_dir, robot_names, task_dim
 from .schema import Table
 from .sensor import SENSORS
 from .vision import SensorSpec  # (importing vision registers [sensor] model "vision")
@@ -163,6 +163,7 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     robot = top.take_str("robot")
     if robot not in robot_names():
         top.fail("robot", f"unknown robot '{robot}' (have: {', '.join(robot_names())})")
+    top.dim = task_dim(robot)  # d: every task-space vector and matrix below has d entries per axis
     default_q0 = default_posture(robot)
     q0 = top.take_vector("q0", len(default_q0), list(default_q0))
     duration = top.take_float("duration", lo=0.0, hi=MAX_DURATION, lo_open=True)
@@ -175,22 +176,25 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     sensor = SENSORS.read(top)
     tables = tuple((name, Section(name, cls).read(top)) for name, cls in SECTIONS.items())
     top.finish()
+    if top.dim != 2:
+        _refuse_planar_only(top, robot, params, sensor, dict(tables))
     return Preset(title, figure, description, robot, q0, duration, dt, params, obj, sensor, label or title, tables)
 
 
 def _control(top: Table, source: str) -> ControlParams:
+    d = top.dim
     ep = top.take_table("endpoint", required=True)
     endpoint = EndpointImpedance(
-        ep.take_matrix("M"), ep.take_matrix("B"), ep.take_matrix("K"), ep.take_vector("Xd", 2, [0.0, 0.0])
+        ep.take_matrix("M"), ep.take_matrix("B"), ep.take_matrix("K"), ep.take_vector("Xd", d, [0.0] * d)
     )
     ep.finish()
     vt = top.take_table("virtual", required=True)
     ad = vt.take_table("adaptive")
     adaptive = None
     if ad is not None:
-        adaptive = AdaptiveGains(ad.take_vector("zeta", 2), ad.take_vector("omega_n", 2), ad.take_vector("M_max", 2))
+        adaptive = AdaptiveGains(ad.take_vector("zeta", d), ad.take_vector("omega_n", d), ad.take_vector("M_max", d))
         ad.finish()
-    zero = [0.0, 0.0]
+    zero = [0.0] * d
     required = adaptive is None  # eqs. 21-23 replace M, B, K: then they may be omitted
     virtual = VirtualImpedance(
         vt.take_float("r", lo=0.0, hi=5.0, lo_open=True),
@@ -199,6 +203,7 @@ def _control(top: Table, source: str) -> ControlParams:
         adaptive=adaptive,
         kinematics=vt.take_str("kinematics", "constant_a", choices=KINEMATICS),
         injection=vt.take_str("injection", "eq9", choices=INJECTIONS),
+        axis=vt.take_vector("axis", 3, [0.0, 0.0, 1.0]),
     )
     vt.finish()
     nullspace = Section("nullspace", NullSpace).read(top)
@@ -206,6 +211,24 @@ def _control(top: Table, source: str) -> ControlParams:
         return ControlParams(endpoint, virtual, nullspace)
     except ParameterError as err:
         raise PresetError(source, err.key, err.problem) from None
+
+
+# What the 3-D law does not do yet (eq. 8 "exact", eq. 10 literal, a camera, contact, link spheres):
+# (key, the value that is fine, read from the case) — any other value is refused for d = 3, naming the key.
+PLANAR_ONLY = (
+    ("virtual.kinematics", "constant_a", lambda p, sensor, tables: p.virtual.kinematics),
+    ("virtual.injection", "eq9", lambda p, sensor, tables: p.virtual.injection),
+    ("sensor", True, lambda p, sensor, tables: bool(getattr(sensor, "perfect", True))),
+    ("contact.enabled", False, lambda p, sensor, tables: tables["contact"].enabled),
+    ("whole_arm.enabled", False, lambda p, sensor, tables: p.whole_arm.enabled),
+)
+
+
+def _refuse_planar_only(top: Table, robot: str, params: ControlParams, sensor: Any, tables: dict) -> None:
+    for key, fine, read in PLANAR_ONLY:
+        if read(params, sensor, tables) != fine:
+            shown = "an imperfect sensor" if key == "sensor" else f"{read(params, sensor, tables)!r}"
+            top.fail(key, f"{shown} is planar only for now (robot '{robot}' has a 3-D task)")
 
 
 def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:

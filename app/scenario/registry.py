@@ -79,5 +79,5 @@ class Section:
     cls: type
 
     def read(self, parent: Table) -> Any:
-        table = parent.take_table(self.table) or Table({}, parent.source, parent.key(self.table))
+        table = parent.take_table(self.table) or Table({}, parent.source, parent.key(self.table), parent.dim)
         return keys.read(self.cls, table)

@@ -34,7 +34,8 @@ def presets_dir() -> Path:
 
 
 def robot_names() -> list[str]:
-    return sorted(p.stem for p in robots_dir().glob("*.urdf"))
+    """Every ``robots/<name>.toml`` (its URDF beside it, or in a package: ``robot_file``)."""
+    return sorted(p.stem for p in robots_dir().glob("*.toml"))
 
 
 def preset_names() -> list[str]:
@@ -55,6 +56,11 @@ def robot(name: str) -> robot_file.RobotFile:
 @cache
 def _robot(folder: Path, name: str) -> robot_file.RobotFile:
     return robot_file.read(folder, name)
+
+
+def task_dim(name: str) -> int:
+    """d, the robot's end-point task dimension: 2 (planar) or 3 (in space), from ``robots/<name>.toml``."""
+    return robot(name).task_dim
 
 
 def default_posture(name: str) -> np.ndarray:

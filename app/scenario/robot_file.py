@@ -1,5 +1,8 @@
 """A robot's two files, ``robots/<name>.urdf`` and ``robots/<name>.toml``, validated like presets.
 
+The URDF may instead come from an installed package (``[urdf] package``, ``path``: e.g. the Franka
+Panda of ``example-robot-data``); a package that is not installed is one line saying what to install.
+
 Read without Pinocchio: the URDF is parsed as XML for what the TOML must agree with (its moving
 joints, hence the length of ``q0``, and its frame names, hence ``tip_frame``). Every problem is
 one ``RobotError`` line naming the file and the key, e.g.
@@ -8,6 +11,7 @@ one ``RobotError`` line naming the file and the key, e.g.
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -20,6 +24,9 @@ from . import toml_file
 from .schema import Table
 
 JOINT_TYPES = ("revolute", "prismatic", "fixed")  # what the simulation integrates: one coordinate a joint
+TASK_DIMS = (2, 3)  # the end-point task: planar (x, y) or in space (x, y, z)
+# What to install for a robot whose URDF ships in a package (the extra of pyproject.toml).
+EXTRAS = {"example-robot-data": "panda"}
 
 
 @dataclass(frozen=True)
@@ -30,7 +37,10 @@ class RobotFile:
     tip_frame:   the URDF frame (link or joint) whose origin is the end-point X
     q0:          θ(0), the paper's initial posture, rad, one entry per moving joint (read-only)
     urdf:        path of the URDF, for Pinocchio
-    joints:      the moving joints, base to tip (file order); links: each one's child link
+    joints:      the moving joints, base to tip (file order), without ``locked``; links: each one's child link
+    task_dim:    d, the end-point task's dimension: 2 (planar, x-y) or 3 (in space)
+    locked:      moving joints of the URDF held at 0 (a reduced model, e.g. the Panda's fingers)
+    package_dirs: where the URDF's ``package://NAME/...`` paths resolve (``NAME/`` inside one of them)
     """
 
     name: str
@@ -40,26 +50,70 @@ class RobotFile:
     urdf: Path
     joints: tuple[str, ...] = ()
     links: tuple[str, ...] = ()
+    task_dim: int = 2
+    locked: tuple[str, ...] = ()
+    package_dirs: tuple[Path, ...] = ()
 
 
 def read(folder: Path, name: str) -> RobotFile:
-    """Validate ``folder/<name>.urdf`` and ``folder/<name>.toml``; RobotError naming file and key."""
-    urdf = folder / f"{name}.urdf"
-    joints, frames, links = _urdf_outline(urdf, f"{folder.name}/{urdf.name}")
+    """Validate ``folder/<name>.toml`` and its URDF; RobotError naming file and key."""
     path = folder / f"{name}.toml"
     source = f"{folder.name}/{path.name}"
     try:
         top = Table(toml_file.read(path, lambda problem: PresetError(source, "", problem)), source)
+        urdf, package_dirs, urdf_source = _urdf_location(top, folder, name)
+        joints, frames, links = _urdf_outline(urdf, urdf_source)
         description = top.take_str("description", name)
+        task_dim = top.take_float("task_dim", 2.0)
+        if task_dim not in TASK_DIMS:
+            top.fail("task_dim", f"{task_dim:g} is not one of {', '.join(map(str, TASK_DIMS))}")
+        task_dim = int(task_dim)
         tip_frame = top.take_str("tip_frame")
         if tip_frame not in frames:
             top.fail("tip_frame", f"no frame '{tip_frame}' in {urdf.name} (have: {', '.join(frames)})")
-        q0 = top.take_vector("q0", len(joints))
+        locked = top.take_names("locked_joints", ())
+        for joint in locked:
+            if joint not in joints:
+                top.fail("locked_joints", f"'{joint}' is not a moving joint of {urdf.name} (have: {', '.join(joints)})")
+        kept = [i for i, joint in enumerate(joints) if joint not in locked]
+        q0 = top.take_vector("q0", len(kept))
         top.finish()
     except PresetError as err:
         raise RobotError(str(err)) from None
     q0.setflags(write=False)
-    return RobotFile(name, description, tip_frame, q0, urdf, tuple(joints), tuple(links))
+    return RobotFile(
+        name,
+        description,
+        tip_frame,
+        q0,
+        urdf,
+        tuple(joints[i] for i in kept),
+        tuple(links[i] for i in kept),
+        task_dim,
+        locked,
+        package_dirs,
+    )
+
+
+def _urdf_location(top: Table, folder: Path, name: str) -> tuple[Path, tuple[Path, ...], str]:
+    """(the URDF's path, the ``package://`` roots, how errors name it): ``folder/<name>.urdf``, or
+    ``[urdf] package = "...", path = "..." (inside the package's files), share = "..." (the roots)``."""
+    table = top.take_table("urdf")
+    if table is None:
+        return folder / f"{name}.urdf", (), f"{folder.name}/{name}.urdf"
+    package, inner, share = table.take_str("package"), table.take_str("path"), table.take_str("share", "")
+    table.finish()
+    try:
+        dist = importlib.metadata.distribution(package)
+    except importlib.metadata.PackageNotFoundError:
+        extra = EXTRAS.get(package)
+        hint = f"pip install 'vbic-demo[{extra}]'" if extra else f"pip install {package}"
+        raise RobotError(f"robot '{name}' needs the {package} package: {hint}") from None
+    urdf = Path(str(dist.locate_file(inner)))
+    if not urdf.is_file():
+        table.fail("path", f"no file '{inner}' in the installed {package} {dist.version}")
+    roots = (Path(str(dist.locate_file(share))),) if share else ()
+    return urdf, roots, f"{package}:{urdf.name}"
 
 
 def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str], list[str]]:

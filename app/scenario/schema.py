@@ -17,10 +17,14 @@ REQUIRED = object()
 
 
 class Table:
-    """A view of one TOML table at ``prefix`` (e.g. ``virtual.adaptive``) of the file ``source``."""
+    """A view of one TOML table at ``prefix`` (e.g. ``virtual.adaptive``) of the file ``source``.
 
-    def __init__(self, data: Any, source: str, prefix: str = "") -> None:
-        self.source, self.prefix = source, prefix
+    ``dim`` is the task dimension d its task-space vectors and matrices have (2: a planar robot,
+    3: a spatial one); the preset sets it from its robot, and sub-tables inherit it.
+    """
+
+    def __init__(self, data: Any, source: str, prefix: str = "", dim: int = 2) -> None:
+        self.source, self.prefix, self.dim = source, prefix, dim
         if not isinstance(data, dict):
             self.fail("", f"expected a table, got {_kind(data)}")
         self.data, self.used = data, set()
@@ -44,7 +48,7 @@ class Table:
 
     def take_table(self, name: str, required: bool = False) -> Table | None:
         value = self._get(name, REQUIRED if required else None)
-        return None if value is None else Table(value, self.source, self.key(name))
+        return None if value is None else Table(value, self.source, self.key(name), self.dim)
 
     def take_str(self, name: str, default: Any = REQUIRED, choices: tuple[str, ...] = ()) -> str:
         value = self._get(name, default)
@@ -83,34 +87,45 @@ class Table:
         value = self._get(name, default)
         numbers = [_number(v) for v in value] if isinstance(value, list) else None
         if numbers is None or len(numbers) != length or any(n is None for n in numbers):
-            self.fail(name, f"expected a list of {length} numbers, got {_show(value)}")
+            self.fail(name, f"expected a list of {length} numbers{self._note(length)}, got {_show(value)}")
         return np.array(numbers, dtype=float)
 
-    def take_points(self, name: str, default: Any = REQUIRED) -> np.ndarray:
+    def take_points(self, name: str, default: Any = REQUIRED, dim: int | None = None) -> np.ndarray:
+        """At least two points of ``dim`` coordinates each (default: the task's d)."""
         value = self._get(name, default)
+        dim = dim or self.dim
         ok = (
             isinstance(value, list)
             and len(value) >= 2
-            and all(isinstance(p, list) and len(p) == 2 and all(_number(c) is not None for c in p) for p in value)
+            and all(isinstance(p, list) and len(p) == dim and all(_number(c) is not None for c in p) for p in value)
         )
         if not ok:
-            self.fail(name, f"expected at least two points [[x, y], ...], got {_show(value)}")
+            point = "[x, y]" if dim == 2 else "[x, y, z]" if dim == 3 else f"[{dim} numbers]"
+            self.fail(name, f"expected at least two points [{point}, ...]{self._note(dim)}, got {_show(value)}")
         return np.array(value, dtype=float)
 
-    def take_matrix(self, name: str, default: Any = REQUIRED) -> np.ndarray:
-        """A 2×2 matrix written as its diagonal ``[a, b]`` or in full ``[[a, b], [c, d]]``."""
+    def take_matrix(self, name: str, default: Any = REQUIRED, dim: int | None = None) -> np.ndarray:
+        """A d×d matrix (d = ``dim``, default the task's) written as its diagonal ``[a, b]`` or in
+        full ``[[a, b], [c, d]]`` (d = 3: ``[a, b, c]`` or three rows of three)."""
         value = self._get(name, default)
-        if isinstance(value, list) and len(value) == 2 and all(_number(v) is not None for v in value):
+        n = dim or self.dim
+        if isinstance(value, list) and len(value) == n and all(_number(v) is not None for v in value):
             return np.diag(np.array(value, dtype=float))
         if (
             isinstance(value, list)
-            and len(value) == 2
+            and len(value) == n
             and all(
-                isinstance(row, list) and len(row) == 2 and all(_number(v) is not None for v in row) for row in value
+                isinstance(row, list) and len(row) == n and all(_number(v) is not None for v in row) for row in value
             )
         ):
             return np.array(value, dtype=float)
-        self.fail(name, f"expected [a, b] (diagonal) or [[a, b], [c, d]], got {_show(value)}")
+        if n == 2:
+            self.fail(name, f"expected [a, b] (diagonal) or [[a, b], [c, d]], got {_show(value)}")
+        self.fail(name, f"expected {n} numbers (diagonal) or {n} rows of {n}{self._note(n)}, got {_show(value)}")
+
+    def _note(self, length: int) -> str:
+        """Why a task-space entry has 3 numbers: the robot's task is spatial."""
+        return " (x, y, z: the robot's task is 3-D)" if length == 3 == self.dim else ""
 
     def finish(self) -> None:
         unknown = sorted(set(self.data) - self.used)

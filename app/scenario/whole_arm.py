@@ -66,8 +66,12 @@ class WholeArm(FrozenArrays):
     r: float = keys.key(
         "float", 0.15, lo=0.0, hi=5.0, lo_open=True, control=keys.Slider("Link r (m)", 0.02, 0.5, 0.01), doc="m"
     )
-    B: np.ndarray = keys.key("matrix", [10.0, 10.0], control=keys.DiagonalSlider("Link B (N s/m)", 0.0, 200.0, 1.0))
-    K: np.ndarray = keys.key("matrix", [150.0, 150.0], control=keys.DiagonalSlider("Link K (N/m)", 0.0, 1500.0, 5.0))
+    B: np.ndarray = keys.key(
+        "matrix", [10.0, 10.0], length=2, control=keys.DiagonalSlider("Link B (N s/m)", 0.0, 200.0, 1.0)
+    )
+    K: np.ndarray = keys.key(
+        "matrix", [150.0, 150.0], length=2, control=keys.DiagonalSlider("Link K (N/m)", 0.0, 1500.0, 5.0)
+    )
     priority: str = keys.key(
         "str", "nullspace", choices=PRIORITIES, control=keys.Dropdown("Priority"), doc="nullspace | sum"
     )

@@ -1,0 +1,66 @@
+"""The control law of eqs. 3-5 and 10 for a task of any dimension d, in numpy (the 3-D arm).
+
+The same torque as ``controller.control_torque`` (the planar fast path), for J (d, n):
+
+    Λ = (J M⁻¹ Jᵀ)⁻¹,   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
+    τ = g + τ₀ + Jᵀ [ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)) − F_ext ]
+
+with Ẍ* from eqs. 8-9 (``task_law_nd``). Near a singular posture (λ_min of Λ⁻¹ below
+``SINGULAR_RATIO`` tr Λ⁻¹) Λ is the damped inverse (Λ⁻¹ + ε tr(Λ⁻¹) I)⁻¹. The link spheres
+(``whole_arm``) are planar only: presets refuse them for d = 3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exceptions import ParameterError
+from ..scenario.params import ControlParams
+from ..scenario.sensor import Seen
+from .controller import SINGULAR_RATIO, ControlOutput
+from .robot import TaskDynamics
+from .task_law_nd import task_acceleration_nd
+
+
+def operational_inertia_nd(jac: np.ndarray, m_inv: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Λ = (J M⁻¹ Jᵀ)⁻¹ (d, d) and M⁻¹Jᵀ (n, d); the damped inverse near singular postures."""
+    m_inv_jt = np.dot(m_inv, jac.T)
+    lam_inv = np.dot(jac, m_inv_jt)
+    trace = float(np.trace(lam_inv))
+    near_singular = float(np.linalg.eigvalsh(0.5 * (lam_inv + lam_inv.T))[0]) < SINGULAR_RATIO * trace
+    if near_singular:
+        lam_inv = lam_inv + SINGULAR_RATIO * trace * np.eye(len(lam_inv))
+    return np.linalg.inv(lam_inv), m_inv_jt, near_singular
+
+
+def control_torque_nd(
+    dyn: TaskDynamics,
+    q: np.ndarray,
+    v: np.ndarray,
+    x_desired,
+    q_rest: np.ndarray,
+    obj_measured: Seen,
+    params: ControlParams,
+    f_ext,
+    tau_links: np.ndarray | None = None,
+    links_in_nullspace: bool = True,
+) -> ControlOutput:
+    """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object (module doc)."""
+    if tau_links is not None:
+        raise ParameterError("whole_arm.enabled", f"the link spheres are planar only (this task has d = {params.dim})")
+    lam, m_inv_jt, near_singular = operational_inertia_nd(dyn.jac, dyn.m_inv)
+    task = task_acceleration_nd(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
+    nullspace = params.nullspace
+    tau0 = None
+    if nullspace.active:
+        tau0 = -nullspace.damping * v
+        if nullspace.stiffness:
+            tau0 -= nullspace.stiffness * (q - q_rest)
+    bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt)  # J M⁻¹ (h − τ₀)
+    f_cmd = np.dot(lam, np.asarray(task.xddot) - np.asarray(dyn.jdot_qdot) + bias) - np.asarray(f_ext, dtype=float)
+    tau = np.dot(f_cmd, dyn.jac)
+    if tau0 is not None:
+        tau += tau0
+    if dyn.g is not None:
+        tau += dyn.g
+    return ControlOutput(tau, task, near_singular)

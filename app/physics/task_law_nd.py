@@ -1,0 +1,88 @@
+"""Eqs. 6-9 (and 21-23) for a task of any dimension d, in numpy: the 3-D law of a spatial arm.
+
+The same law as ``task_law`` (the planar fast path, in scalars), for X ∈ R^d. With ``a``
+constant over a step (DESIGN §2), X_r = X_o − X, a = X_r / |X_r|, dX_o = X_r − r a:
+
+    inside (|X_r| < r):  (M_e + M_o) Ẍ = M_e Ẍ_d + M_o Ẍ_o + F_ext − B_e dẊ − K_e dX
+                                         + B_o (Ẋ_o − Ẋ) + K_o dX_o
+                         F_o = M_o (Ẍ_o − Ẍ) + B_o (Ẋ_o − Ẋ) + K_o dX_o
+    outside:             M_e Ẍ = M_e Ẍ_d + F_ext − B_e dẊ − K_e dX,   F_o = 0
+
+with X_d at rest, M_o, B_o, K_o each multiplied by R(φ) (about ``[virtual] axis`` in 3-D), or
+eqs. 21-23 in adaptive mode. Vectors are tuples of d floats, matrices (d, d) arrays. Only the
+default reading (constant a, eq. 9 injection, an object camera): presets refuse the others for
+d = 3. Equal to ``task_law`` for d = 2 (``tests/test_task_law_nd.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..scenario.objects import ObjectState
+from ..scenario.params import ControlParams
+from .impedance import VirtualContact
+from .task_law import TaskAcceleration
+
+
+def square(params: ControlParams, name: str) -> np.ndarray:
+    """A cached task-space matrix of ``params`` as a (d, d) array (d = 2 caches it as a ``Mat2`` tuple)."""
+    value = getattr(params, name)
+    return value if params.dim != 2 else np.array(value, dtype=float).reshape(2, 2)
+
+
+def virtual_contact_nd(x_ee, x_obj, params: ControlParams) -> VirtualContact:
+    """Eqs. 6-7 (and 21-23 in adaptive mode) for the end-point X and the object X_o (d floats each)."""
+    r, d = params.virtual.r, params.dim
+    x_r = np.subtract(x_obj, x_ee)
+    dist = math.sqrt(float(np.dot(x_r, x_r)))
+    if dist >= r:
+        zero = np.zeros((d, d))
+        return VirtualContact(False, tuple(x_r.tolist()), 0.0, zero, zero, zero)
+    scale = 1.0 - r / dist if dist > 0.0 else 0.0  # a = 0 at the centre (eq. 7): dX_o = X_r = 0
+    dx_o = tuple((x_r * scale).tolist())
+    if params.virtual.adaptive is None:
+        m, b, k = square(params, "mo_rot"), square(params, "bo_rot"), square(params, "ko_rot")
+        return VirtualContact(True, dx_o, r - dist, m, b, k)
+    return VirtualContact(True, dx_o, r - dist, *adaptive_impedance_nd(r - dist, params))
+
+
+def adaptive_impedance_nd(depth: float, params: ControlParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eqs. 21-23 per eigen-direction i (M̃_o = |dX_o|/r M_max, B̃_o = 2ω_nζ(M̃_e + M̃_o) − B̃_e,
+    K̃_o = ω_n²(M̃_e + M̃_o) − K̃_e), back to the world as R(φ) Tᵀ diag(·) T (T = I: the diagonals)."""
+    gains, r = params.virtual.adaptive, params.virtual.r
+    rot = square(params, "rot")
+    t = None if params.eigvecs is None else np.array(params.eigvecs, dtype=float).reshape(params.dim, params.dim)
+    tilde = np.diag if t is None else (lambda m: np.diag(t @ m @ t.T))
+    m_e, b_e, k_e = tilde(params.endpoint.M), tilde(params.endpoint.B), tilde(params.endpoint.K)
+    m_o = depth / r * gains.m_max
+    b_o = 2.0 * gains.omega_n * gains.zeta * (m_e + m_o) - b_e
+    k_o = gains.omega_n**2 * (m_e + m_o) - k_e
+    back = (lambda v: rot * v) if t is None else (lambda v: rot @ t.T @ np.diag(v) @ t)  # rot * v = R diag(v)
+    return back(m_o), back(b_o), back(k_o)
+
+
+def task_acceleration_nd(x, xdot, x_desired, obj: ObjectState, params: ControlParams, f_ext=None) -> TaskAcceleration:
+    """Ẍ and F_o from eqs. 8-9 for the end-point state (X, Ẋ), X_d and the measured object (module doc)."""
+    x, xdot = np.asarray(x, dtype=float), np.asarray(xdot, dtype=float)
+    rest = -square(params, "be") @ xdot - square(params, "ke") @ (x - np.asarray(x_desired, dtype=float))
+    if f_ext is not None:
+        rest = rest + np.asarray(f_ext, dtype=float)  # R = F_ext − B_e dẊ − K_e dX
+    contact = virtual_contact_nd(x, obj.position, params)
+    if not contact.inside:
+        zero = (0.0,) * params.dim
+        return TaskAcceleration(tuple((square(params, "me_inv") @ rest).tolist()), zero, contact)
+    m = contact.M
+    f_known = contact.B @ (np.asarray(obj.velocity) - xdot) + contact.K @ np.asarray(
+        contact.dx_o
+    )  # B_o dẊ_o + K_o dX_o
+
+    oa = np.asarray(obj.acceleration, dtype=float)
+    if params.virtual.adaptive is None:
+        m_inv = square(params, "m_total_inv")
+    else:
+        m_inv = np.linalg.inv(square(params, "me") + m)
+    xddot = m_inv @ (rest + m @ oa + f_known)
+    f_virtual = m @ (oa - xddot) + f_known  # F_o = M_o dẌ_o + B_o dẊ_o + K_o dX_o
+    return TaskAcceleration(tuple(xddot.tolist()), tuple(f_virtual.tolist()), contact)

@@ -1,0 +1,103 @@
+"""The Franka Panda (issue 13): a reduced 7-joint model from example-robot-data, its tool point the
+end-point, gravity compensated by eqs. 3-5 (g(θ) in τ), and 3-D presets validated in 3-D."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from vbic_demo.exceptions import PresetError
+from vbic_demo.physics.robot import Robot
+from vbic_demo.run.simulation import Simulation
+from vbic_demo.scenario import preset
+from vbic_demo.scenario.objects import StepMotion
+
+TCP_OFFSET = 0.1034  # m, panda.urdf: panda_hand_tcp_joint's origin along the hand's z
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return Robot("panda")
+
+
+def test_the_panda_is_its_seven_arm_joints_with_the_tip_at_the_hand_tool_point(panda):
+    assert (panda.nq, panda.task_dim, panda.gravity_free) == (7, 3, False)
+    pin.framesForwardKinematics(panda.model, panda.data, panda.q0)
+    hand = panda.data.oMf[panda.model.getFrameId("panda_hand")]
+    expected = hand.translation + hand.rotation @ np.array([0.0, 0.0, TCP_OFFSET])
+    np.testing.assert_allclose(panda.tip_position(panda.q0), expected, atol=1e-12)
+    poses = {p.name: p for p in panda.body_poses(panda.q0)}
+    for name in ("panda_link7", "panda_hand"):  # each quaternion is that body's rotation
+        w, x, y, z = poses[name].wxyz
+        rot = pin.Quaternion(w, x, y, z).toRotationMatrix()
+        np.testing.assert_allclose(rot, panda.data.oMf[panda.model.getFrameId(name)].rotation, atol=1e-12)
+
+
+def _hold(robot: Robot, seconds: float) -> float:
+    """Largest |X − X(0)| over ``seconds`` at θ(0) with the object far outside the sphere, m."""
+    params = preset.load("panda_side").cases[0].params
+    sim = Simulation(robot, params, StepMotion((5.0, 5.0, 5.0)), dt=0.001)
+    x0 = np.array(sim.x0_world)
+    return max(np.linalg.norm(np.subtract(sim.step().x_ee_world, x0)) for _ in range(round(seconds / sim.dt)))
+
+
+def test_gravity_compensation_holds_the_panda_still_at_q0(panda):
+    # eq. 9 with no object and X(0) = X_d: X stays at X_d, so |X − X_d| ≤ 0.1 mm over 5 s (issue 13)
+    assert _hold(panda, 5.0) <= 1e-4
+    # without g(θ) in τ the hand sags: in 0.2 s against K_e it is far beyond 0.1 mm
+    uncompensated = Robot("panda")
+    dynamics = uncompensated.task_dynamics
+    uncompensated.task_dynamics = lambda q, v: dynamics(q, v)._replace(g=None)
+    assert _hold(uncompensated, 0.2) > 1e-3
+
+
+def _raw(**changes):
+    import tomllib
+
+    from vbic_demo.scenario.resources import presets_dir
+
+    raw = tomllib.loads((presets_dir() / "panda_side.toml").read_text())
+    for dotted, value in changes.items():
+        preset.set_dotted(raw, dotted.replace("__", "."), value, "test")
+    return raw
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("endpoint.K", [100.0, 100.0]),
+        ("endpoint.Xd", [0.0, 0.0]),
+        ("virtual.M", [[0.5, 0.0], [0.0, 0.5]]),
+        ("object.waypoints", [[0.0, 0.5], [0.0, 0.1]]),
+    ],
+)
+def test_a_2_vector_for_the_3d_robot_is_one_line_naming_the_key(key, value):
+    with pytest.raises(PresetError) as err:
+        preset.from_dict(_raw(**{key: value}), "panda_side.toml")
+    message = str(err.value)
+    assert message.startswith(f"panda_side.toml: {key}: expected") and "3" in message and "\n" not in message
+
+
+def test_a_3_vector_for_a_planar_robot_is_one_line_naming_the_key():
+    for key, value in (("object.position", [0.15, 0.0, 0.0]), ("endpoint.M", [1.0, 1.0, 1.0])):
+        with pytest.raises(PresetError) as err:
+            preset.load("fig5", {key: value})
+        assert str(err.value).startswith(f"fig5.toml: {key}: expected") and "\n" not in str(err.value)
+    with pytest.raises(PresetError, match=r"^fig5.toml: virtual.axis: a planar robot turns R\(phi\) about z only"):
+        preset.load("fig5", {"virtual.axis": [1.0, 0.0, 0.0]})
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("virtual.kinematics", "exact"),
+        ("virtual.injection", "literal"),
+        ("sensor.noise", 0.003),
+        ("contact.enabled", True),
+        ("whole_arm.enabled", True),
+    ],
+)
+def test_what_the_3d_law_does_not_do_yet_is_refused_naming_the_key(key, value):
+    with pytest.raises(PresetError) as err:
+        preset.from_dict(_raw(**{key: value}), "panda_side.toml")
+    named = key.split(".")[0] if key.startswith("sensor") else key
+    assert str(err.value).startswith(f"panda_side.toml: {named}: ") and "planar only" in str(err.value)
