@@ -270,3 +270,44 @@ def adaptive(zeta, omega_n, m_max, m_e, b_e, k_e, r: float):
         return tuple((d[0], 0.0, 0.0, d[1]) for d in (m_o, b_o, k_o))
 
     return impedance
+
+
+def rodrigues(axis, phi_rad: float) -> np.ndarray:
+    """Rotation by φ about ``axis``: R = cos φ I + sin φ [u]× + (1 − cos φ) u uᵀ, u = axis / |axis|."""
+    u = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    cross = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+    return math.cos(phi_rad) * np.eye(3) + math.sin(phi_rad) * cross + (1.0 - math.cos(phi_rad)) * np.outer(u, u)
+
+
+def eq9_space_rk4(t_end: float, obj, m_e, b_e, k_e, r: float, m_o, b_o, k_o, h: float = 5e-4):
+    """Eq. 9 with eq. 8 (``a`` constant over a step) in 3-D task space, by RK4 with numpy 3×3 algebra;
+    X relative to X_d = X(0), from rest at 0; M_o, B_o, K_o the constant impedance in force (3×3).
+
+    inside (|X_r| < r): (M_e + M_o) Ẍ = M_o Ẍ_o − B_e Ẋ − K_e X + B_o (Ẋ_o − Ẋ) + K_o (X_r − r X_r/|X_r|)
+    outside:             M_e Ẍ = −B_e Ẋ − K_e X
+    obj(t) → (X_o, Ẋ_o, Ẍ_o), 3-vectors relative to X_d. Returns t (n+1,), X (n+1, 3).
+    """
+
+    def accel(t, x, v):
+        xo, vo, ao = (np.asarray(c, dtype=float) for c in obj(t))
+        xr = xo - x
+        dist = float(np.linalg.norm(xr))
+        rest = -b_e @ v - k_e @ x
+        if dist >= r:
+            return np.linalg.solve(m_e, rest)
+        dx_o = xr * (1.0 - r / dist) if dist > 0.0 else np.zeros(3)
+        return np.linalg.solve(m_e + m_o, m_o @ ao + rest + b_o @ (vo - v) + k_o @ dx_o)
+
+    return rk4(accel, np.zeros(3), np.zeros(3), t_end, h)
+
+
+def oscillation_3d(center, amplitude: float, period: float, phase_deg: float, direction):
+    """X_o(t) = center + A sin(2π t / T + φ₀) u in 3-D, with its derivatives."""
+    c, u = np.asarray(center, dtype=float), np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+    w, phase = 2.0 * math.pi / period, math.radians(phase_deg)
+
+    def obj(t):
+        s = math.sin(w * t + phase)
+        return c + amplitude * s * u, amplitude * w * math.cos(w * t + phase) * u, -amplitude * w * w * s * u
+
+    return obj

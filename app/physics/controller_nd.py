@@ -5,8 +5,9 @@ The same torque as ``controller.control_torque`` (the planar fast path), for J (
     Λ = (J M⁻¹ Jᵀ)⁻¹,   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
     τ = g + τ₀ + Jᵀ [ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)) − F_ext ]
 
-with Ẍ* from eqs. 8-9 (``task_law_nd``). Near a singular posture (λ_min of Λ⁻¹ below
-``SINGULAR_RATIO`` tr Λ⁻¹) Λ is the damped inverse (Λ⁻¹ + ε tr(Λ⁻¹) I)⁻¹. The link spheres
+with Ẍ* from eqs. 8-9 (``task_law_nd``). Near a singular posture (det Λ⁻¹ below
+``SINGULAR_RATIO`` (tr Λ⁻¹)^d, the planar law's test for d = 2) Λ is the damped inverse
+(Λ⁻¹ + ε tr(Λ⁻¹) I)⁻¹, ε = SINGULAR_RATIO. The link spheres
 (``whole_arm``) are planar only: presets refuse them for d = 3.
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import ParameterError
+from ..matn import inverse_and_det
 from ..scenario.params import ControlParams
 from ..scenario.sensor import Seen
 from .controller import SINGULAR_RATIO, ControlOutput
@@ -26,11 +28,14 @@ def operational_inertia_nd(jac: np.ndarray, m_inv: np.ndarray) -> tuple[np.ndarr
     """Λ = (J M⁻¹ Jᵀ)⁻¹ (d, d) and M⁻¹Jᵀ (n, d); the damped inverse near singular postures."""
     m_inv_jt = np.dot(m_inv, jac.T)
     lam_inv = np.dot(jac, m_inv_jt)
+    d = len(lam_inv)
     trace = float(np.trace(lam_inv))
-    near_singular = float(np.linalg.eigvalsh(0.5 * (lam_inv + lam_inv.T))[0]) < SINGULAR_RATIO * trace
+    lam, det = inverse_and_det(lam_inv) if d == 3 else (np.linalg.inv(lam_inv), float(np.linalg.det(lam_inv)))
+    near_singular = det < SINGULAR_RATIO * trace**d
     if near_singular:
-        lam_inv = lam_inv + SINGULAR_RATIO * trace * np.eye(len(lam_inv))
-    return np.linalg.inv(lam_inv), m_inv_jt, near_singular
+        damped = lam_inv + SINGULAR_RATIO * trace * np.eye(d)
+        lam = inverse_and_det(damped)[0] if d == 3 else np.linalg.inv(damped)
+    return lam, m_inv_jt, near_singular
 
 
 def control_torque_nd(

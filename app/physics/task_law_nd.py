@@ -20,10 +20,13 @@ import math
 
 import numpy as np
 
+from ..mat2 import frozen
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
 from .impedance import VirtualContact
 from .task_law import TaskAcceleration
+
+_ZEROS: dict[int, np.ndarray] = {}  # the (read-only) zero impedance outside the sphere, per d
 
 
 def square(params: ControlParams, name: str) -> np.ndarray:
@@ -38,7 +41,7 @@ def virtual_contact_nd(x_ee, x_obj, params: ControlParams) -> VirtualContact:
     x_r = np.subtract(x_obj, x_ee)
     dist = math.sqrt(float(np.dot(x_r, x_r)))
     if dist >= r:
-        zero = np.zeros((d, d))
+        zero = _ZEROS.get(d) if d in _ZEROS else _ZEROS.setdefault(d, frozen(np.zeros((d, d))))
         return VirtualContact(False, tuple(x_r.tolist()), 0.0, zero, zero, zero)
     scale = 1.0 - r / dist if dist > 0.0 else 0.0  # a = 0 at the centre (eq. 7): dX_o = X_r = 0
     dx_o = tuple((x_r * scale).tolist())
@@ -65,24 +68,22 @@ def adaptive_impedance_nd(depth: float, params: ControlParams) -> tuple[np.ndarr
 
 def task_acceleration_nd(x, xdot, x_desired, obj: ObjectState, params: ControlParams, f_ext=None) -> TaskAcceleration:
     """Ẍ and F_o from eqs. 8-9 for the end-point state (X, Ẋ), X_d and the measured object (module doc)."""
-    x, xdot = np.asarray(x, dtype=float), np.asarray(xdot, dtype=float)
-    rest = -square(params, "be") @ xdot - square(params, "ke") @ (x - np.asarray(x_desired, dtype=float))
-    if f_ext is not None:
-        rest = rest + np.asarray(f_ext, dtype=float)  # R = F_ext − B_e dẊ − K_e dX
+    x, xdot = np.array(x, dtype=float), np.array(xdot, dtype=float)
+    rest = np.dot(square(params, "be"), -xdot) - np.dot(square(params, "ke"), x - x_desired)
+    if f_ext is not None and any(f_ext):
+        rest += f_ext  # R = F_ext − B_e dẊ − K_e dX
     contact = virtual_contact_nd(x, obj.position, params)
     if not contact.inside:
-        zero = (0.0,) * params.dim
-        return TaskAcceleration(tuple((square(params, "me_inv") @ rest).tolist()), zero, contact)
+        return TaskAcceleration(tuple(np.dot(square(params, "me_inv"), rest).tolist()), (0.0,) * len(x), contact)
     m = contact.M
-    f_known = contact.B @ (np.asarray(obj.velocity) - xdot) + contact.K @ np.asarray(
-        contact.dx_o
+    f_known = np.dot(contact.B, np.subtract(obj.velocity, xdot)) + np.dot(
+        contact.K, contact.dx_o
     )  # B_o dẊ_o + K_o dX_o
-
-    oa = np.asarray(obj.acceleration, dtype=float)
+    oa = np.array(obj.acceleration, dtype=float)
     if params.virtual.adaptive is None:
         m_inv = square(params, "m_total_inv")
     else:
         m_inv = np.linalg.inv(square(params, "me") + m)
-    xddot = m_inv @ (rest + m @ oa + f_known)
-    f_virtual = m @ (oa - xddot) + f_known  # F_o = M_o dẌ_o + B_o dẊ_o + K_o dX_o
+    xddot = np.dot(m_inv, rest + np.dot(m, oa) + f_known)
+    f_virtual = np.dot(m, oa - xddot) + f_known  # F_o = M_o dẌ_o + B_o dẊ_o + K_o dX_o
     return TaskAcceleration(tuple(xddot.tolist()), tuple(f_virtual.tolist()), contact)

@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..physics.impedance import adaptive_impedance
+from ..physics.task_law_nd import adaptive_impedance_nd
 from ..scenario.params import ControlParams
 
 
@@ -54,11 +55,17 @@ class Concern(NamedTuple):
 
 
 class Readout(NamedTuple):
-    """Both axes inside the sphere, with the concerns a user should see (``warnings``: their text)."""
+    """Every axis inside the sphere, with the concerns a user should see (``warnings``: their text);
+    ``z`` for a 3-D task (d = 3), else None."""
 
     x: AxisReadout
     y: AxisReadout
     concerns: tuple[Concern, ...]
+    z: AxisReadout | None = None
+
+    @property
+    def axes(self) -> tuple[AxisReadout, ...]:
+        return (self.x, self.y) if self.z is None else (self.x, self.y, self.z)
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -66,13 +73,14 @@ class Readout(NamedTuple):
 
 
 def totals(params: ControlParams, depth: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """M_e + M_o, B_e + B_o, K_e + K_o (2×2) inside the sphere; ``depth`` = |dX_o| for adaptive mode."""
+    """M_e + M_o, B_e + B_o, K_e + K_o (d×d) inside the sphere; ``depth`` = |dX_o| for adaptive mode."""
     endpoint = params.endpoint
+    d = params.dim
     if params.virtual.adaptive is not None:
-        m_o, b_o, k_o = adaptive_impedance(depth, params)
+        m_o, b_o, k_o = adaptive_impedance(depth, params) if d == 2 else adaptive_impedance_nd(depth, params)
     else:
         m_o, b_o, k_o = params.mo_rot, params.bo_rot, params.ko_rot
-    as_matrix = lambda m: np.array(m, dtype=float).reshape(2, 2)
+    as_matrix = lambda m: np.array(m, dtype=float).reshape(d, d)
     return endpoint.M + as_matrix(m_o), endpoint.B + as_matrix(b_o), endpoint.K + as_matrix(k_o)
 
 
@@ -85,9 +93,9 @@ def axis_readout(m: float, b: float, k: float) -> AxisReadout:
 def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
     """Eq. 14 per axis, and warnings: a total ≤ 0 (unstable or no spring) or ω_n·dt too large."""
     m, b, k = totals(params, depth)
-    axes = [axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])) for i in range(2)]
+    axes = [axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])) for i in range(params.dim)]
     concerns = []
-    for name, axis in zip("xy", axes):
+    for name, axis in zip("xyz", axes):
         for label, value in (("M", axis.M), ("B", axis.B), ("K", axis.K)):
             if not math.isfinite(value):
                 text = f"{label}_e + {label}_o = {value} on {name}: not a finite number"
@@ -109,7 +117,7 @@ def readout(params: ControlParams, dt: float, depth: float = 0.0) -> Readout:
         concerns.append(
             Concern(Cause.COARSE_STEP, f"endpoint omega_n*dt = {wn_dt:.2f}: {Cause.COARSE_STEP.value}", "", wn_dt)
         )
-    return Readout(axes[0], axes[1], tuple(concerns))
+    return Readout(axes[0], axes[1], tuple(concerns), axes[2] if len(axes) > 2 else None)
 
 
 def static_displacement_axis(k_e: float, k_o: float, d: float, r: float) -> float:
@@ -124,12 +132,12 @@ def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations
     Returns zeros when the object does not reach the sphere at X_d.
     """
     k_e = params.endpoint.K
-    dx = np.zeros(2)
+    dx = np.zeros(params.dim)
     for _ in range(iterations):
         x_r = x_obj_rel - dx
-        dist = float(np.hypot(*x_r))
+        dist = float(np.linalg.norm(x_r))
         if dist >= params.virtual.r or dist == 0.0:
-            f = np.zeros(2)
+            f = np.zeros(params.dim)
         else:
             depth = params.virtual.r - dist
             k_o = totals(params, depth)[2] - k_e
@@ -164,7 +172,8 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
         np.allclose(m, np.diag(np.diag(m)))
         for m in (params.endpoint.M, params.endpoint.B, params.endpoint.K, virtual.M, virtual.B, virtual.K)
     )
-    on_axis = [i for i in range(2) if x_obj_rel[i] != 0.0 and x_obj_rel[1 - i] == 0.0]
+    d = len(x_obj_rel)
+    on_axis = [i for i in range(d) if x_obj_rel[i] != 0.0 and np.count_nonzero(x_obj_rel) == 1]
     if virtual.adaptive is not None or virtual.phi_deg != 0.0 or not diagonal or not on_axis:
         return None
     i, d = on_axis[0], float(x_obj_rel[on_axis[0]])

@@ -36,14 +36,15 @@ def _median_us(fn, n: int) -> float:
 
 
 def _bench_simulation(robot: Robot) -> Simulation:
-    """The object oscillates through the sphere, so both branches of eq. 8 are timed."""
-    diag = lambda a, b: np.diag([a, b])
+    """The object oscillates through the sphere, so both branches of eq. 8 are timed (a 3-D robot: in 3-D)."""
+    d = robot.task_dim
+    diag = lambda a, b: np.diag([a, b] + [b] * (d - 2))
     params = ControlParams(
-        EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0)),
+        EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0), np.zeros(d)),
         VirtualImpedance(0.3, diag(0.5, 0.5), diag(10.0, 10.0), diag(50.0, 50.0)),
     )
     x0 = robot.tip_position(robot.q0)
-    motion = OscillateMotion((x0[0] + 0.3, x0[1]), 0.3, 2.0, (1.0, 0.0))
+    motion = OscillateMotion((x0[0] + 0.3, *x0[1:]), 0.3, 2.0, (1.0,) + (0.0,) * (d - 1))
     return Simulation(robot, params, motion, dt=0.001)
 
 
@@ -58,7 +59,7 @@ def _floor_us(robot: Robot, steps: int) -> float:
         pin.updateFramePlacement(model, data, fid)
         pin.getFrameVelocity(model, data, fid, world)
         pin.getFrameClassicalAcceleration(model, data, fid, world)
-        jac = pin.computeFrameJacobian(model, data, q, fid, world)[:2]
+        jac = pin.computeFrameJacobian(model, data, q, fid, world)[: robot.task_dim]
         m_inv_jt = np.dot(pin.computeMinverse(model, data, q), jac.T)
         np.dot(jac, m_inv_jt)
         h = pin.nonLinearEffects(model, data, q, v) + friction * v
@@ -86,7 +87,7 @@ def _bench_robot(name: str, steps: int) -> tuple[float, float, float]:
 
 def bench_physics(steps: int = 4000) -> int:
     ratios = []
-    for name in ("planar4", "kobelco3"):
+    for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law (numpy), gravity compensated
         step_us, aba_us, floor_us = _bench_robot(name, steps)
         ratios.append(step_us / aba_us)
         print(

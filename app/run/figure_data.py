@@ -113,13 +113,19 @@ def _decimate(points: np.ndarray) -> np.ndarray:
 def _axis(spec: PanelSpec, results: list[RunResult]) -> str:
     axis = spec.get("axis")
     if axis == "auto":
-        axis = max(("x", "y"), key=lambda a: max(np.ptp(r.column(a)) for r in results))
+        axis = max(_axes(results[0]), key=lambda a: max(np.ptp(r.column(a)) for r in results))
     return axis
+
+
+def _axes(r: RunResult) -> str:
+    """The task's axes: "xy", or "xyz" for a 3-D robot's run."""
+    return "xyz" if "z" in r.columns else "xy"
 
 
 def _x_d(presets: PresetFile, i: int, r: RunResult) -> np.ndarray:
     """X_d of case i: X(0) (the run's first row) + the preset's offset, m."""
-    return np.array([r.column("x")[0], r.column("y")[0]]) + presets.cases[i].params.endpoint.x_desired_offset
+    x0 = np.array([r.column(a)[0] for a in _axes(r)])
+    return x0 + presets.cases[i].params.endpoint.x_desired_offset
 
 
 def _object_moves(presets: PresetFile) -> bool:
@@ -129,7 +135,7 @@ def _object_moves(presets: PresetFile) -> bool:
 def _time(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
     """dX along the axis in mm per case; the moving object (m) on the right; eq. 14 dashed."""
     axis = _axis(spec, results)
-    a = "xy".index(axis)
+    a = "xyz".index(axis)
     lines = []
     for i, r in enumerate(results):
         x_d = _x_d(presets, i, r)
@@ -211,9 +217,8 @@ def _deviation(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -
     lines = []
     for i, r in enumerate(results):
         x_d = _x_d(presets, i, r)
-        lines.append(
-            Line(r.label, r.column("t"), 1e3 * np.hypot(r.column("x") - x_d[0], r.column("y") - x_d[1]), "case", i)
-        )
+        gap = np.column_stack([r.column(a) - x_d[k] for k, a in enumerate(_axes(r))])
+        lines.append(Line(r.label, r.column("t"), 1e3 * np.linalg.norm(gap, axis=1), "case", i))
     return PanelData("deviation", "end-point deviation |X - X_d|", "t (s)", LAYOUTS["deviation"].y_label, tuple(lines))
 
 

@@ -239,4 +239,4 @@ class Simulation:
 
 def _diag_nd(m) -> tuple[float, ...]:
     """The diagonal of a (d, d) array, as floats."""
-    return tuple(np.diag(m).tolist())
+    return tuple(m.diagonal().tolist())

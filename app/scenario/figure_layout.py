@@ -51,7 +51,7 @@ class LayoutKind:
     doc: str
 
 
-_AXIS = Key("auto", ("x", "y", "auto"), "the axis plotted; auto = the one with the larger motion")
+_AXIS = Key("auto", ("x", "y", "z", "auto"), "the axis plotted (z: a 3-D robot); auto = the one with the larger motion")
 _TITLE = Key("", doc="panel title (default from the kind)")
 
 LAYOUTS: dict[str, LayoutKind] = {
@@ -89,7 +89,7 @@ LAYOUTS: dict[str, LayoutKind] = {
         ),
         LayoutKind(
             "impedance",
-            {"quantity": Key("ko", ("mo", "bo", "ko")), "axis": Key("x", ("x", "y")), "title": _TITLE},
+            {"quantity": Key("ko", ("mo", "bo", "ko")), "axis": Key("x", ("x", "y", "z")), "title": _TITLE},
             False,
             "{quantity_label}",
             "the virtual impedance in force over t (Fig. 7)",

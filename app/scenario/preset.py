@@ -110,6 +110,7 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
     app = raw.pop("app", None)
     title = Path(source).stem
     base = parse(raw, source, default_title=title)
+    _check_panel_axes(panels, base, source)
     cases = []
     for i, entry in enumerate(sweep):
         entry = dict(entry)
@@ -126,6 +127,13 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
     _check_budget(cases, source)
     opening = read_opening(app, source, [c.label for c in cases])
     return PresetFile(name or source, source, base, cases, panels, opening)
+
+
+def _check_panel_axes(panels: tuple[PanelSpec, ...], base: Preset, source: str) -> None:
+    """A panel on z needs the robot's 3-D task."""
+    for i, spec in enumerate(panels):
+        if dict(spec.options).get("axis") == "z" and len(base.params.endpoint.x_desired_offset) < 3:
+            raise PresetError(source, f"panel[{i}].axis", f"'z' needs a 3-D robot (robot '{base.robot}' is planar)")
 
 
 def _check_budget(cases: tuple[Preset, ...], source: str) -> None:
