@@ -1,6 +1,8 @@
 """The Franka Panda (issue 13): a reduced 7-joint model from example-robot-data, its tool point the
 end-point, gravity compensated by eqs. 3-5 (g(θ) in τ), and 3-D presets validated in 3-D."""
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -101,3 +103,26 @@ def test_what_the_3d_law_does_not_do_yet_is_refused_naming_the_key(key, value):
         preset.from_dict(_raw(**{key: value}), "panda_side.toml")
     named = key.split(".")[0] if key.startswith("sensor") else key
     assert str(err.value).startswith(f"panda_side.toml: {named}: ") and "planar only" in str(err.value)
+
+
+def test_a_3d_run_writes_the_z_columns_after_their_y_siblings(panda):
+    import csv
+    import io
+
+    from vbic_demo.run import runner
+
+    result = runner.run_case(preset.load("panda_z").cases[0], duration=0.05)
+    buffer = io.StringIO()
+    runner.write_csv(buffer, [result])
+    rows = list(csv.reader(io.StringIO(buffer.getvalue())))
+    groups = ["x,y,z", "xo,yo,zo", "xv,yv,zv", "fo_x,fo_y,fo_z", "mo_x,mo_y,mo_z", "bo_x,bo_y,bo_z", "ko_x,ko_y,ko_z"]
+    q = ",".join(f"q{i}" for i in range(1, 8))
+    assert ",".join(rows[0]) == f"case,t,{','.join(groups)},inside,{q},xo_meas,yo_meas,zo_meas,f_contact,clearance"
+    assert len(rows) == 1 + 51
+    last = dict(zip(rows[0], map(float, rows[-1])))
+    tip = panda.tip_position(np.array([last[f"q{i}"] for i in range(1, 8)]))
+    np.testing.assert_allclose([last["x"], last["y"], last["z"]], tip, atol=1e-8)  # X(θ) of the row's own θ
+    # the LED: X(0) + centre + A sin(2π t/T − π/2) along z (the preset's oscillation), seen as it is
+    z0 = float(rows[1][rows[0].index("z")])
+    expected = z0 - 0.25 + 0.2 * math.sin(2 * math.pi * last["t"] / 2.0 - math.pi / 2)
+    assert abs(last["zo"] - expected) < 1e-8 and last["zo_meas"] == last["zo"]

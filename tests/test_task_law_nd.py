@@ -127,3 +127,25 @@ def test_r_phi_about_an_arbitrary_axis_is_rodrigues_rotation():
     )
     c, s = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
     np.testing.assert_allclose(params.rot, [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], atol=1e-15)
+
+
+def test_adaptive_mode_in_3d_gives_every_eigen_direction_its_zeta_and_omega_n():
+    # eqs. 15-23 with T ≠ I in 3-D: M = Tᵀ diag(M̃_e + M̃_o) T, K = Tᵀ diag(ω_n² (M̃_e + M̃_o)) T, so the
+    # eigenvalues of M⁻¹ K are ω_n², and M⁻¹ B has 2 ζ ω_n, on the eigenvectors T's rows
+    t = ref.rodrigues([1.0, 2.0, 3.0], 0.4)
+    m, b, k = (t.T @ np.diag(d) @ t for d in ([1.0, 1.5, 2.0], [20.0, 25.0, 30.0], [100.0, 150.0, 200.0]))
+    zeta, omega = np.array([0.7, 1.0, 1.3]), np.array([8.0, 10.0, 12.0])
+    gains = AdaptiveGains(zeta, omega, np.array([0.5, 1.0, 1.5]))
+    zero = np.zeros((3, 3))
+    params = ControlParams(
+        EndpointImpedance(m, b, k, np.zeros(3)), VirtualImpedance(0.3, zero, zero, zero, adaptive=gains)
+    )
+    x_obj = (0.05, -0.1, 0.12)  # |X_r| = 0.164 m < r: depth 0.136 m
+    contact = task_acceleration_nd(
+        (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), ObjectState(x_obj, (0.0,) * 3, (0.0,) * 3), params
+    ).contact
+    assert contact.inside
+    m_tot, b_tot, k_tot = m + contact.M, b + contact.B, k + contact.K
+    for row, z, w in zip(t, zeta, omega):  # each eigen-direction of T: M⁻¹K v = ω² v, M⁻¹B v = 2ζω v
+        np.testing.assert_allclose(np.linalg.solve(m_tot, k_tot @ row), w * w * row, atol=1e-9)
+        np.testing.assert_allclose(np.linalg.solve(m_tot, b_tot @ row), 2 * z * w * row, atol=1e-9)
