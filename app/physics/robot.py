@@ -46,6 +46,22 @@ class TaskDynamics(NamedTuple):
     g: np.ndarray | None
 
 
+class FreeMotion(NamedTuple):
+    """The arm at (θ, θ̇) under τ = 0 (world frame; g ≡ 0 arms, no friction in it). Views into the
+    robot's Pinocchio data: valid until its next Pinocchio call.
+
+    qdd:   θ̈_h = −M⁻¹ n(θ, θ̇) (n,);  acc: the tip's classical acceleration J θ̈_h + J̇ θ̇ (a pin.Motion:
+           its ``.linear`` is a view that lives as long as it does)
+    m_inv: M⁻¹ (n, n);  jac: the tip's frame Jacobian (6, n);  x: X, the tip's position (3,)
+    """
+
+    qdd: np.ndarray
+    acc: pin.Motion
+    m_inv: np.ndarray
+    jac: np.ndarray
+    x: np.ndarray
+
+
 @dataclass(frozen=True)
 class LinkPose:
     """Pose of one body for drawing: world position (3,), rotation about z (rad; a planar arm's
@@ -162,6 +178,15 @@ class Robot:
     def _tip_jacobian_3d(self, q: np.ndarray) -> tuple[tuple[float, float, float], np.ndarray]:
         jac = pin.computeFrameJacobian(self.model, self.data, q, self.tip_frame_id, _WORLD)[:3]
         return tuple(self.data.oMf[self.tip_frame_id].translation.tolist()), jac
+
+    def free_motion(self, q: np.ndarray, v: np.ndarray) -> FreeMotion:
+        """The Pinocchio calls of a compiled step (``planar_kernel``): ABA at τ = 0, its tip acceleration."""
+        model, data, fid = self.model, self.data, self.tip_frame_id
+        jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)  # first: it places the joints (oMi)
+        qdd = pin.aba(model, data, q, v, self._zero)
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, _WORLD)  # (reads oMi for the axes)
+        m_inv = pin.computeMinverse(model, data, q)
+        return FreeMotion(qdd, acc, m_inv, jac, data.oMf[fid].translation)
 
     def tip_jacobian(self, q: np.ndarray) -> tuple[Vec2, np.ndarray]:
         """X(θ), m, and the task Jacobian J (2, n) in one pass (the contact's substeps)."""

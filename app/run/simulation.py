@@ -29,6 +29,7 @@ from ..scenario.objects import Motion
 from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from ..scenario.whole_arm import check_robot
+from . import compiled_step
 from .analysis import Cause, Concern, readout
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
@@ -95,6 +96,7 @@ class Simulation:
         self.f_ext: Vec2 = ZERO2  # F_ext, N: the contact force measured at the last step
         self._x_d_for: ControlParams | None = None
         self._points_for: tuple[str, ...] | None = None  # whole_arm.points the located points are for
+        self.compiled = compiled_step.for_robot(robot)  # the default reading's compiled step (None: pure)
         self.reset()
 
     @property
@@ -119,6 +121,8 @@ class Simulation:
 
     def step(self) -> StepSample:
         """One control period: measure, control, integrate the arm and X_v."""
+        if self.compiled is not None and self.compiled.fits(self):
+            return self.compiled.step(self)
         params, dt, x_d = self.params, self.dt, self.x_desired_world
         obj_true = self.motion.state(self.t)
         q, v = self.joints

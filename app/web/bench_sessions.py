@@ -1,14 +1,15 @@
 """``vbic-demo bench --sessions N``: N headless tabs on one server, each its own simulation.
 
 The server runs in this process; the N tabs (websocket clients, the object oscillating
-through the sphere in each) run in a child process, as browsers would elsewhere, so
-their decoding does not take the server's interpreter. Prints, per session, the
+through the sphere in each) run in a child process at a lower priority, counting frames
+without decoding them, as browsers would elsewhere, so they take little of the server's
+CPU (which is reported apart: the viser process, the physics workers, the tabs). Prints, per session, the
 lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
 worker measures it) during the measured period, the same as the tab's frames show it
 (Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page
 served; the event → physics → frame latency (a drag sent by a tab until the frame with
 the LED moved reaches it); the same sessions while one tab runs *Reproduce figure*; and
-a summary with the server process's CPU and the machine's load average (other
+a summary with the server's CPU and the machine's load average (other
 programs on the machine pollute every figure: rerun it on a quiet machine).
 """
 
@@ -27,6 +28,7 @@ import urllib.request
 
 import websockets
 
+from . import physics_link
 from .scheduler import SCHEDULER
 from .server import DemoServer
 from .ws_client import HeadlessClient
@@ -41,9 +43,34 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+TABS_NICE = 5  # the tabs' process runs at a lower priority: browsers run elsewhere, not on the server's cores
+
+
 def _cpu_seconds() -> float:
     usage = resource.getrusage(resource.RUSAGE_SELF)
     return usage.ru_utime + usage.ru_stime
+
+
+def _process_cpu_seconds(pid: int) -> float:
+    """user + system CPU seconds of another live process (Linux /proc; NaN elsewhere)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+
+
+class CpuMeter:
+    """CPU seconds of the viser process (this one), the physics workers and the tabs' process."""
+
+    def __init__(self, tabs_pid: int) -> None:
+        self.tabs_pid = tabs_pid
+        self.worker_pids = physics_link.pool().pids()
+
+    def read(self) -> tuple[float, float, float]:
+        workers = sum(_process_cpu_seconds(pid) for pid in self.worker_pids)
+        return _cpu_seconds(), workers, _process_cpu_seconds(self.tabs_pid)
 
 
 def _load() -> str:
@@ -147,6 +174,7 @@ async def _read_forever(tab: HeadlessClient) -> None:
 
 
 def _tabs_process(port: int, n: int, conn) -> None:
+    os.nice(TABS_NICE)
     asyncio.run(_tabs_main(port, n, conn))
 
 
@@ -174,7 +202,7 @@ def bench_sessions(n: int, seconds: float) -> int:
         while len(server.sessions) < n and time.perf_counter() < end:
             time.sleep(0.1)
         time.sleep(WARMUP)
-        rows, cpu = _measure(server, ours, seconds)
+        rows, cpu = _measure(server, ours, seconds, CpuMeter(tabs.pid))
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
         ours.send("latency")
         latencies = [1e3 * v for v in ours.recv()]
@@ -186,9 +214,8 @@ def bench_sessions(n: int, seconds: float) -> int:
         rtfs = [r for r, _ in rows]
         print(
             f"summary: {len(rows)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
-            f"frames min {min(f for _, f in rows):.1f}/s, "
-            f"server process CPU {cpu:.0f}% of one core, scheduler at {SCHEDULER.load.frame_hz:.0f} frames/s "
-            f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs); {_load()}"
+            f"frames min {min(f for _, f in rows):.1f}/s, scheduler at {SCHEDULER.load.frame_hz:.0f} frames/s "
+            f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs); {cpu}; {_load()}"
         )
     finally:
         if tabs.is_alive():
@@ -211,24 +238,34 @@ def _worker_rtfs(server: DemoServer, seconds: float) -> dict[int, float]:
     return low
 
 
-def _measure(server: DemoServer, conn, seconds: float) -> tuple[list[tuple[float, float]], float]:
-    """Per session: the worker's lowest RTF over the period, Δ(simulated t seen here) / Δwall, frames/s."""
-    cpu0 = _cpu_seconds()
+def _measure(server: DemoServer, conn, seconds: float, meter: CpuMeter) -> tuple[list[tuple[float, float]], str]:
+    """Per session: the worker's lowest RTF over the period, Δ(simulated t seen here) / Δwall, frames/s;
+    and the CPU line: the server's processes (viser, physics workers) apart from the tabs'."""
+    cpu0 = meter.read()
     conn.send("counts")
     counts0, sims0, wall0 = conn.recv(), _sim_times(server), time.perf_counter()
     low = _worker_rtfs(server, seconds)
     conn.send("counts")
     counts1, sims1, wall1 = conn.recv(), _sim_times(server), time.perf_counter()
     wall = wall1 - wall0
-    cpu = 100.0 * (_cpu_seconds() - cpu0) / wall
+    viser_s, workers_s, tabs_s = (b - a for a, b in zip(cpu0, meter.read()))
     seen = _rtfs(sims0, sims1, wall)
-    rows = []
+    rows, frames = [], 0
     for i, (key, shown, (f0, b0, t0), (f1, b1, t1)) in enumerate(zip(sims0, seen, counts0, counts1)):
         fps, kib = (f1 - f0) / (t1 - t0), (b1 - b0) / (t1 - t0) / 1024
+        frames += f1 - f0
         rtf = low.get(key, float("nan"))
         print(f"session {i:2d} rtf {rtf:.3f}  (as shown {shown:.3f})  frames {fps:5.1f}/s  {kib:6.0f} KiB/s")
         rows.append((rtf, fps))
     print(f"measured over {wall:.1f} s; {_load()}")
+    simulated_ms = 1e3 * sum(seen) * wall
+    cpu = (
+        f"server CPU {100 * (viser_s + workers_s) / wall:.0f}% of one core = viser process "
+        f"{100 * viser_s / wall:.0f}% ({1e3 * viser_s / max(frames, 1):.2f} ms per frame sent to a tab) + "
+        f"physics workers {100 * workers_s / wall:.0f}% ({1e6 * workers_s / max(simulated_ms, 1e-9):.1f} us per "
+        f"simulated ms of a session); the tabs' clients {100 * tabs_s / wall:.0f}% (nice {TABS_NICE}, not counted)"
+    )
+    print(cpu)
     return rows, cpu
 
 

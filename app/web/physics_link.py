@@ -171,6 +171,9 @@ class WorkerPool:
         with self._lock:
             self._links.pop(link.sid, None)
 
+    def pids(self) -> list[int]:
+        return [p.pid for p in self._procs]
+
     def sessions_per_worker(self) -> list[int]:
         with self._lock:
             loads = [0] * len(self._conns)

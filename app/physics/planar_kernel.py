@@ -1,0 +1,180 @@
+"""One control + plant + X_v step of the default reading, in scalar code numba can compile.
+
+The pure path (``Robot.task_dynamics`` → ``controller.control_torque`` → ``plant_step``,
+``ideal_step``) spends ~25 µs of a step in the interpreter (numpy calls on 2-vectors, tuples,
+named results) around ~4 µs of Pinocchio. For the default reading (constant a, eq. 9
+injection, no adaptive impedance, a perfect sensor, no contact, no link spheres, one plant
+substep, g ≡ 0) this module does the same algebra in one compiled call, fed by the
+Pinocchio calls at the step's state (θ, θ̇):
+
+    θ̈_h = ABA(θ, θ̇, 0) = −M⁻¹ n(θ, θ̇)             (n: Coriolis/centrifugal, g ≡ 0)
+    a_h = J θ̈_h + J̇ θ̇                              (the tip's classical acceleration then)
+
+With w = D_f θ̇ − τ₀ (joint friction minus the null-space torque) the law's
+Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀) (``controller`` docstring, h = n + D_f θ̇) is Ẍ* − a_h + J M⁻¹ w,
+and because ABA is linear in τ the plant's θ̈ = M⁻¹ (τ − D_f θ̇ − n) at the same state is
+
+    θ̈ = θ̈_h + M⁻¹ Jᵀ F_cmd − M⁻¹ w,   τ = Jᵀ F_cmd + τ₀
+
+so one ABA serves the law and the plant. Results equal the pure path's to rounding
+(``tests/test_planar_kernel.py``). numba is optional (``pip install 'vbic-demo[fast]'``), and
+imported on the first compiled step only (~0.5 s: not at launch); without it the pure path runs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+
+import numpy as np
+
+from .controller import SINGULAR_RATIO
+
+# Layout of the parameter vector ``pack_params`` builds (Mat2 row-major, 4 entries each).
+ME, BE, KE, ME_INV, M_TOTAL_INV, MO, BO, KO = (4 * i for i in range(8))
+R, DAMPING, STIFFNESS, DT = 32, 33, 34, 35
+FRICTION = 36  # then n friction coefficients, then n entries of θ₀ (the null-space rest posture)
+
+# Layout of the output vector (what StepSample needs, and X_v after the step).
+OUT_SIZE = 20
+X, XDOT, F_VIRTUAL, INSIDE, M_DIAG, B_DIAG, K_DIAG = 0, 2, 4, 6, 7, 9, 11
+NEAR_SINGULAR, IDEAL_X, IDEAL_XDOT = 13, 14, 16
+
+
+def pack_params(params, robot, q_rest: np.ndarray, dt: float) -> np.ndarray:
+    """The parameter vector of one (ControlParams, robot, θ₀, dt): built once per parameter set."""
+    n = robot.nq
+    prm = np.zeros(FRICTION + 2 * n)
+    for offset, mat in (
+        (ME, params.me),
+        (BE, params.be),
+        (KE, params.ke),
+        (ME_INV, params.me_inv),
+        (M_TOTAL_INV, params.m_total_inv),
+        (MO, params.mo_rot),
+        (BO, params.bo_rot),
+        (KO, params.ko_rot),
+    ):
+        prm[offset : offset + 4] = mat
+    ns = params.nullspace
+    prm[R] = params.virtual.r
+    prm[DAMPING] = ns.damping if ns.active else 0.0
+    prm[STIFFNESS] = ns.stiffness if ns.active else 0.0
+    prm[DT] = dt
+    prm[FRICTION : FRICTION + n] = robot.friction if robot.has_friction else 0.0
+    prm[FRICTION + n :] = q_rest
+    return prm
+
+
+def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, k):
+    """Eqs. 8-9 (``task_law.task_acceleration``, plain, F_ext = 0) for the state (X, Ẋ);
+    writes F_o, inside and the impedance diagonals at ``out[k:]`` when k >= 0; returns Ẍ."""
+    r = prm[R]
+    rx, ry = p0 - x0, p1 - x1
+    dist = math.hypot(rx, ry)
+    ex, ey = x0 - xd0, x1 - xd1
+    b, ke = BE, KE
+    fx = -prm[b] * v0 - prm[b + 1] * v1 - prm[ke] * ex - prm[ke + 1] * ey
+    fy = -prm[b + 2] * v0 - prm[b + 3] * v1 - prm[ke + 2] * ex - prm[ke + 3] * ey
+    if dist >= r:
+        mi = ME_INV
+        if k >= 0:
+            out[k] = out[k + 1] = out[k + 2] = 0.0
+            out[k + 3 : k + 9] = 0.0
+        return prm[mi] * fx + prm[mi + 1] * fy, prm[mi + 2] * fx + prm[mi + 3] * fy
+    scale = 1.0 - r / dist if dist > 0.0 else 0.0
+    dx, dy = rx * scale, ry * scale
+    m, bo, ko = MO, BO, KO
+    wx, wy = ov0 - v0, ov1 - v1
+    gx = prm[bo] * wx + prm[bo + 1] * wy + prm[ko] * dx + prm[ko + 1] * dy
+    gy = prm[bo + 2] * wx + prm[bo + 3] * wy + prm[ko + 2] * dx + prm[ko + 3] * dy
+    mi = M_TOTAL_INV
+    sx = fx + prm[m] * oa0 + prm[m + 1] * oa1 + gx
+    sy = fy + prm[m + 2] * oa0 + prm[m + 3] * oa1 + gy
+    ax, ay = prm[mi] * sx + prm[mi + 1] * sy, prm[mi + 2] * sx + prm[mi + 3] * sy
+    if k >= 0:
+        ux, uy = oa0 - ax, oa1 - ay
+        out[k] = prm[m] * ux + prm[m + 1] * uy + gx
+        out[k + 1] = prm[m + 2] * ux + prm[m + 3] * uy + gy
+        out[k + 2] = 1.0
+        out[k + 3], out[k + 4] = prm[m], prm[m + 3]
+        out[k + 5], out[k + 6] = prm[bo], prm[bo + 3]
+        out[k + 7], out[k + 8] = prm[ko], prm[ko + 3]
+    return ax, ay
+
+
+def step(
+    q, v, qdd_h, minv, jac, acc_h, x_tip, p0, p1, ov0, ov1, oa0, oa1, i0, i1, j0, j1, xd0, xd1, prm, out, q_new, v_new
+):
+    """One step (module docstring). p, ov, oa: X_o, Ẋ_o, Ẍ_o; i, j: X_v, Ẋ_v before the step; xd: X_d.
+    Writes ``out`` (OUT_SIZE, layout above) and θ, θ̇ after the step into ``q_new``, ``v_new``."""
+    n = q.shape[0]
+    dt = prm[DT]
+    fr, rest = FRICTION, FRICTION + n
+    x0, x1 = x_tip[0], x_tip[1]
+    v0 = v1 = 0.0
+    for i in range(n):
+        v0 += jac[0, i] * v[i]
+        v1 += jac[1, i] * v[i]
+    # M⁻¹Jᵀ (n, 2), Λ⁻¹ = J M⁻¹ Jᵀ, M⁻¹ w with w = D_f θ̇ − τ₀
+    mjt = np.empty((n, 2))
+    mw = np.empty(n)
+    w = np.empty(n)
+    for i in range(n):
+        w[i] = prm[fr + i] * v[i] + prm[DAMPING] * v[i] + prm[STIFFNESS] * (q[i] - prm[rest + i])
+    for i in range(n):
+        s0 = s1 = s2 = 0.0
+        for j in range(n):
+            s0 += minv[i, j] * jac[0, j]
+            s1 += minv[i, j] * jac[1, j]
+            s2 += minv[i, j] * w[j]
+        mjt[i, 0], mjt[i, 1], mw[i] = s0, s1, s2
+    lp = lq = lr = ls = b0 = b1 = 0.0
+    for i in range(n):
+        lp += jac[0, i] * mjt[i, 0]
+        lq += jac[0, i] * mjt[i, 1]
+        lr += jac[1, i] * mjt[i, 0]
+        ls += jac[1, i] * mjt[i, 1]
+        b0 += w[i] * mjt[i, 0]
+        b1 += w[i] * mjt[i, 1]
+    trace = lp + ls
+    near = lp * ls - lq * lr < SINGULAR_RATIO * trace * trace
+    if near:
+        lp, ls = lp + SINGULAR_RATIO * trace, ls + SINGULAR_RATIO * trace
+    det = lp * ls - lq * lr
+    l0, l1, l2, l3 = ls / det, -lq / det, -lr / det, lp / det
+    # Ẍ* (eqs. 8-9) and the task force; the plant's θ̈ at the same state
+    a0, a1 = _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, F_VIRTUAL)
+    cx = a0 - acc_h[0] + b0
+    cy = a1 - acc_h[1] + b1
+    f0, f1 = l0 * cx + l1 * cy, l2 * cx + l3 * cy
+    for i in range(n):
+        vi = v[i] + (qdd_h[i] + mjt[i, 0] * f0 + mjt[i, 1] * f1 - mw[i]) * dt
+        v_new[i] = vi
+        q_new[i] = q[i] + vi * dt
+    # X_v: eq. 9 against the true object, semi-implicit Euler
+    e0, e1 = _law(i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, -1)
+    j0, j1 = j0 + e0 * dt, j1 + e1 * dt
+    out[X], out[X + 1], out[XDOT], out[XDOT + 1] = x0, x1, v0, v1
+    out[NEAR_SINGULAR] = 1.0 if near else 0.0
+    out[IDEAL_X], out[IDEAL_X + 1] = i0 + j0 * dt, i1 + j1 * dt
+    out[IDEAL_XDOT], out[IDEAL_XDOT + 1] = j0, j1
+
+
+_compiled = None
+
+
+def available() -> bool:
+    """numba is installed (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def kernel():
+    """``step`` compiled by numba (cached on disk beside this file where it can write), built on first use."""
+    global _compiled, _law
+    if _compiled is None:
+        import numba
+
+        _law = numba.njit(cache=True)(_law)
+        _compiled = numba.njit(cache=True)(step)
+    return _compiled
