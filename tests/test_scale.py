@@ -99,3 +99,97 @@ def test_a_cancelled_figure_stops_in_the_pool_instead_of_running_to_the_end():
     assert isinstance(future.exception(timeout=120.0), FigureCancelled)
     token, short = POOL.submit(preset.load("fig9", {"duration": 0.2}))  # the pool serves the next one
     assert short.result(timeout=120.0).panels
+
+
+def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
+    """Busy past HIGH_LOAD: the frame period stretches window by window down to MIN_FRAME_HZ (the panel
+    says "busy", the simulations keep real time in their workers); still busy there: "overloaded";
+    idle again: back to FRAME_HZ and no notice."""
+    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
+
+    load = Load()
+    now = load._start
+    rates = []
+    for _ in range(12):
+        now += LOAD_WINDOW
+        load.add(0.95 * LOAD_WINDOW, now)
+        rates.append(load.frame_hz)
+    assert rates[0] < FRAME_HZ and all(a >= b for a, b in zip(rates, rates[1:]))
+    assert rates[-1] == pytest.approx(MIN_FRAME_HZ) and load.overloaded
+    assert load.notice().startswith("server overloaded")
+    load = Load()
+    load.add(0.95 * LOAD_WINDOW, load._start + LOAD_WINDOW)
+    assert not load.overloaded and load.notice().startswith("server busy") and "keep real time" in load.notice()
+    now = load._start
+    for _ in range(20):
+        now += LOAD_WINDOW
+        load.add(0.1 * LOAD_WINDOW, now)
+    assert load.frame_hz == pytest.approx(FRAME_HZ) and load.notice() is None
+
+
+def test_a_frame_sends_only_what_changed_since_the_last():
+    """The same frame drawn twice: the second sets no pose, scale or points again (only the cheap
+    visibility flags and the gizmo, which the user moves too); a moved LED sets the LED alone."""
+    from types import SimpleNamespace
+
+    from vbic_demo.physics.robot import Robot
+    from vbic_demo.web.scene import SceneFrame, SceneHandles, draw
+
+    _POSE = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
+
+    class Node:
+        """A scene handle that logs what is set on it (poses arrive as queued messages, see pose_wire)."""
+
+        def __init__(self, log, name):
+            object.__setattr__(self, "_log", log)
+            object.__setattr__(self, "visible", False)
+            api = SimpleNamespace(_queue_scene_message=lambda m: log.append((name, _POSE[type(m).__name__])))
+            impl = SimpleNamespace(name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4))
+            object.__setattr__(self, "_impl", impl)
+
+        def __setattr__(self, attribute, value):
+            self._log.append((self._impl.name, attribute))
+            object.__setattr__(self, attribute, value)
+
+    robot = Robot("planar4")
+    log: list = []
+    bodies = {pose.name: Node(log, pose.name) for pose in robot.body_poses(robot.q0)}
+    names = ("end_point", "desired", "virtual", "sphere", "ring", "led", "gizmo", "force", "trail_ee", "trail_obj")
+    handles = SceneHandles(bodies, *(Node(log, n) for n in names), [False], Node(log, "ghost"), Node(log, "spring"))
+    trail = np.array([[0.1, 0.2], [0.2, 0.3], [0.3, 0.3]])
+    frame = SceneFrame(
+        robot.body_poses(robot.q0), (0.5, 0.5), (0.6, 0.5), (0.5, 0.5), (-1.0, 0.0), True, 0.3, trail, trail, True
+    )
+    draw(handles, frame)
+    first = set(log)
+    assert {("led", "position"), ("trail_ee", "points"), ("spring", "points"), ("force", "points")} <= first
+    log.clear()
+    draw(handles, frame)
+    assert {attribute for _, attribute in log} <= {"visible", "position"}
+    assert {name for name, attribute in log if attribute == "position"} == {"gizmo"}
+    log.clear()
+    moved = SceneFrame(**{**frame.__dict__, "x_obj": (0.61, 0.5), "gizmo_follows": False})
+    draw(handles, moved)
+    changed = {(n, a) for n, a in log if a != "visible"}
+    assert changed == {("led", "position"), ("spring", "points")}
+    assert tuple(handles.led._impl.position) == (0.61, 0.5, 0.0)  # what the handle reads back
+
+
+def test_the_publishing_thread_runs_below_the_physics_priority():
+    """The scheduler's thread is niced FRAMES_NICE above the process (Linux: per thread), so the OS gives
+    the physics workers the CPU first."""
+    import threading
+
+    from vbic_demo.web.scheduler import FRAMES_NICE, Scheduler
+
+    seen = {}
+
+    class Probe:
+        def tick(self, now):
+            seen["nice"] = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+
+    scheduler, probe = Scheduler("nice-probe"), Probe()
+    scheduler.add(probe)
+    assert wait_for(lambda: "nice" in seen, 5.0)
+    scheduler.remove(probe)
+    assert seen["nice"] == min(19, os.getpriority(os.PRIO_PROCESS, 0) + FRAMES_NICE)

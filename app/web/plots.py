@@ -1,4 +1,4 @@
-"""Live plots (viser uPlot): a rolling window of decimated samples, published at ~10 Hz.
+"""Live plots (viser uPlot): a rolling window of decimated samples, published at ~5 Hz.
 
 ``History`` is a pure-numpy ring buffer of the columns below; ``LivePlots``
 builds the uPlot panels and publishes the window into them.
@@ -44,9 +44,12 @@ class History:
     def __init__(self, capacity: int) -> None:
         self.data = np.zeros((capacity, len(COLUMNS)))
         self.count = 0
+        self.cleared = 0  # clears so far: (cleared, count) names the window's contents
+        self._trails: tuple | None = None  # ((cleared, count, seconds), trails): a frame with no new sample reuses them
 
     def clear(self) -> None:
         self.count = 0
+        self.cleared += 1
 
     def push(self, s: StepSample) -> None:
         row = self.data[self.count % len(self.data)]
@@ -75,7 +78,14 @@ class History:
         return np.concatenate([self.data[start:], self.data[:start]])
 
     def trails(self, seconds: float) -> tuple[np.ndarray, np.ndarray]:
-        """(N, 2) end-point and object positions over the last ``seconds``."""
+        """(N, 2) end-point and object positions over the last ``seconds`` (the same arrays until a sample
+        arrives: frames outnumber samples)."""
+        key = (self.cleared, self.count, seconds)
+        if self._trails is None or self._trails[0] != key:
+            self._trails = (key, self._trails_now(seconds))
+        return self._trails[1]
+
+    def _trails_now(self, seconds: float) -> tuple[np.ndarray, np.ndarray]:
         w = self.window()
         if len(w) == 0:
             return np.zeros((0, 2)), np.zeros((0, 2))

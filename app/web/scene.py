@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import viser
 
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
+from .pose_wire import send_pose
 from .urdf_visuals import link_visuals
 
 SPHERE_OUT_RGB = (70, 130, 230)
@@ -64,6 +65,25 @@ class SceneHandles:
     last_inside: list[bool]
     ghost: viser.IcosphereHandle | None = None  # the measured LED (issue 9)
     spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
+    sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
+
+
+def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
+    """``node.attribute = make() if make else key``, unless ``key`` equals what was last given: a frame
+    sends only what changed (and does not build what did not: a trail's segments, the spring). Poses
+    go through ``pose_wire`` (viser's setter costs 5x the message)."""
+    slot = (id(node), attribute)
+    if handles.sent.get(slot) != key:
+        handles.sent[slot] = key
+        if attribute in ("position", "wxyz"):
+            send_pose(node, attribute, key)
+        else:
+            setattr(node, attribute, key if make is None else make())
+
+
+def _trail_key(points: np.ndarray) -> tuple:
+    """Identifies a trail window: its length and end points (a new sample changes the last one)."""
+    return (len(points), *points[0], *points[-1]) if len(points) else (0,)
 
 
 def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
@@ -247,41 +267,43 @@ def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -
 
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:
-    """Move every node to the frame's state (call inside one ``atomic()`` block)."""
+    """Move every node to the frame's state (call inside one ``atomic()`` block); what did not change
+    since the last frame is not sent again."""
     for pose in frame.bodies:
         body = handles.bodies.get(pose.name)
         if body is not None:
-            body.position = (float(pose.position[0]), float(pose.position[1]), 0.0)
-            body.wxyz = _yaw_wxyz(pose.yaw)
-    handles.end_point.position = _xyz(frame.x_ee, 0.02)
-    handles.desired.position = _xyz(frame.x_desired, 0.012)
-    handles.virtual.position = _xyz(frame.x_ee)
-    handles.sphere.scale = (frame.r, frame.r, frame.r * SPHERE_FLATNESS)
-    handles.ring.scale = frame.r
+            _put(handles, body, "position", (float(pose.position[0]), float(pose.position[1]), 0.0))
+            _put(handles, body, "wxyz", _yaw_wxyz(pose.yaw))
+    _put(handles, handles.end_point, "position", _xyz(frame.x_ee, 0.02))
+    _put(handles, handles.desired, "position", _xyz(frame.x_desired, 0.012))
+    _put(handles, handles.virtual, "position", _xyz(frame.x_ee))
+    _put(handles, handles.sphere, "scale", (frame.r, frame.r, frame.r * SPHERE_FLATNESS))
+    _put(handles, handles.ring, "scale", frame.r)
     if frame.inside != handles.last_inside[0]:
         rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
         handles.sphere.color = rgb
         handles.ring.colors = np.array(rgb, np.uint8)
         handles.last_inside[0] = frame.inside
-    handles.led.position = _xyz(frame.x_obj)
+    _put(handles, handles.led, "position", _xyz(frame.x_obj))
     if handles.ghost is not None:
         if frame.x_obj_seen is not None:
-            handles.ghost.position = _xyz(frame.x_obj_seen, 0.01)
+            _put(handles, handles.ghost, "position", _xyz(frame.x_obj_seen, 0.01))
         if handles.ghost.visible != (frame.x_obj_seen is not None):
             handles.ghost.visible = frame.x_obj_seen is not None
-    if frame.gizmo_follows:
-        handles.gizmo.position = _xyz(frame.x_obj)
+    if frame.gizmo_follows:  # (not cached: the user's drag and the session move it too)
+        send_pose(handles.gizmo, "position", _xyz(frame.x_obj))
     fx, fy = frame.f_virtual
     handles.force.visible = frame.inside and math.hypot(fx, fy) > 1e-6
     if handles.force.visible:
         start = _xyz(frame.x_ee, 0.06)
         end = (start[0] + FORCE_SCALE * fx, start[1] + FORCE_SCALE * fy, 0.06)
-        handles.force.points = np.array([[start, end]], np.float32)
-    handles.trail_ee.points = _segments(frame.trail_ee, 0.005)
-    handles.trail_obj.points = _segments(frame.trail_obj, 0.005)
+        _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
+    _put(handles, handles.trail_ee, "points", _trail_key(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
+    _put(handles, handles.trail_obj, "points", _trail_key(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
     handles.spring.visible = frame.inside
     if frame.inside:
-        handles.spring.points = _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)
+        spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
+        _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
 
 
 def _rgb(hex_colour: str) -> tuple[int, int, int]:

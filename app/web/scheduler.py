@@ -6,12 +6,12 @@ of real time. Here one thread takes the session whose next frame is due soonest,
 ticks it (drain its events, advance its physics by the wall time it is owed, publish
 one frame), and gives it its next deadline one frame period later.
 
-Physics first, frames second: a tick always runs all the physics owed since the
-session's last tick (up to ``pacing.MAX_CATCH_UP``), so when the thread cannot keep
-every deadline the frames thin out and the physics does not. The frame period itself
-follows the load: measured over each ``LOAD_WINDOW``, a busy fraction above
-``HIGH_LOAD`` stretches it (down to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` shrinks it
-back to ``FRAME_HZ``; at the longest period the server reports itself overloaded.
+Physics first, frames second: the physics runs in worker processes at normal priority
+(they pace themselves by the wall clock), this thread at a lower one (``FRAMES_NICE``), so
+a full machine thins the frames first. The frame period itself follows the load: measured
+over each ``LOAD_WINDOW``, a busy fraction above ``HIGH_LOAD`` stretches it (down to
+``MIN_FRAME_HZ``), below ``LOW_LOAD`` shrinks it back to ``FRAME_HZ``; at the longest
+period the server reports itself overloaded (the panel's status says so).
 
 The thread starts with the first session and ends with the last one (an idle server
 runs nothing).
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import os
 import threading
 import time
 from typing import Protocol
@@ -29,6 +30,17 @@ FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
 LOAD_WINDOW = 0.5  # s of wall time per load measurement
 HIGH_LOAD, LOW_LOAD = 0.85, 0.6
+FRAMES_NICE = 3  # the publishing thread's niceness above the process's: on a full machine the OS gives
+# the physics workers the CPU first (Linux sets niceness per thread)
+
+
+def lower_priority(step: int = FRAMES_NICE) -> None:
+    """Raise the calling thread's niceness by ``step`` (Linux: per thread; elsewhere nothing)."""
+    try:
+        tid = threading.get_native_id()
+        os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + step))
+    except (AttributeError, OSError):
+        pass
 
 
 class Tickable(Protocol):
@@ -148,6 +160,7 @@ class Scheduler:
                 self._lock.wait(wait)
 
     def _run(self) -> None:
+        lower_priority()
         while (session := self._next()) is not None:
             start = time.perf_counter()
             try:

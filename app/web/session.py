@@ -4,7 +4,7 @@ GUI and scene callbacks only ``post`` events to a queue (and ask the scheduler f
 early tick). The scheduler's one thread ticks every session: a tick drains the queue
 (parameters, motion, drags … are sent to the worker process that steps this session's
 simulation in real time), mirrors the worker's newest snapshot, and publishes the scene
-in one atomic batch (plots at ~10 Hz). The tick owns all the session's state.
+in one atomic batch (plots at ~5 Hz). The tick owns all the session's state.
 """
 
 from __future__ import annotations
@@ -46,9 +46,11 @@ from .scene import SceneFrame, build_scene, draw, show_paths
 from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera, is_top_down
 
-PLOT_HZ = 10.0  # live plots refreshed per second (5 when the server is busy)
+PLOT_HZ = 5.0  # live plots refreshed per second (2.5 when the server is busy): viser re-sends a chart
+# whole on each update (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
 FRESH_WAIT = 0.02  # s a tick waits for the worker's snapshot that follows a user's input
-STATUS_PERIOD, READOUT_PERIOD = 0.25, 0.5  # s between status / eq. 14 read-out refreshes
+STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes (the read-out
+# solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
 
@@ -443,10 +445,10 @@ class Session:
         self._changed = True
         if snap.error_count > self._errors_seen:  # diverged (the worker paused it)
             self._errors_seen = snap.error_count
+            self.pacing.playing = True  # so that _set_playing updates the button
+            self._set_playing(False)  # (first: whoever sees the error sees the session paused)
             self.error = snap.error
             self.history.clear()
-            self.pacing.playing = True  # so that _set_playing updates the button
-            self._set_playing(False)
             self.view.notify("Simulation paused", f"{snap.error}. Change the parameters, or press 'Reset to preset'.")
 
     def _object_position(self) -> tuple[float, float]:

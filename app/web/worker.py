@@ -26,7 +26,8 @@ import time
 from ..physics.robot import Robot
 from .live_physics import LivePhysics, restore
 
-QUANTUM = 0.004  # s of wall time between two advances of one session (4 control steps at 1 ms)
+QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
+# advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
 
 
 def worker_main(conn, inherited=()) -> None:
