@@ -1,13 +1,17 @@
-"""Helpers shared by the real-browser tests: a free port, Chromium's flags, polling, chart read-outs."""
+"""Helpers shared by the real-browser tests: Chromium's flags, one page per use, chart and pixel read-outs.
+
+The browser itself is the ``chromium`` fixture of conftest.py: one Chromium per test process, started by
+the first browser test and closed after the last (the browser tests run first, one after another).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import shutil
-import socket
-import time
 
-import pytest
+import numpy as np
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -21,6 +25,9 @@ CHROMIUM_ARGS = [
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
 ]
+# Upper bound for one Playwright call on a loaded 2-core machine: software WebGL then draws ~1 frame/s and
+# the page's main thread can stall for tens of seconds (Playwright's own default is 30 s).
+PAGE_TIMEOUT_MS = 180_000
 CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
 # every uPlot chart of the page: its title, x scale and the first/last x of its data
 CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(({chart}) => {
@@ -37,19 +44,45 @@ def chromium_available() -> bool:
     return bool(shutil.which("chromium")) or os.path.exists("/usr/bin/chromium")
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+class Chromium:
+    """Headless Chromium (Debian's, software WebGL), launched on first use, until ``close``."""
+
+    def __init__(self) -> None:
+        self._playwright = self._browser = None
+
+    def browser(self):
+        if self._browser is None:
+            from playwright.sync_api import sync_playwright
+
+            self._playwright = sync_playwright().start()
+            self._browser = self._playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        return self._browser
+
+    def close(self) -> None:
+        if self._browser is not None:
+            self._browser.close()
+            self._playwright.stop()
+            self._playwright = self._browser = None
+
+    @contextlib.contextmanager
+    def page(self, url: str, viewport: dict):
+        """A fresh page (its own browser context) on ``url``; on leaving, no JavaScript error may have happened."""
+        context = self.browser().new_context(viewport=viewport)
+        try:
+            page = context.new_page()
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            page.set_default_navigation_timeout(PAGE_TIMEOUT_MS)
+            errors: list[str] = []
+            page.on("pageerror", lambda err: errors.append(str(err)))
+            page.goto(url)
+            yield page
+            assert not errors, f"JavaScript errors in the page: {errors}"
+        finally:
+            context.close()
 
 
-def wait_for(predicate, timeout: float, what: str, period: float = 0.05):
-    """Poll predicate() until it returns something truthy; fail with `what` after `timeout` s."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(period)
+def pixels(png: bytes) -> np.ndarray:
+    """A screenshot's RGB pixels as int16 (differences of channels do not wrap)."""
+    from PIL import Image  # a dependency of viser, through imageio
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)

@@ -1,14 +1,23 @@
 """Shared fixtures: a cached runner, so a preset case simulated for one test is reused by the next;
-``--screenshot PATH``, where the browser test saves its picture (default: a temporary folder)."""
+``serve``, a demo server closed after the test; ``chromium``, one headless browser per test process;
+``--screenshot PATH``, where the browser test saves its picture (default: a temporary folder).
+
+The tests that use ``chromium`` run first and in one xdist group (one worker, one after another), so
+one browser serves them all; it is closed after the last, before any test runs its own asyncio loop
+(Playwright's sync API keeps one running in the main thread while it is open).
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 from vbic_demo.run import runner
 from vbic_demo.scenario import preset
+
+from browser_util import CHROMIUM, Chromium, chromium_available
 
 _RUNS: dict = {}
 
@@ -40,3 +49,51 @@ def simulate():
         return _RUNS[key]
 
     return run
+
+
+@pytest.fixture
+def serve():
+    """serve(preset="fig4", **options) -> a DemoServer on a free port, closed after the test."""
+    from vbic_demo.web.bench_sessions import free_port
+    from vbic_demo.web.server import DemoServer
+
+    servers = []
+
+    def start(preset: str = "fig4", **options) -> DemoServer:
+        servers.append(DemoServer(host="127.0.0.1", port=free_port(), preset=preset, **options))
+        return servers[-1]
+
+    yield start
+    for srv in servers:
+        srv.close()
+
+
+_CHROMIUM = Chromium()
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """The test process's headless Chromium: ``with chromium.page(url, viewport) as page:``."""
+    if not chromium_available():
+        if os.environ.get("CI"):
+            pytest.fail(f"chromium not found at {CHROMIUM} (CI runs the browser tests)")
+        pytest.skip("chromium is not installed (the browser tests run in CI)")
+    return _CHROMIUM
+
+
+def pytest_collection_modifyitems(config, items):
+    """The browser tests first, in one xdist group: one Chromium, started once, closed before the rest."""
+    browser = [item for item in items if "chromium" in item.fixturenames]
+    for item in browser:
+        item.add_marker(pytest.mark.xdist_group("browser"))
+    items[:] = browser + [item for item in items if "chromium" not in item.fixturenames]
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_teardown(item, nextitem):
+    """Close the browser once the next test does not use it (its fixtures are torn down by then)."""
+    try:
+        return (yield)
+    finally:
+        if nextitem is None or "chromium" not in nextitem.fixturenames:
+            _CHROMIUM.close()

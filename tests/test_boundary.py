@@ -10,12 +10,13 @@ import math
 import msgspec
 import numpy as np
 import pytest
-from polling import wait_for
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.boundary import check_frame, conformance
 from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import wait_for
 
 NAN, INF = float("nan"), float("inf")
 

@@ -11,42 +11,22 @@ the README's picture is made by the same test:
 
 from __future__ import annotations
 
-import io
 import math
-import os
-import shutil
-import socket
 import time
 
 import numpy as np
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
+from viser import transforms as tf
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-if not os.environ.get("CI") and not shutil.which("chromium") and not os.path.exists("/usr/bin/chromium"):
-    pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
+from vbic_demo.web import events as ev
+from vbic_demo.web.events import ValuesEdited
+from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB
 
-from PIL import Image  # noqa: E402  (a dependency of viser, through imageio)
-from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: E402
-from playwright.sync_api import sync_playwright  # noqa: E402
-from viser import transforms as tf  # noqa: E402
-
-from vbic_demo.web import events as ev  # noqa: E402
-from vbic_demo.web.events import ValuesEdited  # noqa: E402
-from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB  # noqa: E402
-from vbic_demo.web.server import DemoServer  # noqa: E402
+from browser_util import CLOSE_TOASTS_JS, pixels
+from polling import wait_until
 
 VIEWPORT = {"width": 1400, "height": 900}
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-]
 # the labels that are not the whole text of any rendered element (one with a box, not hidden)
 MISSING_TEXTS_JS = """labels => {
     const shown = new Set();
@@ -57,12 +37,8 @@ MISSING_TEXTS_JS = """labels => {
     }
     return labels.filter(label => !shown.has(label));
 }"""
-CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
 DRAG_M = 0.6  # how far left the LED is dragged (m): from 0.75 m to 0.15 m ahead of X(0)
-# Upper bounds for a loaded 2-core machine: Chromium's software WebGL then draws ~1 frame/s and its
-# main thread can stall for tens of seconds, so every Playwright call may wait that long (its own
-# default is 30 s). A fast machine passes as soon as the condition holds.
-PAGE_TIMEOUT_MS = 180_000
+# (an upper bound for a loaded 2-core machine; a fast one passes as soon as the condition holds)
 SLOW_S = 60.0  # s for the server or the page to show one action's outcome
 # resolves after n animation frames of the page: drawn frames, not wall time
 FRAMES_JS = """n => new Promise(done => {
@@ -73,64 +49,25 @@ FRAMES_JS = """n => new Promise(done => {
 SCENE_CANVAS = 'canvas:not([width="0"])'
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait(predicate, timeout: float, what: str, period: float = 0.05):
-    """Poll predicate() until it returns something truthy; fail with `what` after `timeout` s."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(period)
-
-
-def _pixels(png: bytes) -> np.ndarray:
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
-
-
 def _near(img: np.ndarray, rgb, tol: int) -> np.ndarray:
     return np.all(np.abs(img - np.array(rgb, np.int16)) <= tol, axis=-1)
 
 
 @pytest.fixture
-def demo():
-    srv = DemoServer(host="127.0.0.1", port=_free_port(), preset="fig4")
-    try:
-        yield srv
-    finally:
-        srv.close()
+def demo(serve):
+    return serve("fig4")
 
 
 @pytest.fixture
-def browser_page(demo):
-    if not os.path.exists(CHROMIUM):
-        pytest.fail(f"chromium not found at {CHROMIUM}")
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        try:
-            pg = browser.new_page(viewport=VIEWPORT)
-            pg.set_default_timeout(PAGE_TIMEOUT_MS)
-            pg.set_default_navigation_timeout(PAGE_TIMEOUT_MS)
-            errors: list[str] = []
-            pg.on("pageerror", lambda err: errors.append(str(err)))
-            pg.goto(demo.url)
-            yield pg
-            assert not errors, f"JavaScript errors in the page: {errors}"
-        finally:
-            browser.close()
+def browser_page(demo, chromium):
+    with chromium.page(demo.url, VIEWPORT) as page:
+        yield page
 
 
 def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     app, page = demo, browser_page
     # 1. the tab connected: one session, and its camera (aimed by Session.aim) reported back
-    _wait(lambda: len(app.sessions) == 1, SLOW_S, "the browser's session")
+    wait_until(lambda: len(app.sessions) == 1, SLOW_S, "the browser's session")
     ((client_id, session),) = app.sessions.items()
     client = app.server.get_clients()[client_id]
     cam = client.camera
@@ -140,13 +77,13 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # fig4 opens with its LED oscillating: park it (drag mode) at its start, 0.75 m ahead, and restart
     session.post(ev.MotionEdited("drag"))
     session.post(ev.ResetPressed())
-    _wait(lambda: session.motion_mode == "drag" and session.sim.t < 1.0, SLOW_S, "the restart in drag mode")
+    wait_until(lambda: session.motion_mode == "drag" and session.sim.t < 1.0, SLOW_S, "the restart in drag mode")
     sim = session.sim
-    first = _wait(lambda: session.last_sample, SLOW_S, "the simulation to step")
+    first = wait_until(lambda: session.last_sample, SLOW_S, "the simulation to step")
     x0 = np.array(sim.x0_world)
     (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
     aimed = np.array([cx, cy - 0.02 * height, height])
-    _wait(
+    wait_until(
         lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3),
         SLOW_S,
         "the browser to report the top-down camera",
@@ -175,7 +112,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     page.evaluate(FRAMES_JS, 3)  # a few drawn frames after the camera settled
     # the canvas's pixels as shown (a clip of the page: an element screenshot also waits for the
     # element to keep one box over two animation frames, which a stalled page may not give in time)
-    img = _pixels(page.screenshot(clip=box))
+    img = pixels(page.screenshot(clip=box))
     background = np.median(img.reshape(-1, 3), axis=0)
     non_background = np.mean(np.any(np.abs(img - background) > 12, axis=-1))
     colours = len(np.unique((img // 8).reshape(-1, 3), axis=0))
@@ -204,7 +141,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # 4. static push: K_o = 100 N/m (the slider posts its own "values" event; post again to be sure)
     session.gui.pairs["ko"][0].value = 100.0
     session.post(ValuesEdited("test"))
-    _wait(lambda: sim.params.virtual.K[0, 0] == 100.0, SLOW_S, "K_o = 100 N/m to be applied")
+    wait_until(lambda: sim.params.virtual.K[0, 0] == 100.0, SLOW_S, "K_o = 100 N/m to be applied")
 
     # drag with the mouse: press on the gizmo's x arrow (0.15 m along +x from the LED), move left 0.6 m
     grab = led_px + (0.6 * GIZMO_SCALE * px_per_m, 0.0)
@@ -222,7 +159,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
         return abs(target[0] - expected[0]) < 0.08 and abs(target[1] - expected[1]) < 0.03
 
     try:
-        _wait(dragged, SLOW_S, "the drag to reach the server")
+        wait_until(dragged, SLOW_S, "the drag to reach the server")
     except pytest.fail.Exception:
         pytest.fail(f"the mouse drag moved the LED's target to {session.dragged.target}, expected about {expected}")
 
@@ -233,7 +170,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
         done = sample.inside and np.hypot(*(obj - x)) < r and x0[0] - x[0] > 0.01 and away
         return sample if done else None
 
-    sample = _wait(pushed, SLOW_S, "the end-point to be pushed away from the LED inside the sphere")
+    sample = wait_until(pushed, SLOW_S, "the end-point to be pushed away from the LED inside the sphere")
     assert np.hypot(*(np.array(sample.x_obj_world) - sample.x_ee_world)) < r
     assert x0[0] - sample.x_ee_world[0] > 0.01
 
@@ -243,9 +180,8 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
 
     def orange_shot():
         png = page.screenshot(full_page=True)
-        scene = _pixels(png)[
-            int(box["y"]) : int(box["y"] + box["height"]), int(box["x"]) : int(box["x"] + box["width"])
-        ]
+        scene = pixels(png)[int(box["y"]) : int(box["y"] + box["height"]), int(box["x"]) : int(box["x"] + box["width"])]
         return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
 
-    screenshot_path.write_bytes(_wait(orange_shot, SLOW_S, "the sphere to be drawn orange (object inside)", period=0.2))
+    shot = wait_until(orange_shot, SLOW_S, "the sphere to be drawn orange (object inside)", period=0.2)
+    screenshot_path.write_bytes(shot)

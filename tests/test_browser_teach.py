@@ -8,23 +8,19 @@ the charts' scales from ``window.__viserTestpoints.uplots``, the panel's text, t
 
 from __future__ import annotations
 
-import os
 import time
 
+import numpy as np
 import pytest
 
-from browser_util import CHARTS_JS, CHROMIUM, CHROMIUM_ARGS, CLOSE_TOASTS_JS, chromium_available, free_port, wait_for
+from vbic_demo.web import events as ev
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.events import PlayPressed, ResetPressed
+from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns
+from vbic_demo.web.server import DemoServer
 
-if not os.environ.get("CI") and not chromium_available():
-    pytest.skip("chromium is not installed (the browser tests run in CI)", allow_module_level=True)
-
-import numpy as np  # noqa: E402
-from playwright.sync_api import sync_playwright  # noqa: E402
-
-from vbic_demo.web import events as ev  # noqa: E402
-from vbic_demo.web.events import PlayPressed, ResetPressed  # noqa: E402
-from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns  # noqa: E402
-from vbic_demo.web.server import DemoServer  # noqa: E402
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS
+from polling import wait_until
 
 LIVE_TITLES = [p.title for p in PANELS]
 LAG_S = 40.0  # s of wall time the page may take to show a sample (software WebGL on a loaded 2-core machine)
@@ -40,26 +36,16 @@ def app():
 
 
 @pytest.fixture(scope="module")
-def page(app):
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        try:
-            pg = browser.new_page(viewport={"width": 1600, "height": 1000})
-            pg.set_default_timeout(180_000)  # a loaded 2-core machine stalls software WebGL pages > 30 s
-            errors: list[str] = []
-            pg.on("pageerror", lambda err: errors.append(str(err)))
-            pg.goto(app.url)
-            wait_for(lambda: len(app.sessions) == 1, 20, "the browser's session")
-            yield pg
-            assert not errors, f"JavaScript errors in the page: {errors}"
-        finally:
-            browser.close()
+def page(app, chromium):
+    with chromium.page(app.url, {"width": 1600, "height": 1000}) as pg:
+        wait_until(lambda: len(app.sessions) == 1, 20, "the browser's session")
+        yield pg
 
 
 @pytest.fixture(scope="module")
 def session(app, page):
     (s,) = app.sessions.values()
-    wait_for(lambda: s.last_sample, 10, "the simulation to step")
+    wait_until(lambda: s.last_sample, 10, "the simulation to step")
     page.evaluate(CLOSE_TOASTS_JS)
     return s
 
@@ -103,7 +89,7 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     playing = session.pacing.playing
     if playing:
         session.post(PlayPressed())
-        wait_for(lambda: not session.pacing.playing, 5, "the pause")
+        wait_until(lambda: not session.pacing.playing, 5, "the pause")
         time.sleep(0.1)
     newest = session.history.window()[-1:]
     x_d = session.sim.x_desired_world
@@ -129,7 +115,7 @@ def _texts(page) -> str:
 
 def _preset(session, prefix: str) -> None:
     session.gui.preset.value = next(t for t in session.titles if t.startswith(prefix))
-    wait_for(lambda: session.preset_file.base.title.startswith(prefix), 20, f"preset {prefix}")
+    wait_until(lambda: session.preset_file.base.title.startswith(prefix), 20, f"preset {prefix}")
     time.sleep(0.5)  # (the loop is still writing the preset's values into the panel)
 
 
@@ -139,13 +125,13 @@ def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_p
     g = session.gui
     assert session.case.label == "K_o = 100 N/m" and session.motion_mode == "oscillate"
     x0 = session.sim.x0_world[0]
-    wait_for(
+    wait_until(
         lambda: session.last_sample and session.last_sample.inside and session.last_sample.x_ee_world[0] < x0 - 0.01,
         10,
         "the end-point to give way (10 mm) while the LED is inside",
     )
     assert session.scene.spring.visible or not session.last_sample.inside  # the spring-damper dX_o, drawn inside
-    wait_for(lambda: "Try this:" in _texts(page) and "Scene key" in _texts(page), 30, "the try-this line and key")
+    wait_until(lambda: "Try this:" in _texts(page) and "Scene key" in _texts(page), 30, "the try-this line and key")
     # presets in figure order, Fig. 5 opens on phi = 0
     figures = [n for n in session.names if n in ("fig4", "fig5", "fig6", "fig9", "fig10")]
     assert figures == ["fig4", "fig5", "fig6", "fig9", "fig10"] and list(g.preset.options) == session.titles
@@ -156,7 +142,7 @@ def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_p
     ko = g.pairs["ko"][0]
     for value, shown in ((50.0, "K_o = 50 N/m"), (55.0, "(edited"), (100.0, "K_o = 100 N/m")):
         ko.value = value
-        wait_for(lambda shown=shown: g.case.value.startswith(shown), 10, f"the case shown for K_o = {value}")
+        wait_until(lambda shown=shown: g.case.value.startswith(shown), 10, f"the case shown for K_o = {value}")
     for size in ((1600, 1000), (1280, 720)):
         page.set_viewport_size({"width": size[0], "height": size[1]})
         time.sleep(1.0)
@@ -167,22 +153,22 @@ def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_p
 def test_paused_clock_readout_and_camera_lock(page, app, session):
     g = session.gui
     _preset(session, "Fig. 9:")  # the LED sits inside the sphere from t = 0
-    wait_for(lambda: "Static dX for the object held here: (" in g.readout.content, 10, "the static dX read-out")
+    wait_until(lambda: "Static dX for the object held here: (" in g.readout.content, 10, "the static dX read-out")
     session.post(ev.FloorClicked((session.sim.x0_world[0] + 1.0, session.sim.x0_world[1] - 1.0)))  # far outside
-    wait_for(lambda: "none (the object is outside" in g.readout.content, 10, "the static dX to clear")
+    wait_until(lambda: "none (the object is outside" in g.readout.content, 10, "the static dX to clear")
     session.post(PlayPressed())
-    wait_for(lambda: not session.pacing.playing, 5, "the pause")
+    wait_until(lambda: not session.pacing.playing, 5, "the pause")
     t = session.sim.t
     session.post(ev.SingleStepPressed())
-    wait_for(lambda: session.sim.t > t, 5, "the single step")
+    wait_until(lambda: session.sim.t > t, 5, "the single step")
     clock = f"t = {session.sim.t:.3f} s"
-    wait_for(lambda: clock in _texts(page), 30, f"'{clock}' in the status")
+    wait_until(lambda: clock in _texts(page), 30, f"'{clock}' in the status")
     session.post(PlayPressed())
     # the locked camera returns to top-down after an orbit; with Orbit ticked it stays
     client = app.server.get_clients()[next(iter(app.sessions))]
     look = np.array(client.camera.look_at)
     client.camera.position = (look[0] + 1.0, look[1], 0.5)
-    wait_for(
+    wait_until(
         lambda: (
             -(np.array(client.camera.look_at) - client.camera.position)[2]
             / np.linalg.norm(np.array(client.camera.look_at) - client.camera.position)
@@ -202,14 +188,14 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
 def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
     _preset(session, "Fig. 9:")
     page.evaluate(CLOSE_TOASTS_JS)
-    wait_for(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
+    wait_until(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
     page.get_by_role("button", name="Reproduce figure").click(timeout=60_000)
-    wait_for(lambda: session._figure_job is not None, 20, "the run to start")
+    wait_until(lambda: session._figure_job is not None, 20, "the run to start")
     assert session.gui.reproduce.disabled  # one run per tab: the button is off while it runs
     session.post(ev.ReproducePressed())  # a click that still got through is refused
-    wait_for(lambda: session.figure is not None, 120, "the figure")
+    wait_until(lambda: session.figure is not None, 120, "the figure")
     titles = lambda: [c["title"] for c in page.evaluate(CHARTS_JS)]  # noqa: E731
-    wait_for(
+    wait_until(
         lambda: any("(a) dy(t)" in t for t in titles()) and any("(b) e_y(t)" in t for t in titles()),
         30,
         "Fig. 9 (a) and (b) in the panel",
@@ -226,13 +212,14 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
     assert png.name == "fig9.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     page.screenshot(path=str(tmp_path / "figure.png"), full_page=True, timeout=120_000)
     _preset(session, "Fig. 4")  # the figure belongs to Fig. 9: gone
-    wait_for(lambda: not any("(a) dy(t)" in t for t in titles()), 30, "the Fig. 9 figure to clear")
+    wait_until(lambda: not any("(a) dy(t)" in t for t in titles()), 30, "the Fig. 9 figure to clear")
     assert session.figure is None and session.gui.download.disabled
 
 
 def test_live_plots_keep_the_present(page, session):
+    """After every action the live charts show the last 10 s (t - now) and come to show the newest sample:
+    each action is applied (the loop has drained its event) before the page is read, then paused on."""
     g = session.gui
-    time.sleep(1.0)
     assert_live_window(page, session, "opening", fresh=True)
     actions = [
         ("motion = oscillate", lambda: setattr(g.motion, "value", "oscillate")),
@@ -255,10 +242,11 @@ def test_live_plots_keep_the_present(page, session):
     ]
     for what, act in actions:
         act()
-        time.sleep(1.5)
-        assert_live_window(page, session, what, fresh=what.startswith("preset"))
-    # the long run: past the 10 s window, the window slides
-    time.sleep(max(0.0, LIVE_SPAN_S + 1.0 - session.sim.t))
+        wait_until(session.events.empty, 20, f"the loop to apply '{what}'")
+        assert_live_window(page, session, what, fresh=True)
+    # the long run: past the 10 s window, the window slides (at 2x, as the speed slider allows)
+    g.speed.value = 2.0
+    wait_until(lambda: session.sim.t > LIVE_SPAN_S + 1.0, 60, f"t > {LIVE_SPAN_S + 1.0:.0f} s")
     assert_live_window(page, session, "more than 10 s")
     # a drag-zoom on one plot, then a double-click on each: all back to the last 10 s
     over = page.locator(".uplot .u-over")
@@ -270,5 +258,5 @@ def test_live_plots_keep_the_present(page, session):
     time.sleep(0.5)
     for i in range(over.count()):
         over.nth(i).dblclick()
-    time.sleep(1.0)
     assert_live_window(page, session, "a drag-zoom and double-clicks", fresh=True)
+    g.speed.value = 1.0

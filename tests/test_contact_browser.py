@@ -8,77 +8,32 @@ Screenshots go to the test's temporary folder.
 
 from __future__ import annotations
 
-import io
-import os
-import shutil
-import socket
 import time
 
 import numpy as np
-import pytest
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-if not os.environ.get("CI") and not os.path.exists(CHROMIUM):
-    pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
+from vbic_demo.web import events as ev
 
-from PIL import Image  # noqa: E402
-from playwright.sync_api import sync_playwright  # noqa: E402
+from browser_util import CLOSE_TOASTS_JS, pixels
+from polling import wait_until
 
-from vbic_demo.web import events as ev  # noqa: E402
-from vbic_demo.web.server import DemoServer  # noqa: E402
-
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-]
 SCENE_BOX_JS = """() => {
     const boxes = [...document.querySelectorAll("canvas")].map(c => c.getBoundingClientRect());
     const b = boxes.reduce((a, c) => (c.width * c.height > a.width * a.height ? c : a));
     return {x: b.x, y: b.y, width: b.width, height: b.height};
 }"""
-CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
-
-
-def _port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait(predicate, timeout: float, what: str, period: float = 0.01):
-    deadline = time.monotonic() + timeout
-    while not (value := predicate()):
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(period)
-    return value
-
-
-def _pixels(png: bytes) -> np.ndarray:
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
-
-
-def _count(png: bytes, rgb, tol: int) -> int:
-    return int(np.count_nonzero(np.all(np.abs(_pixels(png) - np.array(rgb, np.int16)) <= tol, axis=-1)))
 
 
 def _cyan(png: bytes) -> int:
     """Pixels of the contact force's hue (green ≈ blue ≫ red), however the arrow's shading lights it;
     the gizmo's blue handle (blue ≫ green) and the grey body are not."""
-    r, g, b = np.moveaxis(_pixels(png), -1, 0)
+    r, g, b = np.moveaxis(pixels(png), -1, 0)
     return int(np.count_nonzero((g - r > 50) & (b - r > 50) & (np.abs(g - b) < 40)))
 
 
 def _body(png: bytes) -> int:
     """Pixels of the ball's bluish grey, as shaded (the grid is neutral grey, the sphere's tint paler)."""
-    r, g, b = np.moveaxis(_pixels(png), -1, 0)
+    r, g, b = np.moveaxis(pixels(png), -1, 0)
     return int(np.count_nonzero((np.abs(r - g) <= 6) & (b - r >= 8) & (b - r <= 22) & (r >= 150) & (r <= 225)))
 
 
@@ -86,46 +41,37 @@ def _distance(sample) -> float:
     return float(np.hypot(*np.subtract(sample.x_obj_world, sample.x_ee_world)))
 
 
-def test_browser_contact_bump_shows_body_force_and_peak(tmp_path):
-    srv = DemoServer(host="127.0.0.1", port=_port(), preset="contact")
-    try:
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-            try:
-                page = browser.new_page(viewport={"width": 1280, "height": 720})
-                page.goto(srv.url)
-                session = _wait(lambda: next(iter(srv.sessions.values()), None), 30, "the tab's session")
-                _wait(lambda: session.last_sample is not None, 30, "the simulation to step")
-                assert session.sim.contact.enabled and session.case.label.startswith("plain impedance")
-                _wait(lambda: page.evaluate(SCENE_BOX_JS)["width"] > 600, 60, "the 3-D scene's canvas")
-                box = page.evaluate(SCENE_BOX_JS)
-                page.evaluate(CLOSE_TOASTS_JS)
-                # zoom onto the end-point, as the mouse wheel would (the ball is 6 cm across)
-                camera = next(iter(srv.server.get_clients().values())).camera
-                x, y = session.sim.x0_world
-                camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
-                session.gui.speed.value = 0.1  # as the speed slider would: a bump lasts ~1 s of wall time
-                session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s, 5 cm past touch
-                _wait(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
-                session.post(ev.PlayPressed())  # pause: the ball near, not touching
-                _wait(lambda: not session.pacing.playing, 10, "the pause")
-                time.sleep(1.0)
-                apart = page.screenshot(path=str(tmp_path / "contact_apart.png"), clip=box, timeout=120_000)
-                session.post(ev.PlayPressed())
-                _wait(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
-                session.post(ev.PlayPressed())  # pause during the bump
-                _wait(lambda: not session.pacing.playing, 10, "the pause")
-                assert session.last_sample.f_contact != (0.0, 0.0), "paused while pushing"
-                peak = session.sim.contact_peak
-                page.wait_for_function("() => document.body.innerText.includes('touching')", timeout=30_000)
-                time.sleep(1.0)  # frames after the pause
-                bump = page.screenshot(path=str(tmp_path / "contact_bump.png"), clip=box, timeout=120_000)
-                page.screenshot(path=str(tmp_path / "contact_bump_page.png"), timeout=120_000)
-                text = page.evaluate("() => document.body.innerText")
-            finally:
-                browser.close()
-    finally:
-        srv.close()
+def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_path):
+    srv = serve("contact")
+    with chromium.page(srv.url, {"width": 1280, "height": 720}) as page:
+        session = wait_until(lambda: next(iter(srv.sessions.values()), None), 30, "the tab's session")
+        wait_until(lambda: session.last_sample is not None, 30, "the simulation to step")
+        assert session.sim.contact.enabled and session.case.label.startswith("plain impedance")
+        wait_until(lambda: page.evaluate(SCENE_BOX_JS)["width"] > 600, 60, "the 3-D scene's canvas")
+        box = page.evaluate(SCENE_BOX_JS)
+        page.evaluate(CLOSE_TOASTS_JS)
+        # zoom onto the end-point, as the mouse wheel would (the ball is 6 cm across)
+        camera = next(iter(srv.server.get_clients().values())).camera
+        x, y = session.sim.x0_world
+        camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
+        session.gui.speed.value = 0.1  # as the speed slider would: a bump lasts ~1 s of wall time
+        session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s, 5 cm past touch
+        wait_until(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
+        session.post(ev.PlayPressed())  # pause: the ball near, not touching
+        wait_until(lambda: not session.pacing.playing, 10, "the pause")
+        time.sleep(1.0)
+        apart = page.screenshot(path=str(tmp_path / "contact_apart.png"), clip=box, timeout=120_000)
+        session.post(ev.PlayPressed())
+        wait_until(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
+        session.post(ev.PlayPressed())  # pause during the bump
+        wait_until(lambda: not session.pacing.playing, 10, "the pause")
+        assert session.last_sample.f_contact != (0.0, 0.0), "paused while pushing"
+        peak = session.sim.contact_peak
+        page.wait_for_function("() => document.body.innerText.includes('touching')", timeout=30_000)
+        time.sleep(1.0)  # frames after the pause
+        bump = page.screenshot(path=str(tmp_path / "contact_bump.png"), clip=box, timeout=120_000)
+        page.screenshot(path=str(tmp_path / "contact_bump_page.png"), timeout=120_000)
+        text = page.evaluate("() => document.body.innerText")
     assert _body(apart) > 500 and _body(bump) > 500, "the ball's body is drawn"
     assert _cyan(apart) < 20, "no contact force while apart"
     assert _cyan(bump) > 500, "the contact force arrow during the bump"

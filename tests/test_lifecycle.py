@@ -12,12 +12,13 @@ import threading
 import time
 
 import pytest
-from polling import wait_for
 
 from vbic_demo.web import server as server_mod
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import wait_for
 
 IDLE_CPU_LIMIT = 0.05  # fraction of one core the idle server may use (issue 6)
 

@@ -9,7 +9,6 @@ import math
 
 import numpy as np
 import pytest
-from polling import wait_for
 
 from vbic_demo.exceptions import DivergenceError
 from vbic_demo.run import runner
@@ -19,6 +18,8 @@ from vbic_demo.scenario import preset
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import wait_for
 
 
 def non_finite_in(value, path: str = "") -> list[str]:

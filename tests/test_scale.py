@@ -8,12 +8,13 @@ import time
 
 import numpy as np
 import pytest
-from polling import wait_for
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.figure_pool import POOL
 from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import wait_for
 
 
 @pytest.fixture
