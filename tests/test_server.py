@@ -4,44 +4,21 @@ from __future__ import annotations
 
 import asyncio
 import math
-import time
 
 import numpy as np
 import pytest
+from tabs import close, only_session, open_tab
 
 from vbic_demo.exceptions import UsageError
-from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.events import PlayPressed
-from vbic_demo.web.server import DemoServer, check_port
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.web.server import check_port
+
+from polling import until
 
 
 @pytest.fixture
-def server():
-    srv = DemoServer(port=free_port(), preset="fig4")
-    yield srv
-    srv.close()
-
-
-async def until(predicate, timeout: float = 5.0) -> bool:
-    """Poll ``predicate`` without blocking the event loop (the tabs' websockets keep reading)."""
-    end = time.perf_counter() + timeout
-    while time.perf_counter() < end:
-        if predicate():
-            return True
-        await asyncio.sleep(0.02)
-    return predicate()
-
-
-async def open_tab(srv: DemoServer) -> HeadlessClient:
-    """A tab whose panel and LED gizmo have arrived (up to 20 s on a loaded machine)."""
-    tab = HeadlessClient(srv.port)
-    await tab.__aenter__()
-    end = time.perf_counter() + 20.0
-    while ("K_n (N m/rad)" not in tab.controls or not tab.owner) and time.perf_counter() < end:
-        await tab.read_for(0.1)
-    await tab.read_for(0.2)
-    return tab
+def server(serve):
+    return serve("fig4")
 
 
 def test_tab_gets_its_own_session_and_closing_frees_it(server):
@@ -51,31 +28,29 @@ def test_tab_gets_its_own_session_and_closing_frees_it(server):
         sessions = list(server.sessions.values())
         assert sessions[0] is not sessions[1] and sessions[0].sim is not sessions[1].sim
         assert all(s.alive for s in sessions)
-        await first.__aexit__(None, None, None)
+        await close(first)
         assert await until(lambda: len(server.sessions) == 1)
         (kept,) = server.sessions.values()
         (closed,) = [s for s in sessions if s is not kept]
         assert await until(lambda: not closed.alive) and kept.alive
-        await second.__aexit__(None, None, None)
+        await close(second)
         assert await until(lambda: len(server.sessions) == 0)
 
     asyncio.run(scenario())
 
 
-def test_shared_mode_serves_one_simulation_to_every_tab():
-    srv = DemoServer(port=free_port(), preset="fig4", shared=True)
-    try:
+def test_shared_mode_serves_one_simulation_to_every_tab(serve):
+    srv = serve("fig4", shared=True)
 
-        async def scenario():
-            tabs = [await open_tab(srv), await open_tab(srv)]
-            assert len(srv.sessions) == 1
-            for tab in tabs:
-                await tab.__aexit__(None, None, None)
-            assert len(srv.sessions) == 1  # the lecture's simulation outlives any one tab
+    async def scenario():
+        tabs = [await open_tab(srv), await open_tab(srv)]
+        assert all("K_n (N m/rad)" in tab.controls for tab in tabs)  # each tab is shown the one panel
+        assert len(srv.sessions) == 1
+        for tab in tabs:
+            await close(tab)
+        assert len(srv.sessions) == 1  # the lecture's simulation outlives any one tab
 
-        asyncio.run(scenario())
-    finally:
-        srv.close()
+    asyncio.run(scenario())
 
 
 def test_busy_port_is_a_one_line_error(server):
@@ -89,8 +64,7 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
 
     async def scenario():
         tab = await open_tab(server)
-        assert await until(lambda: len(server.sessions) == 1)
-        session = next(iter(server.sessions.values()))
+        session = await only_session(server)
         await tab.set_control("K_o (N/m)", 100.0)
         assert await until(
             lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko_rot[0] == 100.0
@@ -100,7 +74,7 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
         await tab.read_for(2.5)
         sample = session.last_sample  # read what the loop published (its Pinocchio data is its own)
         x, led = np.array(sample.x_ee_world), np.array(sample.x_obj_world)
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return x - x_d, led - x_d
 
     dx, led = asyncio.run(scenario())
@@ -115,14 +89,13 @@ def test_unusable_slider_combination_is_refused_and_the_loop_lives(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert await until(lambda: len(server.sessions) == 1)
-        session = next(iter(server.sessions.values()))
+        session = await only_session(server)
         before = session.sim.params.virtual.M[0, 0]
         await tab.set_control("M_o (kg)", -1.0)
         await tab.read_for(0.5)
         assert session.sim.params.virtual.M[0, 0] == before
         assert session.alive
-        await tab.__aexit__(None, None, None)
+        await close(tab)
 
     asyncio.run(scenario())
 
@@ -132,15 +105,14 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert await until(lambda: len(server.sessions) == 1)
-        session = next(iter(server.sessions.values()))
+        session = await only_session(server)
         await tab.set_control("B_o (N s/m)", -200.0)
         x_d = session.sim.x_desired_world
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
         assert await until(lambda: session.error is not None, timeout=10.0)
         assert not session.pacing.playing
         q = np.array(session.sim.joints.q)
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return session.error, q
 
     error, q = asyncio.run(scenario())
@@ -157,8 +129,7 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert await until(lambda: len(server.sessions) == 1)
-        session = next(iter(server.sessions.values()))
+        session = await only_session(server)
         g = session.gui
         seen = []
         x_d = session.sim.x_desired_world
@@ -175,7 +146,7 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
             if session.last_sample is not None:
                 seen.append(session.last_sample)
         alive = session.alive
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return seen, alive
 
     seen, alive = asyncio.run(scenario())
@@ -191,8 +162,7 @@ def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
 
     async def scenario():
         tab = await open_tab(server)
-        assert await until(lambda: len(server.sessions) == 1)
-        session = next(iter(server.sessions.values()))
+        session = await only_session(server)
         title = next(t for n, t in zip(server.names, server.titles) if n == "fig9")
         await tab.set_control("Preset", title)
         assert await until(lambda: session.robot.name == "kobelco3", timeout=5.0)
@@ -200,7 +170,7 @@ def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
         g = session.gui
         shown = {key: g.pairs[key][0].value for key in ("me", "be", "ke", "mo", "bo", "ko")}
         state = (session.sim.dt, g.r.value, shown, session.alive)
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     dt, r, shown, alive = asyncio.run(scenario())

@@ -1,0 +1,39 @@
+"""Headless tabs for the server tests: a tab (viser's websocket protocol, no browser) whose panel has arrived."""
+
+from __future__ import annotations
+
+import time
+
+from vbic_demo.web.server import DemoServer
+from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import until
+
+PANEL = ("K_n (N m/rad)",)  # a control near the end of the panel: once it is there, the panel is
+
+
+async def open_tab(srv: DemoServer, labels=PANEL, gizmo: bool = True, timeout: float = 20.0) -> HeadlessClient:
+    """A connected tab that has the controls labelled ``labels`` and (``gizmo``) the LED's drag gizmo,
+    read for up to ``timeout`` s (a loaded machine is slow to build a session); close it with ``close``."""
+    tab = HeadlessClient(srv.port)
+    await tab.__aenter__()
+    gizmos: set[str] = set()
+    tab.on_message.append(lambda m: m["type"] == "TransformControlsMessage" and gizmos.add(m["name"]))
+    end = time.perf_counter() + timeout
+    while not (set(labels) <= set(tab.controls) and (not gizmo or "/led_gizmo" in gizmos)):
+        if time.perf_counter() > end:
+            break
+        await tab.read_for(0.05)
+    tab.on_message.pop()
+    await tab.read_for(0.2)  # what follows the panel (the values the session writes into it)
+    return tab
+
+
+async def close(tab: HeadlessClient) -> None:
+    await tab.__aexit__(None, None, None)
+
+
+async def only_session(srv: DemoServer, timeout: float = 10.0):
+    """The server's one session, once it exists."""
+    assert await until(lambda: len(srv.sessions) == 1, timeout), f"{len(srv.sessions)} sessions, expected 1"
+    return next(iter(srv.sessions.values()))
