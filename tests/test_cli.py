@@ -1,6 +1,9 @@
 """The headless CLI (DESIGN §5) end to end, run from an empty folder so the installed data must be found."""
 
+import contextlib
 import csv
+import io
+import os
 import subprocess
 import sys
 import tomllib
@@ -15,10 +18,24 @@ HEADER_START = "case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,i
 FIG9_ROWS = round(3.0 / 0.0026) + 1  # t = 0 … 3 s at the 2.6 ms sampling period
 
 
-def vbic(cwd, *args):
+def vbic_process(cwd, *args):
+    """``python -m vbic_demo ARGS`` in a process of its own, from ``cwd``."""
     return subprocess.run(
         [sys.executable, "-m", "vbic_demo", *args], cwd=cwd, capture_output=True, text=True, timeout=120
     )
+
+
+def vbic(cwd, *args):
+    """The same command in this process (``cli.main``, as the console script calls it): no interpreter start-up."""
+    out, err = io.StringIO(), io.StringIO()
+    before = os.getcwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            status = main(list(args))
+    finally:
+        os.chdir(before)
+    return subprocess.CompletedProcess(args, status, out.getvalue(), err.getvalue())
 
 
 def read_csv(path):
@@ -35,7 +52,7 @@ def rows_per_case(rows) -> list[int]:
 @pytest.fixture(scope="module")
 def fig9_csv(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("cli")
-    done = vbic(cwd, "run", "fig9", "--out", "X.csv")
+    done = vbic_process(cwd, "run", "fig9", "--out", "X.csv")  # the whole way: a process, its exit status
     assert done.returncode == 0, done.stderr
     return read_csv(cwd / "X.csv")
 
@@ -128,7 +145,7 @@ def test_bad_input_exits_2_with_one_line_naming_it(tmp_path, monkeypatch, capsys
 
 
 def test_bad_input_through_the_console_entry_point_has_no_traceback(tmp_path):
-    done = vbic(tmp_path, "run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv")
+    done = vbic_process(tmp_path, "run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv")
     assert done.returncode == 2
     assert done.stderr.splitlines() == [
         "vbic-demo: error: fig4.toml: endpoint.M: M_e must be positive definite, every eigenvalue >= 1e-06 kg"

@@ -7,8 +7,6 @@ balance, energy, or an independent 1-D integration of eq. 9 — never from the a
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -249,16 +247,13 @@ def test_csv_has_f_contact_zero_when_off(simulate):
         ("contact.stiff=3", "contact.stiff"),
     ],
 )
-def test_bad_contact_input_is_one_line_exit_2(tmp_path, setting, key):
-    done = subprocess.run(
-        [sys.executable, "-m", "vbic_demo", "run", "contact", "--set", setting, "--out", str(tmp_path / "x.csv")],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and key in lines[0], done.stderr
+def test_bad_contact_input_is_one_line_exit_2(tmp_path, capsys, setting, key):
+    from vbic_demo.cli import main
+
+    assert main(["run", "contact", "--set", setting, "--out", str(tmp_path / "x.csv")]) == 2
+    stderr = capsys.readouterr().err
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0], stderr
     assert not (tmp_path / "x.csv").exists()
 
 
