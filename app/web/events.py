@@ -11,106 +11,64 @@ Values here have already passed the client boundary (``boundary.py``).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
-from typing import Any, Union, get_args
+from dataclasses import field, make_dataclass
+from typing import Any, Union
 
 from ..mat2 import Vec2
 
 
-@dataclass(frozen=True)
-class ValuesEdited:
-    """An impedance slider or checkbox moved (``key`` names it); the loop reads them all back."""
-
-    key: str
-
-
-@dataclass(frozen=True)
-class PresetChosen:
-    title: str
+def _event(name: str, doc: str, /, **fields: Any) -> type:
+    """A frozen dataclass ``name`` (its ``doc``) with ``fields``: name=type, or name=(type, default)."""
+    spec = [(k, *v[:1], field(default=v[1])) if isinstance(v, tuple) else (k, v) for k, v in fields.items()]
+    cls = make_dataclass(name, spec, frozen=True)
+    cls.__module__, cls.__doc__ = __name__, doc
+    return cls
 
 
-@dataclass(frozen=True)
-class CaseChosen:
-    label: str
+# The events, one line each: what happened in the tab, and what it carries.
+ValuesEdited = _event(
+    "ValuesEdited", "An impedance slider or checkbox moved (``key`` names it); the loop reads them all back.", key=str
+)
+PresetChosen = _event("PresetChosen", "The Preset dropdown chose the preset titled ``title``.", title=str)
+CaseChosen = _event("CaseChosen", "The Case dropdown chose the case labelled ``label``.", label=str)
+MotionEdited = _event(
+    "MotionEdited",
+    "The Motion dropdown chose ``mode``, or (None) one of the chosen motion's sliders moved.",
+    mode=(str | None, None),
+)
+SensorEdited = _event(
+    "SensorEdited",
+    "The Sensor dropdown chose ``name``, or (None) one of the sensor's controls moved.",
+    name=(str | None, None),
+)
+LedDragged = _event(
+    "LedDragged", "The LED's gizmo was dragged to ``position`` (world x, y in m, inside the floor).", position=Vec2
+)
+FloorClicked = _event(
+    "FloorClicked",
+    "The floor was clicked at ``position`` (world x, y in m): the LED jumps there (a step input).",
+    position=Vec2,
+)
+PlayPressed = _event("PlayPressed", "Play/Pause toggled.")
+SingleStepPressed = _event("SingleStepPressed", "One control period, then paused.")
+ResetPressed = _event("ResetPressed", "Reset to preset.")
+SpeedEdited = _event("SpeedEdited", "The Speed slider moved (the loop reads it).")
+ViewReset = _event("ViewReset", "Aim the camera of ``client`` (a viser ClientHandle) again.", client=Any)
+ReproducePressed = _event(
+    "ReproducePressed", "Reproduce figure (``mine``: with the sliders as one more case).", mine=(bool, False)
+)
+FigureStyleEdited = _event("FigureStyleEdited", "The figure's *Show eq. 14* box.")
+CameraMoved = _event(
+    "CameraMoved", "The camera of ``client`` (a viser ClientHandle) moved (the top-down lock).", client=Any
+)
+DownloadPressed = _event(
+    "DownloadPressed",
+    'Download the shown figure to ``client`` (a viser ClientHandle) as ``what``: "csv" or "png".',
+    client=Any,
+    what=(str, "csv"),
+)
 
-
-@dataclass(frozen=True)
-class MotionEdited:
-    """The Motion dropdown chose ``mode``, or (None) one of the chosen motion's sliders moved."""
-
-    mode: str | None = None
-
-
-@dataclass(frozen=True)
-class SensorEdited:
-    """The Sensor dropdown chose ``name``, or (None) one of the sensor's controls moved."""
-
-    name: str | None = None
-
-
-@dataclass(frozen=True)
-class LedDragged:
-    """The LED's gizmo was dragged to ``position`` (world x, y in m, inside the floor)."""
-
-    position: Vec2
-
-
-@dataclass(frozen=True)
-class FloorClicked:
-    """The floor was clicked at ``position`` (world x, y in m): the LED jumps there (a step input)."""
-
-    position: Vec2
-
-
-@dataclass(frozen=True)
-class PlayPressed:
-    """Play/Pause toggled."""
-
-
-@dataclass(frozen=True)
-class SingleStepPressed:
-    """One control period, then paused."""
-
-
-@dataclass(frozen=True)
-class ResetPressed:
-    """Reset to preset."""
-
-
-@dataclass(frozen=True)
-class SpeedEdited:
-    """The Speed slider moved (the loop reads it)."""
-
-
-@dataclass(frozen=True)
-class ViewReset:
-    client: Any  # the viser ClientHandle whose camera to aim
-
-
-@dataclass(frozen=True)
-class ReproducePressed:
-    """Reproduce figure (``mine``: with the sliders as one more case)."""
-
-    mine: bool = False
-
-
-@dataclass(frozen=True)
-class FigureStyleEdited:
-    """The figure's *Show eq. 14* box."""
-
-
-@dataclass(frozen=True)
-class CameraMoved:
-    client: Any  # the viser ClientHandle whose camera moved (the top-down lock)
-
-
-@dataclass(frozen=True)
-class DownloadPressed:
-    client: Any  # the viser ClientHandle to send the CSV to
-    what: str = "csv"  # "csv" | "png" (the shown figure's)
-
-
-Event = Union[  # noqa: UP007 (get_args needs the Union object)
+EVENT_TYPES: tuple[type, ...] = (
     ValuesEdited,
     PresetChosen,
     CaseChosen,
@@ -127,8 +85,8 @@ Event = Union[  # noqa: UP007 (get_args needs the Union object)
     DownloadPressed,
     FigureStyleEdited,
     CameraMoved,
-]
-EVENT_TYPES: tuple[type, ...] = get_args(Event)
+)
+Event = Union[EVENT_TYPES]  # noqa: UP007 (a Union of the classes above, for annotations)
 Post = Callable[[Event], None]
 
 
