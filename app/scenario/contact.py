@@ -18,11 +18,16 @@ import math
 from dataclasses import dataclass
 
 from ..exceptions import ParameterError
-from .keys import Checkbox, Slider, key
+from .keys import Checkbox, Slider, key, keys
 
 RADIUS_MAX = 1.0  # m
 STIFFNESS_MAX = 1.0e6  # N/m: the plant substeps to ω h ≤ 0.1 (5 substeps on planar4 at q0)
 DAMPING_MAX = 1.0e4  # N s/m
+
+
+def _positive(default: float, hi: float, slider: Slider, doc: str, zero: bool = False):
+    """A float key in (0, hi] (``zero``: [0, hi]) with its slider."""
+    return key("float", default, lo=0.0, hi=hi, lo_open=not zero, control=slider, doc=doc)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -36,44 +41,29 @@ class ContactParams:
     """
 
     enabled: bool = key("bool", False, control=Checkbox("Contact on"), doc="the LED carries a ball that hits the arm")
-    radius: float = key(
-        "float",
+    radius: float = _positive(
         0.05,
-        lo=0.0,
-        hi=RADIUS_MAX,
-        lo_open=True,
-        control=Slider("rho (m)", 0.01, 0.3, 0.005),
-        doc="object + end-effector radii, m: they touch at |X - X_o| = rho",
+        RADIUS_MAX,
+        Slider("rho (m)", 0.01, 0.3, 0.005),
+        "object + end-effector radii, m: they touch at |X - X_o| = rho",
     )
-    stiffness: float = key(
-        "float",
-        2.0e4,
-        lo=0.0,
-        hi=STIFFNESS_MAX,
-        lo_open=True,
-        control=Slider("k_c (N/m)", 100.0, 1.0e5, 100.0),
-        doc="contact stiffness, N/m",
+    stiffness: float = _positive(
+        2.0e4, STIFFNESS_MAX, Slider("k_c (N/m)", 100.0, 1.0e5, 100.0), "contact stiffness, N/m"
     )
-    damping: float = key(
-        "float",
-        50.0,
-        lo=0.0,
-        hi=DAMPING_MAX,
-        control=Slider("c_c (N s/m)", 0.0, 500.0, 1.0),
-        doc="contact damping along the normal, N s/m",
+    damping: float = _positive(
+        50.0, DAMPING_MAX, Slider("c_c (N s/m)", 0.0, 500.0, 1.0), "contact damping along the normal, N s/m", zero=True
     )
 
     def __post_init__(self) -> None:
-        """The same ranges for values that do not come from a preset (the GUI, code)."""
-        for name, lo, hi, open_lo in (
-            ("radius", 0.0, RADIUS_MAX, True),
-            ("stiffness", 0.0, STIFFNESS_MAX, True),
-            ("damping", 0.0, DAMPING_MAX, False),
-        ):
+        """The keys' own ranges for values that do not come from a preset (the GUI, code)."""
+        for name, spec in keys(type(self)).items():
             value = getattr(self, name)
-            if not (math.isfinite(value) and (value > lo if open_lo else value >= lo) and value <= hi):
-                bound = f"{'>' if open_lo else '>='} {lo:g} and <= {hi:g}"
-                raise ParameterError(f"contact.{name}", f"{value:g} out of range (must be {bound})")
+            if spec.kind != "float" or (
+                math.isfinite(value) and (value > spec.lo if spec.lo_open else value >= spec.lo) and value <= spec.hi
+            ):
+                continue
+            bound = f"{'>' if spec.lo_open else '>='} {spec.lo:g} and <= {spec.hi:g}"
+            raise ParameterError(f"contact.{name}", f"{value:g} out of range (must be {bound})")
 
 
 CONTACT_OFF = ContactParams()
