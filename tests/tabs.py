@@ -29,6 +29,24 @@ async def open_tab(srv: DemoServer, labels=PANEL, gizmo: bool = True, timeout: f
     return tab
 
 
+async def tab_and_session(srv: DemoServer, labels=PANEL, timeout: float = 20.0):
+    """``open_tab``, and the session the server made for that tab (one it did not have before)."""
+    before = set(srv.sessions)
+    tab = await open_tab(srv, labels, timeout=timeout)
+    assert await until(lambda: set(srv.sessions) - before, timeout), "no session for the new tab"
+    return tab, srv.sessions[max(set(srv.sessions) - before)]
+
+
+async def read_until(tab: HeadlessClient, predicate, timeout: float = 10.0) -> bool:
+    """Read the tab's frames until ``predicate()`` holds, for at most ``timeout`` s; its last answer."""
+    end = time.perf_counter() + timeout
+    while not predicate():
+        if time.perf_counter() > end:
+            return bool(predicate())
+        await tab.read_for(0.05)
+    return True
+
+
 async def close(tab: HeadlessClient) -> None:
     await tab.__aexit__(None, None, None)
 

@@ -14,11 +14,12 @@ import pytest
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.boundary import check_frame, conformance
 from vbic_demo.web.server import DemoServer
-from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
+from tabs import close, tab_and_session
 
 NAN, INF = float("nan"), float("inf")
+CONTROLS = ("Reset to preset", "Speed (x real time)", "K_n (N m/rad)")  # the panel has come when these have
 
 
 @pytest.fixture(scope="module")
@@ -26,17 +27,6 @@ def server():
     srv = DemoServer(port=free_port(), preset="fig4")
     yield srv
     srv.close()
-
-
-async def tab_and_session(srv: DemoServer):
-    tab = HeadlessClient(srv.port)
-    await tab.__aenter__()
-    await tab.read_for(0.3)
-    await asyncio.to_thread(wait_for, lambda: any(s.alive for s in srv.sessions.values()))
-    while not {"Reset to preset", "Speed (x real time)", "K_n (N m/rad)"} <= set(tab.controls):
-        await tab.read_for(0.1)
-    session = max(srv.sessions.items())[1]  # the newest tab's
-    return tab, session
 
 
 def run(coro):
@@ -62,7 +52,7 @@ SLIDER_DEFECTS = {
 
 def test_bad_values_are_refused_with_one_notification_naming_the_control(server):
     async def scenario():
-        tab, session = await tab_and_session(server)
+        tab, session = await tab_and_session(server, CONTROLS)
         speed, params = session.pacing.speed, session.sim.params
         seen = {}
         for label, values in SLIDER_DEFECTS.items():
@@ -73,7 +63,7 @@ def test_bad_values_are_refused_with_one_notification_naming_the_control(server)
             seen[label] = (tab.notifications[count:], tab.value(label) == before)
         await tab.read_for(0.3)
         state = (seen, session.pacing.speed, session.sim.params, session.alive, session.error, speed, params)
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     seen, speed_after, params_after, alive, error, speed, params = run(scenario())
@@ -88,7 +78,7 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
     """``"position": [1.0]`` made every frame raise IndexError, and Reset could not recover."""
 
     async def scenario():
-        tab, session = await tab_and_session(server)
+        tab, session = await tab_and_session(server, CONTROLS)
         bad = [[1.0], [NAN, 0.0, 0.0], [1e308, 0.0, 0.0], [INF, INF, INF], "x", None, [0.1, 0.1, 0.0, 0.0]]
         for position in bad:
             await tab.send(
@@ -116,7 +106,7 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
             session.pacing.playing,
             x_d,
         )
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     notes, gizmo, alive, error, target, playing, x_d = run(scenario())
@@ -128,14 +118,14 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
 
 def test_a_drag_beyond_the_floor_is_refused_naming_the_limit(server):
     async def scenario():
-        tab, session = await tab_and_session(server)
+        tab, session = await tab_and_session(server, CONTROLS)
         await tab.set_control("Motion", "drag")  # (fig4 opens oscillating)
         await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag" and hasattr(session, "dragged"))
         before = session.dragged.target
         await tab.drag("/led_gizmo", 1e6, 0.0)
         await tab.read_for(0.5)
         state = list(tab.notifications), before, session.dragged.target
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     notes, before, after = run(scenario())
@@ -145,14 +135,14 @@ def test_a_drag_beyond_the_floor_is_refused_naming_the_limit(server):
 
 def test_nothing_but_a_value_may_be_changed_and_disabled_controls_take_nothing(server):
     async def scenario():
-        tab, session = await tab_and_session(server)
+        tab, session = await tab_and_session(server, CONTROLS)
         uuid = tab.controls["Speed (x real time)"]
         await tab.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"max": 1e308}})
         await tab.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": 1.5, "min": -1e9}})
         await tab.set_control("Download CSV", True)  # disabled until a figure was reproduced
         await tab.read_for(0.5)
         state = list(tab.notifications), session.gui.speed.max, session.gui.speed.min
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     notes, hi, lo = run(scenario())
@@ -164,11 +154,11 @@ def test_a_good_value_still_goes_through(server):
     """The boundary is not a wall: Speed 0.5 (inside [0.1, 2]) reaches the session."""
 
     async def scenario():
-        tab, session = await tab_and_session(server)
+        tab, session = await tab_and_session(server, CONTROLS)
         await tab.set_control("Speed (x real time)", 0.5)
         ok = await asyncio.to_thread(wait_for, lambda: session.pacing.speed == 0.5)
         state = ok, list(tab.notifications)
-        await tab.__aexit__(None, None, None)
+        await close(tab)
         return state
 
     ok, notes = run(scenario())
@@ -271,16 +261,16 @@ def test_an_oversized_frame_is_refused_from_its_header_and_the_server_goes_on(se
             return next(int(line.split()[1]) for line in f if line.startswith("VmRSS"))
 
     async def scenario():
-        tab, _ = await tab_and_session(server)
+        tab, _ = await tab_and_session(server, CONTROLS)
         before = rss_kib()
         await tab.ws.send(b"\x80" + b"\0" * 20_000_000)
         with pytest.raises(websockets.ConnectionClosed) as closed:
             for _ in range(200):
                 await tab.ws.recv()
         after = rss_kib()
-        fresh, session = await tab_and_session(server)
+        fresh, session = await tab_and_session(server, CONTROLS)
         alive = session.alive
-        await fresh.__aexit__(None, None, None)
+        await close(fresh)
         return closed.value.rcvd, before, after, alive
 
     rcvd, before, after, alive = run(scenario())

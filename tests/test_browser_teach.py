@@ -71,8 +71,8 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     sample stops changing, and however late the loaded browser renders, it must come to show it.
     """
 
-    def window():
-        charts = live_charts(page)
+    def window(charts=None):
+        charts = live_charts(page) if charts is None else charts
         if len(charts) != len(LIVE_TITLES):
             return [f"{len(charts)} live charts, expected {len(LIVE_TITLES)}"]
         problems = []
@@ -87,16 +87,20 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     if not fresh:
         return
     playing = session.pacing.playing
-    if playing:
+    if playing:  # (a preset, a case or a reset starts the history again: let it have a few samples)
+        wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
         session.post(PlayPressed())
         wait_until(lambda: not session.pacing.playing, 5, "the pause")
         time.sleep(0.1)
     newest = session.history.window()[-1:]
     x_d = session.sim.x_desired_world
 
-    def newest_shown():
-        by_title = {c["title"]: c for c in live_charts(page)}
-        problems = []
+    def newest_shown():  # on one read of the page: the window, and the newest sample in it
+        charts = live_charts(page)
+        problems = window(charts)
+        if problems:
+            return problems
+        by_title = {c["title"]: c for c in charts}
         for panel in PANELS:
             want = [float(col[0]) for col in panel_columns(panel, newest, x_d)]
             got = by_title[panel.title]["last"]

@@ -7,13 +7,13 @@ import math
 
 import numpy as np
 import pytest
-from tabs import close, only_session, open_tab
 
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.events import PlayPressed
 from vbic_demo.web.server import check_port
 
 from polling import until
+from tabs import close, only_session, open_tab, read_until
 
 
 @pytest.fixture
@@ -70,8 +70,12 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
             lambda: session.sim.params.virtual.K[0, 0] == 100.0 and session.sim.params.ko_rot[0] == 100.0
         )
         x_d = np.array(session.sim.x_desired_world)
+        await tab.set_control("Speed (x real time)", 2.0)  # the balance is reached in simulated time
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
-        await tab.read_for(2.5)
+        held = lambda: np.allclose(session.last_sample.x_obj_world, (x_d[0] + 0.15, x_d[1]), atol=1e-4)  # noqa: E731
+        assert await read_until(tab, held, 20.0), "the LED never reached the dragged position"
+        t_held = session.last_sample.t
+        assert await read_until(tab, lambda: session.last_sample.t >= t_held + 2.5, 30.0)  # 2.5 s of it
         sample = session.last_sample  # read what the loop published (its Pinocchio data is its own)
         x, led = np.array(sample.x_ee_world), np.array(sample.x_obj_world)
         await close(tab)
@@ -157,6 +161,9 @@ def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
         assert all(math.isfinite(v) for v in values) and np.all(np.isfinite(s.q))
 
 
+FIG9_SLIDERS = {"me": 25.0, "be": 200.0, "ke": 400.0, "mo": 4.0, "bo": 20.0, "ko": 400.0}
+
+
 def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
     """Fig. 9 (DESIGN §3): kobelco3 at 2.6 ms, M_e 25 kg, B_e 200 N s/m, K_e 400 N/m, M_o 4, K_o 400, r 0.3."""
 
@@ -166,13 +173,14 @@ def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
         title = next(t for n, t in zip(server.names, server.titles) if n == "fig9")
         await tab.set_control("Preset", title)
         assert await until(lambda: session.robot.name == "kobelco3", timeout=5.0)
-        await tab.read_for(0.5)
         g = session.gui
-        shown = {key: g.pairs[key][0].value for key in ("me", "be", "ke", "mo", "bo", "ko")}
+        sliders = lambda: {key: g.pairs[key][0].value for key in ("me", "be", "ke", "mo", "bo", "ko")}  # noqa: E731
+        await read_until(tab, lambda: sliders() == FIG9_SLIDERS, 10.0)  # the loop writes them after the load
+        shown = sliders()
         state = (session.sim.dt, g.r.value, shown, session.alive)
         await close(tab)
         return state
 
     dt, r, shown, alive = asyncio.run(scenario())
     assert alive and dt == pytest.approx(0.0026) and r == pytest.approx(0.3)
-    assert shown == {"me": 25.0, "be": 200.0, "ke": 400.0, "mo": 4.0, "bo": 20.0, "ko": 400.0}
+    assert shown == FIG9_SLIDERS
