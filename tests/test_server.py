@@ -72,10 +72,14 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
         x_d = np.array(session.sim.x_desired_world)
         await tab.set_control("Speed (x real time)", 2.0)  # the balance is reached in simulated time
         await tab.drag("/led_gizmo", x_d[0] + 0.15, x_d[1])
-        held = lambda: np.allclose(session.last_sample.x_obj_world, (x_d[0] + 0.15, x_d[1]), atol=1e-4)  # noqa: E731
+
+        def held():  # the newest sample, once it has the LED where it was dragged
+            s = session.last_sample
+            return s if s is not None and np.allclose(s.x_obj_world, (x_d[0] + 0.15, x_d[1]), atol=1e-4) else None
+
         assert await read_until(tab, held, 20.0), "the LED never reached the dragged position"
-        t_held = session.last_sample.t
-        assert await read_until(tab, lambda: session.last_sample.t >= t_held + 2.5, 30.0)  # 2.5 s of it
+        t_held = held().t
+        assert await read_until(tab, lambda: (s := held()) is not None and s.t >= t_held + 2.5, 30.0)  # 2.5 s of it
         sample = session.last_sample  # read what the loop published (its Pinocchio data is its own)
         x, led = np.array(sample.x_ee_world), np.array(sample.x_obj_world)
         await close(tab)

@@ -17,16 +17,8 @@ from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
 
 import reference as ref
-
-
-async def until(predicate, timeout: float = 10.0) -> bool:
-    loop = asyncio.get_running_loop()
-    end = loop.time() + timeout
-    while loop.time() < end:
-        if predicate():
-            return True
-        await asyncio.sleep(0.02)
-    return predicate()
+from polling import until
+from tabs import read_until
 
 
 def elbow(q) -> np.ndarray:
@@ -41,11 +33,19 @@ def test_dragging_the_led_onto_the_elbow_pushes_it_away_and_the_hand_stays():
         async with HeadlessClient(srv.port) as tab:
             assert await until(lambda: len(srv.sessions) == 1 and next(iter(srv.sessions.values())).last_sample)
             session = next(iter(srv.sessions.values()))
-            await tab.read_for(1.0)  # the tab learns the controls and the gizmo
+            learnt = lambda: tab.owner and {"Priority", "Link spheres on"} <= set(tab.controls)  # noqa: E731
+            assert await read_until(tab, learnt, 20.0)  # the tab has the folder's controls and the gizmo
             assert session.sim.params.whole_arm.enabled and session.sim.params.whole_arm.priority == "nullspace"
             start = elbow(session.case.q0)
             await tab.drag("/led_gizmo", *start)  # the LED right onto the elbow
-            await tab.read_for(3.0)
+
+            def on_elbow():  # the newest sample, once it has the LED on the elbow
+                s = session.last_sample
+                return s if s is not None and np.linalg.norm(np.array(s.x_obj_world) - start) < 0.01 else None
+
+            assert await read_until(tab, on_elbow, 20.0)
+            t_on = on_elbow().t
+            assert await read_until(tab, lambda: (s := on_elbow()) is not None and s.t >= t_on + 3.0, 30.0)  # 3 s
             assert np.linalg.norm(np.array(session.last_sample.x_obj_world) - start) < 0.01
             sample, nodes = session.last_sample, session.link_spheres
             drawn = (list(nodes.inside), nodes.arrows.visible)  # what the frame showed (the nodes change later)
@@ -55,8 +55,7 @@ def test_dragging_the_led_onto_the_elbow_pushes_it_away_and_the_hand_stays():
             assert await until(lambda: session.sim.params.whole_arm.priority == "sum")
             await tab.set_control("Link spheres on", False)
             assert await until(lambda: not session.sim.params.whole_arm.enabled)
-            await tab.read_for(0.5)
-            hidden = not any(nodes.shown)
+            hidden = await read_until(tab, lambda: not any(nodes.shown), 10.0)
         return sample, drawn, status, hidden, np.array(session.sim.x_desired_world), start
 
     try:
