@@ -126,3 +126,26 @@ def test_a_3d_run_writes_the_z_columns_after_their_y_siblings(panda):
     z0 = float(rows[1][rows[0].index("z")])
     expected = z0 - 0.25 + 0.2 * math.sin(2 * math.pi * last["t"] / 2.0 - math.pi / 2)
     assert abs(last["zo"] - expected) < 1e-8 and last["zo_meas"] == last["zo"]
+
+
+def test_without_example_robot_data_a_panda_preset_is_one_line_saying_what_to_install(monkeypatch):
+    import importlib.metadata
+
+    from vbic_demo.exceptions import RobotError
+    from vbic_demo.scenario import resources
+
+    real = importlib.metadata.distribution
+
+    def missing(name):
+        if name == "example-robot-data":
+            raise importlib.metadata.PackageNotFoundError(name)
+        return real(name)
+
+    monkeypatch.setattr(importlib.metadata, "distribution", missing)
+    resources._robot.cache_clear()
+    try:
+        with pytest.raises(RobotError) as err:
+            preset.load("panda_side")
+    finally:
+        resources._robot.cache_clear()
+    assert str(err.value) == "robot 'panda' needs the example-robot-data package: pip install 'vbic-demo[panda]'"

@@ -59,6 +59,17 @@ def operational_inertia(jac: np.ndarray, m_inv: np.ndarray) -> tuple[Mat2, np.nd
     return inv((p, q, r, s)), m_inv_jt, near_singular
 
 
+def posture_torque(params: ControlParams, q: np.ndarray, v: np.ndarray, q_rest: np.ndarray) -> np.ndarray | None:
+    """τ₀ = −D_n θ̇ − K_n (θ − θ₀), the torque τ_null projects (None when the null space is off)."""
+    nullspace = params.nullspace
+    if not nullspace.active:
+        return None
+    tau0 = -nullspace.damping * v
+    if nullspace.stiffness:
+        tau0 -= nullspace.stiffness * (q - q_rest)
+    return tau0
+
+
 def control_torque(
     dyn: TaskDynamics,
     q: np.ndarray,
@@ -82,12 +93,7 @@ def control_torque(
         task = task_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     else:  # eq. 10 literal: τ_o = Jᵀ F_o
         task = general_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext, lam)
-    nullspace = params.nullspace
-    tau0 = None
-    if nullspace.active:
-        tau0 = -nullspace.damping * v
-        if nullspace.stiffness:
-            tau0 -= nullspace.stiffness * (q - q_rest)
+    tau0 = posture_torque(params, q, v, q_rest)
     if tau_links is not None and links_in_nullspace:
         tau0 = tau_links if tau0 is None else tau0 + tau_links
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt).tolist()

@@ -19,7 +19,7 @@ from ..exceptions import ParameterError
 from ..matn import inverse_and_det
 from ..scenario.params import ControlParams
 from ..scenario.sensor import Seen
-from .controller import SINGULAR_RATIO, ControlOutput
+from .controller import SINGULAR_RATIO, ControlOutput, posture_torque
 from .robot import TaskDynamics
 from .task_law_nd import task_acceleration_nd
 
@@ -55,12 +55,7 @@ def control_torque_nd(
         raise ParameterError("whole_arm.enabled", f"the link spheres are planar only (this task has d = {params.dim})")
     lam, m_inv_jt, near_singular = operational_inertia_nd(dyn.jac, dyn.m_inv)
     task = task_acceleration_nd(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
-    nullspace = params.nullspace
-    tau0 = None
-    if nullspace.active:
-        tau0 = -nullspace.damping * v
-        if nullspace.stiffness:
-            tau0 -= nullspace.stiffness * (q - q_rest)
+    tau0 = posture_torque(params, q, v, q_rest)
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt)  # J M⁻¹ (h − τ₀)
     f_cmd = np.dot(lam, np.asarray(task.xddot) - np.asarray(dyn.jdot_qdot) + bias) - np.asarray(f_ext, dtype=float)
     tau = np.dot(f_cmd, dyn.jac)

@@ -143,6 +143,12 @@ class Robot:
         xdot = pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist()
         jdot_qdot = pin.getFrameClassicalAcceleration(model, data, fid, _WORLD).linear.tolist()
         jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)[:2]
+        m_inv, h, g = self._joint_terms(q, v)
+        return TaskDynamics((x[0], x[1]), (xdot[0], xdot[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
+
+    def _joint_terms(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """M(θ)⁻¹, h (Coriolis/centrifugal + friction) and g(θ) (None when gravity does no work), eq. 1."""
+        model, data = self.model, self.data
         m_inv = pin.computeMinverse(model, data, q)
         h = pin.nonLinearEffects(model, data, q, v)  # C θ̇ + g
         g = None
@@ -151,7 +157,7 @@ class Robot:
             h = h - g
         if self.has_friction:
             h = h + self.friction * v
-        return TaskDynamics((x[0], x[1]), (xdot[0], xdot[1]), jac, (jdot_qdot[0], jdot_qdot[1]), m_inv, h, g)
+        return m_inv, h, g
 
     def _tip_position_3d(self, q: np.ndarray) -> tuple[float, float, float]:
         pin.forwardKinematics(self.model, self.data, q)
@@ -165,15 +171,7 @@ class Robot:
         xdot = tuple(pin.getFrameVelocity(model, data, fid, _WORLD).linear.tolist())
         jdot_qdot = tuple(pin.getFrameClassicalAcceleration(model, data, fid, _WORLD).linear.tolist())
         jac = pin.computeFrameJacobian(model, data, q, fid, _WORLD)[:3]
-        m_inv = pin.computeMinverse(model, data, q)
-        h = pin.nonLinearEffects(model, data, q, v)  # C θ̇ + g
-        g = None
-        if not self.gravity_free:
-            g = pin.computeGeneralizedGravity(model, data, q)
-            h = h - g
-        if self.has_friction:
-            h = h + self.friction * v
-        return TaskDynamics(x, xdot, jac, jdot_qdot, m_inv, h, g)
+        return TaskDynamics(x, xdot, jac, jdot_qdot, *self._joint_terms(q, v))
 
     def _tip_jacobian_3d(self, q: np.ndarray) -> tuple[tuple[float, float, float], np.ndarray]:
         jac = pin.computeFrameJacobian(self.model, self.data, q, self.tip_frame_id, _WORLD)[:3]

@@ -135,10 +135,10 @@ class ControlParams:
         object.__setattr__(self, "dim", dim)
         object.__setattr__(self, "plain", self.virtual.kinematics == "constant_a" and self.virtual.injection == "eq9")
         t = None if self.virtual.adaptive is None else common_eigenvectors(self.endpoint)
-        if dim != 2:
-            self._cache_arrays(t)
-            return
-        object.__setattr__(self, "eigvecs", None if t is None or np.allclose(t, np.eye(2)) else flat(t))
+        # d = 2: row-major float tuples (``mat2``), inverted by the adjugate; d = 3: read-only (3, 3) arrays
+        store = flat if dim == 2 else frozen
+        invert = inv if dim == 2 else (lambda m: frozen(np.linalg.inv(m)))
+        object.__setattr__(self, "eigvecs", None if t is None or np.allclose(t, np.eye(dim)) else store(t))
         rot = self.virtual.rotation
         cache = {
             "rot": rot,
@@ -150,29 +150,10 @@ class ControlParams:
             "ke": self.endpoint.K,
         }
         for name, value in cache.items():
-            object.__setattr__(self, name, flat(value))
-        object.__setattr__(self, "me_inv", inv(self.me))
+            object.__setattr__(self, name, store(value))
+        object.__setattr__(self, "me_inv", invert(self.me))
         m_total = self.endpoint.M + (0.0 if self.virtual.adaptive else rot @ self.virtual.M)
-        object.__setattr__(self, "m_total_inv", inv(flat(m_total)))
-
-    def _cache_arrays(self, t: np.ndarray | None) -> None:
-        """The cache for d ≠ 2: the same products as read-only (d, d) arrays (``physics.task_law_nd``)."""
-        rot = self.virtual.rotation
-        m_total = self.endpoint.M + (0.0 if self.virtual.adaptive else rot @ self.virtual.M)
-        cache = {
-            "rot": rot,
-            "mo_rot": rot @ self.virtual.M,
-            "bo_rot": rot @ self.virtual.B,
-            "ko_rot": rot @ self.virtual.K,
-            "me": self.endpoint.M,
-            "be": self.endpoint.B,
-            "ke": self.endpoint.K,
-            "me_inv": np.linalg.inv(self.endpoint.M),
-            "m_total_inv": np.linalg.inv(m_total),
-            "eigvecs": None if t is None or np.allclose(t, np.eye(len(t))) else t,
-        }
-        for name, value in cache.items():
-            object.__setattr__(self, name, None if value is None else frozen(value))
+        object.__setattr__(self, "m_total_inv", invert(store(m_total)))
 
 
 MIN_MASS = 1e-6  # kg: smallest eigenvalue of M_e and of M_e + R(φ) M_o (their inverses are taken every step)
