@@ -76,9 +76,8 @@ def task_acceleration_nd(x, xdot, x_desired, obj: ObjectState, params: ControlPa
     if not contact.inside:
         return TaskAcceleration(tuple(np.dot(square(params, "me_inv"), rest).tolist()), (0.0,) * len(x), contact)
     m = contact.M
-    f_known = np.dot(contact.B, np.subtract(obj.velocity, xdot)) + np.dot(
-        contact.K, contact.dx_o
-    )  # B_o dẊ_o + K_o dX_o
+    # B_o dẊ_o + K_o dX_o, dẊ_o = Ẋ_o − Ẋ
+    f_known = np.dot(contact.B, np.subtract(obj.velocity, xdot)) + np.dot(contact.K, contact.dx_o)
     oa = np.array(obj.acceleration, dtype=float)
     if params.virtual.adaptive is None:
         m_inv = square(params, "m_total_inv")

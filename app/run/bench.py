@@ -5,7 +5,8 @@ loop, so that ratios are comparable on a noisy machine. Prints, per robot, µs
 per step compiled (``physics.planar_kernel``, numba) and pure Python, and the
 compiled step's Pinocchio calls alone; then the wall time to run every preset's
 every case headless; and as its last line ``ratio_to_aba R`` (the worst robot's
-step cost / bare ABA, for the step the app runs: compiled when numba is there).
+step cost / bare ABA, for the step the app runs: compiled when numba is there; the planar arms:
+the 3-D Panda's is ``ratio_to_aba_3d``; without its package the Panda is skipped with one line).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from ..exceptions import RobotError
 from ..physics.robot import Robot
 from ..scenario import preset
 from ..scenario.objects import OscillateMotion
@@ -85,7 +87,11 @@ def _bench_robot(name: str, steps: int) -> tuple[float, float | None, float, flo
 def bench_physics(steps: int = 4000) -> int:
     ratios = {}
     for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law (numpy), gravity compensated
-        pure_us, compiled_us, aba_us, pin_us = _bench_robot(name, steps)
+        try:
+            pure_us, compiled_us, aba_us, pin_us = _bench_robot(name, steps)
+        except RobotError as err:  # the Panda without its package
+            print(f"{name:9s} skipped: {err}")
+            continue
         ratios[name] = (pure_us if compiled_us is None else compiled_us) / aba_us
         compiled = (
             f"compiled {compiled_us:5.1f} us ratio {compiled_us / aba_us:4.1f}   "
@@ -100,11 +106,16 @@ def bench_physics(steps: int = 4000) -> int:
     t0 = time.perf_counter()
     n_cases = n_steps = 0
     for name in preset_names():
-        for case in preset.load(name).cases:
+        try:
+            cases = preset.load(name).cases
+        except RobotError:  # a Panda preset without the Panda's package (said above)
+            continue
+        for case in cases:
             n_steps += len(runner.run_case(case).data)
             n_cases += 1
     wall = time.perf_counter() - t0
     print(f"presets   {n_cases} cases, {n_steps} steps headless in {wall:.2f} s (target <= 3 s)")
-    print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
+    if "panda" in ratios:
+        print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
     print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step (issue 12)
     return 0

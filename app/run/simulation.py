@@ -172,6 +172,8 @@ class Simulation:
     def _contact(self, dyn, obj) -> tuple[Vec2, ContactLoad | None, int]:
         """F_ext = F_c now (an ideal force sensor), and the plant's contact load and substeps near contact."""
         cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xdot_ee_world
+        if len(x) != 2:  # swapped in after construction (the check in __init__ saw it off)
+            raise ParameterError("contact.enabled", f"contact is planar only (robot '{self.robot.name}' works in 3-D)")
         f_ext = contact_force(x, xdot, obj.position, obj.velocity, cp).force
         if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
             self._touching = False
