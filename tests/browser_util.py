@@ -1,7 +1,7 @@
 """Helpers shared by the real-browser tests: Chromium's flags, one page per use, chart and pixel read-outs.
 
 The browser itself is the ``chromium`` fixture of conftest.py: one Chromium per test process, started by
-the first browser test and closed after the last (the browser tests run first, one after another).
+the first browser test and closed after the last (each browser file's tests run first, one after another).
 """
 
 from __future__ import annotations

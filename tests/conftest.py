@@ -2,13 +2,14 @@
 ``serve``, a demo server closed after the test; ``chromium``, one headless browser per test process;
 ``--screenshot PATH``, where the browser test saves its picture (default: a temporary folder).
 
-The tests that use ``chromium`` run first and in one xdist group (one worker, one after another), so
-one browser serves them all; it is closed after the last, before any test runs its own asyncio loop
-(Playwright's sync API keeps one running in the main thread while it is open).
+The tests that use ``chromium`` run first, each file's in one xdist group (one process, one after
+another), so one browser per process serves them; it is closed after the last, before any test runs
+its own asyncio loop (Playwright's sync API keeps one running in the main thread while it is open).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -51,9 +52,8 @@ def simulate():
     return run
 
 
-@pytest.fixture
-def serve():
-    """serve(preset="fig4", **options) -> a DemoServer on a free port, closed after the test."""
+@contextlib.contextmanager
+def _serving():
     from vbic_demo.web.bench_sessions import free_port
     from vbic_demo.web.server import DemoServer
 
@@ -63,9 +63,25 @@ def serve():
         servers.append(DemoServer(host="127.0.0.1", port=free_port(), preset=preset, **options))
         return servers[-1]
 
-    yield start
-    for srv in servers:
-        srv.close()
+    try:
+        yield start
+    finally:
+        for srv in servers:
+            srv.close()
+
+
+@pytest.fixture
+def serve():
+    """serve(preset="fig4", **options) -> a DemoServer on a free port, closed after the test."""
+    with _serving() as start:
+        yield start
+
+
+@pytest.fixture(scope="module")
+def serve_module():
+    """``serve`` for a module's tests to share: its servers are closed after the module."""
+    with _serving() as start:
+        yield start
 
 
 _CHROMIUM = Chromium()
@@ -82,10 +98,11 @@ def chromium():
 
 
 def pytest_collection_modifyitems(config, items):
-    """The browser tests first, in one xdist group: one Chromium, started once, closed before the rest."""
+    """The browser tests first, one xdist group per file (a file's tests share a page or a server and run
+    one after another in one process; two files can run in two processes at once)."""
     browser = [item for item in items if "chromium" in item.fixturenames]
     for item in browser:
-        item.add_marker(pytest.mark.xdist_group("browser"))
+        item.add_marker(pytest.mark.xdist_group(f"browser:{item.path.name}"))
     items[:] = browser + [item for item in items if "chromium" not in item.fixturenames]
 
 

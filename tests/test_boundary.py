@@ -11,9 +11,7 @@ import msgspec
 import numpy as np
 import pytest
 
-from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.boundary import check_frame, conformance
-from vbic_demo.web.server import DemoServer
 
 from polling import wait_for
 from tabs import close, tab_and_session
@@ -23,10 +21,8 @@ CONTROLS = ("Reset to preset", "Speed (x real time)", "K_n (N m/rad)")  # the pa
 
 
 @pytest.fixture(scope="module")
-def server():
-    srv = DemoServer(port=free_port(), preset="fig4")
-    yield srv
-    srv.close()
+def server(serve_module):
+    return serve_module("fig4")
 
 
 def run(coro):

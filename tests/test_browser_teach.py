@@ -14,10 +14,8 @@ import numpy as np
 import pytest
 
 from vbic_demo.web import events as ev
-from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.events import PlayPressed, ResetPressed
 from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns
-from vbic_demo.web.server import DemoServer
 
 from browser_util import CHARTS_JS, CLOSE_TOASTS_JS
 from polling import wait_until
@@ -27,12 +25,8 @@ LAG_S = 40.0  # s of wall time the page may take to show a sample (software WebG
 
 
 @pytest.fixture(scope="module")
-def app():
-    srv = DemoServer(host="127.0.0.1", port=free_port(), preset="fig4")
-    try:
-        yield srv
-    finally:
-        srv.close()
+def app(serve_module):
+    return serve_module("fig4")
 
 
 @pytest.fixture(scope="module")

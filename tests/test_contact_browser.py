@@ -1,7 +1,7 @@
 """The contact preset in real Chromium at the projector size: the ball on the LED bumps the arm.
 
 The session runs the contact preset's first case (plain impedance: no virtual force) with its path
-motion at 0.1x speed; the test pauses it while the ball pushes, and checks the screenshot: the
+motion, at 0.1x speed from 0.3 m out; the test pauses it while the ball pushes, and checks the screenshot: the
 ball's grey body is drawn, and the contact force's own colour appears only during the bump.
 Screenshots go to the test's temporary folder.
 """
@@ -54,8 +54,9 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         camera = next(iter(srv.server.get_clients().values())).camera
         x, y = session.sim.x0_world
         camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
-        session.gui.speed.value = 0.1  # as the speed slider would: a bump lasts ~1 s of wall time
-        session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s, 5 cm past touch
+        session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s from 0.5 m, 5 cm past touch
+        wait_until(lambda: session.last_sample and _distance(session.last_sample) < 0.3, 30, "the ball on its way")
+        session.gui.speed.value = 0.1  # as the speed slider would: from here a bump lasts ~1 s of wall time
         wait_until(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
         session.post(ev.PlayPressed())  # pause: the ball near, not touching
         wait_until(lambda: not session.pacing.playing, 10, "the pause")

@@ -14,8 +14,6 @@ import time
 import pytest
 
 from vbic_demo.web import server as server_mod
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
@@ -24,10 +22,8 @@ IDLE_CPU_LIMIT = 0.05  # fraction of one core the idle server may use (issue 6)
 
 
 @pytest.fixture
-def server():
-    srv = DemoServer(port=free_port(), preset="fig4")
-    yield srv
-    srv.close()
+def server(serve):
+    return serve("fig4")
 
 
 def extra_threads(baseline: set[threading.Thread]) -> list[str]:

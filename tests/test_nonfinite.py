@@ -15,8 +15,6 @@ from vbic_demo.run import runner
 from vbic_demo.run.analysis import Cause
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
@@ -47,10 +45,8 @@ class Watch:
 
 
 @pytest.fixture
-def server():
-    srv = DemoServer(port=free_port(), preset="fig4")
-    yield srv
-    srv.close()
+def server(serve):
+    return serve("fig4")
 
 
 def test_a_nan_past_the_boundary_is_never_published_and_reset_recovers(server):

@@ -14,17 +14,14 @@ import websockets
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.origin import origin_refusal, parse_allowed
-from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
 
 PANEL = {"Preset", "Reset to preset", "Speed (x real time)", "K_n (N m/rad)"}
 
 
 @pytest.fixture(scope="module")
-def server():
-    srv = DemoServer(port=free_port(), preset="fig4", allow_origin=("https://demo.example.org",))
-    yield srv
-    srv.close()
+def server(serve_module):
+    return serve_module("fig4", allow_origin=("https://demo.example.org",))
 
 
 async def panel_of(port: int, **kwargs) -> set[str]:

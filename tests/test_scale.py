@@ -11,17 +11,14 @@ import pytest
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.figure_pool import POOL
-from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
 
 
 @pytest.fixture
-def server():
-    srv = DemoServer(port=free_port(), preset="fig9")
-    yield srv
-    srv.close()
+def server(serve):
+    return serve("fig9")
 
 
 def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement(server):
