@@ -18,6 +18,7 @@ from vbic_demo.scenario import preset
 from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
+from tabs import read_until
 
 
 def non_finite_in(value, path: str = "") -> list[str]:
@@ -70,6 +71,7 @@ def test_a_nan_past_the_boundary_is_never_published_and_reset_recovers(server):
             for _ in range(3):
                 await tab.set_control("Single step (1 control period)", True)
                 await tab.read_for(0.3)
+            await read_until(tab, lambda: session.error is not None, 10.0)  # the stop, however loaded the machine
             await tab.read_for(0.5)
             paused = (session.pacing.playing, session.error)
             await tab.set_control("Reset to preset", True)

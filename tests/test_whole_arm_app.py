@@ -31,7 +31,7 @@ def test_dragging_the_led_onto_the_elbow_pushes_it_away_and_the_hand_stays():
 
     async def scenario():
         async with HeadlessClient(srv.port) as tab:
-            assert await until(lambda: len(srv.sessions) == 1 and next(iter(srv.sessions.values())).last_sample)
+            assert await until(lambda: len(srv.sessions) == 1 and next(iter(srv.sessions.values())).last_sample, 10.0)
             session = next(iter(srv.sessions.values()))
             learnt = lambda: tab.owner and {"Priority", "Link spheres on"} <= set(tab.controls)  # noqa: E731
             assert await read_until(tab, learnt, 20.0)  # the tab has the folder's controls and the gizmo
@@ -52,9 +52,9 @@ def test_dragging_the_led_onto_the_elbow_pushes_it_away_and_the_hand_stays():
             status = session.gui.status.content
             # the folder's controls reach the controller
             await tab.set_control("Priority", "sum")
-            assert await until(lambda: session.sim.params.whole_arm.priority == "sum")
+            assert await until(lambda: session.sim.params.whole_arm.priority == "sum", 10.0)
             await tab.set_control("Link spheres on", False)
-            assert await until(lambda: not session.sim.params.whole_arm.enabled)
+            assert await until(lambda: not session.sim.params.whole_arm.enabled, 10.0)
             hidden = await read_until(tab, lambda: not any(nodes.shown), 10.0)
         return sample, drawn, status, hidden, np.array(session.sim.x_desired_world), start
 

@@ -102,6 +102,13 @@ def _segments(points_xy: np.ndarray, z: float) -> np.ndarray:
     return np.stack([pts[:-1], pts[1:]], axis=1)
 
 
+def _polyline(scene, name: str, rgb, z: float, width: float, points=None, **options):
+    """Line segments along ``points`` (N, 2; None: none yet) at height ``z``, ``width`` screen pixels wide."""
+    segments = _segments(np.zeros((0, 2)) if points is None else points, z)
+    colors = np.array(rgb, np.uint8)
+    return scene.add_line_segments(name, segments, colors=colors, thickness=width, thickness_units="screen", **options)
+
+
 def build_scene(
     scene: viser.SceneApi,
     robot: Robot,
@@ -191,28 +198,9 @@ def build_scene(
         head_length=0.03,
         visible=False,
     )
-    trail_ee = scene.add_line_segments(
-        "/trail_ee",
-        _segments(np.zeros((0, 2)), 0.005),
-        colors=np.array((40, 40, 40), np.uint8),
-        thickness=2.0,
-        thickness_units="screen",
-    )
-    trail_obj = scene.add_line_segments(
-        "/trail_obj",
-        _segments(np.zeros((0, 2)), 0.005),
-        colors=np.array(LED_RGB, np.uint8),
-        thickness=2.0,
-        thickness_units="screen",
-    )
-    spring = scene.add_line_segments(
-        "/spring",
-        _segments(np.zeros((2, 2)), 0.03),
-        colors=np.array(SPRING_RGB, np.uint8),
-        thickness=3.0,
-        thickness_units="screen",
-        visible=False,
-    )
+    trail_ee = _polyline(scene, "/trail_ee", (40, 40, 40), 0.005, 2.0)
+    trail_obj = _polyline(scene, "/trail_obj", LED_RGB, 0.005, 2.0)
+    spring = _polyline(scene, "/spring", SPRING_RGB, 0.03, 3.0, np.zeros((2, 2)), visible=False)
     # The LED as the controller saw it: a pale ghost, shown only when it differs from the true one.
     ghost = scene.add_icosphere("/led_seen", radius=0.03, color=(255, 200, 60), opacity=0.55, visible=False)
     scene.add_label("/led_seen/label", "measured", font_screen_scale=0.7, position=(0.03, -0.03, 0.0))
