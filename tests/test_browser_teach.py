@@ -81,8 +81,9 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     if not fresh:
         return
     playing = session.pacing.playing
-    if playing:  # (a preset, a case or a reset starts the history again: let it have a few samples)
-        wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
+    # (a preset, a case or a reset starts the history again: let it have a few samples)
+    wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
+    if playing:
         session.post(PlayPressed())
         wait_until(lambda: not session.pacing.playing, 5, "the pause")
         time.sleep(0.1)
