@@ -36,7 +36,7 @@ R, DAMPING, STIFFNESS, DT = 32, 33, 34, 35
 FRICTION = 36  # then n friction coefficients, then n entries of θ₀ (the null-space rest posture)
 
 # Layout of the output vector (what StepSample needs, and X_v after the step).
-OUT_SIZE = 20
+OUT_SIZE = 18  # (compiled_step unpacks exactly these, in this order)
 X, XDOT, F_VIRTUAL, INSIDE, M_DIAG, B_DIAG, K_DIAG = 0, 2, 4, 6, 7, 9, 11
 NEAR_SINGULAR, IDEAL_X, IDEAL_XDOT = 13, 14, 16
 

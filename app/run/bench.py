@@ -29,14 +29,23 @@ from .simulation import Simulation
 REPEATS = 7
 
 
-def _median_us(fn, n: int) -> float:
-    samples = []
+def _cpu_us(fn, n: int) -> float:
+    """µs of CPU time per call over n calls (this process's CPU time, not the wall clock: a shared
+    machine's other programs preempt a loop, which would count against the interpreter-heavy step)."""
+    t0 = time.process_time()
+    for _ in range(n):
+        fn()
+    return (time.process_time() - t0) / n * 1e6
+
+
+def _medians_us(fns: dict, n: int) -> dict:
+    """Median µs of each of ``fns`` over REPEATS rounds, the functions interleaved within a round (so that
+    ratios between them are taken at the same load)."""
+    samples: dict = {name: [] for name in fns}
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        samples.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(samples)
+        for name, fn in fns.items():
+            samples[name].append(_cpu_us(fn, n))
+    return {name: statistics.median(values) for name, values in samples.items()}
 
 
 def _bench_simulation(robot: Robot) -> Simulation:
@@ -52,39 +61,33 @@ def _bench_simulation(robot: Robot) -> Simulation:
     return Simulation(robot, params, motion, dt=0.001)
 
 
-def _pinocchio_us(robot: Robot, steps: int) -> float:
-    """The Pinocchio calls of one compiled step alone (``Robot.free_motion``): the part no arrangement of
-    the law's algebra removes."""
-    q, v = robot.q0.copy(), np.full(robot.nq, 0.1)
-    return _median_us(lambda: robot.free_motion(q, v), steps)
-
-
-def _step_us(sim: Simulation, steps: int) -> float:
+def _stepper(sim: Simulation):
     def step() -> None:
         if sim.steps >= 8000:
             sim.reset()
         sim.step()
 
     sim.step()  # (the compiled kernel is built, or loaded from its cache, on the first step)
-    return _median_us(step, steps)
+    return step
 
 
 def _bench_robot(name: str, steps: int) -> tuple[float, float | None, float, float]:
-    """Median µs of: one pure-Python step, one compiled step (None without it), one bare pin.aba,
-    the compiled step's Pinocchio calls."""
+    """Median µs of: one pure-Python step, one compiled step (None without it), one bare pin.aba, the
+    compiled step's Pinocchio calls alone (``Robot.free_motion``: what no arrangement of the algebra removes)."""
     robot = Robot(name)
     q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
     model, data = robot.model, robot.data
-    aba_us = _median_us(lambda: pin.aba(model, data, q, v, tau), steps)
     compiled = _bench_simulation(robot)
     pure = _bench_simulation(robot)
     pure.compiled = None
-    if compiled.compiled is None:
-        return _step_us(pure, steps), None, aba_us, float("nan")
-    return _step_us(pure, steps), _step_us(compiled, steps), aba_us, _pinocchio_us(robot, steps)
+    fns = {"aba": lambda: pin.aba(model, data, q, v, tau), "pure": _stepper(pure)}
+    if compiled.compiled is not None:
+        fns.update(compiled=_stepper(compiled), pinocchio=lambda: robot.free_motion(q, v))
+    us = _medians_us(fns, steps)
+    return us["pure"], us.get("compiled"), us["aba"], us.get("pinocchio", float("nan"))
 
 
-def bench_physics(steps: int = 4000) -> int:
+def bench_physics(steps: int = 2000) -> int:
     ratios = {}
     for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law (numpy), gravity compensated
         try:

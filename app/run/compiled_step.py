@@ -59,44 +59,44 @@ class CompiledStep:
         return self._fits
 
     def step(self, sim):
-        """What ``Simulation.step`` does, for a simulation that ``fits``."""
-        from .simulation import StepSample  # (simulation imports us)
-
+        """What ``Simulation.step`` does, for a simulation that ``fits`` (the glue kept to plain locals:
+        at ~12 µs a step, an import statement or a module attribute per output shows)."""
+        sample_type = _sample_type()
         obj = sim.motion.state(sim.t)
         q, v = sim.joints
-        fm = sim.robot.free_motion(q, v)
+        qdd, acc, m_inv, jac, tip = sim.robot.free_motion(q, v)
         (p0, p1), (ov0, ov1), (oa0, oa1) = obj
-        ideal = sim.ideal
-        (i0, i1), (j0, j1) = ideal
-        n = q.shape[0]
+        ideal_x, ideal_xdot = sim.ideal
+        n = len(q)
         q_new, v_new, out = np.empty(n), np.empty(n), self.out
-        xd = self.x_desired
+        xd0, xd1 = self.x_desired
         self.kernel(
-            q, v, fm.qdd, fm.m_inv, fm.jac, fm.acc.linear, fm.x,
-            p0, p1, ov0, ov1, oa0, oa1, i0, i1, j0, j1, xd[0], xd[1],
+            q, v, qdd, m_inv, jac, acc.linear, tip.translation,
+            p0, p1, ov0, ov1, oa0, oa1, ideal_x[0], ideal_x[1], ideal_xdot[0], ideal_xdot[1], xd0, xd1,
             self.prm, out, q_new, v_new,
         )  # fmt: skip
-        o = out.tolist()
-        xdot = (o[pk.XDOT], o[pk.XDOT + 1])
-        sim._check(xdot, v)
-        x = (o[pk.X], o[pk.X + 1])
-        sample = StepSample(
-            sim.t,
-            x,
-            obj.position,
-            ideal.x,
-            (o[pk.F_VIRTUAL], o[pk.F_VIRTUAL + 1]),
-            o[pk.INSIDE] > 0.0,
-            q,
-            (o[pk.M_DIAG], o[pk.M_DIAG + 1]),
-            (o[pk.B_DIAG], o[pk.B_DIAG + 1]),
-            (o[pk.K_DIAG], o[pk.K_DIAG + 1]),
-            o[pk.NEAR_SINGULAR] > 0.0,
-            obj.position,
+        x0, x1, u0, u1, f0, f1, inside, m0, m1, b0, b1, k0, k1, near, i0, i1, j0, j1 = out.tolist()  # pk.OUT_*
+        sim._check((u0, u1), v)
+        near = near > 0.0
+        position = obj.position
+        sample = sample_type(
+            sim.t, (x0, x1), position, ideal_x, (f0, f1), inside > 0.0, q, (m0, m1), (b0, b1), (k0, k1), near, position
         )
         sim.joints = JointState(q_new, v_new)
-        sim.ideal = TaskState((o[pk.IDEAL_X], o[pk.IDEAL_X + 1]), (o[pk.IDEAL_XDOT], o[pk.IDEAL_XDOT + 1]))
-        sim.near_singular_steps += sample.near_singular
+        sim.ideal = TaskState((i0, i1), (j0, j1))
+        sim.near_singular_steps += near
         sim.steps += 1
         sim.t = sim.steps * sim.dt
         return sample
+
+
+_STEP_SAMPLE = []
+
+
+def _sample_type():
+    """``simulation.StepSample`` (imported on first use: simulation imports this module)."""
+    if not _STEP_SAMPLE:
+        from .simulation import StepSample
+
+        _STEP_SAMPLE.append(StepSample)
+    return _STEP_SAMPLE[0]
