@@ -89,7 +89,11 @@ def test_every_interface_prints_a_warning_and_real_urls():
         lines = [process.stdout.readline() for _ in range(3)]
     finally:
         process.send_signal(signal.SIGINT)
-        process.wait(10)
+        try:
+            process.wait(10)
+        except subprocess.TimeoutExpired:  # never leave the server running (a loaded machine)
+            process.kill()
+            process.wait()
     text = "".join(lines)
     assert "http://:" not in text
     assert f"serving http://localhost:{port}" in lines[0]
