@@ -81,8 +81,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     sim = session.sim
     first = wait_until(lambda: session.last_sample, SLOW_S, "the simulation to step")
     x0 = np.array(sim.x0_world)
-    (cx, cy), height = session.camera_target  # what Session.aim → view.aim_camera set
-    aimed = np.array([cx, cy - 0.02 * height, height])
+    aimed = np.array(session.camera_target.position)  # what Session.aim → view.aim_camera set
     wait_until(
         lambda: cam.image_width > 0 and np.allclose(cam.position, aimed, atol=1e-3),
         SLOW_S,

@@ -20,7 +20,8 @@ from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns
 from browser_util import CHARTS_JS, CLOSE_TOASTS_JS
 from polling import wait_until
 
-LIVE_TITLES = [p.title for p in PANELS]
+PLANAR_PANELS = [p for p in PANELS if not p.spatial]  # (the z chart is shown for a 3-D arm only)
+LIVE_TITLES = [p.title for p in PLANAR_PANELS]
 LAG_S = 40.0  # s of wall time the page may take to show a sample (software WebGL on a loaded 2-core machine)
 
 
@@ -96,7 +97,7 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
         if problems:
             return problems
         by_title = {c["title"]: c for c in charts}
-        for panel in PANELS:
+        for panel in PLANAR_PANELS:
             want = [float(col[0]) for col in panel_columns(panel, newest, x_d)]
             got = by_title[panel.title]["last"]
             if not np.allclose(got, want, rtol=1e-9, atol=1e-12):

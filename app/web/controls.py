@@ -1,7 +1,8 @@
 """What the sliders mean: a flat dict of control values ↔ ``ControlParams``.
 
-Pure functions, no viser. Sliders edit diagonals (x, y); off-diagonal terms of a
-preset's full matrices and X_d are kept from the preset's parameters.
+Pure functions, no viser. Sliders edit diagonals (x, y, and z for a 3-D task); off-diagonal
+terms of a preset's full matrices and X_d are kept from the preset's parameters; a 3-D task
+also has R(φ)'s axis (``axis``).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from ..scenario.whole_arm import WholeArm
 
 @dataclass(frozen=True)
 class Slider:
-    """One x/y slider pair: key in the values dict, label with units, range, step."""
+    """One x/y(/z) slider set: key in the values dict, label with units, range, step."""
 
     key: str
     label: str
@@ -45,9 +46,9 @@ PAIRED = ENDPOINT_SLIDERS + VIRTUAL_SLIDERS + ADAPTIVE_SLIDERS
 
 
 def values_from_params(params: ControlParams) -> dict:
-    """Slider values showing ``params`` (diagonals as (x, y) pairs)."""
+    """Slider values showing ``params`` (diagonals as (x, y) or (x, y, z) tuples)."""
     ep, vt, ns = params.endpoint, params.virtual, params.nullspace
-    pair = lambda m: (float(m[0, 0]), float(m[1, 1]))
+    pair = lambda m: tuple(float(v) for v in np.diag(m))
     values = {
         "me": pair(ep.M),
         "be": pair(ep.B),
@@ -63,19 +64,21 @@ def values_from_params(params: ControlParams) -> dict:
         "kn": ns.stiffness,
         "kinematics": vt.kinematics,
         "injection": vt.injection,
+        "axis": tuple(float(v) for v in vt.axis),
     }
-    gains = vt.adaptive or AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
+    ones = np.ones(len(ep.M))
+    gains = vt.adaptive or AdaptiveGains(ones, 10.0 * ones, 0.5 * ones)
     values.update(
         zeta=tuple(gains.zeta.tolist()), omega_n=tuple(gains.omega_n.tolist()), m_max=tuple(gains.m_max.tolist())
     )
-    values["anisotropic"] = any(values[s.key][0] != values[s.key][1] for s in PAIRED)
+    values["anisotropic"] = any(len(set(values[s.key])) > 1 for s in PAIRED)
     values["whole_arm"] = keys.gui_values(params.whole_arm)  # the Whole arm folder, from its declared keys
     return values
 
 
-def _with_diagonal(base: np.ndarray, xy: tuple[float, float]) -> np.ndarray:
+def _with_diagonal(base: np.ndarray, diagonal: tuple[float, ...]) -> np.ndarray:
     out = np.array(base, dtype=float)
-    out[0, 0], out[1, 1] = xy
+    out[np.diag_indices(len(out))] = diagonal
     return out
 
 
@@ -102,6 +105,7 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
         adaptive,
         str(values.get("kinematics", vt.kinematics)),
         str(values.get("injection", vt.injection)),
+        np.array(values.get("axis", vt.axis), float),
     )
     ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
     nullspace = NullSpace(**ns)

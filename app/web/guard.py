@@ -17,7 +17,8 @@ from .scene import SceneFrame
 def frame_problem(frame: SceneFrame) -> str | None:
     """None if every number the frame would send is finite, else what is not."""
     for pose in frame.bodies:
-        if not (math.isfinite(pose.yaw) and np.isfinite(pose.position).all()):
+        rotation_ok = pose.wxyz is None or np.isfinite(pose.wxyz).all()
+        if not (math.isfinite(pose.yaw) and np.isfinite(pose.position).all() and rotation_ok):
             return f"the pose of link {pose.name} is not finite"
     points = {
         "end-point": frame.x_ee,

@@ -63,7 +63,7 @@ class GuiHandles:
     motion: RegistryPanel  # "drag" or an entry of MOTIONS, with each motion's controls
     sensor: RegistryPanel  # an entry of SENSORS, with its controls
     anisotropic: viser.GuiCheckboxHandle
-    pairs: dict[str, tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]]
+    pairs: dict[str, tuple[viser.GuiSliderHandle, ...]]  # x, y, z sliders of each diagonal (z: a 3-D task)
     r: viser.GuiSliderHandle
     phi_deg: viser.GuiSliderHandle
     adaptive: viser.GuiCheckboxHandle
@@ -83,20 +83,33 @@ class GuiHandles:
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
     whole_arm: whole_arm_panel.WholeArmGui | None = None
     contact: ContactControls | None = None  # the Contact folder (issue 10)
+    axis: viser.GuiVector3Handle | None = None  # R(phi)'s axis, a 3-D task only
+    dim: int = 2  # the shown preset's task dimension: 3 shows the z sliders and the axis
 
     def single_sliders(self) -> dict[str, viser.GuiSliderHandle]:
         """The sliders without an x/y pair, by their key in the values dict (``controls``)."""
         return {"r": self.r, "phi_deg": self.phi_deg, "dn": self.dn, "kn": self.kn}
 
 
-def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, viser.GuiSliderHandle]:
-    x = gui.add_slider(s.label, s.lo, s.hi, s.step, s.lo, hint=f"{s.label} (x; y too unless anisotropic)")
-    y = gui.add_slider(
-        s.label.replace(" (", " y ("), s.lo, s.hi, s.step, s.lo, visible=False, hint=f"{s.label} along y"
-    )
-    x.on_update(lambda _: post(ev.ValuesEdited(s.key)))
-    y.on_update(lambda _: post(ev.ValuesEdited(s.key)))
-    return x, y
+def _pair(gui: viser.GuiApi, s: Slider, post: Post) -> tuple[viser.GuiSliderHandle, ...]:
+    """The x slider, and y, z (shown when anisotropic; z for a 3-D task only)."""
+    x = gui.add_slider(s.label, s.lo, s.hi, s.step, s.lo, hint=f"{s.label} (x; y, z too unless anisotropic)")
+    handles = [x]
+    for axis in "yz":
+        handles.append(
+            gui.add_slider(
+                s.label.replace(" (", f" {axis} ("),
+                s.lo,
+                s.hi,
+                s.step,
+                s.lo,
+                visible=False,
+                hint=f"{s.label} along {axis}",
+            )
+        )
+    for handle in handles:
+        handle.on_update(lambda _: post(ev.ValuesEdited(s.key)))
+    return tuple(handles)
 
 
 def _slider(gui, label, lo, hi, step, value, post: Post, hint: str) -> viser.GuiSliderHandle:
@@ -154,7 +167,9 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         reset = gui.add_button("Reset to preset", icon=viser.Icon.REFRESH)
         speed = gui.add_slider("Speed (x real time)", 0.1, 2.0, 0.1, 1.0)
         reset_view = gui.add_button("Reset view", icon=viser.Icon.CAMERA)
-        orbit = gui.add_checkbox("Orbit (free camera)", False, hint="Unticked, the camera stays top-down (pan, zoom)")
+        orbit = gui.add_checkbox(
+            "Orbit (free camera)", False, hint="Unticked: a planar arm stays top-down (pan, zoom); a 3-D one resets"
+        )
         gui.add_markdown(SCENE_KEY)
     orbit.on_update(lambda e: post(ev.ViewReset(e.client)) if not e.target.value else None)
     play.on_click(lambda _: post(ev.PlayPressed()))
@@ -191,7 +206,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     pairs = {}
     with gui.add_folder("End-point impedance (eq. 2)"):
         anisotropic = gui.add_checkbox(
-            "Anisotropic (x, y apart)", False, hint="Unticked, each y value follows its x value"
+            "Anisotropic (axes apart)", False, hint="Unticked, each y (and z) value follows its x value"
         )
         anisotropic.on_update(lambda _: post(ev.ValuesEdited("anisotropic")))
         for s in ENDPOINT_SLIDERS:
@@ -199,6 +214,16 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     with gui.add_folder("Virtual impedance (eqs. 6-8)"):
         r = _slider(gui, "r (m)", 0.02, 0.8, 0.01, 0.3, post, "radius of the virtual sphere")
         phi_deg = _slider(gui, "phi (deg)", -180.0, 180.0, 1.0, 0.0, post, "R(phi) turns the virtual force (Fig. 5)")
+        axis = gui.add_vector3(
+            "R(phi) axis",
+            (0.0, 0.0, 1.0),
+            min=(-1.0, -1.0, -1.0),
+            max=(1.0, 1.0, 1.0),
+            step=0.05,
+            visible=False,
+            hint="3-D: the axis R(phi) turns the virtual force about (any length, not 0)",
+        )
+        axis.on_update(lambda _: post(ev.ValuesEdited("axis")))
         for s in VIRTUAL_SLIDERS:
             pairs[s.key] = _pair(gui, s, post)
     with gui.add_folder("Adaptive impedance (eqs. 21-23)", expand_by_default=False):
@@ -249,6 +274,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         injection,
         whole_arm,
         contact=contact,
+        axis=axis,
     )
 
 
@@ -269,6 +295,16 @@ def show_preset(
     h.sensor.dropdown.value = case.sensor.model
     h.sensor.show_entry(case.sensor.model)
     h.sensor.show_values(case.sensor)
+    show_dim(h, len(case.params.endpoint.M))
+
+
+def show_dim(h: GuiHandles, dim: int) -> None:
+    """A 3-D task: the axis shown; what is planar only (eq. 8/10 readings, a camera model, contact,
+    link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it from the page too."""
+    h.dim = dim
+    h.axis.visible = dim == 3
+    for handle in (h.kinematics, h.injection, h.sensor.dropdown, h.contact["enabled"], h.whole_arm.controls["enabled"]):
+        handle.disabled = dim == 3
 
 
 EDITED = "(edited: the sliders differ from every case)"
@@ -299,16 +335,19 @@ def read_values(h: GuiHandles) -> dict:
         "kinematics": h.kinematics.value,
         "injection": h.injection.value,
     }
-    for key, (x, y) in h.pairs.items():
-        values[key] = (x.value, y.value if h.anisotropic.value else x.value)
+    for key, (x, y, z) in h.pairs.items():
+        apart = h.anisotropic.value
+        values[key] = (x.value, y.value if apart else x.value, z.value if apart else x.value)[: h.dim]
+    if h.dim == 3:
+        values["axis"] = tuple(float(v) for v in h.axis.value)
     values.update(whole_arm_panel.read(h.whole_arm))
     return values
 
 
 def write_values(h: GuiHandles, values: dict) -> None:
     """Show ``values`` in the sliders (widening a range when a preset is beyond it)."""
-    for key, (x, y) in h.pairs.items():
-        for handle, value in zip((x, y), values[key]):
+    for key, handles in h.pairs.items():
+        for handle, value in zip(handles, values[key]):
             set_value(handle, value)
     for key, handle in h.single_sliders().items():
         set_value(handle, values[key])
@@ -317,16 +356,20 @@ def write_values(h: GuiHandles, values: dict) -> None:
     h.anisotropic.value = values["anisotropic"]
     h.kinematics.value = values["kinematics"]
     h.injection.value = values["injection"]
+    h.axis.value = values["axis"]
     whole_arm_panel.write(h.whole_arm, values)
     show_layout(h)
 
 
 def show_layout(h: GuiHandles) -> None:
-    """y sliders only when anisotropic; constant or adaptive sliders by the mode."""
+    """y (and z, in 3-D) sliders only when anisotropic; constant or adaptive sliders by the mode."""
     adaptive = h.adaptive.value
-    for key, (x, y) in h.pairs.items():
+    for key, (x, *others) in h.pairs.items():
         in_mode = key in ("zeta", "omega_n", "m_max") if adaptive else key not in ("zeta", "omega_n", "m_max")
         x.disabled = not in_mode and key in ("mo", "bo", "ko")
-        y.visible = h.anisotropic.value
-        if not h.anisotropic.value and y.value != x.value:
-            y.value = x.value
+        for i, other in enumerate(others):
+            shown = h.anisotropic.value and i + 2 <= h.dim
+            if other.visible != shown:
+                other.visible = shown
+            if not h.anisotropic.value and other.value != x.value:
+                other.value = x.value

@@ -33,8 +33,9 @@ class Snapshot(NamedTuple):
     epoch:     the number of resets applied (a view ignores snapshots from before its last reset)
     t, steps:  simulated time, s, and control steps since the reset
     joints:    θ, θ̇ at t
-    bodies:    (link name, x, y, yaw) of every body, world frame, for drawing
-    x_obj:     the object's true position at t, m
+    bodies:    (link name, (x, y, z), yaw, (w, x, y, z) or None) of every body, world frame, for
+               drawing (the quaternion is the full rotation of a 3-D arm's link; a planar one's is its yaw)
+    x_obj:     the object's true position at t, m (d floats)
     samples:   samples for the live plots since the previous snapshot (HISTORY_HZ)
     last:      the last step's sample (None before the first step or after a divergence)
     playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
@@ -46,8 +47,8 @@ class Snapshot(NamedTuple):
     t: float
     steps: int
     joints: JointState
-    bodies: tuple[tuple[str, float, float, float], ...]
-    x_obj: tuple[float, float]
+    bodies: tuple[tuple[str, tuple[float, float, float], float, tuple[float, ...] | None], ...]
+    x_obj: tuple[float, ...]
     samples: tuple[StepSample, ...]
     last: StepSample | None
     playing: bool
@@ -135,8 +136,10 @@ class LivePhysics:
     # ----- out -----
     def snapshot(self) -> Snapshot:
         sim, p = self.sim, self.pacing
+        spatial = sim.robot.task_dim == 3
         bodies = tuple(
-            (b.name, float(b.position[0]), float(b.position[1]), b.yaw) for b in sim.robot.body_poses(sim.joints.q)
+            (b.name, tuple(b.position.tolist()), b.yaw, tuple(b.wxyz.tolist()) if spatial else None)
+            for b in sim.robot.body_poses(sim.joints.q)
         )
         samples, self.pending = tuple(self.pending), []
         x_obj = sim.motion.state(sim.t).position
@@ -146,7 +149,7 @@ class LivePhysics:
             sim.steps,
             JointState(sim.joints.q.copy(), sim.joints.v.copy()),
             bodies,
-            (float(x_obj[0]), float(x_obj[1])),
+            tuple(float(c) for c in x_obj),
             samples,
             self.last,
             p.playing,

@@ -34,7 +34,9 @@ import viser
 
 from ..run.simulation import StepSample
 
-COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas")  # world frame, SI; e in mm
+COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas", "z", "zo")  # world, SI; e in mm
+_XY, _XYZ = [COLUMNS.index(c) for c in ("x", "y")], [COLUMNS.index(c) for c in ("x", "y", "z")]
+_XY_OBJ, _XYZ_OBJ = [COLUMNS.index(c) for c in ("xo", "yo")], [COLUMNS.index(c) for c in ("xo", "yo", "zo")]
 LIVE_SPAN_S = 10.0
 
 
@@ -52,7 +54,9 @@ class History:
         self.cleared += 1
 
     def push(self, s: StepSample) -> None:
+        """One sample; a planar one (2-vectors) has z = z_o = 0."""
         row = self.data[self.count % len(self.data)]
+        spatial = len(s.x_ee_world) == 3
         row[:] = (
             s.t,
             s.x_ee_world[0],
@@ -62,10 +66,12 @@ class History:
             s.mo_diag[0],
             s.bo_diag[0],
             s.ko_diag[0],
-            math.hypot(*s.f_virtual),
+            math.sqrt(sum(f * f for f in s.f_virtual)),
             1e3 * (s.x_ee_world[0] - s.x_ideal_world[0]),
             1e3 * (s.x_ee_world[1] - s.x_ideal_world[1]),
             s.x_obj_seen_world[0],  # what the vision sensor delivered (issue 9)
+            s.x_ee_world[2] if spatial else 0.0,
+            s.x_obj_world[2] if spatial else 0.0,
         )
         self.count += 1
 
@@ -77,20 +83,20 @@ class History:
         start = self.count % n
         return np.concatenate([self.data[start:], self.data[:start]])
 
-    def trails(self, seconds: float) -> tuple[np.ndarray, np.ndarray]:
-        """(N, 2) end-point and object positions over the last ``seconds`` (the same arrays until a sample
-        arrives: frames outnumber samples)."""
-        key = (self.cleared, self.count, seconds)
+    def trails(self, seconds: float, dim: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        """(N, dim) end-point and object positions over the last ``seconds`` (dim 2: x, y; 3: x, y, z;
+        the same arrays until a sample arrives: frames outnumber samples)."""
+        key = (self.cleared, self.count, seconds, dim)
         if self._trails is None or self._trails[0] != key:
-            self._trails = (key, self._trails_now(seconds))
+            self._trails = (key, self._trails_now(seconds, dim))
         return self._trails[1]
 
-    def _trails_now(self, seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    def _trails_now(self, seconds: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
         w = self.window()
         if len(w) == 0:
-            return np.zeros((0, 2)), np.zeros((0, 2))
+            return np.zeros((0, dim)), np.zeros((0, dim))
         recent = w[w[:, 0] >= w[-1, 0] - seconds]
-        return recent[:, [1, 3]], recent[:, [2, 4]]  # (x, y), (xo, yo): see COLUMNS
+        return (recent[:, _XYZ], recent[:, _XYZ_OBJ]) if dim == 3 else (recent[:, _XY], recent[:, _XY_OBJ])
 
 
 def _series(label: str, stroke: str, scale: str = "y", dash=None) -> dict:
@@ -114,6 +120,7 @@ class Panel:
     series: tuple[dict, ...]
     scales: dict
     axes: tuple[dict, ...]
+    spatial: bool = False  # shown only for a 3-D arm (its z)
 
 
 def _obj_axis(label: str) -> dict:
@@ -134,6 +141,14 @@ PANELS = (
         (_series("dy (mm)", "#1f77b4"), _series("y_o - y_d (m)", "#d62728", "obj", dash=[6, 4])),
         {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
         ({}, {"label": "mm"}, _obj_axis("object, m")),
+    ),
+    Panel(
+        "z - z_d, mm; object on the right axis, m",
+        (("z", "z", 1e3), ("zo", "z", 1.0)),
+        (_series("dz (mm)", "#1f77b4"), _series("z_o - z_d (m)", "#d62728", "obj", dash=[6, 4])),
+        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
+        ({}, {"label": "mm"}, _obj_axis("object, m")),
+        spatial=True,
     ),
     Panel(
         "virtual impedance along x (Fig. 7 view)",
@@ -174,13 +189,13 @@ PANELS = (
 )
 
 
-def panel_columns(panel: Panel, w: np.ndarray, x_desired: tuple[float, float]) -> list[np.ndarray]:
+def panel_columns(panel: Panel, w: np.ndarray, x_desired: tuple[float, ...]) -> list[np.ndarray]:
     """The panel's y columns from a History window: offsets from X_d removed, scaled."""
     out = []
     for name, along, factor in panel.columns:
         values = w[:, COLUMNS.index(name)]
         if along is not None:
-            values = values - x_desired["xy".index(along)]
+            values = values - x_desired["xyz".index(along)]
         out.append(np.ascontiguousarray(factor * values))
     return out
 
@@ -202,12 +217,19 @@ class LivePlots:
                     aspect=2.0,
                     scales={"x": {"time": False, "range": (-LIVE_SPAN_S, 0.0)}, **p.scales},
                     axes=({"label": "t - now (s)"},) + p.axes[1:],
+                    visible=not p.spatial,
                 )
             )
         return cls(handles)
 
-    def publish(self, history: History, x_desired: tuple[float, float]) -> None:
-        """The window into every chart (data only: see the module docstring)."""
+    def show_dim(self, dim: int) -> None:
+        """The z chart only for a 3-D arm."""
+        for handle, panel in zip(self.handles, PANELS):
+            if panel.spatial and handle.visible != (dim == 3):
+                handle.visible = dim == 3
+
+    def publish(self, history: History, x_desired: tuple[float, ...]) -> None:
+        """The window into every shown chart (data only: see the module docstring)."""
         w = history.window()
         if len(w) < 2:
             return
@@ -215,4 +237,5 @@ class LivePlots:
         t = w[:, 0] - w[-1, 0]
         t[0] = -LIVE_SPAN_S
         for handle, panel in zip(self.handles, PANELS):
-            handle.data = (t, *panel_columns(panel, w, x_desired))
+            if handle.visible:
+                handle.data = (t, *panel_columns(panel, w, x_desired))

@@ -4,6 +4,11 @@
 their poses from a ``SceneFrame`` (the loop calls it inside one atomic batch
 per rendered frame, never per 1 ms step). Callbacks here only forward the
 user's drag or click to the session through the callables it passes in.
+
+A planar arm (task dimension 2) lives in the plane z = 0: the sphere is drawn as a
+flat disc with a ring, the LED's handle moves in x and y, markers are lifted a little
+for legibility. A 3-D arm (the Panda, task dimension 3) gets a true translucent sphere
+and a handle free in x, y and z; every point is drawn where it is.
 """
 
 from __future__ import annotations
@@ -17,8 +22,8 @@ import viser
 
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
+from .arm_nodes import add_arm, pose_wxyz
 from .pose_wire import send_pose
-from .urdf_visuals import link_visuals
 
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
@@ -30,23 +35,25 @@ RING_POINTS = 96
 GIZMO_SCALE = 0.15  # m: the drag handle's arrows
 SPRING_RGB = (30, 140, 60)
 FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
+SPHERE_OPACITY_3D = 0.22  # the 3-D sphere: see-through, the hand and the LED inside it stay visible
 
 
 @dataclass(frozen=True)
 class SceneFrame:
-    """What one rendered frame shows (world frame, m; the plane of the arm is z = 0)."""
+    """What one rendered frame shows (world frame, m): points have the task's dimension, 2
+    (a planar arm, in the plane z = 0) or 3."""
 
     bodies: list[LinkPose]
-    x_ee: tuple[float, float]
-    x_obj: tuple[float, float]
-    x_desired: tuple[float, float]
-    f_virtual: tuple[float, float]
+    x_ee: tuple[float, ...]
+    x_obj: tuple[float, ...]
+    x_desired: tuple[float, ...]
+    f_virtual: tuple[float, ...]
     inside: bool
     r: float
-    trail_ee: np.ndarray  # (N, 2)
-    trail_obj: np.ndarray  # (N, 2)
+    trail_ee: np.ndarray  # (N, dim)
+    trail_obj: np.ndarray  # (N, dim)
     gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
-    x_obj_seen: tuple[float, float] | None = None  # the vision sensor's measurement (None: the true LED)
+    x_obj_seen: tuple[float, ...] | None = None  # the vision sensor's measurement (None: the true LED)
 
 
 @dataclass
@@ -65,6 +72,7 @@ class SceneHandles:
     last_inside: list[bool]
     ghost: viser.IcosphereHandle | None = None  # the measured LED (issue 9)
     spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
+    flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
 
 
@@ -86,19 +94,19 @@ def _trail_key(points: np.ndarray) -> tuple:
     return (len(points), *points[0], *points[-1]) if len(points) else (0,)
 
 
-def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
-    return (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
+    """A scene point: a planar (x, y) lifted to z; a 3-D point where it is."""
+    return (float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else z)
 
 
-def _xyz(p, z: float = 0.0) -> tuple[float, float, float]:
-    return (float(p[0]), float(p[1]), z)
-
-
-def _segments(points_xy: np.ndarray, z: float) -> np.ndarray:
-    """(N, 2) polyline → (N−1, 2, 3) segments for add_line_segments (at least one)."""
-    if len(points_xy) < 2:
-        points_xy = np.zeros((2, 2)) if len(points_xy) == 0 else np.vstack([points_xy, points_xy])
-    pts = np.column_stack([points_xy, np.full(len(points_xy), z)]).astype(np.float32)
+def _segments(points: np.ndarray, z: float) -> np.ndarray:
+    """(N, 2) polyline lifted to z, or (N, 3) → (N−1, 2, 3) segments for add_line_segments (at least one)."""
+    points = np.asarray(points, float)
+    dim = points.shape[1] if points.ndim == 2 and points.shape[1] in (2, 3) else 2
+    if len(points) < 2:
+        points = np.zeros((2, dim)) if len(points) == 0 else np.vstack([points, points])
+    pts = points if dim == 3 else np.column_stack([points, np.full(len(points), z)])
+    pts = pts.astype(np.float32)
     return np.stack([pts[:-1], pts[1:]], axis=1)
 
 
@@ -113,10 +121,12 @@ def build_scene(
     scene: viser.SceneApi,
     robot: Robot,
     q: np.ndarray,
-    on_drag: Callable[[tuple[float, float]], None],
-    on_click: Callable[[tuple[float, float]], None],
+    on_drag: Callable[[tuple[float, ...]], None],
+    on_click: Callable[[tuple[float, ...]], None],
+    three_d: bool = False,
 ) -> SceneHandles:
-    """Create every node of the view; ``on_drag``/``on_click`` receive plane points (x, y)."""
+    """Create every node of the view; ``on_drag``/``on_click`` receive task points: (x, y) for a
+    planar arm, (x, y, z) for a 3-D one (a click lands at the height of the arm's X(0))."""
     span = robot.reach
     floor = FLOOR_REACHES * span  # half width of the floor: the LED is dragged and clicked within it
     scene.add_grid(
@@ -126,68 +136,52 @@ def build_scene(
         plane="xy",
         cell_size=0.1,
         section_size=0.5,
-        position=(0.0, 0.0, -0.031),
+        position=(0.0, 0.0, -0.002 if three_d else -0.031),
     )
-    bodies = {}
-    for link, visuals in link_visuals(robot.urdf_path).items():
-        bodies[link] = scene.add_frame(f"/arm/{link}", show_axes=False)
-        for k, vis in enumerate(visuals):
-            name = f"/arm/{link}/visual{k}"
-            if vis.shape == "box":
-                scene.add_box(name, color=vis.rgb, dimensions=vis.size, position=vis.origin_xyz)
-            else:
-                scene.add_cylinder(name, radius=vis.size[0], height=vis.size[1], color=vis.rgb, position=vis.origin_xyz)
+    bodies = add_arm(scene, robot.urdf_path, robot.package_dirs)
     x_ee = robot.tip_position(q)
-    end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=_xyz(x_ee, 0.02))
+    end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=scene_point(x_ee, 0.02))
     desired = scene.add_cylinder(
-        "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=_xyz(x_ee, 0.012)
+        "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=scene_point(x_ee, 0.012)
     )
     scene.add_label("/desired/label", "X_d", font_screen_scale=1.8, position=(0.03, -0.05, 0.0))
     _scale_bar(scene, robot.reach)
-    virtual = scene.add_frame("/virtual", show_axes=False, position=_xyz(x_ee))
+    virtual = scene.add_frame("/virtual", show_axes=False, position=scene_point(x_ee))
+    flatness = 1.0 if three_d else SPHERE_FLATNESS
     sphere = scene.add_icosphere(
         "/virtual/sphere",
         radius=1.0,
         color=SPHERE_OUT_RGB,
-        opacity=0.15,
-        scale=(0.3, 0.3, 0.3 * SPHERE_FLATNESS),
-        position=(0.0, 0.0, -0.025),
+        opacity=SPHERE_OPACITY_3D if three_d else 0.15,
+        subdivisions=4 if three_d else 3,
+        scale=(0.3, 0.3, 0.3 * flatness),
+        position=(0.0, 0.0, 0.0 if three_d else -0.025),
+        cast_shadow=False,
+        receive_shadow=False,
     )
     angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
-    ring = scene.add_line_segments(
+    ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
         "/virtual/ring",
         _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
         colors=np.array(SPHERE_OUT_RGB, np.uint8),
         thickness=3.0,
         thickness_units="screen",
         scale=0.3,
+        visible=not three_d,
     )
-    led = scene.add_frame("/led", show_axes=False, position=_xyz(x_ee, 0.0))
+    led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
     scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
-    gizmo = scene.add_transform_controls(  # small, thin, see-through: a handle on the LED, not world axes
-        "/led_gizmo",
-        scale=GIZMO_SCALE,
-        line_width=1.5,
-        opacity=0.55,
-        disable_rotations=True,
-        active_axes=(True, True, False),
-        depth_test=False,
-        position=_xyz(x_ee),
-        translation_limits=((-floor, floor), (-floor, floor), (-0.1, 0.1)),  # also the boundary's range
-    )
-
-    @gizmo.on_update
-    def _(event) -> None:
-        on_drag(tuple(float(v) for v in event.target.position[:2]))
+    gizmo = _led_handle(scene, x_ee, floor, three_d, on_drag)
+    click_z = float(x_ee[2]) if three_d else 0.0  # the horizontal plane a click lands in
 
     @scene.on_click()
     def _(event) -> None:
         origin, direction = np.asarray(event.ray_origin), np.asarray(event.ray_direction)
-        if abs(direction[2]) > 1e-9 and -origin[2] / direction[2] > 0:
-            hit = origin + direction * (-origin[2] / direction[2])
+        if abs(direction[2]) > 1e-9 and (click_z - origin[2]) / direction[2] > 0:
+            hit = origin + direction * ((click_z - origin[2]) / direction[2])
             if abs(hit[0]) <= floor and abs(hit[1]) <= floor:  # (a click towards the horizon: off the floor)
-                on_click((float(hit[0]), float(hit[1])))
+                on_click(tuple(float(v) for v in hit[: 3 if three_d else 2]))
 
     force = scene.add_arrows(
         "/force",
@@ -219,7 +213,33 @@ def build_scene(
         [False],
         ghost,
         spring,
+        flatness,
     )
+
+
+def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag) -> viser.TransformControlsHandle:
+    """The LED's drag handle: small, thin, see-through (a handle on the LED, not world axes). Its
+    translation limits are also the boundary's range for a drag (a box in world coordinates): the
+    floor's half width in x, y and, in 3-D, z. The page applies them to the offset from where a
+    drag starts, so they are symmetric (an asymmetric z range would stop a drag downwards)."""
+    gizmo = scene.add_transform_controls(
+        "/led_gizmo",
+        scale=GIZMO_SCALE,
+        line_width=1.5,
+        opacity=0.55,
+        disable_rotations=True,
+        active_axes=(True, True, three_d),
+        depth_test=False,
+        position=scene_point(x_ee),
+        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
+    )
+    dim = 3 if three_d else 2
+
+    @gizmo.on_update
+    def _(event) -> None:
+        on_drag(tuple(float(v) for v in event.target.position[:dim]))
+
+    return gizmo
 
 
 def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
@@ -241,50 +261,57 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
 
 
 def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -> np.ndarray:
-    """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, 2)."""
+    """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, dim);
+    in 3-D it zigzags in the vertical plane through a (or the x-z plane when a is vertical)."""
     x_ee, x_obj = np.asarray(x_ee, float), np.asarray(x_obj, float)
     x_r = x_obj - x_ee
-    dist = float(np.hypot(*x_r))
-    a = x_r / dist if dist > 0 else np.array([1.0, 0.0])
+    dist = float(np.linalg.norm(x_r))
+    a = x_r / dist if dist > 0 else np.eye(len(x_ee))[0]
+    if len(a) == 2:
+        side_dir = np.array((-a[1], a[0]))
+    else:
+        across = np.cross(a, (0.0, 0.0, 1.0))
+        across = across if np.linalg.norm(across) > 1e-6 else np.cross(a, (1.0, 0.0, 0.0))
+        side_dir = np.cross(across, a) / np.linalg.norm(across)
     start = x_ee + r * a
     s = np.linspace(0.0, 1.0, 2 * coils + 3)
     side = np.zeros_like(s)
     side[2:-2:2], side[3:-2:2] = width, -width
     along = start + np.outer(s, x_obj - start)
-    return along + np.outer(side, (-a[1], a[0]))
+    return along + np.outer(side, side_dir)
 
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     """Move every node to the frame's state (call inside one ``atomic()`` block); what did not change
-    since the last frame is not sent again."""
+    since the last frame is not sent again (one position and one orientation per link)."""
     for pose in frame.bodies:
         body = handles.bodies.get(pose.name)
         if body is not None:
-            _put(handles, body, "position", (float(pose.position[0]), float(pose.position[1]), 0.0))
-            _put(handles, body, "wxyz", _yaw_wxyz(pose.yaw))
-    _put(handles, handles.end_point, "position", _xyz(frame.x_ee, 0.02))
-    _put(handles, handles.desired, "position", _xyz(frame.x_desired, 0.012))
-    _put(handles, handles.virtual, "position", _xyz(frame.x_ee))
-    _put(handles, handles.sphere, "scale", (frame.r, frame.r, frame.r * SPHERE_FLATNESS))
+            _put(handles, body, "position", scene_point(pose.position))
+            _put(handles, body, "wxyz", pose_wxyz(pose))
+    _put(handles, handles.end_point, "position", scene_point(frame.x_ee, 0.02))
+    _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
+    _put(handles, handles.virtual, "position", scene_point(frame.x_ee))
+    _put(handles, handles.sphere, "scale", (frame.r, frame.r, frame.r * handles.flatness))
     _put(handles, handles.ring, "scale", frame.r)
     if frame.inside != handles.last_inside[0]:
         rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
         handles.sphere.color = rgb
         handles.ring.colors = np.array(rgb, np.uint8)
         handles.last_inside[0] = frame.inside
-    _put(handles, handles.led, "position", _xyz(frame.x_obj))
+    _put(handles, handles.led, "position", scene_point(frame.x_obj))
     if handles.ghost is not None:
         if frame.x_obj_seen is not None:
-            _put(handles, handles.ghost, "position", _xyz(frame.x_obj_seen, 0.01))
+            _put(handles, handles.ghost, "position", scene_point(frame.x_obj_seen, 0.01))
         if handles.ghost.visible != (frame.x_obj_seen is not None):
             handles.ghost.visible = frame.x_obj_seen is not None
     if frame.gizmo_follows:  # (not cached: the user's drag and the session move it too)
-        send_pose(handles.gizmo, "position", _xyz(frame.x_obj))
-    fx, fy = frame.f_virtual
-    handles.force.visible = frame.inside and math.hypot(fx, fy) > 1e-6
+        send_pose(handles.gizmo, "position", scene_point(frame.x_obj))
+    force = tuple(float(f) for f in frame.f_virtual)
+    handles.force.visible = frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6
     if handles.force.visible:
-        start = _xyz(frame.x_ee, 0.06)
-        end = (start[0] + FORCE_SCALE * fx, start[1] + FORCE_SCALE * fy, 0.06)
+        start = scene_point(frame.x_ee, 0.06)
+        end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
         _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
     _put(handles, handles.trail_ee, "points", _trail_key(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
     _put(handles, handles.trail_obj, "points", _trail_key(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))

@@ -42,9 +42,9 @@ from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
-from .scene import SceneFrame, build_scene, draw, show_paths
+from .scene import SceneFrame, build_scene, draw, scene_point, show_paths
 from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
-from .view import View, aim_camera, is_top_down
+from .view import View, aim_camera, camera_target, is_top_down
 
 PLOT_HZ = 5.0  # live plots refreshed per second (2.5 when the server is busy): viser re-sends a chart
 # whole on each update (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
@@ -146,10 +146,10 @@ class Session:
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
             self.robot = Robot(self.case.robot)
+            self.dim = self.robot.task_dim  # 2: a planar arm, top-down; 3: the Panda, an orbit camera
         self._link_simulation(build_simulation(self.case, self.robot))
         self.motion_mode = DRAG if draggable else self.case.obj.motion
-        x0 = self.sim.x0_world
-        self.camera_target = ((0.5 * x0[0] + 0.15, 0.5 * x0[1]), 1.25 * self.robot.reach)
+        self.camera_target = camera_target(self.sim.x0_world, self.robot.reach)
         if robot_changed:
             self._build_scene()
         points = check_robot(self.case.robot, self.case.params.whole_arm)
@@ -240,8 +240,7 @@ class Session:
         self.error = None
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self._rebuild_motion(initial=True)
-        start = self.sim.motion.state(0.0).position
-        self.scene.gizmo.position = (start[0], start[1], 0.0)
+        self.scene.gizmo.position = scene_point(self.sim.motion.state(0.0).position)
         self.last_sample = None
         self._snapshot = None
 
@@ -255,15 +254,20 @@ class Session:
             self.case.q0,
             on_drag=lambda p: self.post(ev.LedDragged(p)),
             on_click=lambda p: self.post(ev.FloorClicked(p)),
+            three_d=self.dim == 3,
         )
         self.contact_view = add_contact_nodes(self.view.scene)
+        with self._quiet():
+            self.gui.orbit.value = self.dim == 3  # a 3-D arm is seen from any side; a planar one from above
+            self.gui.plots.show_dim(self.dim)
         for client in self.view.clients():
             self.aim(client)
 
     def aim(self, client) -> None:
-        """Top-down camera on the arm (any thread: reads only values fixed at preset load); the camera
-        stays top-down unless *Orbit* is ticked (its moves post "camera", the loop puts it back)."""
-        aim_camera(client, *self.camera_target)
+        """The camera on the arm (any thread: reads only values fixed at preset load): top-down for a
+        planar arm, where it stays unless *Orbit* is ticked (its moves post "camera", the loop puts
+        it back); from the front and above for a 3-D one (Orbit ticked: free)."""
+        aim_camera(client, self.camera_target)
         if client.client_id not in self._cameras:
             self._cameras.add(client.client_id)
             client.camera.on_update(lambda _: self.post(ev.CameraMoved(client)))
@@ -343,7 +347,7 @@ class Session:
     def _on_click(self, e: ev.FloorClicked) -> None:
         self._to_drag_mode()
         self.sim.place(e.position)
-        self.scene.gizmo.position = (e.position[0], e.position[1], 0.0)
+        self.scene.gizmo.position = scene_point(e.position)
 
     def _on_play(self, _: ev.PlayPressed | None = None) -> None:
         g = self.gui
@@ -394,7 +398,7 @@ class Session:
                 show_figure(self.gui.figure.plots, self.figure, self.gui.figure.analytic.value)
 
     def _on_camera(self, e: ev.CameraMoved) -> None:
-        if not self.gui.orbit.value and not is_top_down(e.client):
+        if self.dim == 2 and not self.gui.orbit.value and not is_top_down(e.client):
             self.aim(e.client)  # locked: a tilt (or a browser's own first view) goes back to the arm, top-down
 
     _HANDLERS = ev.exhaustive(
@@ -463,14 +467,16 @@ class Session:
         if snap is None:
             bodies = sim.robot.body_poses(sim.joints.q)
         else:  # the worker's forward kinematics
-            bodies = [LinkPose(name, np.array((x, y, 0.0)), yaw) for name, x, y, yaw in snap.bodies]
+            bodies = [
+                LinkPose(name, np.array(p), yaw, None if q is None else np.array(q)) for name, p, yaw, q in snap.bodies
+            ]
         tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
         obj = self._object_position()
-        f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0, 0.0), False)
-        trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS)
+        f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0,) * self.dim, False)
+        trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS, self.dim)
         return SceneFrame(
             bodies,
-            (float(tip[0]), float(tip[1])),
+            tuple(float(c) for c in tip[: self.dim]),
             obj,
             sim.x_desired_world,
             f_virtual,
@@ -503,8 +509,8 @@ class Session:
                 draw(self.scene, scene_frame)
                 links = self.last_sample.links if self.last_sample is not None else None
                 whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
-                f_contact = self.last_sample.f_contact if self.last_sample is not None else (0.0, 0.0)
-                draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)
+                f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)
+                draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)  # (planar only)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
                 self._plots_stale = False  # (the last change too, though nothing else changed since)
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)
@@ -532,7 +538,7 @@ class Session:
         text = status_markdown(
             self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
         ) + self._clearance_line(f)
-        f_contact = self.last_sample.f_contact if self.last_sample is not None else (0.0, 0.0)
+        f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)  # (planar only)
         self.gui.status.content = text + "  \n" + contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
 
     def _clearance_line(self, f: SceneFrame) -> str:
@@ -544,7 +550,7 @@ class Session:
         sim = self.sim
         obj = np.array(self._object_position())
         x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
-        depth = max(0.0, sim.params.virtual.r - float(np.hypot(*(obj - x_ee))))
+        depth = max(0.0, sim.params.virtual.r - float(np.linalg.norm(obj - x_ee)))
         inside = self.last_sample is not None and self.last_sample.inside
         self.gui.readout.content = analysis_markdown(
             sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world), obj - x_ee, held_inside=inside

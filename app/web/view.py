@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import viser
@@ -32,11 +33,34 @@ class View:
             client.add_notification(title, body, auto_close_seconds=8.0, color=color)
 
 
-def aim_camera(client: viser.ClientHandle, center: tuple[float, float], height: float) -> None:
-    """Top-down view of the arm's plane (a hair off vertical so the orbit controls keep +y up)."""
+class CameraAim(NamedTuple):
+    """Where the camera sits and what it looks at, world frame, m (+z up)."""
+
+    position: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+
+
+VIEW_3D = (0.62, -1.0, 0.5)  # a 3-D arm is seen from the front right and above, along this direction
+VIEW_3D_DISTANCE = 1.1  # m from the look-at point, in arm reaches
+
+
+def camera_target(x0, reach: float) -> CameraAim:
+    """The opening camera for an arm whose end-point starts at ``x0`` (2 or 3 floats): a planar arm
+    top-down over the middle of the arm (a hair off vertical so the orbit controls keep +y up); a
+    3-D one obliquely at the middle of base and hand."""
+    if len(x0) == 3:
+        look = np.array((0.5 * x0[0], 0.5 * x0[1], 0.5 * x0[2]))
+        direction = np.array(VIEW_3D) / np.linalg.norm(VIEW_3D)
+        position = look + VIEW_3D_DISTANCE * reach * direction
+        return CameraAim(tuple(position.tolist()), tuple(look.tolist()))
+    cx, cy, height = 0.5 * x0[0] + 0.15, 0.5 * x0[1], 1.25 * reach
+    return CameraAim((cx, cy - 0.02 * height, height), (cx, cy, 0.0))
+
+
+def aim_camera(client: viser.ClientHandle, aim: CameraAim) -> None:
     client.camera.up_direction = (0.0, 0.0, 1.0)
-    client.camera.position = (center[0], center[1] - 0.02 * height, height)
-    client.camera.look_at = (center[0], center[1], 0.0)
+    client.camera.position = aim.position
+    client.camera.look_at = aim.look_at
 
 
 TOP_DOWN_MIN = 0.995  # |cos| of the view direction to -z beyond which the camera counts as top-down

@@ -1,0 +1,145 @@
+"""The Panda in a real browser: drawn from its meshes, the LED dragged down along z into the virtual
+sphere with the mouse on its 3-axis handle, and the hand retreating below it.
+
+One page, one preset (panda_side, the opening one), one drag. The LED is first placed 0.3 m above
+X(0) and 0.12 m towards the camera (outside the sphere, r = 0.2 m); the mouse grabs the handle's
+z arrow and moves it 0.2 m down. The server's state says where the drag put the LED and where the
+hand went: away from the LED, by the static balance of eq. 9 (isotropic K_e, K_o: along the line
+from X_d to the LED, |dX| = K_o (r − d) / (K_e + K_o), d = |X_o − X_d|). The screenshot
+(1280×720) shows the arm, the sphere, the LED and the z chart.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+
+import numpy as np
+import pytest
+from PIL import Image
+from playwright.sync_api import sync_playwright
+from viser import transforms as tf
+
+from vbic_demo.web import events as ev
+from vbic_demo.web.scene import GIZMO_SCALE
+from vbic_demo.web.server import DemoServer
+
+from browser_util import CHARTS_JS, CHROMIUM, CHROMIUM_ARGS, CLOSE_TOASTS_JS, chromium_available, free_port, wait_for
+
+if not os.environ.get("CI") and not chromium_available():
+    pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
+
+VIEWPORT = {"width": 1280, "height": 720}
+PAGE_TIMEOUT_MS = 180_000  # a loaded 2-core machine's software WebGL (see test_browser.py)
+SLOW_S = 60.0
+START = np.array((0.0, -0.12, 0.3))  # m from X(0): above the hand, on the camera's side (in view, not behind it)
+DRAG_M = 0.2  # m the LED is dragged down: to 0.16 m from X(0), inside the sphere (r = 0.2 m)
+SCENE_CANVAS = 'canvas:not([width="0"])'
+FRAMES_JS = """n => new Promise(done => { const f = () => (--n > 0 ? requestAnimationFrame(f) : done());
+                                         requestAnimationFrame(f); })"""
+
+
+@pytest.fixture
+def app():
+    srv = DemoServer(host="127.0.0.1", port=free_port(), preset="panda_side")
+    try:
+        yield srv
+    finally:
+        srv.close()
+
+
+def test_drag_the_led_down_onto_the_panda_hand(app, screenshot_path):
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            errors: list[str] = []
+            page.on("pageerror", lambda err: errors.append(str(err)))
+            page.goto(app.url)
+            _drag_and_see(app, page, screenshot_path)
+            assert not errors, f"JavaScript errors in the page: {errors}"
+        finally:
+            browser.close()
+
+
+def _drag_and_see(app, page, screenshot_path) -> None:
+    ((client_id, session),) = wait_for(lambda: list(app.sessions.items()), SLOW_S, "the tab's session")
+    cam = app.server.get_clients()[client_id].camera
+    # the scene is the Panda's: a frame per link, with mesh parts; the camera is free (Orbit ticked)
+    assert session.dim == 3 and session.gui.orbit.value
+    assert {f"panda_link{i}" for i in range(8)} <= set(session.scene.bodies)
+    x0 = np.array(session.sim.x0_world)
+    led0 = x0 + START
+    session.post(ev.FloorClicked(tuple(led0)))  # a step input: the LED parked above the hand (drag mode)
+    parked = lambda: hasattr(session, "dragged") and np.allclose(session.dragged.target, led0, atol=1e-6)
+    wait_for(parked, SLOW_S, "the LED parked above the hand")
+    aim = np.array(session.camera_target.position)
+    wait_for(lambda: cam.image_width > 0 and np.allclose(cam.position, aim, atol=1e-3), SLOW_S, "the 3-D camera")
+    page.evaluate(CLOSE_TOASTS_JS)
+    box = page.locator(SCENE_CANVAS).first.bounding_box()
+    page.evaluate(FRAMES_JS, 3)
+
+    def project(p) -> np.ndarray:
+        """World point → page pixel, with the camera the browser reported (OpenCV convention)."""
+        pc = tf.SO3(np.asarray(cam.wxyz)).as_matrix().T @ (np.asarray(p, float) - np.asarray(cam.position))
+        w, h = cam.image_width, cam.image_height
+        f = 0.5 * h / math.tan(0.5 * cam.fov)
+        return np.array([box["x"] + (0.5 * w + f * pc[0] / pc[2]) * box["width"] / w,
+                         box["y"] + (0.5 * h + f * pc[1] / pc[2]) * box["height"] / h])  # fmt: skip
+
+    # the LED is drawn red where we project it (the handle's centre is on it)
+    img = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=box))).convert("RGB")).astype(int)
+    cx, cy = (project(led0) - (box["x"], box["y"])).round().astype(int)
+    patch = img[cy - 8 : cy + 9, cx - 8 : cx + 9]
+    assert ((patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)).sum() >= 10, "no LED there"
+
+    # the mouse on the handle's z arrow, moved along its screen image by DRAG_M down
+    grab = led0 + (0.0, 0.0, 0.6 * GIZMO_SCALE)
+    page.mouse.move(*project(grab))
+    page.mouse.down()
+    page.mouse.move(*project(grab - (0.0, 0.0, DRAG_M)), steps=8)
+    page.mouse.up()
+    page.mouse.move(5, VIEWPORT["height"] - 5)
+
+    def dragged():
+        target = np.array(session.dragged.target)
+        along_z = np.allclose(target[:2], led0[:2], atol=0.01)
+        return tuple(target) if along_z and abs(target[2] - (led0[2] - DRAG_M)) < 0.08 else None
+
+    try:
+        target = np.array(wait_for(dragged, SLOW_S, "the drag along z to reach the server"))
+    except pytest.fail.Exception:
+        pytest.fail(f"the drag moved the LED's target to {session.dragged.target}, expected z = {led0[2] - DRAG_M}")
+    # eq. 9 at rest with isotropic K_e, K_o: the hand backs away from the LED along a0 = (X_o − X_d)/d
+    # until K_e |dX| = K_o (r − |X_r|), |X_r| = d + |dX|: dX = −a0 K_o (r − d) / (K_e + K_o)
+    virtual, endpoint = session.sim.params.virtual, session.sim.params.endpoint
+    k_e, k_o = endpoint.K[0, 0], virtual.K[0, 0]
+    assert np.allclose(endpoint.K, k_e * np.eye(3)) and np.allclose(virtual.K, k_o * np.eye(3)) and virtual.phi_deg == 0
+    d = float(np.linalg.norm(target - x0))
+    assert d < virtual.r, "the drag should bring the LED inside the sphere"
+    settled = -(target - x0) / d * k_o * (virtual.r - d) / (k_e + k_o)
+
+    def retreated():
+        s = session.last_sample
+        return s if s.inside and np.linalg.norm(np.array(s.x_ee_world) - x0 - settled) < 0.003 else None
+
+    sample = wait_for(retreated, SLOW_S, f"the hand to settle at dX = {np.round(1e3 * settled, 1)} mm")
+    retreat = np.array(sample.x_ee_world) - x0
+    print(f"LED dragged to {np.round(1e3 * (target - x0))} mm from X(0); hand dX {np.round(1e3 * retreat, 1)} mm "
+          f"(static eq. 9: {np.round(1e3 * settled, 1)} mm)")  # fmt: skip
+    assert float(retreat @ (target - x0)) < 0.0 and retreat[2] < -0.01, "the hand moves away from the LED, down"
+
+    # the z chart shows the retreat (dz in mm, its newest point the newest sample's)
+    page.get_by_text("z - z_d, mm").first.scroll_into_view_if_needed()
+
+    def z_chart():
+        charts = [c for c in page.evaluate(CHARTS_JS) if c["title"].startswith("z - z_d")]
+        dz = 1e3 * settled[2]
+        return charts if charts and charts[0]["n"] > 2 and abs(charts[0]["last"][0] - dz) < 3.0 else None
+
+    wait_for(z_chart, SLOW_S, "the z chart to show the hand's dz")
+    page.evaluate(FRAMES_JS, 3)
+    screenshot_path.parent.mkdir(parents=True, exist_ok=True)
+    screenshot_path.write_bytes(page.screenshot())
