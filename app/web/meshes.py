@@ -121,6 +121,14 @@ _CACHE: dict[tuple, dict[str, tuple[MeshPart, ...]]] = {}
 _LOCK = threading.Lock()  # tabs connect on several threads: the first loads, the others wait for it
 
 
+def preload(urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> None:
+    """Start loading a robot's meshes in the background (the server's opening robot): the first
+    tab then finds them loaded, or waits on the same load. Nothing to do for a mesh-free URDF."""
+    visuals = link_visuals(Path(urdf_path), tuple(package_dirs))
+    if any(v.shape == "mesh" for entries in visuals.values() for v in entries):
+        threading.Thread(target=link_meshes, args=(urdf_path, package_dirs), daemon=True).start()
+
+
 def link_meshes(
     urdf_path: Path, package_dirs: tuple[Path, ...] = (), budget: int = FACES_PER_PART
 ) -> dict[str, tuple[MeshPart, ...]]:

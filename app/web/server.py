@@ -13,8 +13,9 @@ import viser
 
 from ..exceptions import UsageError, VbicError
 from ..scenario import preset as preset_io
+from ..scenario import resources
 from ..scenario.resources import preset_names
-from . import physics_link
+from . import meshes, physics_link
 from .origin import parse_allowed
 from .session import Session
 from .view import View
@@ -85,6 +86,8 @@ class DemoServer:
             self.sessions[-1].start()
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
+        opening = resources.robot(preset_io.load(preset).base.robot)
+        meshes.preload(opening.urdf, opening.package_dirs)  # (the Panda's: ~1 s, in the background)
 
     @property
     def url(self) -> str:

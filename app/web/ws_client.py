@@ -149,15 +149,15 @@ class HeadlessClient:
     async def set_control(self, label: str, value) -> None:
         await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
 
-    async def drag(self, name: str, x: float, y: float) -> None:
-        """Drag a transform control to (x, y, 0) as a mouse drag would: start, update, end."""
+    async def drag(self, name: str, x: float, y: float, z: float = 0.0) -> None:
+        """Drag a transform control to (x, y, z) as a mouse drag would: start, update, end."""
         await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": self.owner})
         await self.send(
             {
                 "type": "TransformControlsUpdateMessage",
                 "name": name,
                 "wxyz": [1.0, 0.0, 0.0, 0.0],
-                "position": [float(x), float(y), 0.0],
+                "position": [float(x), float(y), float(z)],
                 "owner": self.owner,
             }
         )

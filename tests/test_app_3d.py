@@ -1,0 +1,100 @@
+"""A 3-D preset in the app over viser's websocket protocol (a headless tab): the panel takes
+3-vectors (z sliders, R(phi)'s axis), a drag moves the LED in x, y and z inside the world box its
+handle declares, and what is planar only cannot be switched on from the page."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+
+import numpy as np
+import pytest
+from polling import wait_for
+
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.server import DemoServer
+from vbic_demo.web.ws_client import HeadlessClient
+
+
+@pytest.fixture(scope="module")
+def server():
+    srv = DemoServer(port=free_port(), preset="panda_side")
+    yield srv
+    srv.close()
+
+
+def _scenario(server, steps):
+    """Open a tab, run ``steps(tab, session)`` (a coroutine), close the tab; its result."""
+
+    async def go():
+        before = set(server.sessions)  # (a closed tab's session may still be leaving)
+        tab = HeadlessClient(server.port)
+        await tab.__aenter__()
+        try:
+            new = lambda: [s for k, s in list(server.sessions.items()) if k not in before and s.alive]
+            await asyncio.to_thread(wait_for, lambda: bool(new()), 60)
+            (session,) = new()
+            while not {"K_o z (N/m)", "R(phi) axis", "Eq. 8 kinematics"} <= set(tab.controls):
+                await tab.read_for(0.1)
+            return await steps(tab, session)
+        finally:
+            await tab.__aexit__(None, None, None)
+
+    return asyncio.run(go())
+
+
+def test_the_panel_takes_3_vectors_and_the_axis_of_r_phi(server):
+    async def steps(tab, session):
+        await tab.set_control("Anisotropic (axes apart)", True)
+        await tab.set_control("K_o z (N/m)", 300.0)
+        await asyncio.to_thread(wait_for, lambda: session.sim.params.virtual.K[2, 2] == 300.0, 30)
+        await tab.set_control("R(phi) axis", [0.0, 2.0 / 2.0, 0.0])
+        await tab.set_control("phi (deg)", 90.0)
+        await asyncio.to_thread(wait_for, lambda: session.sim.params.virtual.phi_deg == 90.0, 30)
+        virtual = session.sim.params.virtual
+        await tab.set_control("R(phi) axis", [0.0, 0.0, 0.0])  # no axis: refused, the previous one stays
+        await tab.read_for(0.5)
+        return virtual, session.sim.params.virtual, list(tab.notifications)
+
+    virtual, after, notes = _scenario(server, steps)
+    assert np.allclose(np.diag(virtual.K), (100.0, 100.0, 300.0))  # panda_side's K_o = 100 on x, y
+    # R(90 deg) about +y: x -> -z, z -> x (Rodrigues; a right-handed turn about y)
+    assert np.allclose(virtual.rotation, [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]], atol=1e-12)
+    assert np.allclose(after.axis, (0.0, 1.0, 0.0))
+    assert len(notes) == 1 and "virtual.axis" in notes[0]
+
+
+def test_a_drag_moves_the_led_in_3d_within_the_handles_box(server):
+    async def steps(tab, session):
+        x0 = np.array(session.sim.x0_world)
+        goal = x0 + (0.05, -0.1, 0.25)
+        await tab.drag("/led_gizmo", *goal)
+        await asyncio.to_thread(wait_for, lambda: hasattr(session, "dragged"), 30)
+        await asyncio.to_thread(wait_for, lambda: np.allclose(session.dragged.target, goal), 30)
+        (_, _, (lo, hi)) = session.scene.gizmo.translation_limits
+        await tab.drag("/led_gizmo", goal[0], goal[1], hi + 1.0)  # above the box
+        await tab.read_for(1.1)  # (one notification per control per second)
+        await tab.drag("/led_gizmo", goal[0], goal[1], math.nan)
+        await tab.read_for(0.5)
+        return goal, session.dragged.target, list(tab.notifications), session.robot.reach, (lo, hi)
+
+    goal, target, notes, reach, (lo, hi) = _scenario(server, steps)
+    assert np.allclose(target, goal)  # the refused drags left it where the good one put it
+    assert lo < 0.0 < 1.5 * reach < hi  # the box reaches beyond the arm, above and below its base
+    assert len(notes) == 2 and "z = " in notes[0] and "outside" in notes[0] and "not a finite" in notes[1]
+
+
+def test_planar_only_controls_take_nothing_for_a_3d_robot(server):
+    async def steps(tab, session):
+        for label, value in (
+            ("Eq. 8 kinematics", "exact"),
+            ("Eq. 10 injection", "literal"),
+            ("Sensor model", "camera"),
+        ):
+            await tab.set_control(label, value)
+        await tab.read_for(0.5)
+        return session.sim.params.virtual, list(tab.notifications)
+
+    virtual, notes = _scenario(server, steps)
+    assert (virtual.kinematics, virtual.injection) == ("constant_a", "eq9")
+    assert len(notes) == 3 and all("disabled" in n for n in notes)
