@@ -9,11 +9,12 @@ import math
 
 import numpy as np
 import pytest
-from polling import wait_for
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.server import DemoServer
 from vbic_demo.web.ws_client import HeadlessClient
+
+from polling import wait_for
 
 
 @pytest.fixture(scope="module")
@@ -21,6 +22,14 @@ def server():
     srv = DemoServer(port=free_port(), preset="panda_side")
     yield srv
     srv.close()
+
+
+async def _until(tab, condition, seconds: float = 30.0) -> None:
+    """Read the tab's frames until ``condition()`` holds (at most ``seconds``)."""
+    for _ in range(int(seconds / 0.1)):
+        if condition():
+            return
+        await tab.read_for(0.1)
 
 
 def _scenario(server, steps):
@@ -53,7 +62,7 @@ def test_the_panel_takes_3_vectors_and_the_axis_of_r_phi(server):
         await asyncio.to_thread(wait_for, lambda: session.sim.params.virtual.phi_deg == 90.0, 30)
         virtual = session.sim.params.virtual
         await tab.set_control("R(phi) axis", [0.0, 0.0, 0.0])  # no axis: refused, the previous one stays
-        await tab.read_for(0.5)
+        await _until(tab, lambda: tab.notifications)
         return virtual, session.sim.params.virtual, list(tab.notifications)
 
     virtual, after, notes = _scenario(server, steps)
@@ -73,9 +82,10 @@ def test_a_drag_moves_the_led_in_3d_within_the_handles_box(server):
         await asyncio.to_thread(wait_for, lambda: np.allclose(session.dragged.target, goal), 30)
         (_, _, (lo, hi)) = session.scene.gizmo.translation_limits
         await tab.drag("/led_gizmo", goal[0], goal[1], hi + 1.0)  # above the box
+        await _until(tab, lambda: tab.notifications)
         await tab.read_for(1.1)  # (one notification per control per second)
         await tab.drag("/led_gizmo", goal[0], goal[1], math.nan)
-        await tab.read_for(0.5)
+        await _until(tab, lambda: len(tab.notifications) > 1)
         return goal, session.dragged.target, list(tab.notifications), session.robot.reach, (lo, hi)
 
     goal, target, notes, reach, (lo, hi) = _scenario(server, steps)
@@ -98,3 +108,28 @@ def test_planar_only_controls_take_nothing_for_a_3d_robot(server):
     virtual, notes = _scenario(server, steps)
     assert (virtual.kinematics, virtual.injection) == ("constant_a", "eq9")
     assert len(notes) == 3 and all("disabled" in n for n in notes)
+
+
+def test_switching_between_3d_and_planar_presets(server):
+    """panda_z's LED oscillates along z as the preset says (its 3-D direction survives the panel's
+    motion controls: X_o − X(0) = (0, 0, −0.25 + 0.2 sin(2π t/2 − π/2)) m); then a planar preset
+    draws and steps in 2-D (nothing of the 3-D one left over), and back."""
+
+    async def steps(tab, session):
+        seen = []
+        for title in ("Panda: an LED oscillating", "Fig. 4", "Panda: an LED approaching"):
+            title = next(t for t in session.titles if t.startswith(title))
+            await tab.set_control("Preset", title)
+            loaded = lambda title=title: session.preset_file.base.title == title and session.last_sample is not None
+            await asyncio.to_thread(wait_for, lambda loaded=loaded: loaded() and session.last_sample.t > 0.3, 60)
+            s = session.last_sample
+            seen.append((session.dim, session.gui.motion.dropdown.options, s, np.array(session.sim.x0_world)))
+        return seen, session.error, list(tab.notifications)
+
+    seen, error, notes = _scenario(server, steps)
+    (dim_z, modes_z, s_z, x0_z), (dim_4, modes_4, s_4, _), (dim_s, _, s_s, _) = seen
+    assert (dim_z, dim_4, dim_s) == (3, 2, 3) and error is None and not notes
+    assert tuple(modes_z) == ("drag", "oscillate") and len(modes_4) > 2  # a 3-D LED: dragged or its own motion
+    expected = (0.0, 0.0, -0.25 + 0.2 * math.sin(math.pi * s_z.t - math.pi / 2))
+    assert np.allclose(np.array(s_z.x_obj_world) - x0_z, expected, atol=1e-9)
+    assert len(s_4.x_ee_world) == 2 and len(s_s.x_ee_world) == 3

@@ -42,6 +42,8 @@ def a_value(rng: random.Random, props: dict):
     if roll < 0.35:
         if "options" in props and props["options"]:
             return rng.choice(list(props["options"]))
+        if "min" in props and isinstance(props["min"], list):  # a vector control (R(phi)'s axis)
+            return [rng.uniform(lo, hi) for lo, hi in zip(props["min"], props["max"])]
         if "min" in props and props["min"] is not None:
             return rng.uniform(props["min"], props["max"])
         return rng.choice([True, False])

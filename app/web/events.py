@@ -14,8 +14,6 @@ from collections.abc import Callable, Mapping
 from dataclasses import field, make_dataclass
 from typing import Any, Union
 
-from ..mat2 import Vec2
-
 
 def _event(name: str, doc: str, /, **fields: Any) -> type:
     """A frozen dataclass ``name`` (its ``doc``) with ``fields``: name=type, or name=(type, default)."""
@@ -42,12 +40,15 @@ SensorEdited = _event(
     name=(str | None, None),
 )
 LedDragged = _event(
-    "LedDragged", "The LED's gizmo was dragged to ``position`` (world x, y in m, inside the floor).", position=Vec2
+    "LedDragged",
+    "The LED's gizmo was dragged to ``position`` (world x, y, and z for a 3-D arm, in m; inside its box).",
+    position=tuple[float, ...],
 )
 FloorClicked = _event(
     "FloorClicked",
-    "The floor was clicked at ``position`` (world x, y in m): the LED jumps there (a step input).",
-    position=Vec2,
+    "The floor was clicked at ``position`` (world x, y, and z for a 3-D arm: the hand's height; m): the LED jumps"
+    " there (a step input).",
+    position=tuple[float, ...],
 )
 PlayPressed = _event("PlayPressed", "Play/Pause toggled.")
 SingleStepPressed = _event("SingleStepPressed", "One control period, then paused.")

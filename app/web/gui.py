@@ -17,7 +17,7 @@ from ..scenario.params import INJECTIONS, KINEMATICS
 from ..scenario.preset import Preset
 from ..scenario.sensor import SENSORS
 from . import events as ev
-from . import whole_arm_panel
+from . import motion_modes, whole_arm_panel
 from .contact_panel import ContactControls, build_contact_folder
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .events import Post
@@ -283,6 +283,7 @@ def show_preset(
 ) -> None:
     """The preset's title, description, "try this" line, sweep cases and object motion (sliders: ``write_values``)."""
     h.preset.value = title
+    show_dim(h, len(case.params.endpoint.M), case.obj.motion)
     h.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
     h.figure.try_this.content = f"**Try this:** {try_this}" if try_this else ""
     h.figure.try_this.visible = bool(try_this)
@@ -295,16 +296,25 @@ def show_preset(
     h.sensor.dropdown.value = case.sensor.model
     h.sensor.show_entry(case.sensor.model)
     h.sensor.show_values(case.sensor)
-    show_dim(h, len(case.params.endpoint.M))
 
 
-def show_dim(h: GuiHandles, dim: int) -> None:
-    """A 3-D task: the axis shown; what is planar only (eq. 8/10 readings, a camera model, contact,
-    link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it from the page too."""
+def show_dim(h: GuiHandles, dim: int, own_motion: str) -> None:
+    """A 3-D task: the axis shown; the LED dragged or in the preset's own motion (the others' shipped
+    examples are planar), without its planar-only controls; what is planar only (eq. 8/10 readings, a
+    camera model, contact, link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it
+    from the page too."""
     h.dim = dim
     h.axis.visible = dim == 3
-    for handle in (h.kinematics, h.injection, h.sensor.dropdown, h.contact["enabled"], h.whole_arm.controls["enabled"]):
-        handle.disabled = dim == 3
+    h.axis.disabled = dim != 3
+    h.motion.planar = dim == 2
+    options = motion_modes.modes() if dim == 2 else (DRAG, own_motion)
+    if tuple(h.motion.dropdown.options) != options:
+        h.motion.dropdown.options = options
+    sensor = [handle for handles in h.sensor.controls.values() for handle in handles.values()]
+    planar_only = [h.kinematics, h.injection, h.sensor.dropdown, *sensor, h.contact["enabled"]]
+    for handle in (*planar_only, h.whole_arm.controls["enabled"]):
+        if handle.disabled != (dim == 3):
+            handle.disabled = dim == 3
 
 
 EDITED = "(edited: the sliders differ from every case)"

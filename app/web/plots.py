@@ -127,29 +127,22 @@ def _obj_axis(label: str) -> dict:
     return {"scale": "obj", "side": 1, "label": label, "grid": {"show": False}}
 
 
+def _displacement(axis: str, view: str = "") -> Panel:
+    """d<axis> = <axis> − <axis>_d in mm, the object on the right axis in m from X_d (z: a 3-D arm's only)."""
+    return Panel(
+        f"{axis} - {axis}_d, mm{view}; object on the right axis, m",
+        ((axis, axis, 1e3), (f"{axis}o", axis, 1.0)),
+        (_series(f"d{axis} (mm)", "#1f77b4"), _series(f"{axis}_o - {axis}_d (m)", "#d62728", "obj", dash=[6, 4])),
+        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
+        ({}, {"label": "mm"}, _obj_axis("object, m")),
+        spatial=axis == "z",
+    )
+
+
 PANELS = (
-    Panel(
-        "x - x_d, mm (Fig. 4 view); object on the right axis, m",
-        (("x", "x", 1e3), ("xo", "x", 1.0)),
-        (_series("dx (mm)", "#1f77b4"), _series("x_o - x_d (m)", "#d62728", "obj", dash=[6, 4])),
-        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
-        ({}, {"label": "mm"}, _obj_axis("object, m")),
-    ),
-    Panel(
-        "y - y_d, mm; object on the right axis, m",
-        (("y", "y", 1e3), ("yo", "y", 1.0)),
-        (_series("dy (mm)", "#1f77b4"), _series("y_o - y_d (m)", "#d62728", "obj", dash=[6, 4])),
-        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
-        ({}, {"label": "mm"}, _obj_axis("object, m")),
-    ),
-    Panel(
-        "z - z_d, mm; object on the right axis, m",
-        (("z", "z", 1e3), ("zo", "z", 1.0)),
-        (_series("dz (mm)", "#1f77b4"), _series("z_o - z_d (m)", "#d62728", "obj", dash=[6, 4])),
-        {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
-        ({}, {"label": "mm"}, _obj_axis("object, m")),
-        spatial=True,
-    ),
+    _displacement("x", " (Fig. 4 view)"),
+    _displacement("y"),
+    _displacement("z"),
     Panel(
         "virtual impedance along x (Fig. 7 view)",
         (("mo", None, 1.0), ("bo", None, 1.0), ("ko", None, 1.0)),

@@ -168,6 +168,7 @@ class Session:
         else:
             self.sim = self.sim.reopen(sim, playing, speed)
         self._snapshot = None
+        self.last_sample = None  # (the previous preset's: maybe of another robot, another task dimension)
 
     def _write_gui(self) -> None:
         with self._quiet():

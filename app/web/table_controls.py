@@ -69,6 +69,7 @@ class RegistryPanel:
     registry: Registry
     dropdown: viser.GuiDropdownHandle
     controls: dict[str, dict[str, Any]]
+    planar: bool = True  # False for a 3-D task: the planar-only controls (an angle from +x) hidden and unread
 
     @classmethod
     def add(
@@ -85,8 +86,16 @@ class RegistryPanel:
     def show_entry(self, name: str) -> None:
         """Only the controls of entry ``name`` visible."""
         for entry, handles in self.controls.items():
-            for handle in handles.values():
-                handle.visible = entry == name
+            usable = self._usable(entry, handles)
+            for field, handle in handles.items():
+                handle.visible = entry == name and field in usable
+
+    def _usable(self, entry: str, handles: dict[str, Any]) -> dict[str, Any]:
+        """The entry's controls that apply: all of them for a planar task, else those not planar-only."""
+        if self.planar:
+            return handles
+        ctrls = keys.controls(self.registry.entries[entry])
+        return {field: h for field, h in handles.items() if not isinstance(ctrls[field], keys.AngleSlider)}
 
     def show_values(self, current: Any) -> None:
         """Every entry's controls at the values it starts from (``starting``) given the preset's ``current``."""
@@ -95,7 +104,8 @@ class RegistryPanel:
 
     def build(self, name: str, current: Any) -> Any:
         """Entry ``name`` as its controls show it, from its starting values."""
-        return keys.with_gui_values(starting(self.registry, name, current), values(self.controls[name]))
+        shown = values(self._usable(name, self.controls[name]))
+        return keys.with_gui_values(starting(self.registry, name, current), shown)
 
 
 def starting(registry: Registry, name: str, current: Any) -> Any:
