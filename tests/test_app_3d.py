@@ -10,44 +10,26 @@ import math
 import numpy as np
 import pytest
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.server import DemoServer
-from vbic_demo.web.ws_client import HeadlessClient
+from polling import until
+from tabs import close, read_until, tab_and_session
 
-from polling import wait_for
+LABELS = ("K_o z (N/m)", "R(phi) axis", "Eq. 8 kinematics", "K_n (N m/rad)")
 
 
 @pytest.fixture(scope="module")
-def server():
-    srv = DemoServer(port=free_port(), preset="panda_side")
-    yield srv
-    srv.close()
-
-
-async def _until(tab, condition, seconds: float = 30.0) -> None:
-    """Read the tab's frames until ``condition()`` holds (at most ``seconds``)."""
-    for _ in range(int(seconds / 0.1)):
-        if condition():
-            return
-        await tab.read_for(0.1)
+def server(serve_module):
+    return serve_module("panda_side")
 
 
 def _scenario(server, steps):
     """Open a tab, run ``steps(tab, session)`` (a coroutine), close the tab; its result."""
 
     async def go():
-        before = set(server.sessions)  # (a closed tab's session may still be leaving)
-        tab = HeadlessClient(server.port)
-        await tab.__aenter__()
+        tab, session = await tab_and_session(server, LABELS, timeout=60.0)
         try:
-            new = lambda: [s for k, s in list(server.sessions.items()) if k not in before and s.alive]
-            await asyncio.to_thread(wait_for, lambda: bool(new()), 60)
-            (session,) = new()
-            while not {"K_o z (N/m)", "R(phi) axis", "Eq. 8 kinematics"} <= set(tab.controls):
-                await tab.read_for(0.1)
             return await steps(tab, session)
         finally:
-            await tab.__aexit__(None, None, None)
+            await close(tab)
 
     return asyncio.run(go())
 
@@ -56,13 +38,13 @@ def test_the_panel_takes_3_vectors_and_the_axis_of_r_phi(server):
     async def steps(tab, session):
         await tab.set_control("Anisotropic (axes apart)", True)
         await tab.set_control("K_o z (N/m)", 300.0)
-        await asyncio.to_thread(wait_for, lambda: session.sim.params.virtual.K[2, 2] == 300.0, 30)
+        await until(lambda: session.sim.params.virtual.K[2, 2] == 300.0, 30)
         await tab.set_control("R(phi) axis", [0.0, 2.0 / 2.0, 0.0])
         await tab.set_control("phi (deg)", 90.0)
-        await asyncio.to_thread(wait_for, lambda: session.sim.params.virtual.phi_deg == 90.0, 30)
+        await until(lambda: session.sim.params.virtual.phi_deg == 90.0, 30)
         virtual = session.sim.params.virtual
         await tab.set_control("R(phi) axis", [0.0, 0.0, 0.0])  # no axis: refused, the previous one stays
-        await _until(tab, lambda: tab.notifications)
+        await read_until(tab, lambda: tab.notifications, 30)
         return virtual, session.sim.params.virtual, list(tab.notifications)
 
     virtual, after, notes = _scenario(server, steps)
@@ -78,14 +60,14 @@ def test_a_drag_moves_the_led_in_3d_within_the_handles_box(server):
         x0 = np.array(session.sim.x0_world)
         goal = x0 + (0.05, -0.1, 0.25)
         await tab.drag("/led_gizmo", *goal)
-        await asyncio.to_thread(wait_for, lambda: hasattr(session, "dragged"), 30)
-        await asyncio.to_thread(wait_for, lambda: np.allclose(session.dragged.target, goal), 30)
+        await until(lambda: hasattr(session, "dragged"), 30)
+        await until(lambda: np.allclose(session.dragged.target, goal), 30)
         (_, _, (lo, hi)) = session.scene.gizmo.translation_limits
         await tab.drag("/led_gizmo", goal[0], goal[1], hi + 1.0)  # above the box
-        await _until(tab, lambda: tab.notifications)
+        await read_until(tab, lambda: tab.notifications, 30)
         await tab.read_for(1.1)  # (one notification per control per second)
         await tab.drag("/led_gizmo", goal[0], goal[1], math.nan)
-        await _until(tab, lambda: len(tab.notifications) > 1)
+        await read_until(tab, lambda: len(tab.notifications) > 1, 30)
         return goal, session.dragged.target, list(tab.notifications), session.robot.reach, (lo, hi)
 
     goal, target, notes, reach, (lo, hi) = _scenario(server, steps)
@@ -119,9 +101,15 @@ def test_switching_between_3d_and_planar_presets(server):
         seen = []
         for title in ("Panda: an LED oscillating", "Fig. 4", "Panda: an LED approaching"):
             title = next(t for t in session.titles if t.startswith(title))
+            old = session.sim
             await tab.set_control("Preset", title)
-            loaded = lambda title=title: session.preset_file.base.title == title and session.last_sample is not None
-            await asyncio.to_thread(wait_for, lambda loaded=loaded: loaded() and session.last_sample.t > 0.3, 60)
+
+            def loaded(title=title, old=old):  # a sample of the new simulation (the loop loads in one tick)
+                s = session.last_sample
+                new = session.sim is not old and session.preset_file.base.title == title
+                return new and s is not None and len(s.x_ee_world) == session.dim and s.t > 0.3
+
+            await until(loaded, 60)
             s = session.last_sample
             seen.append((session.dim, session.gui.motion.dropdown.options, s, np.array(session.sim.x0_world)))
         return seen, session.error, list(tab.notifications)

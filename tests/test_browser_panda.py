@@ -11,27 +11,19 @@ from X_d to the LED, |dX| = K_o (r − d) / (K_e + K_o), d = |X_o − X_d|). The
 
 from __future__ import annotations
 
-import io
 import math
-import os
 
 import numpy as np
 import pytest
-from PIL import Image
-from playwright.sync_api import sync_playwright
 from viser import transforms as tf
 
 from vbic_demo.web import events as ev
 from vbic_demo.web.scene import GIZMO_SCALE
-from vbic_demo.web.server import DemoServer
 
-from browser_util import CHARTS_JS, CHROMIUM, CHROMIUM_ARGS, CLOSE_TOASTS_JS, chromium_available, free_port, wait_for
-
-if not os.environ.get("CI") and not chromium_available():
-    pytest.skip("chromium is not installed (the browser test runs in CI)", allow_module_level=True)
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, pixels
+from polling import wait_until as wait_for
 
 VIEWPORT = {"width": 1280, "height": 720}
-PAGE_TIMEOUT_MS = 180_000  # a loaded 2-core machine's software WebGL (see test_browser.py)
 SLOW_S = 60.0
 START = np.array((0.0, -0.12, 0.3))  # m from X(0): above the hand, on the camera's side (in view, not behind it)
 DRAG_M = 0.2  # m the LED is dragged down: to 0.16 m from X(0), inside the sphere (r = 0.2 m)
@@ -40,28 +32,10 @@ FRAMES_JS = """n => new Promise(done => { const f = () => (--n > 0 ? requestAnim
                                          requestAnimationFrame(f); })"""
 
 
-@pytest.fixture
-def app():
-    srv = DemoServer(host="127.0.0.1", port=free_port(), preset="panda_side")
-    try:
-        yield srv
-    finally:
-        srv.close()
-
-
-def test_drag_the_led_down_onto_the_panda_hand(app, screenshot_path):
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        try:
-            page = browser.new_page(viewport=VIEWPORT)
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            errors: list[str] = []
-            page.on("pageerror", lambda err: errors.append(str(err)))
-            page.goto(app.url)
-            _drag_and_see(app, page, screenshot_path)
-            assert not errors, f"JavaScript errors in the page: {errors}"
-        finally:
-            browser.close()
+def test_drag_the_led_down_onto_the_panda_hand(serve, chromium, screenshot_path):
+    app = serve("panda_side")
+    with chromium.page(app.url, VIEWPORT) as page:
+        _drag_and_see(app, page, screenshot_path)
 
 
 def _drag_and_see(app, page, screenshot_path) -> None:
@@ -90,7 +64,7 @@ def _drag_and_see(app, page, screenshot_path) -> None:
                          box["y"] + (0.5 * h + f * pc[1] / pc[2]) * box["height"] / h])  # fmt: skip
 
     # the LED is drawn red where we project it (the handle's centre is on it)
-    img = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=box))).convert("RGB")).astype(int)
+    img = pixels(page.screenshot(clip=box))
     cx, cy = (project(led0) - (box["x"], box["y"])).round().astype(int)
     patch = img[cy - 8 : cy + 9, cx - 8 : cx + 9]
     assert ((patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)).sum() >= 10, "no LED there"
