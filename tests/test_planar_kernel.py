@@ -3,6 +3,8 @@ same numbers to rounding, from the same states; and the pure path wherever the k
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -100,3 +102,14 @@ def test_readings_the_kernel_does_not_cover_run_the_pure_path():
     assert not sim.compiled.fits(sim)
     sim.contact = contact
     assert sim.compiled.fits(sim)
+
+
+def test_a_worker_compiles_the_kernel_before_its_first_tab():
+    """The first compiled step used to build the kernel inside a tab's first frame (a 0.5-2 s stall);
+    a worker's start-up builds it (numba records the signature it compiled). In a fresh interpreter."""
+    script = (
+        "from vbic_demo.physics import planar_kernel as pk; from vbic_demo.web import worker; "
+        "before = pk._compiled; worker._warm(); print(before is None, len(pk._compiled.signatures))"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True)
+    assert out.stdout.split() == ["True", "1"]

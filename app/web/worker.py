@@ -30,6 +30,15 @@ QUANTUM = 0.01  # s of wall time between two advances of one session (10 control
 # advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
 
 
+def _warm() -> None:
+    """One step of a planar simulation, so the compiled kernel (``run/compiled_step``) is built, or
+    loaded from numba's cache, when the worker starts: on a tab's first step it stalled 0.5-2 s."""
+    from ..run.factory import build_simulation
+    from ..scenario.preset import load
+
+    build_simulation(load("fig4").cases[0]).step()
+
+
 def worker_main(conn, inherited=()) -> None:
     """The worker process's loop (until "quit" or the viser process goes away: EOF on ``conn``).
 
@@ -38,6 +47,7 @@ def worker_main(conn, inherited=()) -> None:
     viser process, which owns the shutdown, sends "quit" or goes away.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _warm()
     for other in inherited:
         other.close()
     robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
