@@ -40,7 +40,9 @@ def page(app, chromium):
 @pytest.fixture(scope="module")
 def session(app, page):
     (s,) = app.sessions.values()
-    wait_until(lambda: s.last_sample, 10, "the simulation to step")
+    # up to 60 s, as test_browser's: on a fresh checkout each physics worker first compiles the kernel
+    # (~2 s of CPU each; at the suite's start four workers and two Chromiums share the two cores)
+    wait_until(lambda: s.last_sample, 60, "the simulation to step")
     page.evaluate(CLOSE_TOASTS_JS)
     return s
 
