@@ -84,13 +84,19 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     if not fresh:
         return
     playing = session.pacing.playing
-    # (a preset, a case or a reset starts the history again: let it have a few samples)
-    wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
-    if playing:
-        session.post(PlayPressed())
-        wait_until(lambda: not session.pacing.playing, 5, "the pause")
-        time.sleep(0.1)
-    newest = session.history.window()[-1:]
+    for _ in range(5):  # the loop may still be applying the action (a new history) when the queue is empty
+        # (a preset, a case or a reset starts the history again: let it have a few samples)
+        wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
+        if playing:
+            session.post(PlayPressed())
+            wait_until(lambda: not session.pacing.playing, 5, "the pause")
+            time.sleep(0.1)
+        newest = session.history.window()[-1:]
+        if len(newest) or not playing:
+            break
+        session.post(PlayPressed())  # the history restarted under the pause: play on and take it again
+        wait_until(lambda: session.pacing.playing, 5, "play")
+    assert len(newest), f"after {what}: no sample to compare the charts with"
     x_d = session.sim.x_desired_world
 
     def newest_shown():  # on one read of the page: the window, and the newest sample in it
