@@ -3,6 +3,7 @@ same numbers to rounding, from the same states; and the pure path wherever the k
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -18,7 +19,10 @@ from vbic_demo.scenario.contact import ContactParams
 from vbic_demo.scenario.params import AdaptiveGains, NullSpace
 from vbic_demo.scenario.vision import SensorSpec, VisionSensor
 
-pytest.importorskip("numba")  # the test extra installs it (CI has it)
+if os.environ.get("CI"):
+    import numba  # noqa: F401  (CI installs the test extra, numba with it: a missing one fails here)
+else:
+    pytest.importorskip("numba")
 
 
 def _pair(robot: Robot, nullspace: NullSpace | None = None):

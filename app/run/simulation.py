@@ -86,7 +86,7 @@ class Simulation:
         else:
             self._control, self._ideal, self._diag = control_torque_nd, ideal_step_nd, _diag_nd
             if contact.enabled:
-                raise ParameterError("contact.enabled", f"contact is planar only (robot '{robot.name}' works in 3-D)")
+                _refuse_contact(robot)
         self.dt = dt
         self.substeps = max(1, math.ceil(dt / PLANT_DT_MAX - 1e-9))
         self.sensor: ObjectSensor = sensor or PerfectSensor()
@@ -173,7 +173,7 @@ class Simulation:
         """F_ext = F_c now (an ideal force sensor), and the plant's contact load and substeps near contact."""
         cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xdot_ee_world
         if len(x) != 2:  # swapped in after construction (the check in __init__ saw it off)
-            raise ParameterError("contact.enabled", f"contact is planar only (robot '{self.robot.name}' works in 3-D)")
+            _refuse_contact(self.robot)
         f_ext = contact_force(x, xdot, obj.position, obj.velocity, cp).force
         if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
             self._touching = False
@@ -241,6 +241,10 @@ class Simulation:
         return Concern(
             seen, f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
         )
+
+
+def _refuse_contact(robot: Robot) -> None:
+    raise ParameterError("contact.enabled", f"contact is planar only (robot '{robot.name}' works in 3-D)")
 
 
 def _diag_nd(m) -> tuple[float, ...]:
