@@ -50,17 +50,22 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         wait_until(lambda: page.evaluate(SCENE_BOX_JS)["width"] > 600, 60, "the 3-D scene's canvas")
         box = page.evaluate(SCENE_BOX_JS)
         page.evaluate(CLOSE_TOASTS_JS)
-        # zoom onto the end-point, as the mouse wheel would (the ball is 6 cm across)
         camera = next(iter(srv.server.get_clients().values())).camera
         x, y = session.sim.x0_world
-        camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
+
+        def zoom():
+            """Onto the end-point, as the mouse wheel would (the ball is 6 cm across); again before each
+            shot, since the browser's own first view may arrive late and the top-down lock re-aims it."""
+            camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
+            time.sleep(1.0)  # frames after the move (and after the pause)
+
         session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s from 0.5 m, 5 cm past touch
         wait_until(lambda: session.last_sample and _distance(session.last_sample) < 0.3, 30, "the ball on its way")
         session.gui.speed.value = 0.1  # as the speed slider would: from here a bump lasts ~1 s of wall time
         wait_until(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
         session.post(ev.PlayPressed())  # pause: the ball near, not touching
         wait_until(lambda: not session.pacing.playing, 10, "the pause")
-        time.sleep(1.0)
+        zoom()
         apart = page.screenshot(path=str(tmp_path / "contact_apart.png"), clip=box, timeout=120_000)
         session.post(ev.PlayPressed())
         wait_until(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
@@ -69,7 +74,7 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         assert session.last_sample.f_contact != (0.0, 0.0), "paused while pushing"
         peak = session.sim.contact_peak
         page.wait_for_function("() => document.body.innerText.includes('touching')", timeout=30_000)
-        time.sleep(1.0)  # frames after the pause
+        zoom()
         bump = page.screenshot(path=str(tmp_path / "contact_bump.png"), clip=box, timeout=120_000)
         page.screenshot(path=str(tmp_path / "contact_bump_page.png"), timeout=120_000)
         text = page.evaluate("() => document.body.innerText")
