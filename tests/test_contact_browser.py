@@ -51,12 +51,13 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         box = page.evaluate(SCENE_BOX_JS)
         page.evaluate(CLOSE_TOASTS_JS)
         camera = next(iter(srv.server.get_clients().values())).camera
-        x, y = session.sim.x0_world
 
         def zoom():
-            """Onto the end-point, as the mouse wheel would (the ball is 6 cm across); again before each
-            shot, since the browser's own first view may arrive late and the top-down lock re-aims it."""
-            camera.position, camera.look_at = (x + 0.03, y - 0.005, 0.4), (x + 0.03, y, 0.0)
+            """Onto the middle of end-point and ball, as the mouse wheel would (the ball is 6 cm across);
+            right before each shot, since the browser's own first view may arrive late and the top-down
+            lock re-aims it."""
+            x, y = 0.5 * (np.add(session.last_sample.x_ee_world, session.last_sample.x_obj_world))
+            camera.position, camera.look_at = (x, y - 0.005, 0.4), (x, y, 0.0)
             time.sleep(1.0)  # frames after the move (and after the pause)
 
         session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s from 0.5 m, 5 cm past touch
