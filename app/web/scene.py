@@ -22,7 +22,7 @@ import viser
 
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
-from .arm_nodes import add_arm, pose_wxyz
+from .arm_nodes import add_arm, relative_pose
 from .pose_wire import send_pose
 
 SPHERE_OUT_RGB = (70, 130, 230)
@@ -74,6 +74,7 @@ class SceneHandles:
     spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
     flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
+    body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
 
 
 def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
@@ -138,7 +139,7 @@ def build_scene(
         section_size=0.5,
         position=(0.0, 0.0, -0.002 if three_d else -0.031),
     )
-    bodies = add_arm(scene, robot.urdf_path, robot.package_dirs)
+    bodies, body_parent = add_arm(scene, robot.urdf_path, robot.package_dirs)
     x_ee = robot.tip_position(q)
     end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=scene_point(x_ee, 0.02))
     desired = scene.add_cylinder(
@@ -214,6 +215,7 @@ def build_scene(
         ghost,
         spring,
         flatness,
+        body_parent=body_parent,
     )
 
 
@@ -236,8 +238,12 @@ def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_dra
     dim = 3 if three_d else 2
 
     @gizmo.on_update
-    def _(event) -> None:
-        on_drag(tuple(float(v) for v in event.target.position[:dim]))
+    async def _(event) -> None:
+        """On viser's event loop, in message order, right after it stored the message's position: a
+        plain ``def`` ran on a thread pool, where start/update/end could swap and read the handle
+        after a frame had moved it back to the LED (a lost drag). Only posts an event."""
+        if event.phase != "start":
+            on_drag(tuple(float(v) for v in event.target.position[:dim]))
 
     return gizmo
 
@@ -283,12 +289,15 @@ def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     """Move every node to the frame's state (call inside one ``atomic()`` block); what did not change
-    since the last frame is not sent again (one position and one orientation per link)."""
+    since the last frame is not sent again (each link's pose relative to its parent: a joint's fixed
+    offset once, its rotation per frame)."""
+    world = {pose.name: pose for pose in frame.bodies}
     for pose in frame.bodies:
         body = handles.bodies.get(pose.name)
         if body is not None:
-            _put(handles, body, "position", scene_point(pose.position))
-            _put(handles, body, "wxyz", pose_wxyz(pose))
+            position, wxyz = relative_pose(world.get(handles.body_parent.get(pose.name)), pose)
+            _put(handles, body, "position", position)
+            _put(handles, body, "wxyz", wxyz)
     _put(handles, handles.end_point, "position", scene_point(frame.x_ee, 0.02))
     _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
     _put(handles, handles.virtual, "position", scene_point(frame.x_ee))

@@ -94,3 +94,14 @@ def link_visuals(urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> dict[s
         ]
         for link in root.findall("link")
     }
+
+
+def link_parents(urdf_path: Path) -> dict[str, str]:
+    """The URDF's tree: each child link's parent link (through its joint, whatever the joint's type)."""
+    root = ET.parse(urdf_path).getroot()
+    parents = {}
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            parents[child.get("link")] = parent.get("link")
+    return parents
