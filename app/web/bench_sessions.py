@@ -111,9 +111,13 @@ async def _learn(tab: HeadlessClient, timeout: float = 60.0) -> None:
 async def _latency(tab: HeadlessClient, stop_reading) -> float:
     """s from a drag sent to the first frame with the LED moved (drag mode, the LED at rest before)."""
     await stop_reading()
+    await tab.read_for(0.3)  # (decoded: where the oscillating LED is)
     await tab.set_control("Motion", "drag")
     await tab.read_for(0.6)  # the LED stops where it is; its filter settles
-    before = tab.positions.get("/led", ((0.0, 0.0, 0.0), 0.0))[0]
+    if "/led" not in tab.positions:
+        print("latency probe: the tab saw no LED position", flush=True)
+        return float("nan")
+    before = tab.positions["/led"][0]
     sent = time.perf_counter()
     await tab.drag("/led_gizmo", before[0] + 0.05, before[1])
     while time.perf_counter() - sent < 5.0:
