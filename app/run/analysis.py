@@ -132,6 +132,7 @@ def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations
     Returns zeros when the object does not reach the sphere at X_d.
     """
     k_e = params.endpoint.K
+    k_e_inv = np.linalg.inv(k_e)
     dx = np.zeros(params.dim)
     for _ in range(iterations):
         x_r = x_obj_rel - dx
@@ -142,7 +143,10 @@ def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations
             depth = params.virtual.r - dist
             k_o = totals(params, depth)[2] - k_e
             f = k_o @ (x_r * (1.0 - params.virtual.r / dist))
-        dx = 0.5 * dx + 0.5 * np.linalg.solve(k_e, f)
+        new = 0.5 * dx + 0.5 * (k_e_inv @ f)
+        if np.max(np.abs(new - dx)) < 1e-13:  # converged (the panel's read-out runs this per tab)
+            return new
+        dx = new
     return dx
 
 

@@ -8,10 +8,14 @@ one frame), and gives it its next deadline one frame period later.
 
 Physics first, frames second: the physics runs in worker processes at normal priority
 (they pace themselves by the wall clock), this thread at a lower one (``FRAMES_NICE``), so
-a full machine thins the frames first. The frame period itself follows the load: measured
-over each ``LOAD_WINDOW``, a busy fraction above ``HIGH_LOAD`` stretches it (down to
+a full machine thins the frames first. The frame period itself follows the load: the viser
+process's CPU time (every thread: this one, viser's event loop that serializes and sends the
+frames, the snapshot receivers) per wall second, one interpreter's worth at most, measured
+over each ``LOAD_WINDOW``: above ``HIGH_LOAD`` it stretches the period (down to
 ``MIN_FRAME_HZ``), below ``LOW_LOAD`` shrinks it back to ``FRAME_HZ``; at the longest
-period the server reports itself overloaded (the panel's status says so).
+period the server reports itself overloaded (the panel's status says so). (This thread's
+own wall time was the measure before: it counted the waits for the GIL, which the event
+loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
 The thread starts with the first session and ends with the last one (an idle server
 runs nothing).
@@ -48,7 +52,7 @@ class Tickable(Protocol):
 
 
 class Load:
-    """Busy fraction of the scheduler thread and the frame period it implies."""
+    """Busy fraction of the viser process (CPU seconds per wall second) and the frame period it implies."""
 
     def __init__(self) -> None:
         self.period = 1.0 / FRAME_HZ
@@ -161,13 +165,15 @@ class Scheduler:
 
     def _run(self) -> None:
         lower_priority()
+        cpu = time.process_time()
         while (session := self._next()) is not None:
             start = time.perf_counter()
             try:
                 session.tick(start)
             finally:
-                end = time.perf_counter()
-                self.load.add(end - start, end)
+                end, cpu_now = time.perf_counter(), time.process_time()
+                self.load.add(cpu_now - cpu, end)  # (the process's CPU since the last tick: see Load)
+                cpu = cpu_now
                 with self._lock:
                     self._ticking = None
                     if id(session) in self._members:

@@ -53,6 +53,7 @@ STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out 
 # solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
+TRAIL_HZ = 10.0  # trail redraws per second (each sends its two polylines whole; the samples come at 25 Hz)
 
 
 class Session:
@@ -78,6 +79,7 @@ class Session:
         self._fresh = 0  # frame request whose answer the next tick waits for (0: none)
         self._errors_seen = 0
         self._gates = Gates()
+        self._trail: tuple | None = None  # ((history, clears), trails) as last drawn (``_trails``)
         self._changed = True  # something to draw since the last frame
         self._plots_stale = True  # the plots have not shown the history's last change yet
         self._cameras: set[int] = set()  # clients whose camera moves we follow (the top-down lock)
@@ -463,7 +465,14 @@ class Session:
         return self.sim.motion.state(self.sim.t).position
 
     # ----- publishing -----
-    def _frame(self) -> SceneFrame:
+    def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trails, redrawn at TRAIL_HZ (at once after the history restarts)."""
+        cleared = (id(self.history), self.history.cleared)
+        if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, 1.0 / TRAIL_HZ):
+            self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
+        return self._trail[1]
+
+    def _frame(self, now: float) -> SceneFrame:
         sim, s, snap = self.sim, self.last_sample, self._snapshot
         if snap is None:
             bodies = sim.robot.body_poses(sim.joints.q)
@@ -474,7 +483,7 @@ class Session:
         tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
         obj = self._object_position()
         f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0,) * self.dim, False)
-        trail_ee, trail_obj = self.history.trails(TRAIL_SECONDS, self.dim)
+        trail_ee, trail_obj = self._trails(now)
         return SceneFrame(
             bodies,
             tuple(float(c) for c in tip[: self.dim]),
@@ -500,7 +509,7 @@ class Session:
         status_due = gates.due("status", now, STATUS_PERIOD)
         if not changed and not status_due and not self._plots_stale:
             return
-        scene_frame = self._frame()
+        scene_frame = self._frame(now)
         if (problem := frame_problem(scene_frame)) is not None:
             self._withhold(problem)
             changed = False  # nothing of this frame is drawn
