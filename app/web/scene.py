@@ -141,16 +141,21 @@ def build_scene(
     )
     bodies, body_parent = add_arm(scene, robot.urdf_path, robot.package_dirs)
     x_ee = robot.tip_position(q)
-    end_point = scene.add_icosphere("/end_point", radius=0.018, color=(30, 30, 30), position=scene_point(x_ee, 0.02))
+    # The end-point's marker and the virtual sphere ride on the tip's frame (both are round about the
+    # tip's z axis, which is the world's for a planar arm): no message of their own per frame.
+    tip = bodies[robot.tip_frame_name].name
+    end_point = scene.add_icosphere(
+        f"{tip}/end_point", radius=0.018, color=(30, 30, 30), position=(0.0, 0.0, 0.0 if three_d else 0.02)
+    )
     desired = scene.add_cylinder(
         "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=scene_point(x_ee, 0.012)
     )
     scene.add_label("/desired/label", "X_d", font_screen_scale=1.8, position=(0.03, -0.05, 0.0))
     _scale_bar(scene, robot.reach)
-    virtual = scene.add_frame("/virtual", show_axes=False, position=scene_point(x_ee))
+    virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
     sphere = scene.add_icosphere(
-        "/virtual/sphere",
+        f"{virtual.name}/sphere",
         radius=1.0,
         color=SPHERE_OUT_RGB,
         opacity=SPHERE_OPACITY_3D if three_d else 0.15,
@@ -162,7 +167,7 @@ def build_scene(
     )
     angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
     ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
-        "/virtual/ring",
+        f"{virtual.name}/ring",
         _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
         colors=np.array(SPHERE_OUT_RGB, np.uint8),
         thickness=3.0,
@@ -298,9 +303,7 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
             position, wxyz = relative_pose(world.get(handles.body_parent.get(pose.name)), pose)
             _put(handles, body, "position", position)
             _put(handles, body, "wxyz", wxyz)
-    _put(handles, handles.end_point, "position", scene_point(frame.x_ee, 0.02))
     _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
-    _put(handles, handles.virtual, "position", scene_point(frame.x_ee))
     _put(handles, handles.sphere, "scale", (frame.r, frame.r, frame.r * handles.flatness))
     _put(handles, handles.ring, "scale", frame.r)
     if frame.inside != handles.last_inside[0]:

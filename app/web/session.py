@@ -466,9 +466,11 @@ class Session:
 
     # ----- publishing -----
     def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
-        """The trails, redrawn at TRAIL_HZ (at once after the history restarts)."""
+        """The trails, redrawn at TRAIL_HZ (halved when the scheduler is stretching its frames; at once
+        after the history restarts)."""
         cleared = (id(self.history), self.history.cleared)
-        if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, 1.0 / TRAIL_HZ):
+        period = (1.0 if self.scheduler.load.frame_hz > 0.9 * FRAME_HZ else 2.0) / TRAIL_HZ
+        if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, period):
             self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
         return self._trail[1]
 
