@@ -34,6 +34,7 @@ class Link:
         self._latest_n = 0  # number of the request the newest snapshot answers
         self._sent_n = 0
         self._taken_n = 0
+        self._waiter: tuple[int, object] | None = None  # (request number, callable) for ``on_answer``
         self.closed = False
 
     def send(self, *message) -> None:
@@ -66,11 +67,25 @@ class Link:
             snapshot, self._latest = self._latest, None
             return snapshot
 
+    def on_answer(self, n: int, call) -> bool:
+        """Have ``call()`` run (on the receiving thread) when the answer to request ``n`` arrives;
+        False if it has arrived already (nothing to wait for)."""
+        with self._arrived:
+            if self._latest_n >= n:
+                return False
+            self._waiter = (n, call)
+            return True
+
     def deliver(self, n: int, snapshot: Snapshot) -> None:
+        call = None
         with self._arrived:
             if n > self._latest_n:
                 self._latest, self._latest_n = snapshot, n
                 self._arrived.notify_all()
+                if self._waiter is not None and n >= self._waiter[0]:
+                    call, self._waiter = self._waiter[1], None
+        if call is not None:
+            call()
 
     def close(self) -> None:
         if not self.closed:

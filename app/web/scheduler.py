@@ -24,6 +24,7 @@ runs nothing).
 from __future__ import annotations
 
 import heapq
+import math
 import itertools
 import os
 import threading
@@ -32,6 +33,7 @@ from typing import Protocol
 
 FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
+HURRY_HZ = 60.0  # times a second one session's input may put its tick before every other's
 LOAD_WINDOW = 0.5  # s of wall time per load measurement
 HIGH_LOAD, LOW_LOAD = 0.85, 0.6
 FRAMES_NICE = 3  # the publishing thread's niceness above the process's: on a full machine the OS gives
@@ -101,6 +103,7 @@ class Scheduler:
         self._members: set[int] = set()  # id() of the registered sessions
         self._valid: dict[int, int] = {}  # id() → the order number of its one valid heap entry
         self._again: set[int] = set()
+        self._hurried: dict[int, float] = {}  # id() → when it last jumped the queue (``_urgent``)
         self._ticking: Tickable | None = None
         self._order = itertools.count()
         self._thread: threading.Thread | None = None
@@ -128,20 +131,31 @@ class Scheduler:
         with self._lock:
             self._members.discard(id(session))
             self._valid.pop(id(session), None)
+            self._hurried.pop(id(session), None)
             self._lock.notify()
             if threading.current_thread() is not self._thread:
                 self._lock.wait_for(lambda: self._ticking is not session, timeout)
 
     def hurry(self, session: Tickable) -> None:
-        """Tick ``session`` as soon as possible (a user's input: its frame should not wait a period)."""
+        """Tick ``session`` before any other (a user's input: its frame should wait neither a period
+        nor, on a loaded server, behind the sessions already due)."""
         with self._lock:
             if id(session) not in self._members:
                 return
             if self._ticking is session:
                 self._again.add(id(session))  # input during its tick: tick it again right after
             else:
-                self._push(time.perf_counter(), session)
+                self._push(self._urgent(session), session)
                 self._lock.notify()
+
+    def _urgent(self, session: Tickable) -> float:
+        """The due time of a hurried tick: before every other, at most HURRY_HZ times a second per
+        session (a client flooding inputs gets its ticks in deadline order, as any other); lock held."""
+        now = time.perf_counter()
+        if now - self._hurried.get(id(session), -math.inf) < 1.0 / HURRY_HZ:
+            return now
+        self._hurried[id(session)] = now
+        return -math.inf
 
     def has(self, session: Tickable) -> bool:
         return id(session) in self._members
@@ -179,7 +193,7 @@ class Scheduler:
                     if id(session) in self._members:
                         again = id(session) in self._again
                         self._again.discard(id(session))
-                        self._push(end if again else max(start + self.load.period, end), session)
+                        self._push(self._urgent(session) if again else max(start + self.load.period, end), session)
                     self._lock.notify_all()
 
 

@@ -48,7 +48,6 @@ from .view import View, aim_camera, camera_target, is_top_down
 
 PLOT_HZ = 5.0  # live plots refreshed per second (2.5 when the server is busy): viser re-sends a chart
 # whole on each update (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
-FRESH_WAIT = 0.02  # s a tick waits for the worker's snapshot that follows a user's input
 STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes (the read-out
 # solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
@@ -76,7 +75,7 @@ class Session:
         self.link = (workers or physics_link.pool()).link()  # the worker process that steps our simulation
         self.sim: LinkedSimulation | None = None
         self._snapshot: Snapshot | None = None
-        self._fresh = 0  # frame request whose answer the next tick waits for (0: none)
+        self._fresh = 0  # frame request after an input, whose answer ticks us at once (0: none)
         self._errors_seen = 0
         self._gates = Gates()
         self._trail: tuple | None = None  # ((history, clears), trails) as last drawn (``_trails``)
@@ -430,9 +429,11 @@ class Session:
             self._on_play()
 
     def _receive(self) -> None:
-        """Mirror the newest snapshot from our worker (waiting briefly for the one after an input)."""
-        snap = self.link.take(self._fresh, wait=FRESH_WAIT if self._fresh else 0.0)
-        self._fresh = 0
+        """Mirror the newest snapshot from our worker (never waiting: the scheduler ticks every session)."""
+        snap = self.link.take()
+        if self._fresh:  # after an input: when the snapshot showing it arrives, tick at once (not a period later)
+            if not self.link.on_answer(self._fresh, lambda: self.scheduler.hurry(self)):
+                self._fresh = 0
         self.link.request()  # the next one, ready for the next tick
         self._apply(snap)
 

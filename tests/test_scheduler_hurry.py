@@ -1,0 +1,77 @@
+"""A user's input jumps the scheduler's queue, even on an overloaded server, but a flood does not.
+
+Twenty fake sessions that each take 3 ms to tick keep one scheduler behind (a round takes 60 ms,
+the frame period is at most 100 ms): every session is always overdue. A hurried session must be
+ticked next (after the tick in progress), not after the ~19 sessions due before it; a session
+whose client floods inputs jumps the queue at most HURRY_HZ times a second.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from vbic_demo.web.scheduler import HURRY_HZ, Scheduler
+
+from polling import wait_until
+
+
+class Busy:
+    def __init__(self, log: list, name: int) -> None:
+        self.log, self.name = log, name
+
+    def tick(self, now: float) -> None:
+        time.sleep(0.003)
+        self.log.append((self.name, time.perf_counter()))
+
+
+def _sessions(n: int = 20):
+    log: list = []
+    scheduler = Scheduler("test-scheduler")
+    sessions = [Busy(log, i) for i in range(n)]
+    for s in sessions:
+        scheduler.add(s)
+    wait_until(lambda: len(log) > 3 * n, 30, "the scheduler to run its sessions")
+    return scheduler, sessions, log
+
+
+def test_a_hurried_session_is_ticked_next_on_an_overloaded_scheduler():
+    scheduler, sessions, log = _sessions()
+    try:
+        for _ in range(5):
+            time.sleep(0.2)
+            start = len(log)
+            scheduler.hurry(sessions[7])
+            wait_until(lambda start=start: any(name == 7 for name, _ in log[start:]), 10, "the hurried tick")
+            after = [name for name, _ in log[start:]]
+            assert after.index(7) <= 1, f"the hurried session came after {after.index(7)} other ticks"
+    finally:
+        for s in sessions:
+            scheduler.remove(s)
+
+
+def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
+    scheduler, sessions, log = _sessions()
+    stop = threading.Event()
+
+    def flood():
+        while not stop.is_set():
+            scheduler.hurry(sessions[3])
+            time.sleep(0.0002)
+
+    flooder = threading.Thread(target=flood, daemon=True)
+    start, t0 = len(log), time.perf_counter()
+    flooder.start()
+    time.sleep(1.0)
+    stop.set()
+    flooder.join(5)
+    wall = time.perf_counter() - t0
+    try:
+        ticks = [name for name, _ in log[start:]]
+        others = [ticks.count(i) for i in range(len(sessions)) if i != 3]
+        # its fair share (as many ticks as any other) plus at most HURRY_HZ jumps a second
+        assert ticks.count(3) <= max(others) + HURRY_HZ * wall + 2, (ticks.count(3), max(others))
+        assert min(others) > 0, "a flood starved the other sessions"
+    finally:
+        for s in sessions:
+            scheduler.remove(s)
