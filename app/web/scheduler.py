@@ -24,8 +24,8 @@ runs nothing).
 from __future__ import annotations
 
 import heapq
-import math
 import itertools
+import math
 import os
 import threading
 import time
