@@ -75,3 +75,23 @@ def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
     finally:
         for s in sessions:
             scheduler.remove(s)
+
+
+def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
+    """A process that gets little CPU (the machine is full) is not busy but its ticks start late:
+    more than a period late on average stretches the frame period to MIN_FRAME_HZ and says so;
+    on time again, back to FRAME_HZ."""
+    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
+
+    load = Load()
+    now = load._start
+    for _ in range(12):
+        for _ in range(10):
+            now += LOAD_WINDOW / 10
+            load.add(0.01 * LOAD_WINDOW / 10, now, late=2.0 * load.period)
+    assert load.busy < 0.05 and load.frame_hz == MIN_FRAME_HZ and load.overloaded
+    for _ in range(30):
+        for _ in range(10):
+            now += LOAD_WINDOW / 10
+            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+    assert load.frame_hz == FRAME_HZ and load.notice() is None

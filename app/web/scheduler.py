@@ -11,8 +11,9 @@ Physics first, frames second: the physics runs in worker processes at normal pri
 a full machine thins the frames first. The frame period itself follows the load: the viser
 process's CPU time (every thread: this one, viser's event loop that serializes and sends the
 frames, the snapshot receivers) per wall second, one interpreter's worth at most, measured
-over each ``LOAD_WINDOW``: above ``HIGH_LOAD`` it stretches the period (down to
-``MIN_FRAME_HZ``), below ``LOW_LOAD`` shrinks it back to ``FRAME_HZ``; at the longest
+over each ``LOAD_WINDOW``: above ``HIGH_LOAD``, or with ticks starting more than a period
+late on average (the process does not get the CPU it asks for), it stretches the period (down
+to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` and on time it shrinks it back to ``FRAME_HZ``; at the longest
 period the server reports itself overloaded (the panel's status says so). (This thread's
 own wall time was the measure before: it counted the waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
@@ -59,7 +60,9 @@ class Load:
     def __init__(self) -> None:
         self.period = 1.0 / FRAME_HZ
         self.busy = 0.0  # last window's busy fraction
-        self._busy_s = 0.0
+        self.behind = 0.0  # last window's mean lateness of a tick, in frame periods
+        self._busy_s = self._late_s = 0.0
+        self._ticks = 0
         self._start = time.perf_counter()
 
     @property
@@ -69,7 +72,7 @@ class Load:
     @property
     def overloaded(self) -> bool:
         """At the longest frame period and still busy: the physics itself is at risk."""
-        return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self.busy > HIGH_LOAD
+        return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self._strained
 
     def notice(self) -> str | None:
         """What the panel says about the server's load (None when it keeps up)."""
@@ -79,17 +82,27 @@ class Load:
             return f"server busy: {self.frame_hz:.0f} frames/s per tab (the simulations keep real time)"
         return None
 
-    def add(self, busy_seconds: float, now: float) -> None:
+    @property
+    def _strained(self) -> bool:
+        """Busy past HIGH_LOAD, or ticking more than a period late (the process cannot get the CPU)."""
+        return self.busy > HIGH_LOAD or self.behind > 1.0
+
+    def add(self, busy_seconds: float, now: float, late: float = 0.0) -> None:
+        """One tick: the process's CPU seconds since the last, and how late (s) the tick started."""
         self._busy_s += busy_seconds
+        self._late_s += late
+        self._ticks += 1
         wall = now - self._start
         if wall < LOAD_WINDOW:
             return
         self.busy = self._busy_s / wall
-        if self.busy > HIGH_LOAD:
+        self.behind = self._late_s / self._ticks / self.period
+        if self._strained:
             self.period = min(self.period * 1.25, 1.0 / MIN_FRAME_HZ)
-        elif self.busy < LOW_LOAD:
+        elif self.busy < LOW_LOAD and self.behind < 0.5:
             self.period = max(self.period / 1.1, 1.0 / FRAME_HZ)
-        self._busy_s, self._start = 0.0, now
+        self._busy_s = self._late_s = 0.0
+        self._ticks, self._start = 0, now
 
 
 class Scheduler:
@@ -103,6 +116,7 @@ class Scheduler:
         self._members: set[int] = set()  # id() of the registered sessions
         self._valid: dict[int, int] = {}  # id() → the order number of its one valid heap entry
         self._again: set[int] = set()
+        self._late = 0.0  # s the tick being run started after it was due
         self._hurried: dict[int, float] = {}  # id() → when it last jumped the queue (``_urgent``)
         self._ticking: Tickable | None = None
         self._order = itertools.count()
@@ -174,6 +188,7 @@ class Scheduler:
                 if wait <= 0:
                     heapq.heappop(self._heap)
                     self._ticking = session
+                    self._late = -wait if due > -math.inf else 0.0  # (a hurried tick is not late)
                     return session
                 self._lock.wait(wait)
 
@@ -186,7 +201,7 @@ class Scheduler:
                 session.tick(start)
             finally:
                 end, cpu_now = time.perf_counter(), time.process_time()
-                self.load.add(cpu_now - cpu, end)  # (the process's CPU since the last tick: see Load)
+                self.load.add(cpu_now - cpu, end, self._late)  # (the process's CPU since the last tick: see Load)
                 cpu = cpu_now
                 with self._lock:
                     self._ticking = None
