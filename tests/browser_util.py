@@ -28,7 +28,45 @@ CHROMIUM_ARGS = [
 # Upper bound for one Playwright call on a loaded 2-core machine: software WebGL then draws ~1 frame/s and
 # the page's main thread can stall for tens of seconds (Playwright's own default is 30 s).
 PAGE_TIMEOUT_MS = 180_000
+# The page's animation frames, at most FRAME_HZ per second, as on a display refreshing at FRAME_HZ. viser
+# renders on demand, but the app changes the scene every frame (and re-sends the LED's handle while paused),
+# so uncapped a page redraws back to back, 0.1-0.4 core-s per frame in software WebGL: each Chromium took
+# every core it could get from the tests and their servers. At 3 Hz viser's adaptive resolution still
+# settles where it did (0.75 of the device's: it reads < 38 frames/s either way). VBIC_TEST_FRAME_HZ=0: uncapped.
+FRAME_HZ = float(os.environ.get("VBIC_TEST_FRAME_HZ", "3"))
+FRAME_CAP_JS = """(hz => {
+    if (!(hz > 0)) return;
+    const raf = window.requestAnimationFrame.bind(window);
+    let queue = new Map(), next = 1, pending = false, last = -Infinity;
+    const frame = t => {
+        pending = false;
+        last = performance.now();
+        const due = queue;
+        queue = new Map();
+        for (const cb of due.values()) {
+            try { cb(t); } catch (err) { setTimeout(() => { throw err; }); }
+        }
+    };
+    window.requestAnimationFrame = cb => {
+        const id = next++;
+        queue.set(id, cb);
+        if (!pending) {
+            pending = true;
+            const wait = last + 1000 / hz - performance.now();
+            if (wait > 0) setTimeout(() => raf(frame), wait); else raf(frame);
+        }
+        return id;
+    };
+    window.cancelAnimationFrame = id => { queue.delete(id); };
+})(%s)"""
 CLOSE_TOASTS_JS = """() => document.querySelectorAll(".mantine-Notification-closeButton").forEach(b => b.click())"""
+# resolves after n animation frames of the page: drawn frames, not wall time
+FRAMES_JS = """n => new Promise(done => {
+    const f = () => (--n > 0 ? requestAnimationFrame(f) : done());
+    requestAnimationFrame(f);
+})"""
+# the 3-D scene's WebGL canvas: viser puts a 0x0 canvas before it, and the uPlot charts come after
+SCENE_CANVAS = 'canvas:not([width="0"])'
 # every uPlot chart of the page: its title, x scale and the first/last x of its data
 CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(({chart}) => {
     const t = chart.data[0] || [];
@@ -70,6 +108,7 @@ class Chromium:
         context = self.browser().new_context(viewport=viewport)
         try:
             page = context.new_page()
+            page.add_init_script(FRAME_CAP_JS % FRAME_HZ)
             page.set_default_timeout(PAGE_TIMEOUT_MS)
             page.set_default_navigation_timeout(PAGE_TIMEOUT_MS)
             errors: list[str] = []

@@ -23,7 +23,7 @@ from vbic_demo.web import events as ev
 from vbic_demo.web.events import ValuesEdited
 from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB
 
-from browser_util import CLOSE_TOASTS_JS, pixels
+from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until
 
 VIEWPORT = {"width": 1400, "height": 900}
@@ -40,13 +40,6 @@ MISSING_TEXTS_JS = """labels => {
 DRAG_M = 0.6  # how far left the LED is dragged (m): from 0.75 m to 0.15 m ahead of X(0)
 # (an upper bound for a loaded 2-core machine; a fast one passes as soon as the condition holds)
 SLOW_S = 60.0  # s for the server or the page to show one action's outcome
-# resolves after n animation frames of the page: drawn frames, not wall time
-FRAMES_JS = """n => new Promise(done => {
-    const f = () => (--n > 0 ? requestAnimationFrame(f) : done());
-    requestAnimationFrame(f);
-})"""
-# the 3-D scene's WebGL canvas: viser puts a 0x0 canvas before it, and the uPlot charts come after
-SCENE_CANVAS = 'canvas:not([width="0"])'
 
 
 def _near(img: np.ndarray, rgb, tol: int) -> np.ndarray:

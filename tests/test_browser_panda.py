@@ -20,16 +20,13 @@ from viser import transforms as tf
 from vbic_demo.web import events as ev
 from vbic_demo.web.scene import GIZMO_SCALE
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, pixels
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until as wait_for
 
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 60.0
 START = np.array((0.0, -0.12, 0.3))  # m from X(0): above the hand, on the camera's side (in view, not behind it)
 DRAG_M = 0.2  # m the LED is dragged down: to 0.16 m from X(0), inside the sphere (r = 0.2 m)
-SCENE_CANVAS = 'canvas:not([width="0"])'
-FRAMES_JS = """n => new Promise(done => { const f = () => (--n > 0 ? requestAnimationFrame(f) : done());
-                                         requestAnimationFrame(f); })"""
 
 
 def test_drag_the_led_down_onto_the_panda_hand(serve, chromium, screenshot_path):
