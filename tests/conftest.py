@@ -21,6 +21,9 @@ from vbic_demo.scenario import preset
 from browser_util import CHROMIUM, Chromium, chromium_available
 
 _RUNS: dict = {}
+# One physics worker per test process (the suite runs two processes on two cores); servers the tests start
+# as subprocesses inherit it. VBIC_DEMO_WORKERS is the server's own knob for servers sharing a machine.
+os.environ.setdefault("VBIC_DEMO_WORKERS", "1")
 
 
 def pytest_addoption(parser):
