@@ -17,7 +17,7 @@ from vbic_demo.web import events as ev
 from vbic_demo.web.events import PlayPressed, ResetPressed
 from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS
 from polling import wait_until
 
 PLANAR_PANELS = [p for p in PANELS if not p.spatial]  # (the z chart is shown for a 3-D arm only)
@@ -56,7 +56,7 @@ def _poll(check, what: str) -> None:
     deadline = time.monotonic() + LAG_S
     problems = check()
     while problems and time.monotonic() < deadline:
-        time.sleep(0.2)
+        time.sleep(0.05)
         problems = check()
     assert not problems, f"after {what}: " + "; ".join(problems)
 
@@ -122,9 +122,17 @@ def _texts(page) -> str:
 
 
 def _preset(session, prefix: str) -> None:
+    """Choose a preset as the dropdown does; return once the loop has written its values into the panel and
+    its simulation has stepped (a later tick: the loop's own snapshot of the new simulation)."""
+    if session.preset_file.base.title.startswith(prefix):
+        return  # already shown (choosing it again is no change of the dropdown)
+    before = session.sim
     session.gui.preset.value = next(t for t in session.titles if t.startswith(prefix))
-    wait_until(lambda: session.preset_file.base.title.startswith(prefix), 20, f"preset {prefix}")
-    time.sleep(0.5)  # (the loop is still writing the preset's values into the panel)
+    wait_until(
+        lambda: session.preset_file.base.title.startswith(prefix) and session.sim is not before and session.last_sample,
+        20,
+        f"preset {prefix} loaded and stepping",
+    )
 
 
 def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_path):
@@ -153,7 +161,7 @@ def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_p
         wait_until(lambda shown=shown: g.case.value.startswith(shown), 10, f"the case shown for K_o = {value}")
     for size in ((1600, 1000), (1280, 720)):
         page.set_viewport_size({"width": size[0], "height": size[1]})
-        time.sleep(1.0)
+        page.evaluate(FRAMES_JS, 3)  # frames drawn at the new size
         page.screenshot(path=str(tmp_path / f"opening_{size[0]}x{size[1]}.png"), timeout=120_000)
     page.set_viewport_size({"width": 1600, "height": 1000})
 
@@ -176,6 +184,7 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
     client = app.server.get_clients()[next(iter(app.sessions))]
     look = np.array(client.camera.look_at)
     client.camera.position = (look[0] + 1.0, look[1], 0.5)
+    tilted = time.monotonic()
     wait_until(
         lambda: (
             -(np.array(client.camera.look_at) - client.camera.position)[2]
@@ -185,10 +194,11 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
         20,
         "the camera back to top-down",
     )
+    relock_s = time.monotonic() - tilted  # how long the lock took to act, round trip through the page
     g.orbit.value = True
-    time.sleep(0.5)
+    wait_until(session.events.empty, 5, "the loop to take the earlier camera reports")
     client.camera.position = (look[0] + 1.0, look[1], 0.5)
-    time.sleep(2.0)
+    time.sleep(min(5.0, max(1.0, 3.0 * relock_s)))  # three times what the lock needed to act: it does not
     assert client.camera.position[2] < 0.6  # left where the user put it
     g.orbit.value = False
 

@@ -16,11 +16,13 @@ import time
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.ws_client import HeadlessClient
 
+from tabs import read_until
+
 
 async def _open_a_tab(port: int) -> None:
     async with HeadlessClient(port) as tab:
-        await tab.read_for(1.5)
-        assert tab.positions, "the tab received no frame"
+        # (a loaded machine can take seconds to build the session: wait for its first frame, not a fixed 1.5 s)
+        assert await read_until(tab, lambda: tab.positions, timeout=30.0), "the tab received no frame"
 
 
 def _group_alive(pgid: int) -> bool:
