@@ -100,9 +100,10 @@ def launch_to_page_seconds() -> float:
 
 # ----- the tabs (child process) -----
 async def _learn(tab: HeadlessClient, timeout: float = 60.0) -> None:
-    """Read until the tab's panel is built (a loaded server may take seconds to build 60 panels)."""
+    """Read until the tab's panel and scene are built (a loaded server may take seconds to build 60;
+    the LED's handle, whose owner a drag names, can arrive after the panel)."""
     end = time.perf_counter() + timeout
-    while "Motion" not in tab.controls or "Reproduce figure" not in tab.controls:
+    while "Motion" not in tab.controls or "Reproduce figure" not in tab.controls or not tab.owner:
         if time.perf_counter() > end:
             raise TimeoutError("a tab got no panel within 60 s")
         await tab.read_for(0.2)

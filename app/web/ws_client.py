@@ -150,7 +150,14 @@ class HeadlessClient:
         await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
 
     async def drag(self, name: str, x: float, y: float, z: float = 0.0) -> None:
-        """Drag a transform control to (x, y, z) as a mouse drag would: start, update, end."""
+        """Drag a transform control to (x, y, z) as a mouse drag would: start, update, end. The
+        messages name the control's owner (its scene's scope), which viser checks: a tab that has
+        not received the control yet (the panel can arrive first) reads until it has."""
+        end = time.perf_counter() + 30.0
+        while not self.owner and time.perf_counter() < end:
+            await self.read_for(0.05)
+        if not self.owner:
+            raise TimeoutError(f"the tab never received the transform control {name}")
         await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": self.owner})
         await self.send(
             {
