@@ -109,9 +109,8 @@ async def _learn(tab: HeadlessClient, timeout: float = 60.0) -> None:
         await tab.read_for(0.2)
 
 
-async def _latency(tab: HeadlessClient, stop_reading) -> float:
+async def _latency(tab: HeadlessClient) -> float:
     """s from a drag sent to the first frame with the LED moved (drag mode, the LED at rest before)."""
-    await stop_reading()
     await tab.read_for(0.3)  # (decoded: where the oscillating LED is)
     await tab.set_control("Motion", "drag")
     await tab.read_for(0.6)  # the LED stops where it is; its filter settles
@@ -136,7 +135,7 @@ async def _tabs_main(port: int, n: int, conn) -> None:
         await tab.__aenter__()
     await asyncio.gather(*(_learn(tab) for tab in tabs))
     await asyncio.gather(*(tab.set_control("Motion", "oscillate") for tab in tabs))
-    readers = {i: asyncio.create_task(_read_forever(tab)) for i, tab in enumerate(tabs)}
+    readers = {i: Reader(tab) for i, tab in enumerate(tabs)}
     conn.send("ready")
     try:
         while True:
@@ -146,17 +145,10 @@ async def _tabs_main(port: int, n: int, conn) -> None:
             elif command == "latency":
                 probes = []
                 for i in range(min(LATENCY_PROBES, n)):
-                    readers[i].cancel()
-
-                    async def stop(task=readers[i]):
-                        try:
-                            await task
-                        except asyncio.CancelledError:
-                            pass
-
-                    probes.append(await _latency(tabs[i], stop))
+                    await readers[i].stop()
+                    probes.append(await _latency(tabs[i]))
                     await tabs[i].set_control("Motion", "oscillate")
-                    readers[i] = asyncio.create_task(_read_forever(tabs[i]))
+                    readers[i] = Reader(tabs[i])
                 conn.send(probes)
             elif command == "reproduce":
                 await tabs[-1].set_control("Reproduce figure", True)
@@ -164,18 +156,30 @@ async def _tabs_main(port: int, n: int, conn) -> None:
             elif command == "close":
                 break
     finally:
-        for task in readers.values():
-            task.cancel()
+        await asyncio.gather(*(reader.stop() for reader in readers.values()))
         for tab in tabs:
             await tab.__aexit__(None, None, None)
 
 
-async def _read_forever(tab: HeadlessClient) -> None:
-    try:
-        while True:
-            await tab.read_for(1.0, count_only=True)
-    except websockets.ConnectionClosed:
-        return  # the bench is closing its tabs
+class Reader:
+    """A tab read (frames counted, not decoded) until ``stop``: by a flag, not by cancelling it (in
+    Python 3.11 a cancel that lands as the read inside ``wait_for`` completes is lost, and the
+    reader then reads on forever: the bench hung in its latency phase)."""
+
+    def __init__(self, tab: HeadlessClient) -> None:
+        self._stopping = False
+        self._task = asyncio.create_task(self._run(tab))
+
+    async def _run(self, tab: HeadlessClient) -> None:
+        try:
+            while not self._stopping:
+                await tab.read_for(0.2, count_only=True)
+        except websockets.ConnectionClosed:
+            return  # the bench is closing its tabs
+
+    async def stop(self) -> None:
+        self._stopping = True
+        await self._task
 
 
 def _tabs_process(port: int, n: int, conn) -> None:
