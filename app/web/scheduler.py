@@ -35,6 +35,8 @@ from typing import Protocol
 FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
 HURRY_HZ = 60.0  # times a second one session's input may put its tick before every other's
+CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
+# threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
 LOAD_WINDOW = 0.5  # s of wall time per load measurement
 HIGH_LOAD, LOW_LOAD = 0.85, 0.6
 FRAMES_NICE = 3  # the publishing thread's niceness above the process's: on a full machine the OS gives
@@ -194,15 +196,17 @@ class Scheduler:
 
     def _run(self) -> None:
         lower_priority()
-        cpu = time.process_time()
+        cpu, cpu_read = time.process_time(), time.perf_counter()
         while (session := self._next()) is not None:
             start = time.perf_counter()
             try:
                 session.tick(start)
             finally:
-                end, cpu_now = time.perf_counter(), time.process_time()
-                self.load.add(cpu_now - cpu, end, self._late)  # (the process's CPU since the last tick: see Load)
-                cpu = cpu_now
+                end, busy = time.perf_counter(), 0.0
+                if end - cpu_read >= CPU_SAMPLE:  # the process's CPU since the last reading (see Load)
+                    cpu_now, cpu_read = time.process_time(), end
+                    busy, cpu = cpu_now - cpu, cpu_now
+                self.load.add(busy, end, self._late)
                 with self._lock:
                     self._ticking = None
                     if id(session) in self._members:
