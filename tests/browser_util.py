@@ -67,6 +67,14 @@ FRAMES_JS = """n => new Promise(done => {
 })"""
 # the 3-D scene's WebGL canvas: viser puts a 0x0 canvas before it, and the uPlot charts come after
 SCENE_CANVAS = 'canvas:not([width="0"])'
+# the first element matching a selector: its box in page pixels (null while there is none). One read of the page:
+# Playwright's locator calls wait for animation frames first, tens of seconds on a loaded machine.
+BOX_JS = """selector => {
+    const el = document.querySelector(selector);
+    if (!el) return null;
+    const b = el.getBoundingClientRect();
+    return {x: b.x, y: b.y, width: b.width, height: b.height};
+}"""
 # every uPlot chart of the page: its title, x scale and the first/last x of its data
 CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(({chart}) => {
     const t = chart.data[0] || [];

@@ -23,7 +23,7 @@ from vbic_demo.web import events as ev
 from vbic_demo.web.events import ValuesEdited
 from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB
 
-from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
+from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until
 
 VIEWPORT = {"width": 1400, "height": 900}
@@ -98,8 +98,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     page.evaluate(CLOSE_TOASTS_JS)
 
     # 3. the 3-D canvas is rendered, not blank
-    canvas = page.locator(SCENE_CANVAS).first
-    box = canvas.bounding_box()
+    box = page.evaluate(BOX_JS, SCENE_CANVAS)
     assert box and box["width"] > 600 and box["height"] > 600, f"scene canvas too small: {box}"
     page.evaluate(FRAMES_JS, 3)  # a few drawn frames after the camera settled
     # the canvas's pixels as shown (a clip of the page: an element screenshot also waits for the

@@ -20,7 +20,7 @@ from viser import transforms as tf
 from vbic_demo.web import events as ev
 from vbic_demo.web.scene import GIZMO_SCALE
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
+from browser_util import BOX_JS, CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until as wait_for
 
 VIEWPORT = {"width": 1280, "height": 720}
@@ -49,7 +49,7 @@ def _drag_and_see(app, page, screenshot_path) -> None:
     aim = np.array(session.camera_target.position)
     wait_for(lambda: cam.image_width > 0 and np.allclose(cam.position, aim, atol=1e-3), SLOW_S, "the 3-D camera")
     page.evaluate(CLOSE_TOASTS_JS)
-    box = page.locator(SCENE_CANVAS).first.bounding_box()
+    box = wait_for(lambda: page.evaluate(BOX_JS, SCENE_CANVAS), SLOW_S, "the 3-D scene's canvas")
     page.evaluate(FRAMES_JS, 3)
 
     def project(p) -> np.ndarray:

@@ -47,6 +47,15 @@ def session(app, page):
     return s
 
 
+# the i-th plot area (.u-over) scrolled into view; its box in page pixels
+OVER_BOX_JS = """i => {
+    const el = document.querySelectorAll(".uplot .u-over")[i];
+    el.scrollIntoView({block: "center"});
+    const b = el.getBoundingClientRect();
+    return {x: b.x, y: b.y, width: b.width, height: b.height};
+}"""
+
+
 def live_charts(page) -> list[dict]:
     return [c for c in page.evaluate(CHARTS_JS) if c["title"] in LIVE_TITLES]
 
@@ -267,14 +276,16 @@ def test_live_plots_keep_the_present(page, session):
     wait_until(lambda: session.sim.t > LIVE_SPAN_S + 1.0, 60, f"t > {LIVE_SPAN_S + 1.0:.0f} s")
     assert_live_window(page, session, "more than 10 s")
     # a drag-zoom on one plot, then a double-click on each: all back to the last 10 s
-    over = page.locator(".uplot .u-over")
-    box = over.first.bounding_box()
+    # (the plot areas located in one read of the page each: Playwright's locator calls first wait for the
+    # element to hold still over animation frames, 20-70 s each on a loaded machine)
+    box = page.evaluate(OVER_BOX_JS, 0)
     page.mouse.move(box["x"] + 0.3 * box["width"], box["y"] + 0.5 * box["height"])
     page.mouse.down()
-    page.mouse.move(box["x"] + 0.6 * box["width"], box["y"] + 0.5 * box["height"], steps=4)
+    page.mouse.move(box["x"] + 0.6 * box["width"], box["y"] + 0.5 * box["height"], steps=2)
     page.mouse.up()
     time.sleep(0.5)
-    for i in range(over.count()):
-        over.nth(i).dblclick()
+    for i in range(page.evaluate("() => document.querySelectorAll('.uplot .u-over').length")):
+        box = page.evaluate(OVER_BOX_JS, i)  # the mouse's double-click at the plot's centre, as a user does
+        page.mouse.dblclick(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
     assert_live_window(page, session, "a drag-zoom and double-clicks", fresh=True)
     g.speed.value = 1.0
