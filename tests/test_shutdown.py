@@ -40,7 +40,8 @@ def test_ctrl_c_stops_server_and_workers_without_a_traceback():
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        # the teacher's command as shipped: its own worker count (one per core), not the suite's VBIC_DEMO_WORKERS
+        env={**{k: v for k, v in os.environ.items() if k != "VBIC_DEMO_WORKERS"}, "PYTHONUNBUFFERED": "1"},
         start_new_session=True,  # its own process group, as a shell gives a foreground job
     )
     try:
