@@ -127,7 +127,8 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
 
 def test_a_frame_sends_only_what_changed_since_the_last():
     """The same frame drawn twice: the second sets no pose, scale or points again (only the cheap
-    visibility flags and the gizmo, which the user moves too); a moved LED sets the LED alone."""
+    visibility flags; the LED's handle, which the user moves too, is compared with its own pose);
+    a dragged LED sets the LED alone; a moving one the LED and its handle, once."""
     from types import SimpleNamespace
 
     from vbic_demo.physics.robot import Robot
@@ -164,13 +165,20 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     log.clear()
     draw(handles, frame)
     assert {attribute for _, attribute in log} <= {"visible", "position"}
-    assert {name for name, attribute in log if attribute == "position"} == {"gizmo"}
+    assert {name for name, attribute in log if attribute == "position"} == set()
     log.clear()
     moved = SceneFrame(**{**frame.__dict__, "x_obj": (0.61, 0.5), "gizmo_follows": False})
     draw(handles, moved)
     changed = {(n, a) for n, a in log if a != "visible"}
     assert changed == {("led", "position"), ("spring", "points")}
     assert tuple(handles.led._impl.position) == (0.61, 0.5, 0.0)  # what the handle reads back
+    log.clear()
+    following = SceneFrame(**{**frame.__dict__, "x_obj": (0.62, 0.5)})
+    draw(handles, following)
+    assert {(n, a) for n, a in log if a == "position"} == {("led", "position"), ("gizmo", "position")}
+    log.clear()
+    draw(handles, following)
+    assert not [a for _, a in log if a == "position"], "the handle already stands on the LED"
 
 
 def test_the_publishing_thread_runs_below_the_physics_priority():

@@ -20,3 +20,12 @@ def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     impl = handle._impl
     getattr(impl, attribute)[:] = value
     impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
+
+
+def send_pose_if_moved(handle, attribute: str, value: tuple[float, ...]) -> bool:
+    """``send_pose`` unless the handle already stands there (for a node that others move too, as the
+    user's drag moves the LED's handle, compared with its own stored pose rather than a cache)."""
+    if tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value):
+        return False
+    send_pose(handle, attribute, value)
+    return True

@@ -166,8 +166,8 @@ def serve(host: str, port: int, preset: str, shared: bool, allow_origin: tuple[s
         print("vbic-demo: warning: listening on every network interface: anyone on this network can open the app")
         print(f"vbic-demo: students open {'  or  '.join(lan_urls(port))}")
     try:
-        while True:
-            time.sleep(3600)
+        while True:  # in short sleeps: a Ctrl-C the kernel hands to another thread reaches Python's
+            time.sleep(0.2)  # handler only when this (the main) thread runs again (a 3600 s sleep hung)
     except KeyboardInterrupt:
         pass
     finally:

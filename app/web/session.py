@@ -444,13 +444,14 @@ class Session:
     def _apply(self, snap: Snapshot | None) -> None:
         if snap is None or snap.epoch != self.sim.epoch:
             return  # nothing new, or from before our last reset
-        self._snapshot = snap
+        old, self._snapshot = self._snapshot, snap
         self.sim.mirror(snap)
         for sample in snap.samples:
             self.history.push(sample)
         self.last_sample = snap.last
         self.pacing.rtf = snap.rtf
-        self._changed = True
+        # a paused run's snapshots repeat the same state: nothing to draw (the page can go idle)
+        self._changed |= old is None or snap.steps != old.steps or bool(snap.samples) or snap.x_obj != old.x_obj
         if snap.error_count > self._errors_seen:  # diverged (the worker paused it)
             self._errors_seen = snap.error_count
             self.pacing.playing = True  # so that _set_playing updates the button
