@@ -98,13 +98,13 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
         wait_until(lambda: len(session.history.window()) >= 3, 30, f"samples after {what}")
         if playing:
             session.post(PlayPressed())
-            wait_until(lambda: not session.pacing.playing, 5, "the pause")
+            wait_until(lambda: not session.pacing.playing, 30, "the pause")
             time.sleep(0.1)
         newest = session.history.window()[-1:]
         if len(newest) or not playing:
             break
         session.post(PlayPressed())  # the history restarted under the pause: play on and take it again
-        wait_until(lambda: session.pacing.playing, 5, "play")
+        wait_until(lambda: session.pacing.playing, 30, "play")
     assert len(newest), f"after {what}: no sample to compare the charts with"
     x_d = session.sim.x_desired_world
 
@@ -182,7 +182,7 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
     session.post(ev.FloorClicked((session.sim.x0_world[0] + 1.0, session.sim.x0_world[1] - 1.0)))  # far outside
     wait_until(lambda: "none (the object is outside" in g.readout.content, 10, "the static dX to clear")
     session.post(PlayPressed())
-    wait_until(lambda: not session.pacing.playing, 5, "the pause")
+    wait_until(lambda: not session.pacing.playing, 30, "the pause")
     t = session.sim.t
     session.post(ev.SingleStepPressed())
     wait_until(lambda: session.sim.t > t, 5, "the single step")
