@@ -77,7 +77,13 @@ def test_slider_changes_the_controller_and_the_led_pushes_the_end_point_by_eq_14
             s = session.last_sample
             return s if s is not None and np.allclose(s.x_obj_world, (x_d[0] + 0.15, x_d[1]), atol=1e-4) else None
 
-        assert await read_until(tab, held, 20.0), "the LED never reached the dragged position"
+        if not await read_until(tab, held, 20.0):
+            s, dragged = session.last_sample, getattr(session, "dragged", None)
+            pytest.fail(
+                f"the LED never reached the dragged position: playing {session.pacing.playing}, mode "
+                f"{session.motion_mode}, target {getattr(dragged, 'target', None)}, LED "
+                f"{None if s is None else s.x_obj_world}, error {session.error}, notes {tab.notifications}"
+            )
         t_held = held().t
         assert await read_until(tab, lambda: (s := held()) is not None and s.t >= t_held + 2.5, 30.0)  # 2.5 s of it
         sample = session.last_sample  # read what the loop published (its Pinocchio data is its own)
