@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import io
 import socket
+import sys
 import threading
 import time
 import warnings
@@ -48,6 +49,9 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
     return names, titles
 
 
+GIL_SWITCH_S = 0.0005  # s: the interpreter's switch interval in a serving process (see DemoServer)
+
+
 class DemoServer:
     """The web app: a viser server and the live sessions it serves."""
 
@@ -59,6 +63,11 @@ class DemoServer:
         shared: bool = False,
         allow_origin: tuple[str, ...] = (),
     ) -> None:
+        # The viser process's threads (the scheduler, viser's event loop that serializes and sends,
+        # the snapshot receivers) pass the GIL to one another all the time: a thread waiting for it
+        # gets it within 0.5 ms rather than CPython's 5 ms. Measured with 30 tabs on 2 cores, quiet:
+        # 15-16 frames/s per tab at 5 ms, 20-21 at 0.5-1 ms, at the same CPU.
+        sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_S))
         allowed = parse_allowed(allow_origin)
         self.names, self.titles = preset_catalogue()
         if preset not in self.names:
