@@ -510,14 +510,15 @@ class Session:
         gates, load = self._gates, self.scheduler.load
         changed, self._changed = self._changed, False
         self._plots_stale |= changed
-        status_due = gates.due("status", now, STATUS_PERIOD)
+        busy = load.frame_hz <= 0.9 * FRAME_HZ  # the scheduler is thinning the frames: refresh the rest less often
+        status_due = gates.due("status", now, 2.0 * STATUS_PERIOD if busy else STATUS_PERIOD)
         if not changed and not status_due and not self._plots_stale:
             return
         scene_frame = self._frame(now)
         if (problem := frame_problem(scene_frame)) is not None:
             self._withhold(problem)
             changed = False  # nothing of this frame is drawn
-        plot_period = 1.0 / PLOT_HZ if load.frame_hz > 0.9 * FRAME_HZ else 2.0 / PLOT_HZ
+        plot_period = (2.0 if busy else 1.0) / PLOT_HZ
         with self.view.atomic():
             if changed:
                 draw(self.scene, scene_frame)
