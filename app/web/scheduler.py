@@ -72,6 +72,12 @@ class Load:
         return 1.0 / self.period
 
     @property
+    def thinning(self) -> bool:
+        """The frames are being thinned (below 90 % of FRAME_HZ): "server busy"; the sessions refresh
+        their plots, trails and status less often too."""
+        return self.frame_hz < 0.9 * FRAME_HZ
+
+    @property
     def overloaded(self) -> bool:
         """At the longest frame period and still busy: the physics itself is at risk."""
         return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self._strained
@@ -80,7 +86,7 @@ class Load:
         """What the panel says about the server's load (None when it keeps up)."""
         if self.overloaded:
             return f"server overloaded: {self.frame_hz:.0f} frames/s per tab and the simulations may fall behind"
-        if self.frame_hz < 0.9 * FRAME_HZ:
+        if self.thinning:
             return f"server busy: {self.frame_hz:.0f} frames/s per tab (the simulations keep real time)"
         return None
 

@@ -43,7 +43,7 @@ from .plots import History
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
 from .scene import SceneFrame, build_scene, draw, scene_point, show_paths
-from .scheduler import FRAME_HZ, SCHEDULER, Gates, Scheduler
+from .scheduler import SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera, camera_target, is_top_down
 
 PLOT_HZ = 5.0  # live plots refreshed per second (2.5 when the server is busy): viser re-sends a chart
@@ -471,7 +471,7 @@ class Session:
         """The trails, redrawn at TRAIL_HZ (halved when the scheduler is stretching its frames; at once
         after the history restarts)."""
         cleared = (id(self.history), self.history.cleared)
-        period = (1.0 if self.scheduler.load.frame_hz > 0.9 * FRAME_HZ else 2.0) / TRAIL_HZ
+        period = (2.0 if self.scheduler.load.thinning else 1.0) / TRAIL_HZ
         if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, period):
             self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
         return self._trail[1]
@@ -510,7 +510,7 @@ class Session:
         gates, load = self._gates, self.scheduler.load
         changed, self._changed = self._changed, False
         self._plots_stale |= changed
-        busy = load.frame_hz <= 0.9 * FRAME_HZ  # the scheduler is thinning the frames: refresh the rest less often
+        busy = load.thinning  # the scheduler is thinning the frames: refresh the rest less often
         status_due = gates.due("status", now, 2.0 * STATUS_PERIOD if busy else STATUS_PERIOD)
         if not changed and not status_due and not self._plots_stale:
             return
