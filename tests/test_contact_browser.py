@@ -41,6 +41,19 @@ def _distance(sample) -> float:
     return float(np.hypot(*np.subtract(sample.x_obj_world, sample.x_ee_world)))
 
 
+def approaching(session, near: float, far: float):
+    """A check: the ball between ``near`` and ``far`` of the end-point and closer than at the last new sample."""
+    last = [np.inf]
+
+    def check() -> bool:
+        sample = session.last_sample
+        d = _distance(sample) if sample is not None else np.inf
+        coming, last[0] = d < last[0], d
+        return coming and near < d < far
+
+    return check
+
+
 def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_path):
     srv = serve("contact")
     with chromium.page(srv.url, {"width": 1280, "height": 720}) as page:
@@ -60,10 +73,14 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
             camera.position, camera.look_at = (x, y - 0.005, 0.4), (x, y, 0.0)
             time.sleep(1.0)  # frames after the move (and after the pause)
 
-        session.post(ev.MotionEdited("path"))  # the preset's own motion: in at 0.5 m/s from 0.5 m, 5 cm past touch
-        wait_until(lambda: session.last_sample and _distance(session.last_sample) < 0.3, 30, "the ball on its way")
+        # The preset's own motion, running since the tab opened: in at 0.5 m/s from 0.5 m, 5 cm past touch, and
+        # back out, over and over. (Choosing it again restarted it from 0.5 m only when the loop drained the event:
+        # the waits below, already met by the motion before the restart, then paused the ball 0.5 m out.)
+        assert session.motion_mode == "path"
+        wait_until(approaching(session, 0.12, 0.3), 30, "the ball on its way in")
         session.gui.speed.value = 0.1  # as the speed slider would: from here a bump lasts ~1 s of wall time
-        wait_until(lambda: 0.06 < _distance(session.last_sample) < 0.12, 60, "the ball's approach")
+        wait_until(lambda: session.pacing.speed == 0.1, 10, "the speed 0.1x")
+        wait_until(approaching(session, 0.06, 0.12), 60, "the ball's approach")
         session.post(ev.PlayPressed())  # pause: the ball near, not touching
         wait_until(lambda: not session.pacing.playing, 10, "the pause")
         zoom()
