@@ -33,6 +33,7 @@ import numpy as np
 import viser
 
 from ..run.simulation import StepSample
+from .pose_wire import send_chart_data
 
 COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas", "z", "zo")  # world, SI; e in mm
 _XY, _XYZ = [COLUMNS.index(c) for c in ("x", "y")], [COLUMNS.index(c) for c in ("x", "y", "z")]
@@ -231,4 +232,4 @@ class LivePlots:
         t[0] = -LIVE_SPAN_S
         for handle, panel in zip(self.handles, PANELS):
             if handle.visible:
-                handle.data = (t, *panel_columns(panel, w, x_desired))
+                send_chart_data(handle, (t, *panel_columns(panel, w, x_desired)))

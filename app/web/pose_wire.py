@@ -1,15 +1,21 @@
-"""Scene-node poses queued without viser's per-assignment checks: the 30-tab publishing cost.
+"""Scene-node poses and props, and chart data, queued without viser's per-assignment checks: the
+30-tab publishing cost.
 
 In viser 1.1 ``handle.position = p`` casts p through the handle's type hints, compares it with
 the stored pose by ``np.allclose`` and queues a ``SetPositionMessage``: ~40 µs, of which the
-message is ~8. A frame moves ~15 nodes per tab, 30 tabs 30 times a second, and ``scene.draw``
-has already skipped what did not change; so it sends the pose message itself, updating the
-node's stored pose as viser's setter would (what ``handle.position`` reads back stays true).
-Only this module touches viser's private scene API.
+message is ~8. A prop (a polyline's ``points``, a chart's ``data``) goes through the same cast,
+recursively over a tuple of arrays: with the GIL held, a quarter of the publishing thread's time
+at 30 tabs (py-spy --gil: 49 of its 207 samples in viser's setter, 13 of them in the recursive
+cast, for the force arrow, the spring, the trails and the charts). ``scene.draw`` and the live
+plots have already skipped what did not change and build their values in the wire's own types
+(float32 segments, float64 columns, 3-tuples), so this module sends the message itself,
+updating the stored value as viser's setter would (what ``handle.<attribute>`` reads back
+stays true). Only this module touches viser's private scene and GUI API.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from viser import _messages as vm
 
 _MESSAGES = {"position": vm.SetPositionMessage, "wxyz": vm.SetOrientationMessage}
@@ -29,3 +35,23 @@ def send_pose_if_moved(handle, attribute: str, value: tuple[float, ...]) -> bool
         return False
     send_pose(handle, attribute, value)
     return True
+
+
+def send_prop(handle, attribute: str, value) -> None:
+    """``handle.<attribute> = value`` for a scene node's prop, ``value`` already of the prop's type
+    (an array of its dtype and shape, a tuple of floats). The stored copy is the node's own: the
+    queued array may still be serializing when a later frame replaces it."""
+    impl = handle._impl
+    if impl.removed:
+        return
+    setattr(impl.props, attribute, value.copy() if isinstance(value, np.ndarray) else value)
+    impl.api._queue_scene_message(vm.SceneNodeUpdateMessage(impl.name, {attribute: value}))
+
+
+def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
+    """``uplot_handle.data = data``, ``data`` a tuple of contiguous float64 arrays (x, then each series)."""
+    impl = handle._impl
+    if impl.removed:
+        return
+    impl.props.data = data
+    impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"data": data}))

@@ -23,7 +23,7 @@ import viser
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
 from .arm_nodes import add_arm, relative_pose
-from .pose_wire import send_pose, send_pose_if_moved
+from .pose_wire import send_pose, send_pose_if_moved, send_prop
 
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
@@ -80,14 +80,15 @@ class SceneHandles:
 def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
     """``node.attribute = make() if make else key``, unless ``key`` equals what was last given: a frame
     sends only what changed (and does not build what did not: a trail's segments, the spring). Poses
-    go through ``pose_wire`` (viser's setter costs 5x the message)."""
+    and props go through ``pose_wire`` (viser's setter costs 5x the message), so a value is of the
+    prop's own type: float32 segments, a 3-tuple scale."""
     slot = (id(node), attribute)
     if handles.sent.get(slot) != key:
         handles.sent[slot] = key
         if attribute in ("position", "wxyz"):
             send_pose(node, attribute, key)
         else:
-            setattr(node, attribute, key if make is None else make())
+            send_prop(node, attribute, key if make is None else make())
 
 
 def _trail_key(points: np.ndarray) -> tuple:
@@ -304,8 +305,9 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
             _put(handles, body, "position", position)
             _put(handles, body, "wxyz", wxyz)
     _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
-    _put(handles, handles.sphere, "scale", (frame.r, frame.r, frame.r * handles.flatness))
-    _put(handles, handles.ring, "scale", frame.r)
+    r = float(frame.r)
+    _put(handles, handles.sphere, "scale", (r, r, r * float(handles.flatness)))
+    _put(handles, handles.ring, "scale", (r, r, r))
     if frame.inside != handles.last_inside[0]:
         rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
         handles.sphere.color = rgb
