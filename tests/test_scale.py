@@ -137,13 +137,20 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     _POSE = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
 
     class Node:
-        """A scene handle that logs what is set on it (poses arrive as queued messages, see pose_wire)."""
+        """A scene handle that logs what is set on it (poses and props arrive as queued messages, see pose_wire)."""
 
         def __init__(self, log, name):
             object.__setattr__(self, "_log", log)
             object.__setattr__(self, "visible", False)
-            api = SimpleNamespace(_queue_scene_message=lambda m: log.append((name, _POSE[type(m).__name__])))
-            impl = SimpleNamespace(name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4))
+
+            def queued(m):  # a pose message, or a props update (pose_wire.send_prop)
+                keys = m.updates if type(m).__name__ == "SceneNodeUpdateMessage" else [_POSE[type(m).__name__]]
+                log.extend((name, key) for key in keys)
+
+            api = SimpleNamespace(_queue_scene_message=queued)
+            impl = SimpleNamespace(
+                name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4), removed=False, props=SimpleNamespace()
+            )
             object.__setattr__(self, "_impl", impl)
 
         def __setattr__(self, attribute, value):
