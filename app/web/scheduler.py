@@ -13,8 +13,11 @@ process's CPU time (every thread: this one, viser's event loop that serializes a
 frames, the snapshot receivers) per wall second, one interpreter's worth at most, measured
 over each ``LOAD_WINDOW``: above ``HIGH_LOAD``, or with ticks starting more than a period
 late on average (the process does not get the CPU it asks for), it stretches the period (down
-to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` and on time it shrinks it back to ``FRAME_HZ``; at the longest
-period the server reports itself overloaded (the panel's status says so). (This thread's
+to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` and on time it shrinks it back towards ``FRAME_HZ``; each
+step aims at the period that would make the process ``TARGET_LOAD`` busy (the busy fraction is
+about proportional to the frame rate), so the frames settle as high as the CPU allows instead of
+wherever a fixed step left them (30 tabs stayed at 18-22 frames/s at 70 % busy with a 0.6
+floor). At the longest period the server reports itself overloaded (the panel's status says so). (This thread's
 own wall time was the measure before: it counted the waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
@@ -38,7 +41,8 @@ HURRY_HZ = 60.0  # times a second one session's input may put its tick before ev
 CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
 # threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
 LOAD_WINDOW = 0.5  # s of wall time per load measurement
-HIGH_LOAD, LOW_LOAD = 0.85, 0.6
+TARGET_LOAD = 0.75  # the busy fraction the frame period is sized for (CPU left for bursts: inputs, a new tab)
+HIGH_LOAD, LOW_LOAD = 0.82, 0.7  # above: stretch the period; below (and on time): shrink it
 FRAMES_NICE = 3  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread)
 
@@ -105,10 +109,13 @@ class Load:
             return
         self.busy = self._busy_s / wall
         self.behind = self._late_s / self._ticks / self.period
+        # the busy fraction is about proportional to the frame rate: the period that would give TARGET_LOAD,
+        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window; late ticks alone stretch by 1.25x
         if self._strained:
-            self.period = min(self.period * 1.25, 1.0 / MIN_FRAME_HZ)
+            factor = self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
+            self.period = min(self.period * min(max(factor, 1.05), 1.5), 1.0 / MIN_FRAME_HZ)
         elif self.busy < LOW_LOAD and self.behind < 0.5:
-            self.period = max(self.period / 1.1, 1.0 / FRAME_HZ)
+            self.period = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
         self._busy_s = self._late_s = 0.0
         self._ticks, self._start = 0, now
 
