@@ -206,3 +206,22 @@ def test_the_publishing_thread_runs_below_the_physics_priority():
     assert wait_for(lambda: "nice" in seen, 5.0)
     scheduler.remove(probe)
     assert seen["nice"] == min(19, os.getpriority(os.PRIO_PROCESS, 0) + FRAMES_NICE)
+
+
+@pytest.mark.parametrize("ms_per_second_of_frames", [20.0, 33.0, 45.0, 60.0])
+def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_second_of_frames):
+    """A process whose CPU is c x frame rate (c = 30 tabs x ~1 ms per tab-frame: 0.020-0.060 s of CPU per
+    frame/s), after a burst that took the whole core (30 tabs connecting), settles back within 10 % of the
+    rate f* = TARGET_LOAD / c that makes it TARGET_LOAD busy (clamped to [MIN_FRAME_HZ, FRAME_HZ]), never
+    resting above HIGH_LOAD: where the burst left it is not where it stays."""
+    from vbic_demo.web.scheduler import FRAME_HZ, HIGH_LOAD, LOAD_WINDOW, MIN_FRAME_HZ, TARGET_LOAD, Load
+
+    c = ms_per_second_of_frames / 1000.0
+    load = Load()
+    now = load._start
+    for window in range(60):
+        now += LOAD_WINDOW
+        load.add((1.0 if window < 6 else min(1.0, c * load.frame_hz)) * LOAD_WINDOW, now)
+    best = min(max(TARGET_LOAD / c, MIN_FRAME_HZ), FRAME_HZ)
+    assert load.frame_hz == pytest.approx(best, rel=0.1)
+    assert c * load.frame_hz <= HIGH_LOAD or load.frame_hz == pytest.approx(MIN_FRAME_HZ)
