@@ -194,3 +194,26 @@ def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
     dt, r, shown, alive = asyncio.run(scenario())
     assert alive and dt == pytest.approx(0.0026) and r == pytest.approx(0.3)
     assert shown == FIG9_SLIDERS
+
+
+def test_the_frame_answering_an_input_is_flushed_and_no_other(server):
+    """viser sends a tab's queued messages in windows, waiting up to 1/60 s after its last send: the frame that
+    shows an input's effect is sent at once (the session flushes its view), the frames in between wait."""
+    import dataclasses
+
+    async def scenario():
+        tab = await open_tab(server)
+        session = await only_session(server)
+        flushes = []
+        session.view = dataclasses.replace(session.view, flush=lambda: flushes.append(session.sim.t))
+        await tab.read_for(1.0)
+        idle = len(flushes)  # 1 s of ~30 frames, no input
+        await tab.set_control("K_o (N/m)", 60.0)
+        assert await until(lambda: session.sim.params.virtual.K[0, 0] == 60.0)
+        await tab.read_for(1.0)
+        await close(tab)
+        return idle, len(flushes) - idle
+
+    idle, after_input = asyncio.run(scenario())
+    assert idle == 0
+    assert after_input == 1

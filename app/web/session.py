@@ -284,8 +284,10 @@ class Session:
             self._drain()
             if self._figure_job is not None:
                 self._poll_figure()
-            self._receive()
+            answered = self._receive()
             self._publish(now)
+            if answered:  # the frame showing an input's effect goes out now, not in viser's next window
+                self.view.flush()
         except VbicError as err:  # a bad preset or input: say so, keep serving
             self.view.notify("Error", str(err))
         except Exception as err:  # a bug must not take the tab's loop down with it
@@ -428,14 +430,17 @@ class Session:
         if self.pacing.playing != playing:
             self._on_play()
 
-    def _receive(self) -> None:
-        """Mirror the newest snapshot from our worker (never waiting: the scheduler ticks every session)."""
+    def _receive(self) -> bool:
+        """Mirror the newest snapshot from our worker (never waiting: the scheduler ticks every session);
+        True if it is the one that shows the last input (asked for by ``_drain``)."""
         snap = self.link.take()
+        answered = False
         if self._fresh:  # after an input: when the snapshot showing it arrives, tick at once (not a period later)
             if not self.link.on_answer(self._fresh, lambda: self.scheduler.hurry(self)):
-                self._fresh = 0
+                self._fresh, answered = 0, True
         self.link.request()  # the next one, ready for the next tick
         self._apply(snap)
+        return answered
 
     def _sync(self, wait: float = 1.0) -> None:
         """Mirror a snapshot that shows every command sent so far (waiting up to ``wait`` s)."""

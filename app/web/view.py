@@ -13,20 +13,23 @@ import viser
 
 @dataclass(frozen=True)
 class View:
-    """The GUI and scene APIs a session writes to, the clients that see them, and their atomic batch."""
+    """The GUI and scene APIs a session writes to, the clients that see them, their atomic batch, and
+    ``flush``: send what is queued now (viser otherwise waits up to 1/60 s after its last send, to batch)."""
 
     gui: viser.GuiApi
     scene: viser.SceneApi
     atomic: Callable[[], AbstractContextManager]
     clients: Callable[[], list[viser.ClientHandle]]
+    flush: Callable[[], None]
 
     @classmethod
     def of_client(cls, client: viser.ClientHandle) -> View:
-        return cls(client.gui, client.scene, client.atomic, lambda: [client])
+        return cls(client.gui, client.scene, client.atomic, lambda: [client], client.flush)
 
     @classmethod
     def of_server(cls, server: viser.ViserServer) -> View:
-        return cls(server.gui, server.scene, server.atomic, lambda: list(server.get_clients().values()))
+        clients = lambda: list(server.get_clients().values())  # noqa: E731
+        return cls(server.gui, server.scene, server.atomic, clients, server.flush)
 
     def notify(self, title: str, body: str, color: str = "red") -> None:
         for client in self.clients():
