@@ -32,7 +32,8 @@ def app(serve_module):
 
 @pytest.fixture(scope="module")
 def page(app, chromium):
-    with chromium.page(app.url, {"width": 1600, "height": 1000}) as pg:
+    # 1280x720, the projector's (the opening test looks at 1600x1000 too): software WebGL costs a core at 1600x1000
+    with chromium.page(app.url, {"width": 1280, "height": 720}) as pg:
         wait_until(lambda: len(app.sessions) == 1, 20, "the browser's session")
         yield pg
 
@@ -168,11 +169,11 @@ def test_opening_shows_the_effect_and_the_panel_explains_it(page, session, tmp_p
     for value, shown in ((50.0, "K_o = 50 N/m"), (55.0, "(edited"), (100.0, "K_o = 100 N/m")):
         ko.value = value
         wait_until(lambda shown=shown: g.case.value.startswith(shown), 10, f"the case shown for K_o = {value}")
-    for size in ((1600, 1000), (1280, 720)):
+    for size in ((1280, 720), (1600, 1000)):
         page.set_viewport_size({"width": size[0], "height": size[1]})
         page.evaluate(FRAMES_JS, 3)  # frames drawn at the new size
         page.screenshot(path=str(tmp_path / f"opening_{size[0]}x{size[1]}.png"), timeout=120_000)
-    page.set_viewport_size({"width": 1600, "height": 1000})
+    page.set_viewport_size({"width": 1280, "height": 720})
 
 
 def test_paused_clock_readout_and_camera_lock(page, app, session):
