@@ -55,3 +55,28 @@ def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
         return
     impl.props.data = data
     impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"data": data}))
+
+
+def is_wakeup_race(err: BaseException) -> bool:
+    """viser 1.1's message push sets its buffer's ``asyncio.Event`` from the pushing thread (ours, the
+    scheduler's), iterating the event's waiters while viser's event loop may be adding one: then
+    ``RuntimeError: deque mutated during iteration`` (seen in 3 of 15 thirty-tab benches). The message
+    is already queued; the event is left set with a waiter asleep, and every later ``set()`` returns early."""
+    return isinstance(err, RuntimeError) and "deque mutated during iteration" in str(err)
+
+
+def rewake(*apis) -> None:
+    """After that race: on viser's event loop, set the events of the buffers behind ``apis`` (scene or
+    GUI APIs of a client or of the server) again, waking every waiter; a spare wake-up costs one pass."""
+    buffers = {id(b): b for b in (api._websock_interface.get_message_buffer() for api in apis)}
+    for buffer in buffers.values():
+        event = buffer.message_event
+
+        def again(event=event) -> None:
+            event.clear()
+            event.set()
+
+        try:
+            buffer.event_loop.call_soon_threadsafe(again)
+        except RuntimeError:  # the loop is closed: nobody to wake
+            pass
