@@ -8,17 +8,18 @@ one frame), and gives it its next deadline one frame period later.
 
 Physics first, frames second: the physics runs in worker processes at normal priority
 (they pace themselves by the wall clock), this thread at a lower one (``FRAMES_NICE``), so
-a full machine thins the frames first. The frame period itself follows the load: the viser
-process's CPU time (every thread: this one, viser's event loop that serializes and sends the
-frames, the snapshot receivers) per wall second, one interpreter's worth at most, measured
-over each ``LOAD_WINDOW``: above ``HIGH_LOAD``, or with ticks starting more than a period
-late on average (the process does not get the CPU it asks for), it stretches the period (down
-to ``MIN_FRAME_HZ``), below ``LOW_LOAD`` and on time it shrinks it back towards ``FRAME_HZ``; each
-step aims at the period that would make the process ``TARGET_LOAD`` busy (the busy fraction is
-about proportional to the frame rate), so the frames settle as high as the CPU allows instead of
-wherever a fixed step left them (30 tabs stayed at 18-22 frames/s at 70 % busy with a 0.6
-floor). At the longest period the server reports itself overloaded (the panel's status says so). (This thread's
-own wall time was the measure before: it counted the waits for the GIL, which the event
+a full machine thins the frames first.
+
+The frame period follows the load: the viser process's CPU seconds per wall second (every
+thread: this one, viser's event loop that serializes and sends, the snapshot receivers; one
+interpreter's worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with
+ticks starting more than a period late on average (the process does not get the CPU), the
+period stretches, down to ``MIN_FRAME_HZ``; below ``LOW_LOAD`` and on time it shrinks, up to
+``FRAME_HZ``. Each step aims at the period that would make the process ``TARGET_LOAD`` busy
+(busy is about proportional to the frame rate), so the frames settle as high as the CPU allows
+rather than where a fixed step left them (30 tabs stayed at 18-22 frames/s at 70 % busy with a
+0.6 floor). At the longest period the server reports itself overloaded (the panel says so).
+(This thread's wall time was the measure before: it counted waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
 The thread starts with the first session and ends with the last one (an idle server
