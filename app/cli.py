@@ -92,7 +92,8 @@ def preset_name(text: str) -> str:
 def command_serve(args: argparse.Namespace) -> int:
     from .web.server import serve
 
-    return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin))
+    with _sigterm_as_interrupt():  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
+        return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin))
 
 
 # --- run ---------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Ctrl-C in the teacher's terminal stops the server quietly and leaves no process behind.
+"""Ctrl-C in the teacher's terminal, or a SIGTERM, stops the server quietly and leaves no process behind.
 
 A terminal's Ctrl-C sends SIGINT to the whole foreground process group: the viser process
 *and* its physics workers. The workers used to print a KeyboardInterrupt traceback each.
@@ -12,6 +12,8 @@ import signal
 import subprocess
 import sys
 import time
+
+import pytest
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.ws_client import HeadlessClient
@@ -33,7 +35,12 @@ def _group_alive(pgid: int) -> bool:
     return True
 
 
-def test_ctrl_c_stops_server_and_workers_without_a_traceback():
+@pytest.mark.parametrize(
+    ("signum", "to_group"),
+    [(signal.SIGINT, True), (signal.SIGTERM, False), (signal.SIGTERM, True)],
+    ids=["ctrl-c to the terminal's group", "kill to the server", "systemctl stop to its group"],
+)
+def test_a_stop_signal_stops_server_and_workers_without_a_traceback(signum, to_group):
     port = free_port()
     process = subprocess.Popen(
         [sys.executable, "-m", "vbic_demo", "--port", str(port)],
@@ -47,7 +54,10 @@ def test_ctrl_c_stops_server_and_workers_without_a_traceback():
     try:
         assert "serving" in process.stdout.readline()
         asyncio.run(_open_a_tab(port))  # a tab open, so a worker steps a session
-        os.killpg(process.pid, signal.SIGINT)  # what the terminal does on Ctrl-C
+        if to_group:  # a terminal's Ctrl-C, or systemd's default KillMode=control-group
+            os.killpg(process.pid, signum)
+        else:  # `kill PID`: only the server is told, its workers and pools must be closed by it
+            os.kill(process.pid, signum)
         output, _ = process.communicate(timeout=20)
     finally:
         if process.poll() is None:

@@ -44,9 +44,11 @@ def worker_main(conn, inherited=()) -> None:
 
     inherited: the viser process's ends of the pipes, copied into this process by fork: closed here.
     A terminal's Ctrl-C reaches the whole process group: the worker ignores it and stops when the
-    viser process, which owns the shutdown, sends "quit" or goes away.
+    viser process, which owns the shutdown, sends "quit" or goes away. SIGTERM ends it at once, as
+    multiprocessing's exit handler expects (fork copied the server's handler, which would raise).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _warm()
     for other in inherited:
         other.close()
