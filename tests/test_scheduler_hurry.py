@@ -50,6 +50,27 @@ def test_a_hurried_session_is_ticked_next_on_an_overloaded_scheduler():
             scheduler.remove(s)
 
 
+def test_the_answer_to_an_input_jumps_the_queue_right_after_the_input_did():
+    """An input's frame takes two jumps: one to drain the input (the session asks its worker for a
+    snapshot showing it), one when that snapshot arrives a few ms later. The second must come next
+    too, not behind the ~19 overdue sessions because the first used up the HURRY_HZ allowance."""
+    scheduler, sessions, log = _sessions()
+    try:
+        for _ in range(5):
+            time.sleep(0.2)
+            start = len(log)
+            scheduler.hurry(sessions[7])
+            time.sleep(0.004)  # the worker's answer, well within 1 / HURRY_HZ
+            scheduler.hurry(sessions[7], answer=True)
+            wait_until(lambda start=start: [n for n, _ in log[start:]].count(7) >= 2, 10, "the answer's tick")
+            after = [name for name, _ in log[start:]]
+            second = after.index(7, after.index(7) + 1)
+            assert second <= 3, f"the answer's tick came {second} ticks after the hurry: {after[: second + 1]}"
+    finally:
+        for s in sessions:
+            scheduler.remove(s)
+
+
 def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
     scheduler, sessions, log = _sessions()
     stop = threading.Event()

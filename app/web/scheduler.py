@@ -131,7 +131,7 @@ class Scheduler:
         self._heap: list[tuple[float, int, Tickable]] = []
         self._members: set[int] = set()  # id() of the registered sessions
         self._valid: dict[int, int] = {}  # id() → the order number of its one valid heap entry
-        self._again: set[int] = set()
+        self._again: dict[int, bool] = {}  # id() → hurried during its tick (True: by an answer)
         self._late = 0.0  # s the tick being run started after it was due
         self._hurried: dict[int, float] = {}  # id() → when it last jumped the queue (``_urgent``)
         self._ticking: Tickable | None = None
@@ -166,21 +166,26 @@ class Scheduler:
             if threading.current_thread() is not self._thread:
                 self._lock.wait_for(lambda: self._ticking is not session, timeout)
 
-    def hurry(self, session: Tickable) -> None:
+    def hurry(self, session: Tickable, answer: bool = False) -> None:
         """Tick ``session`` before any other (a user's input: its frame should wait neither a period
-        nor, on a loaded server, behind the sessions already due)."""
+        nor, on a loaded server, behind the sessions already due). ``answer``: the worker's snapshot
+        showing that input has arrived; the input's second jump, not counted against HURRY_HZ (else
+        it came a few ms after the first and waited behind every overdue session: 85 ms at 60 tabs)."""
         with self._lock:
             if id(session) not in self._members:
                 return
-            if self._ticking is session:
-                self._again.add(id(session))  # input during its tick: tick it again right after
+            if self._ticking is session:  # during its tick: tick it again right after
+                self._again[id(session)] = self._again.get(id(session), False) or answer
             else:
-                self._push(self._urgent(session), session)
+                self._push(self._urgent(session, answer), session)
                 self._lock.notify()
 
-    def _urgent(self, session: Tickable) -> float:
+    def _urgent(self, session: Tickable, answer: bool = False) -> float:
         """The due time of a hurried tick: before every other, at most HURRY_HZ times a second per
-        session (a client flooding inputs gets its ticks in deadline order, as any other); lock held."""
+        session (a client flooding inputs gets its ticks in deadline order, as any other), an
+        answer always (a session asks for one only after a tick that drained inputs); lock held."""
+        if answer:
+            return -math.inf
         now = time.perf_counter()
         if now - self._hurried.get(id(session), -math.inf) < 1.0 / HURRY_HZ:
             return now
@@ -224,9 +229,9 @@ class Scheduler:
                 with self._lock:
                     self._ticking = None
                     if id(session) in self._members:
-                        again = id(session) in self._again
-                        self._again.discard(id(session))
-                        self._push(self._urgent(session) if again else max(start + self.load.period, end), session)
+                        again = self._again.pop(id(session), None)
+                        due = max(start + self.load.period, end) if again is None else self._urgent(session, again)
+                        self._push(due, session)
                     self._lock.notify_all()
 
 

@@ -440,7 +440,7 @@ class Session:
         snap = self.link.take()
         answered = False
         if self._fresh:  # after an input: when the snapshot showing it arrives, tick at once (not a period later)
-            if not self.link.on_answer(self._fresh, lambda: self.scheduler.hurry(self)):
+            if not self.link.on_answer(self._fresh, lambda: self.scheduler.hurry(self, answer=True)):
                 self._fresh, answered = 0, True
         self.link.request()  # the next one, ready for the next tick
         self._apply(snap)
