@@ -42,10 +42,12 @@ HURRY_HZ = 60.0  # times a second one session's input may put its tick before ev
 CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
 # threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
 LOAD_WINDOW = 0.5  # s of wall time per load measurement
-TARGET_LOAD = 0.75  # the busy fraction the frame period is sized for (CPU left for bursts: inputs, a new tab)
-HIGH_LOAD, LOW_LOAD = 0.82, 0.7  # above: stretch the period; below (and on time): shrink it
-FRAMES_NICE = 3  # the publishing thread's niceness above the process's: on a full machine the OS gives
-# the physics workers the CPU first (Linux sets niceness per thread)
+TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for (CPU left for bursts: inputs, a new tab;
+# at 0.75, 30 tabs got 20-22 frames/s against 22-24 at 0.85, at the same RTF)
+HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it
+FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
+# the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
+# ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
 
 
 def lower_priority(step: int = FRAMES_NICE) -> None:
