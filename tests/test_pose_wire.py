@@ -33,36 +33,67 @@ def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
         server.stop()
 
 
-def test_after_viser_s_wakeup_race_rewake_wakes_the_sleeping_sender():
-    """The state viser's race leaves (its buffer's event set, a sender still waiting on it, later sets
-    returning early) is undone by ``rewake``: the waiter wakes, on viser's event loop."""
+class _Raising:
+    """Stands in for an event's waiters: iterating them from another thread is viser's race."""
+
+    def __iter__(self):
+        raise RuntimeError("deque mutated during iteration")
+
+
+def test_a_push_from_our_thread_never_touches_the_loop_s_waiters_and_still_wakes_the_sender():
+    """viser's push sets its buffer's event on the pushing thread, iterating the waiters viser's loop
+    may be adding to (the race: 'deque mutated during iteration'). Made loop-only, a set from our thread
+    does nothing (viser's push sets it again on its loop), and a message pushed from here still reaches
+    a connected tab."""
     import asyncio
     import concurrent.futures
 
-    from vbic_demo.web.pose_wire import is_wakeup_race, rewake
+    from vbic_demo.web.pose_wire import wake_on_loop_only
+    from vbic_demo.web.ws_client import HeadlessClient
 
-    assert is_wakeup_race(RuntimeError("deque mutated during iteration"))
-    assert not is_wakeup_race(RuntimeError("something else")) and not is_wakeup_race(ValueError("deque mutated"))
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         buffer = server.scene._websock_interface.get_message_buffer()
         event = buffer.message_event
+        real_waiters, event._waiters = event._waiters, _Raising()
+        event.clear()
+        try:
+            event.set()  # as viser's push does, off its loop
+        except RuntimeError:
+            pass  # the race, as it was
+        else:
+            raise AssertionError("an unpatched event did not iterate its waiters on our thread")
+        event._waiters = real_waiters
+        event.clear()  # (the failed set left its flag up, as the race did)
+        real_waiters, event._waiters = event._waiters, _Raising()
+        wake_on_loop_only(server.scene, server.gui)
+        event.clear()
+        event.set()  # from our thread again: no iteration, no flag
+        assert not event.is_set()
+        event._waiters = real_waiters
 
-        async def stranded() -> bool:  # a sender asleep on a set event that never woke it
-            event.clear()
+        async def woken_on_loop() -> bool:  # on viser's loop, set still wakes a waiter
             waiter = asyncio.ensure_future(event.wait())
             await asyncio.sleep(0)
-            event._value = True  # what set() leaves when its loop over the waiters raised
-            await asyncio.sleep(0.05)
-            assert not waiter.done()
-            event.set()  # a later push: returns early, the waiter sleeps on
-            await asyncio.sleep(0.05)
-            assert not waiter.done()
-            rewake(server.scene, server.gui)
+            event.set()
             await asyncio.wait_for(waiter, 2.0)
+            event.clear()
             return True
 
-        future: concurrent.futures.Future = asyncio.run_coroutine_threadsafe(stranded(), buffer.event_loop)
+        future: concurrent.futures.Future = asyncio.run_coroutine_threadsafe(woken_on_loop(), buffer.event_loop)
         assert future.result(5.0)
+
+        async def delivered() -> tuple:
+            async with HeadlessClient(server.get_port()) as tab:
+                await tab.read_for(0.5)
+                await asyncio.to_thread(
+                    lambda: server.scene.add_icosphere("/pushed", radius=0.1, position=(1.0, 2.0, 3.0))
+                )
+                deadline = asyncio.get_running_loop().time() + 5.0
+                while "/pushed" not in tab.positions and asyncio.get_running_loop().time() < deadline:
+                    await tab.read_for(0.1)
+                return tab.positions.get("/pushed", (None,))[0]
+
+        assert asyncio.run(delivered()) == (1.0, 2.0, 3.0)
     finally:
         server.stop()

@@ -219,32 +219,19 @@ def test_the_frame_answering_an_input_is_flushed_and_no_other(server):
     assert after_input == 1
 
 
-def test_viser_s_wakeup_race_in_a_tick_neither_pauses_nor_reports(server):
-    """viser's push can raise 'deque mutated during iteration' on our thread (its race, pose_wire.is_wakeup_race):
-    the tab plays on, with no error or notification; any other exception in a tick still pauses and says so."""
+def test_an_exception_in_a_tick_pauses_the_session_and_says_so(server):
+    """A bug in a tick must not take the scheduler down: the tab's session pauses, naming the error."""
 
     async def scenario():
         tab = await open_tab(server)
         session = await only_session(server)
-        real, raised = session._publish, []
 
-        def racing(now, message="deque mutated during iteration"):
-            if len(raised) < 3:
-                raised.append(message)
-                raise RuntimeError(message)
-            real(now)
+        def broken(now):
+            raise RuntimeError("something else")
 
-        session._publish = racing
-        assert await until(lambda: len(raised) == 3)
-        t = session.sim.t
-        assert await until(lambda: session.sim.t > t + 0.2)
-        quiet = (session.pacing.playing, session.error)
-        session._publish = lambda now: racing(now, "something else")
-        raised.clear()
+        session._publish = broken
         assert await until(lambda: not session.pacing.playing)
         await close(tab)
-        return quiet, session.error
+        return session.error
 
-    (playing, error), after_bug = asyncio.run(scenario())
-    assert playing and error is None
-    assert after_bug == "internal error: RuntimeError: something else"
+    assert asyncio.run(scenario()) == "internal error: RuntimeError: something else"

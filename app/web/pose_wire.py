@@ -10,10 +10,13 @@ cast, for the force arrow, the spring, the trails and the charts). ``scene.draw`
 plots have already skipped what did not change and build their values in the wire's own types
 (float32 segments, float64 columns, 3-tuples), so this module sends the message itself,
 updating the stored value as viser's setter would (what ``handle.<attribute>`` reads back
-stays true). Only this module touches viser's private scene and GUI API.
+stays true). Only this module touches viser's private scene and GUI API (and its message
+buffers' wake-up, ``wake_on_loop_only``).
 """
 
 from __future__ import annotations
+
+import asyncio
 
 import numpy as np
 from viser import _messages as vm
@@ -57,26 +60,27 @@ def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
     impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"data": data}))
 
 
-def is_wakeup_race(err: BaseException) -> bool:
-    """viser 1.1's message push sets its buffer's ``asyncio.Event`` from the pushing thread (ours, the
-    scheduler's), iterating the event's waiters while viser's event loop may be adding one: then
-    ``RuntimeError: deque mutated during iteration`` (seen in 3 of 15 thirty-tab benches). The message
-    is already queued; the event is left set with a waiter asleep, and every later ``set()`` returns early."""
-    return isinstance(err, RuntimeError) and "deque mutated during iteration" in str(err)
+class _LoopOnlyEvent(asyncio.Event):
+    """A message buffer's wake-up event that only viser's event loop sets (see ``wake_on_loop_only``)."""
+
+    _owner: asyncio.AbstractEventLoop
+
+    def set(self) -> None:
+        if asyncio._get_running_loop() is self._owner:
+            super().set()
 
 
-def rewake(*apis) -> None:
-    """After that race: on viser's event loop, set the events of the buffers behind ``apis`` (scene or
-    GUI APIs of a client or of the server) again, waking every waiter; a spare wake-up costs one pass."""
+def wake_on_loop_only(*apis) -> None:
+    """Make the buffers behind ``apis`` (scene or GUI APIs of a client or of the server) safe to push
+    to from any thread. viser 1.1's push sets its buffer's ``asyncio.Event`` from the pushing thread
+    (ours: the scheduler, a connect callback), iterating the event's waiters while viser's loop may
+    be adding one: ``RuntimeError: deque mutated during iteration`` (3 of 15 thirty-tab benches; at 60
+    a tab got no session at all), leaving the event set and its sender asleep for good. Every push
+    also sets the event on viser's loop (``call_soon_threadsafe``, at once or when its atomic block
+    ends), so the other thread's set is redundant: here it does nothing, and only the loop wakes."""
     buffers = {id(b): b for b in (api._websock_interface.get_message_buffer() for api in apis)}
     for buffer in buffers.values():
         event = buffer.message_event
-
-        def again(event=event) -> None:
-            event.clear()
-            event.set()
-
-        try:
-            buffer.event_loop.call_soon_threadsafe(again)
-        except RuntimeError:  # the loop is closed: nobody to wake
-            pass
+        if type(event) is asyncio.Event:  # (not yet made loop-only)
+            event._owner = buffer.event_loop
+            event.__class__ = _LoopOnlyEvent

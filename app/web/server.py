@@ -18,6 +18,7 @@ from ..scenario import resources
 from ..scenario.resources import preset_names
 from . import meshes, physics_link
 from .origin import parse_allowed
+from .pose_wire import wake_on_loop_only
 from .session import Session
 from .view import View
 from .wire import ClientGate
@@ -90,6 +91,7 @@ class DemoServer:
         self.host, self.port = host, port
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
+        wake_on_loop_only(self.server.scene, self.server.gui)  # we push from our threads (see pose_wire)
         if shared:
             self.sessions[-1] = Session(View.of_server(self.server), preset, self.names, self.titles)
             self.sessions[-1].start()
@@ -111,6 +113,7 @@ class DemoServer:
         callbacks run; so after storing the session we check the client is still there. Either the
         disconnect callback finds the stored session, or this check sees the client gone: never neither.
         """
+        wake_on_loop_only(client.scene, client.gui)  # before we push to it from this thread (see pose_wire)
         if self.shared:
             self.sessions[-1].aim(client)
             return

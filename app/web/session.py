@@ -40,7 +40,6 @@ from .motion_modes import DRAG, make_motion
 from .pacing import Pacing
 from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
-from .pose_wire import is_wakeup_race, rewake
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
 from .scene import SceneFrame, build_scene, draw, scene_point, show_paths
@@ -292,9 +291,6 @@ class Session:
         except VbicError as err:  # a bad preset or input: say so, keep serving
             self.view.notify("Error", str(err))
         except Exception as err:  # a bug must not take the tab's loop down with it
-            if is_wakeup_race(err):  # viser's, not ours: its message went out; wake its sender, play on
-                rewake(self.view.scene, self.view.gui)
-                return
             self._set_playing(False)
             self.error = f"internal error: {type(err).__name__}: {err}"
             self.view.notify("Simulation paused", self.error)
