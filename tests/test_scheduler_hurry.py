@@ -116,3 +116,25 @@ def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
             now += LOAD_WINDOW / 10
             load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
     assert load.frame_hz == FRAME_HZ and load.notice() is None
+
+
+def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
+    """Physics first: snapshots saying their worker runs its quanta late (it does not get the CPU) stretch
+    the frame period, with this process idle and on time, past MIN_FRAME_HZ down to STARVED_FRAME_HZ;
+    once the workers keep up, it shrinks back."""
+    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
+
+    load = Load()
+    now = load._start
+    for _ in range(12):
+        for _ in range(10):
+            now += LOAD_WINDOW / 10
+            load.physics_late(2.0 * PHYSICS_LAG_S)
+            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+    assert load.busy < 0.05 and load.frame_hz == STARVED_FRAME_HZ and load.overloaded
+    for _ in range(30):
+        for _ in range(10):
+            now += LOAD_WINDOW / 10
+            load.physics_late(0.5 * PHYSICS_LAG_S)  # on time again
+            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+    assert load.frame_hz == FRAME_HZ and load.notice() is None

@@ -235,3 +235,33 @@ def test_an_exception_in_a_tick_pauses_the_session_and_says_so(server):
         return session.error
 
     assert asyncio.run(scenario()) == "internal error: RuntimeError: something else"
+
+
+def test_a_stalled_physics_worker_says_so_in_its_snapshots(server):
+    """A worker that does not get the CPU (here: stopped for 0.4 s, as a full machine can) runs its
+    quanta late, and its snapshots carry that lag (worker.Lateness) past the scheduler's PHYSICS_LAG_S,
+    the signal that thins every tab's frames; running again, the lag decays back under it."""
+    import os
+    import signal
+    import time
+
+    from vbic_demo.web.physics_link import pool
+    from vbic_demo.web.scheduler import PHYSICS_LAG_S
+
+    async def scenario():
+        tab = await open_tab(server)
+        session = await only_session(server)
+        assert await until(lambda: session._snapshot is not None and session._snapshot.lag < PHYSICS_LAG_S)
+        pid = pool().pids()[session.link.worker]
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            time.sleep(0.4)
+        finally:
+            os.kill(pid, signal.SIGCONT)
+        seen = []
+        assert await until(lambda: seen.append(session._snapshot.lag) or max(seen) > PHYSICS_LAG_S, 5.0)
+        assert await until(lambda: session._snapshot.lag < PHYSICS_LAG_S, 10.0)
+        await close(tab)
+        return max(seen)
+
+    assert asyncio.run(scenario()) > 0.1  # a 0.4 s stall, averaged over LAG_TAU = 0.1 s

@@ -41,6 +41,7 @@ class Snapshot(NamedTuple):
     playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
     error, error_count: the last divergence or failure, and how many there were
     contact_peak: the largest |F_c| of the current or last touch, N (over plant substeps)
+    lag:       how late its worker has lately run its sessions, s (``worker.Lateness``; 0 in-process)
     """
 
     epoch: int
@@ -57,6 +58,7 @@ class Snapshot(NamedTuple):
     error: str | None
     error_count: int
     contact_peak: float = 0.0
+    lag: float = 0.0
 
 
 class LivePhysics:
@@ -134,7 +136,7 @@ class LivePhysics:
         self.last = None
 
     # ----- out -----
-    def snapshot(self) -> Snapshot:
+    def snapshot(self, lag: float = 0.0) -> Snapshot:
         sim, p = self.sim, self.pacing
         spatial = sim.robot.task_dim == 3
         bodies = tuple(
@@ -158,6 +160,7 @@ class LivePhysics:
             self.error,
             self.error_count,
             sim.contact_peak,
+            lag,
         )
 
 

@@ -13,12 +13,14 @@ a full machine thins the frames first.
 The frame period follows the load: the viser process's CPU seconds per wall second (every
 thread: this one, viser's event loop that serializes and sends, the snapshot receivers; one
 interpreter's worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with
-ticks starting more than a period late on average (the process does not get the CPU), the
-period stretches, down to ``MIN_FRAME_HZ``; below ``LOW_LOAD`` and on time it shrinks, up to
-``FRAME_HZ``. Each step aims at the period that would make the process ``TARGET_LOAD`` busy
-(busy is about proportional to the frame rate), so the frames settle as high as the CPU allows
-rather than where a fixed step left them (30 tabs stayed at 18-22 frames/s at 70 % busy with a
-0.6 floor). At the longest period the server reports itself overloaded (the panel says so).
+ticks starting more than a period late on average (the process does not get the CPU), or with a
+physics worker late on its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period
+stretches, down to ``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``
+and on time it shrinks, up to ``FRAME_HZ``. Each step aims at the period that would make the
+process ``TARGET_LOAD`` busy (busy is about proportional to the frame rate), so the frames
+settle as high as the CPU allows rather than where a fixed step left them (30 tabs stayed at
+18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server reports itself
+overloaded (the panel says so).
 (This thread's wall time was the measure before: it counted waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
@@ -38,6 +40,8 @@ from typing import Protocol
 
 FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
+STARVED_FRAME_HZ = 4.0  # ... and a starved physics worker (PHYSICS_LAG_S) further: 60 tabs on 2 cores, whose
+# physics alone needs 1.1-1.2 cores, still lost time (rtf 0.946) at 10 frames/s
 HURRY_HZ = 60.0  # times a second one session's input may put its tick before every other's
 CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
 # threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
@@ -45,6 +49,8 @@ LOAD_WINDOW = 0.5  # s of wall time per load measurement
 TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for (CPU left for bursts: inputs, a new tab;
 # at 0.75, 30 tabs got 20-22 frames/s against 22-24 at 0.85, at the same RTF)
 HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it
+PHYSICS_LAG_S = 0.03  # a worker this late on its own quanta (worker.Lateness) is starved: stretch the period
+# (measured: 30 tabs median 1.4 ms, p99 8; 60 tabs median 5, p90 23, p99 114, max 323; time is dropped past 250)
 FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
 # ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
@@ -70,6 +76,8 @@ class Load:
         self.period = 1.0 / FRAME_HZ
         self.busy = 0.0  # last window's busy fraction
         self.behind = 0.0  # last window's mean lateness of a tick, in frame periods
+        self.starving = False  # in the last window, a physics worker ran late (``physics_late``)
+        self._starving = False
         self._busy_s = self._late_s = 0.0
         self._ticks = 0
         self._start = time.perf_counter()
@@ -99,8 +107,14 @@ class Load:
 
     @property
     def _strained(self) -> bool:
-        """Busy past HIGH_LOAD, or ticking more than a period late (the process cannot get the CPU)."""
-        return self.busy > HIGH_LOAD or self.behind > 1.0
+        """Busy past HIGH_LOAD, ticking more than a period late (the process cannot get the CPU), or a
+        physics worker late on its quanta (it cannot: physics first)."""
+        return self.busy > HIGH_LOAD or self.behind > 1.0 or self.starving
+
+    def physics_late(self, lag: float) -> None:
+        """A snapshot's worker lag (s, ``worker.Lateness``): past PHYSICS_LAG_S, this window is strained."""
+        if lag > PHYSICS_LAG_S:
+            self._starving = True
 
     def add(self, busy_seconds: float, now: float, late: float = 0.0) -> None:
         """One tick: the process's CPU seconds since the last, and how late (s) the tick started."""
@@ -112,11 +126,13 @@ class Load:
             return
         self.busy = self._busy_s / wall
         self.behind = self._late_s / self._ticks / self.period
+        self.starving, self._starving = self._starving, False
         # the busy fraction is about proportional to the frame rate: the period that would give TARGET_LOAD,
-        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window; late ticks alone stretch by 1.25x
+        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window; late ticks or workers alone: 1.25x
         if self._strained:
             factor = self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
-            self.period = min(self.period * min(max(factor, 1.05), 1.5), 1.0 / MIN_FRAME_HZ)
+            longest = 1.0 / (STARVED_FRAME_HZ if self.starving else MIN_FRAME_HZ)
+            self.period = max(self.period, min(self.period * min(max(factor, 1.05), 1.5), longest))
         elif self.busy < LOW_LOAD and self.behind < 0.5:
             self.period = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
         self._busy_s = self._late_s = 0.0

@@ -450,6 +450,7 @@ class Session:
         if snap is None or snap.epoch != self.sim.epoch:
             return  # nothing new, or from before our last reset
         old, self._snapshot = self._snapshot, snap
+        self.scheduler.load.physics_late(snap.lag)  # physics first: a late worker thins every tab's frames
         self.sim.mirror(snap)
         for sample in snap.samples:
             self.history.push(sample)

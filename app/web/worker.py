@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 import signal
 import sys
 import time
@@ -26,6 +27,7 @@ import time
 from ..physics.robot import Robot
 from .live_physics import LivePhysics, restore
 
+LAG_TAU = 0.1  # s: the time constant of a worker's running average of its lateness (Lateness)
 QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
 # advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
 
@@ -37,6 +39,24 @@ def _warm() -> None:
     from ..scenario.preset import load
 
     build_simulation(load("fig4").cases[0]).step()
+
+
+class Lateness:
+    """How late a worker has lately run its sessions' quanta (s): a running average of now − due over
+    each advance it makes on its own clock, weighted by the wall time since the previous one (time
+    constant LAG_TAU: a 0.5 s stall counts as such with one session or thirty). A worker that gets its
+    CPU runs them within a few ms; one starved of it (the machine full: the viser process, other
+    programs) runs them late, and past ``pacing.MAX_CATCH_UP`` its simulations drop time (RTF < 1).
+    Sent in every snapshot (``lag``): the viser process thins its frames on it, physics first."""
+
+    def __init__(self) -> None:
+        self.value = 0.0
+        self._last = time.perf_counter()
+
+    def add(self, late: float, now: float) -> None:
+        weight = 1.0 - math.exp(-max(0.0, now - self._last) / LAG_TAU)
+        self._last = now
+        self.value += weight * (late - self.value)
 
 
 def worker_main(conn, inherited=()) -> None:
@@ -56,12 +76,13 @@ def worker_main(conn, inherited=()) -> None:
     physics: dict[int, LivePhysics] = {}
     heap: list[tuple[float, int, int]] = []
     order = itertools.count()
+    lateness = Lateness()
     while True:
         timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
         try:
             if conn.poll(timeout):
                 while True:
-                    if not _handle(conn, conn.recv(), physics, robots, heap, order):
+                    if not _handle(conn, conn.recv(), physics, robots, heap, order, lateness):
                         return
                     if not conn.poll(0):
                         break
@@ -69,16 +90,17 @@ def worker_main(conn, inherited=()) -> None:
             return  # the viser process is gone
         now = time.perf_counter()
         while heap and heap[0][0] <= now:
-            _, _, sid = heapq.heappop(heap)
+            due, _, sid = heapq.heappop(heap)
+            lateness.add(now - due, now)
             live = physics.get(sid)
             if live is not None:
                 live.advance(now)
                 heapq.heappush(heap, (max(now, time.perf_counter()) + QUANTUM, next(order), sid))
 
 
-def _handle(conn, message: tuple, physics, robots, heap, order) -> bool:
+def _handle(conn, message: tuple, physics, robots, heap, order, lateness: Lateness) -> bool:
     try:
-        return _dispatch(conn, message, physics, robots, heap, order)
+        return _dispatch(conn, message, physics, robots, heap, order, lateness)
     except (EOFError, OSError):
         raise
     except Exception as err:  # one session's bad command must not stop the worker's other sessions
@@ -86,7 +108,7 @@ def _handle(conn, message: tuple, physics, robots, heap, order) -> bool:
         return True
 
 
-def _dispatch(conn, message: tuple, physics, robots, heap, order) -> bool:
+def _dispatch(conn, message: tuple, physics, robots, heap, order, lateness: Lateness) -> bool:
     kind, args = message[0], message[1:]
     if kind == "quit":
         return False
@@ -106,5 +128,5 @@ def _dispatch(conn, message: tuple, physics, robots, heap, order) -> bool:
         live = physics.get(sid)
         if live is not None:
             live.advance(time.perf_counter())
-            conn.send(("frame", sid, n, live.snapshot()))
+            conn.send(("frame", sid, n, live.snapshot(lateness.value)))
     return True
