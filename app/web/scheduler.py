@@ -128,9 +128,9 @@ class Load:
         self.behind = self._late_s / self._ticks / self.period
         self.starving, self._starving = self._starving, False
         # the busy fraction is about proportional to the frame rate: the period that would give TARGET_LOAD,
-        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window; late ticks or workers alone: 1.25x
+        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window (late ticks: 1.25x; late workers: 1.5x)
         if self._strained:
-            factor = self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
+            factor = 1.5 if self.starving else self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
             longest = 1.0 / (STARVED_FRAME_HZ if self.starving else MIN_FRAME_HZ)
             self.period = max(self.period, min(self.period * min(max(factor, 1.05), 1.5), longest))
         elif self.busy < LOW_LOAD and self.behind < 0.5:
