@@ -8,6 +8,7 @@ whose client floods inputs jumps the queue at most HURRY_HZ times a second.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 
@@ -25,77 +26,75 @@ class Busy:
         self.log.append((self.name, time.perf_counter()))
 
 
-def _sessions(n: int = 20):
+@contextlib.contextmanager
+def _overloaded(n: int = 20):
+    """A scheduler always behind: n sessions of 3 ms each (removed on leaving)."""
     log: list = []
     scheduler = Scheduler("test-scheduler")
     sessions = [Busy(log, i) for i in range(n)]
     for s in sessions:
         scheduler.add(s)
-    wait_until(lambda: len(log) > 3 * n, 30, "the scheduler to run its sessions")
-    return scheduler, sessions, log
-
-
-def test_a_hurried_session_is_ticked_next_on_an_overloaded_scheduler():
-    scheduler, sessions, log = _sessions()
     try:
-        for _ in range(5):
-            time.sleep(0.2)
-            start = len(log)
-            scheduler.hurry(sessions[7])
-            wait_until(lambda start=start: any(name == 7 for name, _ in log[start:]), 10, "the hurried tick")
-            after = [name for name, _ in log[start:]]
-            assert after.index(7) <= 1, f"the hurried session came after {after.index(7)} other ticks"
+        wait_until(lambda: len(log) > 3 * n, 30, "the scheduler to run its sessions")
+        yield scheduler, sessions, log
     finally:
         for s in sessions:
             scheduler.remove(s)
+
+
+def _hurried(scheduler, session: Busy, log: list, answer_after: float | None = None) -> list[int]:
+    """Hurry ``session`` (and ``answer_after`` s later once more, as its worker's answer); the sessions
+    ticked since, up to its own tick (or its second, with an answer)."""
+    time.sleep(0.2)
+    start = len(log)
+    scheduler.hurry(session)
+    if answer_after is not None:
+        time.sleep(answer_after)
+        scheduler.hurry(session, answer=True)
+    wanted = 1 if answer_after is None else 2
+    wait_until(lambda: [n for n, _ in log[start:]].count(session.name) >= wanted, 10, "the hurried ticks")
+    return [name for name, _ in log[start:]]
+
+
+def test_a_hurried_session_is_ticked_next_on_an_overloaded_scheduler():
+    with _overloaded() as (scheduler, sessions, log):
+        for _ in range(5):
+            after = _hurried(scheduler, sessions[7], log)
+            assert after.index(7) <= 1, f"the hurried session came after {after.index(7)} other ticks"
 
 
 def test_the_answer_to_an_input_jumps_the_queue_right_after_the_input_did():
     """An input's frame takes two jumps: one to drain the input (the session asks its worker for a
     snapshot showing it), one when that snapshot arrives a few ms later. The second must come next
     too, not behind the ~19 overdue sessions because the first used up the HURRY_HZ allowance."""
-    scheduler, sessions, log = _sessions()
-    try:
+    with _overloaded() as (scheduler, sessions, log):
         for _ in range(5):
-            time.sleep(0.2)
-            start = len(log)
-            scheduler.hurry(sessions[7])
-            time.sleep(0.004)  # the worker's answer, well within 1 / HURRY_HZ
-            scheduler.hurry(sessions[7], answer=True)
-            wait_until(lambda start=start: [n for n, _ in log[start:]].count(7) >= 2, 10, "the answer's tick")
-            after = [name for name, _ in log[start:]]
+            after = _hurried(scheduler, sessions[7], log, answer_after=0.004)  # well within 1 / HURRY_HZ
             second = after.index(7, after.index(7) + 1)
             assert second <= 3, f"the answer's tick came {second} ticks after the hurry: {after[: second + 1]}"
-    finally:
-        for s in sessions:
-            scheduler.remove(s)
 
 
 def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
-    scheduler, sessions, log = _sessions()
-    stop = threading.Event()
+    with _overloaded() as (scheduler, sessions, log):
+        stop = threading.Event()
 
-    def flood():
-        while not stop.is_set():
-            scheduler.hurry(sessions[3])
-            time.sleep(0.0002)
+        def flood():
+            while not stop.is_set():
+                scheduler.hurry(sessions[3])
+                time.sleep(0.0002)
 
-    flooder = threading.Thread(target=flood, daemon=True)
-    start, t0 = len(log), time.perf_counter()
-    flooder.start()
-    time.sleep(1.0)
-    stop.set()
-    flooder.join(5)
-    wall = time.perf_counter() - t0
-    try:
+        flooder = threading.Thread(target=flood, daemon=True)
+        start, t0 = len(log), time.perf_counter()
+        flooder.start()
+        time.sleep(1.0)
+        stop.set()
+        flooder.join(5)
+        wall = time.perf_counter() - t0
         ticks = [name for name, _ in log[start:]]
         others = [ticks.count(i) for i in range(len(sessions)) if i != 3]
         # its fair share (as many ticks as any other) plus at most HURRY_HZ jumps a second
         assert ticks.count(3) <= max(others) + HURRY_HZ * wall + 2, (ticks.count(3), max(others))
         assert min(others) > 0, "a flood starved the other sessions"
-    finally:
-        for s in sessions:
-            scheduler.remove(s)
 
 
 def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
