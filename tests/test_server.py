@@ -237,10 +237,12 @@ def test_an_exception_in_a_tick_pauses_the_session_and_says_so(server):
     assert asyncio.run(scenario()) == "internal error: RuntimeError: something else"
 
 
-def test_a_stalled_physics_worker_says_so_in_its_snapshots(server):
+def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(server):
     """A worker that does not get the CPU (here: stopped for 0.4 s, as a full machine can) runs its
     quanta late, and its snapshots carry that lag (worker.Lateness) past the scheduler's PHYSICS_LAG_S,
-    the signal that thins every tab's frames; running again, the lag decays back under it."""
+    the signal that thins every tab's frames; running again, the lag decays back under it, and the
+    simulation has caught up: wall time − simulated time is what it was before (a stall shorter than
+    pacing.MAX_CATCH_UP drops no time)."""
     import os
     import signal
     import time
@@ -248,10 +250,21 @@ def test_a_stalled_physics_worker_says_so_in_its_snapshots(server):
     from vbic_demo.web.physics_link import pool
     from vbic_demo.web.scheduler import PHYSICS_LAG_S
 
+    async def offset(session) -> float:
+        """wall − t of the freshest snapshots over 0.5 s (the least delayed one's)."""
+        seen = []
+        end = time.perf_counter() + 0.5
+        while time.perf_counter() < end:
+            seen.append(time.perf_counter() - session._snapshot.t)
+            await asyncio.sleep(0.005)
+        return min(seen)
+
     async def scenario():
         tab = await open_tab(server)
         session = await only_session(server)
-        assert await until(lambda: session._snapshot is not None and session._snapshot.lag < PHYSICS_LAG_S)
+        settled = lambda: session._snapshot is not None and session._snapshot.lag < PHYSICS_LAG_S  # noqa: E731
+        assert await until(settled, 15.0), "the worker never ran on time"
+        before = await offset(session)
         pid = pool().pids()[session.link.worker]
         os.kill(pid, signal.SIGSTOP)
         try:
@@ -259,9 +272,12 @@ def test_a_stalled_physics_worker_says_so_in_its_snapshots(server):
         finally:
             os.kill(pid, signal.SIGCONT)
         seen = []
-        assert await until(lambda: seen.append(session._snapshot.lag) or max(seen) > PHYSICS_LAG_S, 5.0)
-        assert await until(lambda: session._snapshot.lag < PHYSICS_LAG_S, 10.0)
+        assert await until(lambda: seen.append(session._snapshot.lag) or max(seen) > PHYSICS_LAG_S, 5.0), seen[-5:]
+        assert await until(settled, 10.0), "the worker's lag did not decay"
+        after = await offset(session)
         await close(tab)
-        return max(seen)
+        return max(seen), after - before
 
-    assert asyncio.run(scenario()) > 0.1  # a 0.4 s stall, averaged over LAG_TAU = 0.1 s
+    lag, dropped = asyncio.run(scenario())
+    assert lag > 0.1  # a 0.4 s stall, averaged over LAG_TAU = 0.1 s
+    assert abs(dropped) < 0.06, f"{dropped:.3f} s of simulated time lost over a 0.4 s stall"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-MAX_CATCH_UP = 0.25  # s of simulated time one frame may run; beyond it the loop drops time (RTF < 1)
+MAX_CATCH_UP = 0.5  # s of simulated time one advance may run; beyond it the loop drops time (RTF < 1)
 RTF_WINDOW = 2.0  # s of wall time per real-time-factor reading
 
 

@@ -50,7 +50,7 @@ TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for (CPU left 
 # at 0.75, 30 tabs got 20-22 frames/s against 22-24 at 0.85, at the same RTF)
 HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it
 PHYSICS_LAG_S = 0.03  # a worker this late on its own quanta (worker.Lateness) is starved: stretch the period
-# (measured: 30 tabs median 1.4 ms, p99 8; 60 tabs median 5, p90 23, p99 114, max 323; time is dropped past 250)
+# (measured: 30 tabs median 1.4 ms, p99 8; 60 tabs median 5, p90 23, p99 114, max 323 ms)
 FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
 # ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)

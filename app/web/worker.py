@@ -42,12 +42,13 @@ def _warm() -> None:
 
 
 class Lateness:
-    """How late a worker has lately run its sessions' quanta (s): a running average of now − due over
-    each advance it makes on its own clock, weighted by the wall time since the previous one (time
-    constant LAG_TAU: a 0.5 s stall counts as such with one session or thirty). A worker that gets its
-    CPU runs them within a few ms; one starved of it (the machine full: the viser process, other
-    programs) runs them late, and past ``pacing.MAX_CATCH_UP`` its simulations drop time (RTF < 1).
-    Sent in every snapshot (``lag``): the viser process thins its frames on it, physics first."""
+    """How late a worker has lately run its sessions' quanta (s): a running average of now −
+    expected (QUANTUM after the session's previous advance began) over each advance it makes on
+    its own clock, weighted by the wall time since the previous one (time constant LAG_TAU: a
+    0.5 s stall counts as such with one session or thirty). A worker that gets its CPU runs them
+    within a few ms; one starved of it (the machine full: the viser process, other programs)
+    runs them late, and past ``pacing.MAX_CATCH_UP`` its simulations drop time (RTF < 1). Sent
+    in every snapshot (``lag``): the viser process thins its frames on it, physics first."""
 
     def __init__(self) -> None:
         self.value = 0.0
@@ -74,7 +75,7 @@ def worker_main(conn, inherited=()) -> None:
         other.close()
     robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
     physics: dict[int, LivePhysics] = {}
-    heap: list[tuple[float, int, int]] = []
+    heap: list[tuple[float, int, int, float]] = []  # (run at, order, session id, expected: see Lateness)
     order = itertools.count()
     lateness = Lateness()
     while True:
@@ -90,12 +91,14 @@ def worker_main(conn, inherited=()) -> None:
             return  # the viser process is gone
         now = time.perf_counter()
         while heap and heap[0][0] <= now:
-            due, _, sid = heapq.heappop(heap)
-            lateness.add(now - due, now)
+            _, _, sid, expected = heapq.heappop(heap)
+            lateness.add(now - expected, now)
             live = physics.get(sid)
             if live is not None:
                 live.advance(now)
-                heapq.heappush(heap, (max(now, time.perf_counter()) + QUANTUM, next(order), sid))
+                # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
+                # the advance (the process preempted, or stopped) counts as lateness too
+                heapq.heappush(heap, (max(now, time.perf_counter()) + QUANTUM, next(order), sid, now + QUANTUM))
 
 
 def _handle(conn, message: tuple, physics, robots, heap, order, lateness: Lateness) -> bool:
@@ -116,7 +119,8 @@ def _dispatch(conn, message: tuple, physics, robots, heap, order, lateness: Late
         sid, (robot_name, state), epoch, playing, speed = args
         robot = robots.get(robot_name) or robots.setdefault(robot_name, Robot(robot_name))
         physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
-        heapq.heappush(heap, (time.perf_counter() + QUANTUM, next(order), sid))
+        due = time.perf_counter() + QUANTUM
+        heapq.heappush(heap, (due, next(order), sid, due))
     elif kind == "close":
         physics.pop(args[0], None)  # its heap entry is dropped when it comes up
     elif kind == "do":
