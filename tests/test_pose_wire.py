@@ -97,3 +97,39 @@ def test_a_push_from_our_thread_never_touches_the_loop_s_waiters_and_still_wakes
         assert asyncio.run(delivered()) == (1.0, 2.0, 3.0)
     finally:
         server.stop()
+
+
+def test_a_dragged_handle_is_moved_on_viser_s_loop_between_a_drag_s_store_and_its_callbacks():
+    """``send_pose_on_loop`` writes on viser's event loop (where viser stores a drag's position and
+    runs the handle's callbacks, which read it), not on the calling thread; unchanged, it sends
+    nothing; a removed handle takes nothing."""
+    import threading
+    import time
+
+    from vbic_demo.web.pose_wire import send_pose_on_loop
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        gizmo = server.scene.add_transform_controls("/gizmo", position=(0.0, 0.0, 0.0))
+        loop = server.scene._websock_interface.get_message_buffer().event_loop
+        loop_thread: list = []
+        loop.call_soon_threadsafe(lambda: loop_thread.append(threading.get_ident()))
+        writers: list = []
+        real = gizmo._impl.api._queue_scene_message
+        gizmo._impl.api._queue_scene_message = lambda m: (writers.append(threading.get_ident()), real(m))
+
+        assert send_pose_on_loop(gizmo, "position", (0.1, 0.2, 0.0))
+        deadline = time.monotonic() + 5.0
+        while tuple(gizmo.position) != (0.1, 0.2, 0.0) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert tuple(float(c) for c in gizmo.position) == (0.1, 0.2, 0.0)
+        assert writers == loop_thread and loop_thread[0] != threading.get_ident()
+        assert not send_pose_on_loop(gizmo, "position", (0.1, 0.2, 0.0))  # where it stands: nothing sent
+
+        gizmo.remove()
+        writers.clear()
+        send_pose_on_loop(gizmo, "position", (0.5, 0.5, 0.0))
+        time.sleep(0.2)
+        assert writers == []
+    finally:
+        server.stop()

@@ -147,7 +147,11 @@ def test_a_frame_sends_only_what_changed_since_the_last():
                 keys = m.updates if type(m).__name__ == "SceneNodeUpdateMessage" else [_POSE[type(m).__name__]]
                 log.extend((name, key) for key in keys)
 
-            api = SimpleNamespace(_queue_scene_message=queued)
+            now = SimpleNamespace(call_soon_threadsafe=lambda f, *a: f(*a))  # viser's loop, run at once (pose_wire)
+            buffer = SimpleNamespace(event_loop=now)
+            api = SimpleNamespace(
+                _queue_scene_message=queued, _websock_interface=SimpleNamespace(get_message_buffer=lambda: buffer)
+            )
             impl = SimpleNamespace(
                 name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4), removed=False, props=SimpleNamespace()
             )

@@ -17,6 +17,7 @@ buffers' wake-up, ``wake_on_loop_only``).
 from __future__ import annotations
 
 import asyncio
+import threading
 
 import numpy as np
 from viser import _messages as vm
@@ -38,6 +39,43 @@ def send_pose_if_moved(handle, attribute: str, value: tuple[float, ...]) -> bool
         return False
     send_pose(handle, attribute, value)
     return True
+
+
+_PENDING: dict[int, dict] = {}  # id(viser's loop) → {(id(handle), attribute): (handle, attribute, value)}
+_PENDING_LOCK = threading.Lock()
+
+
+def send_pose_on_loop(handle, attribute: str, value: tuple[float, ...]) -> bool:
+    """``send_pose_if_moved``, run on viser's event loop: for a handle the user drags. viser stores a
+    drag's position in the handle and then, on its loop, runs the handle's callbacks, which read it
+    back; a write from our thread in between (the GIL can pass at any bytecode) made the callback
+    read the LED's old position, and the drag was lost (1 run of the suite in 6, under load). On
+    the loop, our write comes before that store or after those callbacks. Writes wait in a table
+    per loop that one callback empties (one wake-up of the loop for many tabs' writes, the newest
+    value of each handle)."""
+    if tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value):
+        return False
+    loop = handle._impl.api._websock_interface.get_message_buffer().event_loop
+    with _PENDING_LOCK:
+        pending = _PENDING.setdefault(id(loop), {})
+        wake = not pending
+        pending[id(handle), attribute] = (handle, attribute, value)
+    if wake:
+        try:
+            loop.call_soon_threadsafe(_write_pending, id(loop))
+        except RuntimeError:  # the loop is closed: the server stopped
+            with _PENDING_LOCK:
+                _PENDING.pop(id(loop), None)
+            return False
+    return True
+
+
+def _write_pending(loop_id: int) -> None:
+    with _PENDING_LOCK:
+        writes = list(_PENDING.pop(loop_id, {}).values())
+    for handle, attribute, value in writes:
+        if not handle._impl.removed:
+            send_pose_if_moved(handle, attribute, value)
 
 
 def send_prop(handle, attribute: str, value) -> None:

@@ -23,7 +23,7 @@ import viser
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
 from .arm_nodes import add_arm, relative_pose
-from .pose_wire import send_pose, send_pose_if_moved, send_prop
+from .pose_wire import send_pose, send_pose_on_loop, send_prop
 
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
@@ -320,7 +320,7 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         if handles.ghost.visible != (frame.x_obj_seen is not None):
             handles.ghost.visible = frame.x_obj_seen is not None
     if frame.gizmo_follows:  # (against the handle's own pose, not a cache: the user's drag and the session move it too)
-        send_pose_if_moved(handles.gizmo, "position", scene_point(frame.x_obj))
+        send_pose_on_loop(handles.gizmo, "position", scene_point(frame.x_obj))
     force = tuple(float(f) for f in frame.f_virtual)
     handles.force.visible = frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6
     if handles.force.visible:
