@@ -32,10 +32,15 @@ def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
 
 
+def _stands_at(handle, attribute: str, value: tuple[float, ...]) -> bool:
+    """The handle's own stored pose is ``value`` (not a cache: others move it too)."""
+    return tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value)
+
+
 def send_pose_if_moved(handle, attribute: str, value: tuple[float, ...]) -> bool:
     """``send_pose`` unless the handle already stands there (for a node that others move too, as the
     user's drag moves the LED's handle, compared with its own stored pose rather than a cache)."""
-    if tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value):
+    if _stands_at(handle, attribute, value):
         return False
     send_pose(handle, attribute, value)
     return True
@@ -53,7 +58,7 @@ def send_pose_on_loop(handle, attribute: str, value: tuple[float, ...]) -> bool:
     the loop, our write comes before that store or after those callbacks. Writes wait in a table
     per loop that one callback empties (one wake-up of the loop for many tabs' writes, the newest
     value of each handle)."""
-    if tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value):
+    if _stands_at(handle, attribute, value):
         return False
     loop = handle._impl.api._websock_interface.get_message_buffer().event_loop
     with _PENDING_LOCK:
