@@ -137,3 +137,43 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
             load.physics_late(0.5 * PHYSICS_LAG_S)  # on time again
             load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
     assert load.frame_hz == FRAME_HZ and load.notice() is None
+
+
+def _windows(load, count: int, lag: float) -> None:
+    """``count`` load windows of an idle, on-time process whose snapshots carry worker lag ``lag``."""
+    from vbic_demo.web.scheduler import LOAD_WINDOW
+
+    now = load._start
+    for _ in range(count):
+        for _ in range(10):
+            now += LOAD_WINDOW / 10
+            load.physics_late(lag)
+            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+
+
+def test_workers_nearly_late_hold_the_frames_where_they_are():
+    """A full machine's worker lag grows with the frame rate: a worker nearly late (past LAG_HOLD of
+    PHYSICS_LAG_S) holds the frame period, neither thinning it nor letting it shrink back into the
+    stall (which made the frames saw between 8 and 21 per second at 30 tabs); well on time, it shrinks."""
+    from vbic_demo.web.scheduler import FRAME_HZ, LAG_HOLD, PHYSICS_LAG_S, Load
+
+    load = Load()
+    _windows(load, 4, 2.0 * PHYSICS_LAG_S)
+    thinned = load.period
+    assert load.frame_hz < 0.5 * FRAME_HZ
+    _windows(load, 20, 0.5 * (1.0 + LAG_HOLD) * PHYSICS_LAG_S)  # between the band's edges
+    assert load.period == thinned
+    _windows(load, 30, 0.5 * LAG_HOLD * PHYSICS_LAG_S)
+    assert load.frame_hz == FRAME_HZ
+
+
+def test_a_slightly_late_worker_thins_the_frames_less_than_a_badly_late_one():
+    """Thinning follows how late the workers run: a worker just past PHYSICS_LAG_S stretches the period
+    by less per window than one far past it, and both stretch it."""
+    from vbic_demo.web.scheduler import PHYSICS_LAG_S, Load
+
+    slightly, badly = Load(), Load()
+    start = slightly.period
+    _windows(slightly, 1, 1.2 * PHYSICS_LAG_S)
+    _windows(badly, 1, 4.0 * PHYSICS_LAG_S)
+    assert start < slightly.period < badly.period

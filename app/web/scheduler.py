@@ -10,17 +10,17 @@ Physics first, frames second: the physics runs in worker processes at normal pri
 (they pace themselves by the wall clock), this thread at a lower one (``FRAMES_NICE``), so
 a full machine thins the frames first.
 
-The frame period follows the load: the viser process's CPU seconds per wall second (every
-thread: this one, viser's event loop that serializes and sends, the snapshot receivers; one
-interpreter's worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with
-ticks starting more than a period late on average (the process does not get the CPU), or with a
-physics worker late on its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period
-stretches, down to ``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``
-and on time it shrinks, up to ``FRAME_HZ``. Each step aims at the period that would make the
-process ``TARGET_LOAD`` busy (busy is about proportional to the frame rate), so the frames
-settle as high as the CPU allows rather than where a fixed step left them (30 tabs stayed at
-18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server reports itself
-overloaded (the panel says so).
+The frame period follows the load: the viser process's CPU seconds per wall second (every thread:
+this one, viser's event loop that serializes and sends, the snapshot receivers; one interpreter's
+worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with ticks starting more
+than a period late on average (the process does not get the CPU), or with a physics worker late on
+its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period stretches, down to
+``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``, on time and with
+every worker well on time (``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. Each step aims at the
+period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
+rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30
+tabs stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server
+reports itself overloaded (the panel says so).
 (This thread's wall time was the measure before: it counted waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
@@ -51,6 +51,10 @@ TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for (CPU left 
 HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it
 PHYSICS_LAG_S = 0.03  # a worker this late on its own quanta (worker.Lateness) is starved: stretch the period
 # (measured: 30 tabs median 1.4 ms, p99 8; 60 tabs median 5, p90 23, p99 114, max 323 ms)
+LAG_HOLD = 0.6  # ... and one more than this fraction of it late is nearly so: the period holds (no shrinking).
+# The window's largest lag grows with the frame rate on a full machine (30 tabs: 3-12 ms at 8-13 frames/s,
+# 15-25 at 14-17, 25-48 at 19-21): with no band the frames climbed back into starving, fell 1.5x twice and
+# climbed again (a saw between 8 and 21 frames/s, 11-13 on average); with it they settle below the stall
 FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
 # ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
@@ -77,7 +81,7 @@ class Load:
         self.busy = 0.0  # last window's busy fraction
         self.behind = 0.0  # last window's mean lateness of a tick, in frame periods
         self.starving = False  # in the last window, a physics worker ran late (``physics_late``)
-        self._starving = False
+        self._lag = 0.0  # the largest worker lag of this window's snapshots (s)
         self._busy_s = self._late_s = 0.0
         self._ticks = 0
         self._start = time.perf_counter()
@@ -112,9 +116,10 @@ class Load:
         return self.busy > HIGH_LOAD or self.behind > 1.0 or self.starving
 
     def physics_late(self, lag: float) -> None:
-        """A snapshot's worker lag (s, ``worker.Lateness``): past PHYSICS_LAG_S, this window is strained."""
-        if lag > PHYSICS_LAG_S:
-            self._starving = True
+        """A snapshot's worker lag (s, ``worker.Lateness``): past PHYSICS_LAG_S, this window is strained;
+        past LAG_HOLD of it, the period may not shrink."""
+        if lag > self._lag:
+            self._lag = lag
 
     def add(self, busy_seconds: float, now: float, late: float = 0.0) -> None:
         """One tick: the process's CPU seconds since the last, and how late (s) the tick started."""
@@ -126,14 +131,17 @@ class Load:
             return
         self.busy = self._busy_s / wall
         self.behind = self._late_s / self._ticks / self.period
-        self.starving, self._starving = self._starving, False
+        lag, self._lag = self._lag, 0.0
+        self.starving = lag > PHYSICS_LAG_S
         # the busy fraction is about proportional to the frame rate: the period that would give TARGET_LOAD,
-        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window (late ticks: 1.25x; late workers: 1.5x)
+        # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window (late ticks: 1.25x; late workers:
+        # 1.2x, 1.5x past twice PHYSICS_LAG_S)
         if self._strained:
-            factor = 1.5 if self.starving else self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
+            late_workers = 1.5 if lag > 2.0 * PHYSICS_LAG_S else 1.2
+            factor = late_workers if self.starving else self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
             longest = 1.0 / (STARVED_FRAME_HZ if self.starving else MIN_FRAME_HZ)
             self.period = max(self.period, min(self.period * min(max(factor, 1.05), 1.5), longest))
-        elif self.busy < LOW_LOAD and self.behind < 0.5:
+        elif self.busy < LOW_LOAD and self.behind < 0.5 and lag <= LAG_HOLD * PHYSICS_LAG_S:
             self.period = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
         self._busy_s = self._late_s = 0.0
         self._ticks, self._start = 0, now
