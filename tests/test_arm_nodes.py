@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 
 from vbic_demo.physics.robot import Robot
-from vbic_demo.web.arm_nodes import body_parents, relative_pose
+from vbic_demo.web.arm_nodes import ROTATION_QUANTUM, body_parents, relative_pose
 from vbic_demo.web.urdf_visuals import link_parents, link_visuals
 
 
@@ -44,7 +44,8 @@ def test_relative_poses_compose_back_to_the_world_poses(robot):
         placed = _se3(position, wxyz) if up is None else _se3(*relative_pose(None, world[up])) * _se3(position, wxyz)
         truth = _se3(*relative_pose(None, world[name]))
         assert np.allclose(placed.translation, truth.translation, atol=1e-8), name
-        assert np.allclose(placed.rotation, truth.rotation, atol=1e-9), name
+        # (each component of a relative quaternion is rounded to ROTATION_QUANTUM: a rotation error of a few)
+        assert np.allclose(placed.rotation, truth.rotation, atol=4 * ROTATION_QUANTUM), name
 
 
 def test_a_link_sits_at_a_fixed_offset_in_its_parent_whatever_the_joints(robot):
@@ -55,3 +56,32 @@ def test_a_link_sits_at_a_fixed_offset_in_its_parent_whatever_the_joints(robot):
     assert not moved, f"relative positions changed with the joints: {moved}"
     turned = [name for name in first if not np.allclose(np.abs(first[name][1]), np.abs(second[name][1]))]
     assert len(turned) >= 3, "the joints turn the links in their parents' frames"
+    # a link on a fixed joint does not turn in its parent's frame: the very same quaternion (sent once),
+    # not one that differs in its last bits (the tip's was, in a third of the frames)
+    fixed = _fixed_children(robot.urdf_path) & set(first)
+    assert fixed, "the arm has a link on a fixed joint"
+    for name in fixed:
+        assert first[name][1] == second[name][1], (name, first[name][1], second[name][1])
+
+
+def _fixed_children(urdf_path) -> set[str]:
+    import xml.etree.ElementTree as ET
+
+    joints = ET.parse(urdf_path).getroot().iter("joint")
+    return {j.find("child").get("link") for j in joints if j.get("type") == "fixed"}
+
+
+def test_a_snapshots_body_poses_are_pinocchios_placements(robot):
+    """What a worker sends per frame (plain floats) against Pinocchio's own placement of each body frame:
+    the position, the rotation (quaternion → matrix) and, for the planar view, yaw = atan2(R₁₀, R₀₀)."""
+    q = robot.q0 + np.random.default_rng(5).uniform(-0.8, 0.8, robot.nq)
+    poses = robot.body_pose_tuples(q, rotations=True)
+    pin.framesForwardKinematics(robot.model, robot.data, q)
+    bodies = [(i, f.name) for i, f in enumerate(robot.model.frames) if f.type == pin.FrameType.BODY]
+    assert [name for name, *_ in poses] == [name for _, name in bodies]
+    for (name, position, yaw, wxyz), (frame_id, _) in zip(poses, bodies):
+        placement = robot.data.oMf[frame_id]
+        assert np.allclose(position, placement.translation, atol=1e-12), name
+        assert np.allclose(_se3(position, wxyz).rotation, placement.rotation, atol=1e-12), name
+        assert np.isclose(yaw, np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]), atol=1e-12), name
+    assert all(wxyz is None for *_, wxyz in robot.body_pose_tuples(q, rotations=False))

@@ -11,6 +11,7 @@ plant (``forward_dynamics``) and in the model the controller compensates
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -63,6 +64,9 @@ class FreeMotion(NamedTuple):
     tip: pin.SE3
 
 
+BodyPose = tuple[str, tuple[float, float, float], float, "tuple[float, float, float, float] | None"]
+
+
 @dataclass(frozen=True)
 class LinkPose:
     """Pose of one body for drawing: world position (3,), rotation about z (rad; a planar arm's
@@ -106,6 +110,7 @@ class Robot:
         self.friction = np.array(self.model.damping, dtype=float)  # N m s/rad
         self.has_friction = bool(np.any(self.friction))
         self._zero = np.zeros(self.nq)
+        self._body_frames = [(i, f.name) for i, f in enumerate(self.model.frames) if f.type == pin.FrameType.BODY]
         self.reach: float = self._reach()
         self.gravity_free = self._gravity_free()
         if self.task_dim == 3:  # the spatial task: X, Ẋ, J with z (bound once; the planar methods stay lean)
@@ -203,13 +208,20 @@ class Robot:
 
     def body_poses(self, q: np.ndarray) -> list[LinkPose]:
         """World pose of every URDF link (body frame), base to tip, for drawing (the locked fingers too)."""
+        return [
+            LinkPose(name, np.array(position), yaw, np.array(wxyz))
+            for name, position, yaw, wxyz in self.body_pose_tuples(q, rotations=True)
+        ]
+
+    def body_pose_tuples(self, q: np.ndarray, rotations: bool) -> list[BodyPose]:
+        """``body_poses`` as plain floats, what a snapshot carries: (name, (x, y, z), yaw, (w, x, y, z) or,
+        without ``rotations``, None: a planar arm's links turn about z by their yaw alone). yaw =
+        atan2(R₁₀, R₀₀) = atan2(2(wz + xy), 1 − 2(y² + z²)). 6x cheaper than building ``LinkPose`` arrays
+        (~10 µs for the planar arms: a worker makes one per frame of each of its tabs)."""
         pin.framesForwardKinematics(self.model, self.data, q)
-        poses = []
-        for frame_id, frame in enumerate(self.model.frames):
-            if frame.type == pin.FrameType.BODY:
-                placement = self.data.oMf[frame_id]
-                yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
-                xyzw = pin.Quaternion(placement.rotation).coeffs()
-                wxyz = np.array([xyzw[3], xyzw[0], xyzw[1], xyzw[2]])
-                poses.append(LinkPose(frame.name, placement.translation.copy(), yaw, wxyz))
+        oMf, poses = self.data.oMf, []
+        for frame_id, name in self._body_frames:
+            x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(oMf[frame_id]).tolist()
+            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            poses.append((name, (x, y, z), yaw, (qw, qx, qy, qz) if rotations else None))
         return poses

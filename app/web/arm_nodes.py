@@ -22,6 +22,9 @@ from .meshes import link_meshes, rpy_matrix
 from .urdf_visuals import link_parents, link_visuals
 
 POSITION_QUANTUM = 1e-9  # m: a relative position is sent again only when it moves by more (rounding noise)
+ROTATION_QUANTUM = 1e-7  # a relative quaternion's components are rounded to this (2e-7 rad, 0.1 µm at a 0.5 m
+# link): a fixed joint's rotation (the tip's: 1e-16 apart in a third of the frames) and a link at rest are
+# not sent again (at 30 tabs: one message in seven)
 
 
 def _wxyz_of(matrix: np.ndarray) -> tuple[float, float, float, float]:
@@ -105,8 +108,9 @@ def _rotate(q, v) -> tuple[float, float, float]:
 
 def relative_pose(parent: LinkPose | None, child: LinkPose) -> tuple[tuple[float, float, float], tuple]:
     """The child's pose in its parent's frame: p = R_pᵀ (p_c − p_p), q = q_p* ⊗ q_c (unit quaternions,
-    w first); with no parent, its world pose. The position is rounded to POSITION_QUANTUM, so that a
-    joint's fixed offset compares equal from frame to frame and is not sent again."""
+    w first); with no parent, its world pose. The position is rounded to POSITION_QUANTUM and the
+    quaternion (w ≥ 0) to ROTATION_QUANTUM, so that a joint's fixed offset, a fixed joint's rotation and a link
+    at rest compare equal from frame to frame and are not sent again."""
     q_c = pose_wxyz(child)
     p_c = tuple(float(c) for c in child.position) + (0.0,) * (3 - len(child.position))
     if parent is None:
@@ -116,4 +120,6 @@ def relative_pose(parent: LinkPose | None, child: LinkPose) -> tuple[tuple[float
     inverse = (q_p[0], -q_p[1], -q_p[2], -q_p[3])
     offset = _rotate(inverse, tuple(c - p for c, p in zip(p_c, p_p)))
     position = tuple(round(c / POSITION_QUANTUM) * POSITION_QUANTUM + 0.0 for c in offset)
-    return position, _quat_mul(inverse, q_c)
+    turn = _quat_mul(inverse, q_c)
+    sign = -1.0 if turn[0] < 0.0 else 1.0  # q and −q are one rotation: w ≥ 0, so that it compares equal too
+    return position, tuple(round(sign * c / ROTATION_QUANTUM) * ROTATION_QUANTUM + 0.0 for c in turn)

@@ -139,10 +139,7 @@ class LivePhysics:
     def snapshot(self, lag: float = 0.0) -> Snapshot:
         sim, p = self.sim, self.pacing
         spatial = sim.robot.task_dim == 3
-        bodies = tuple(
-            (b.name, tuple(b.position.tolist()), b.yaw, tuple(b.wxyz.tolist()) if spatial else None)
-            for b in sim.robot.body_poses(sim.joints.q)
-        )
+        bodies = tuple(sim.robot.body_pose_tuples(sim.joints.q, rotations=spatial))
         samples, self.pending = tuple(self.pending), []
         x_obj = sim.motion.state(sim.t).position
         return Snapshot(
