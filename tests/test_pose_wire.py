@@ -99,37 +99,79 @@ def test_a_push_from_our_thread_never_touches_the_loop_s_waiters_and_still_wakes
         server.stop()
 
 
-def test_a_dragged_handle_is_moved_on_viser_s_loop_between_a_drag_s_store_and_its_callbacks():
-    """``send_pose_on_loop`` writes on viser's event loop (where viser stores a drag's position and
-    runs the handle's callbacks, which read it), not on the calling thread; unchanged, it sends
-    nothing; a removed handle takes nothing."""
+def test_a_drag_is_read_back_as_dragged_while_frames_keep_moving_the_handle_on_the_page():
+    """The LED's handle follows the LED (``show_pose``, from the scheduler's thread, as fast as it can)
+    while a tab drags it to 20 places: each drag's callback reads the drag's own position (viser
+    stores it in the handle, then runs the callbacks; nothing else writes the handle), and the
+    follow moves reach the tab. (Written to the handle from our thread, a frame that came between
+    the store and the callback made it read the LED's position: the lost drag of the suite.)"""
+    import asyncio
     import threading
     import time
 
-    from vbic_demo.web.pose_wire import send_pose_on_loop
+    from vbic_demo.web.pose_wire import show_pose
+    from vbic_demo.web.ws_client import HeadlessClient
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    stop, read, gizmos = threading.Event(), [], []
+
+    @server.on_client_connect
+    def _(client) -> None:  # a tab's own handle, as a session makes it
+        gizmo = client.scene.add_transform_controls("/gizmo", position=(0.0, 0.0, 0.0))
+
+        @gizmo.on_update
+        async def _(event) -> None:
+            if event.phase != "start":  # (as the session's: a start reads where the last drag left it)
+                read.append(tuple(float(c) for c in event.target.position))
+
+        gizmos.append(gizmo)
+
+    def follow() -> None:
+        while not stop.is_set():
+            for point in ((9.0, 9.0, 0.0), (8.0, 8.0, 0.0)):
+                show_pose(gizmos[0], "position", point)
+                time.sleep(0.0005)
+
+    try:
+
+        async def drags() -> list:
+            async with HeadlessClient(server.get_port()) as tab:
+                while not gizmos:
+                    await tab.read_for(0.05)
+                threading.Thread(target=follow, daemon=True).start()
+                targets = [(0.01 * i, -0.02 * i, 0.0) for i in range(1, 21)]
+                for x, y, z in targets:
+                    await tab.drag("/gizmo", x, y, z)
+                    await tab.read_for(0.02)
+                end = asyncio.get_running_loop().time() + 5.0
+                while len(read) < 2 * len(targets) and asyncio.get_running_loop().time() < end:
+                    await tab.read_for(0.05)  # (an update and an end per drag)
+                assert tab.positions.get("/gizmo", ((None,),))[0] in ((9.0, 9.0, 0.0), (8.0, 8.0, 0.0))
+                stop.set()
+                return targets
+
+        targets = asyncio.run(drags())
+        assert read[::2] == targets and read[1::2] == targets, read
+        assert tuple(float(c) for c in gizmos[0].position) == targets[-1]  # the handle keeps the user's last drag
+    finally:
+        stop.set()
+        server.stop()
+
+
+def test_a_removed_handle_is_not_shown_again():
+    from vbic_demo.web.pose_wire import show_pose
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         gizmo = server.scene.add_transform_controls("/gizmo", position=(0.0, 0.0, 0.0))
-        loop = server.scene._websock_interface.get_message_buffer().event_loop
-        loop_thread: list = []
-        loop.call_soon_threadsafe(lambda: loop_thread.append(threading.get_ident()))
-        writers: list = []
+        queued: list = []
         real = gizmo._impl.api._queue_scene_message
-        gizmo._impl.api._queue_scene_message = lambda m: (writers.append(threading.get_ident()), real(m))
-
-        assert send_pose_on_loop(gizmo, "position", (0.1, 0.2, 0.0))
-        deadline = time.monotonic() + 5.0
-        while tuple(gizmo.position) != (0.1, 0.2, 0.0) and time.monotonic() < deadline:
-            time.sleep(0.01)
-        assert tuple(float(c) for c in gizmo.position) == (0.1, 0.2, 0.0)
-        assert writers == loop_thread and loop_thread[0] != threading.get_ident()
-        assert not send_pose_on_loop(gizmo, "position", (0.1, 0.2, 0.0))  # where it stands: nothing sent
-
+        gizmo._impl.api._queue_scene_message = lambda m: (queued.append(m), real(m))
+        show_pose(gizmo, "position", (0.5, 0.5, 0.0))
+        assert [type(m).__name__ for m in queued] == ["SetPositionMessage"]
         gizmo.remove()
-        writers.clear()
-        send_pose_on_loop(gizmo, "position", (0.5, 0.5, 0.0))
-        time.sleep(0.2)
-        assert writers == []
+        queued.clear()
+        show_pose(gizmo, "position", (0.6, 0.5, 0.0))
+        assert [type(m).__name__ for m in queued] == []
     finally:
         server.stop()

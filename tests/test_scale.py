@@ -127,12 +127,12 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
 
 def test_a_frame_sends_only_what_changed_since_the_last():
     """The same frame drawn twice: the second sets no pose, scale or points again (only the cheap
-    visibility flags; the LED's handle, which the user moves too, is compared with its own pose);
-    a dragged LED sets the LED alone; a moving one the LED and its handle, once."""
+    visibility flags); a dragged LED sets the LED alone; a moving one the LED and its handle, once;
+    the handle again, to the same place, once the user has dragged it away on the page."""
     from types import SimpleNamespace
 
     from vbic_demo.physics.robot import Robot
-    from vbic_demo.web.scene import SceneFrame, SceneHandles, draw
+    from vbic_demo.web.scene import SceneFrame, SceneHandles, draw, gizmo_dragged
 
     _POSE = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
 
@@ -147,11 +147,7 @@ def test_a_frame_sends_only_what_changed_since_the_last():
                 keys = m.updates if type(m).__name__ == "SceneNodeUpdateMessage" else [_POSE[type(m).__name__]]
                 log.extend((name, key) for key in keys)
 
-            now = SimpleNamespace(call_soon_threadsafe=lambda f, *a: f(*a))  # viser's loop, run at once (pose_wire)
-            buffer = SimpleNamespace(event_loop=now)
-            api = SimpleNamespace(
-                _queue_scene_message=queued, _websock_interface=SimpleNamespace(get_message_buffer=lambda: buffer)
-            )
+            api = SimpleNamespace(_queue_scene_message=queued)
             impl = SimpleNamespace(
                 name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4), removed=False, props=SimpleNamespace()
             )
@@ -190,6 +186,9 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     log.clear()
     draw(handles, following)
     assert not [a for _, a in log if a == "position"], "the handle already stands on the LED"
+    gizmo_dragged(handles)
+    draw(handles, following)
+    assert {(n, a) for n, a in log if a == "position"} == {("gizmo", "position")}
 
 
 def test_the_publishing_thread_runs_below_the_physics_priority():

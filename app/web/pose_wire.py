@@ -17,7 +17,6 @@ buffers' wake-up, ``wake_on_loop_only``).
 from __future__ import annotations
 
 import asyncio
-import threading
 
 import numpy as np
 from viser import _messages as vm
@@ -32,55 +31,16 @@ def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
 
 
-def _stands_at(handle, attribute: str, value: tuple[float, ...]) -> bool:
-    """The handle's own stored pose is ``value`` (not a cache: others move it too)."""
-    return tuple(float(c) for c in getattr(handle._impl, attribute)) == tuple(value)
-
-
-def send_pose_if_moved(handle, attribute: str, value: tuple[float, ...]) -> bool:
-    """``send_pose`` unless the handle already stands there (for a node that others move too, as the
-    user's drag moves the LED's handle, compared with its own stored pose rather than a cache)."""
-    if _stands_at(handle, attribute, value):
-        return False
-    send_pose(handle, attribute, value)
-    return True
-
-
-_PENDING: dict[int, dict] = {}  # id(viser's loop) → {(id(handle), attribute): (handle, attribute, value)}
-_PENDING_LOCK = threading.Lock()
-
-
-def send_pose_on_loop(handle, attribute: str, value: tuple[float, ...]) -> bool:
-    """``send_pose_if_moved``, run on viser's event loop: for a handle the user drags. viser stores a
-    drag's position in the handle and then, on its loop, runs the handle's callbacks, which read it
-    back; a write from our thread in between (the GIL can pass at any bytecode) made the callback
-    read the LED's old position, and the drag was lost (1 run of the suite in 6, under load). On
-    the loop, our write comes before that store or after those callbacks. Writes wait in a table
-    per loop that one callback empties (one wake-up of the loop for many tabs' writes, the newest
-    value of each handle)."""
-    if _stands_at(handle, attribute, value):
-        return False
-    loop = handle._impl.api._websock_interface.get_message_buffer().event_loop
-    with _PENDING_LOCK:
-        pending = _PENDING.setdefault(id(loop), {})
-        wake = not pending
-        pending[id(handle), attribute] = (handle, attribute, value)
-    if wake:
-        try:
-            loop.call_soon_threadsafe(_write_pending, id(loop))
-        except RuntimeError:  # the loop is closed: the server stopped
-            with _PENDING_LOCK:
-                _PENDING.pop(id(loop), None)
-            return False
-    return True
-
-
-def _write_pending(loop_id: int) -> None:
-    with _PENDING_LOCK:
-        writes = list(_PENDING.pop(loop_id, {}).values())
-    for handle, attribute, value in writes:
-        if not handle._impl.removed:
-            send_pose_if_moved(handle, attribute, value)
+def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
+    """Move the page's copy of a node the user drags (the LED's handle), leaving the handle's stored
+    pose to viser's loop. viser stores a drag's position in the handle and then runs the handle's
+    callbacks, which read it back; a frame from our thread that wrote the handle in between made the
+    callback read the LED's old position, and the drag was lost (1 run of the suite in 6, under
+    load). Running our writes on the loop instead cost a wake-up of it per tab and frame (a tenth of
+    the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.follow``)."""
+    impl = handle._impl
+    if not impl.removed:
+        impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
 
 
 def send_prop(handle, attribute: str, value) -> None:

@@ -23,7 +23,7 @@ import viser
 from ..physics.robot import LinkPose, Robot
 from ..run.figure_data import PALETTE
 from .arm_nodes import add_arm, relative_pose
-from .pose_wire import send_pose, send_pose_on_loop, send_prop
+from .pose_wire import send_pose, send_prop, show_pose
 
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
@@ -89,6 +89,23 @@ def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
             send_pose(node, attribute, key)
         else:
             send_prop(node, attribute, key if make is None else make())
+
+
+def place_gizmo(handles: SceneHandles, point: tuple[float, float, float]) -> None:
+    """Put the LED's drag handle at ``point`` on the page (the LED moved; the session placed it), unless
+    it already shows there. Only the page's copy moves (``pose_wire.show_pose``): what the handle
+    stores is the user's last drag, which viser's loop writes and the drag's callback reads."""
+    if handles.sent.get(_GIZMO_SHOWN) != point:
+        handles.sent[_GIZMO_SHOWN] = point
+        show_pose(handles.gizmo, "position", point)
+
+
+def gizmo_dragged(handles: SceneHandles) -> None:
+    """The user moved the handle on the page: where it shows is no longer where we last put it."""
+    handles.sent.pop(_GIZMO_SHOWN, None)
+
+
+_GIZMO_SHOWN = ("gizmo", "shown")  # the ``sent`` slot of where the page shows the LED's handle
 
 
 def _trail_key(points: np.ndarray) -> tuple:
@@ -245,10 +262,12 @@ def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_dra
 
     @gizmo.on_update
     async def _(event) -> None:
-        """On viser's event loop, in message order, right after it stored the message's position: a
+        """On viser's event loop, in message order, right after it stored an update's position: a
         plain ``def`` ran on a thread pool, where start/update/end could swap and read the handle
-        after a frame had moved it back to the LED (a lost drag). Only posts an event."""
-        if event.phase != "start":
+        after a frame had moved it back to the LED (a lost drag). Only an update moves the LED: a
+        start or an end carries no position (the handle's is the last accepted update's, or, after a
+        refused one, older still). Only posts an event."""
+        if event.phase == "update":
             on_drag(tuple(float(v) for v in event.target.position[:dim]))
 
     return gizmo
@@ -319,8 +338,8 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
             _put(handles, handles.ghost, "position", scene_point(frame.x_obj_seen, 0.01))
         if handles.ghost.visible != (frame.x_obj_seen is not None):
             handles.ghost.visible = frame.x_obj_seen is not None
-    if frame.gizmo_follows:  # (against the handle's own pose, not a cache: the user's drag and the session move it too)
-        send_pose_on_loop(handles.gizmo, "position", scene_point(frame.x_obj))
+    if frame.gizmo_follows:
+        place_gizmo(handles, scene_point(frame.x_obj))
     force = tuple(float(f) for f in frame.f_virtual)
     handles.force.visible = frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6
     if handles.force.visible:

@@ -42,7 +42,7 @@ from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
-from .scene import SceneFrame, build_scene, draw, scene_point, show_paths
+from .scene import SceneFrame, build_scene, draw, gizmo_dragged, place_gizmo, scene_point, show_paths
 from .scheduler import SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera, camera_target, is_top_down
 
@@ -242,7 +242,7 @@ class Session:
         self.error = None
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self._rebuild_motion(initial=True)
-        self.scene.gizmo.position = scene_point(self.sim.motion.state(0.0).position)
+        place_gizmo(self.scene, scene_point(self.sim.motion.state(0.0).position))
         self.last_sample = None
         self._snapshot = None
 
@@ -345,13 +345,14 @@ class Session:
                 self.gui.motion.show_entry(DRAG)
 
     def _on_drag(self, e: ev.LedDragged) -> None:
+        gizmo_dragged(self.scene)
         self._to_drag_mode()
         self.sim.drag(e.position)
 
     def _on_click(self, e: ev.FloorClicked) -> None:
         self._to_drag_mode()
         self.sim.place(e.position)
-        self.scene.gizmo.position = scene_point(e.position)
+        place_gizmo(self.scene, scene_point(e.position))
 
     def _on_play(self, _: ev.PlayPressed | None = None) -> None:
         g = self.gui
