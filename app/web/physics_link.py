@@ -52,7 +52,7 @@ class Link:
                 return self._sent_n
             self._sent_n += 1
             n = self._sent_n
-        self.send("frame", self.sid, n)  # (one thread, the scheduler's, requests: numbers go out in order)
+        self.send("frame", self.sid, n, fresh)  # (one thread, the scheduler's, requests: numbers go out in order)
         return n
 
     def take(self, at_least: int = 0, wait: float = 0.0) -> Snapshot | None:
@@ -207,13 +207,14 @@ class WorkerPool:
         conn = self._conns[worker]
         while True:
             try:
-                _, sid, n, snapshot = conn.recv()
+                _, answers = conn.recv()  # ("frames", ((sid, n, snapshot), ...))
             except (EOFError, OSError):
                 return
-            with self._lock:
-                link = self._links.get(sid)
-            if link is not None:
-                link.deliver(n, snapshot)
+            for sid, n, snapshot in answers:
+                with self._lock:
+                    link = self._links.get(sid)
+                if link is not None:
+                    link.deliver(n, snapshot)
 
 
 def _workers_from_env() -> int | None:

@@ -8,11 +8,15 @@ frame request with the session's ``Snapshot``. Messages are pickled tuples on a 
     viser → worker   ("open", sid, (robot name, Simulation attributes), epoch, playing, speed)
                      ("close", sid)
                      ("do", sid, kind, value)    (a LivePhysics command)
-                     ("frame", sid, n)           ("quit",)
-    worker → viser   ("frame", sid, n, snapshot)   (the answer to frame request n)
+                     ("frame", sid, n, fresh)    ("quit",)
+    worker → viser   ("frames", ((sid, n, snapshot), ...))   (the answers to frame requests)
 
 Commands and frame requests of one session travel on one pipe in order, so a frame
-always shows every command sent before it.
+always shows every command sent before it. A ``fresh`` request (the frame showing an
+input) is answered at once; any other when its session's quantum next comes up, with
+the other answers of that wake-up in one message (at 20 frames/s, 15 tabs' requests had
+woken the worker 300 times a second, each answer a pipe write and a wake-up of the
+viser process's receiving thread; the answer is ready long before the tab's next frame).
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ from .live_physics import LivePhysics, restore
 LAG_TAU = 0.1  # s: the time constant of a worker's running average of its lateness (Lateness)
 QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
 # advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
+SLACK = 0.005  # s: a wake-up also advances the sessions due within this, so that their quanta fall together
+# (one wake-up per QUANTUM, not one per session: a sleep and a wake-up cost a VM more than 10 steps)
 
 
 def _warm() -> None:
@@ -73,64 +79,101 @@ def worker_main(conn, inherited=()) -> None:
     _warm()
     for other in inherited:
         other.close()
-    robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
-    physics: dict[int, LivePhysics] = {}
-    heap: list[tuple[float, int, int, float]] = []  # (run at, order, session id, expected: see Lateness)
-    order = itertools.count()
-    lateness = Lateness()
-    while True:
-        timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
-        try:
-            if conn.poll(timeout):
-                while True:
-                    if not _handle(conn, conn.recv(), physics, robots, heap, order, lateness):
-                        return
-                    if not conn.poll(0):
-                        break
-        except (EOFError, OSError):
-            return  # the viser process is gone
-        now = time.perf_counter()
-        while heap and heap[0][0] <= now:
-            _, _, sid, expected = heapq.heappop(heap)
-            lateness.add(now - expected, now)
-            live = physics.get(sid)
-            if live is not None:
-                live.advance(now)
-                # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
-                # the advance (the process preempted, or stopped) counts as lateness too
-                heapq.heappush(heap, (max(now, time.perf_counter()) + QUANTUM, next(order), sid, now + QUANTUM))
-
-
-def _handle(conn, message: tuple, physics, robots, heap, order, lateness: Lateness) -> bool:
+    worker = _Worker(conn)
     try:
-        return _dispatch(conn, message, physics, robots, heap, order, lateness)
+        while worker.wait_and_handle():
+            worker.advance_due()
     except (EOFError, OSError):
-        raise
-    except Exception as err:  # one session's bad command must not stop the worker's other sessions
-        print(f"vbic-demo physics worker: {message[0]} failed: {type(err).__name__}: {err}", file=sys.stderr)
+        return  # the viser process is gone
+
+
+def due(heap: list, now: float) -> list[tuple[int, float]]:
+    """Pop the sessions to advance at ``now``: every one due by ``now + SLACK``, as (session id, expected
+    time of its advance), soonest first."""
+    taken = []
+    while heap and heap[0][0] <= now + SLACK:
+        _, _, sid, expected = heapq.heappop(heap)
+        taken.append((sid, expected))
+    return taken
+
+
+class _Worker:
+    """One worker's sessions, their schedule and the frame requests waiting for their quantum."""
+
+    def __init__(self, conn) -> None:
+        self.conn = conn
+        self.robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
+        self.physics: dict[int, LivePhysics] = {}
+        self.heap: list[tuple[float, int, int, float]] = []  # (run at, order, session id, expected: Lateness)
+        self.order = itertools.count()
+        self.lateness = Lateness()
+        self.wanted: dict[int, int] = {}  # session id → the number of its frame request waiting for its quantum
+
+    def wait_and_handle(self) -> bool:
+        """Wait for a message or the next quantum; handle every message there is. False on "quit"."""
+        heap, conn = self.heap, self.conn
+        timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
+        if conn.poll(timeout):
+            while True:
+                if not self._handle(conn.recv()):
+                    return False
+                if not conn.poll(0):
+                    break
         return True
 
+    def advance_due(self) -> None:
+        """Advance the sessions due now (``due``), answer their waiting frame requests in one message."""
+        now, answers = time.perf_counter(), []
+        for sid, expected in due(self.heap, now):
+            self.lateness.add(max(0.0, now - expected), now)
+            live = self.physics.get(sid)
+            if live is None:
+                continue
+            live.advance(now)
+            if sid in self.wanted:
+                answers.append((sid, self.wanted.pop(sid), live.snapshot(self.lateness.value)))
+            # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
+            # the advance (the process preempted, or stopped) counts as lateness too
+            heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))
+        if answers:
+            self.conn.send(("frames", tuple(answers)))
 
-def _dispatch(conn, message: tuple, physics, robots, heap, order, lateness: Lateness) -> bool:
-    kind, args = message[0], message[1:]
-    if kind == "quit":
-        return False
-    if kind == "open":
-        sid, (robot_name, state), epoch, playing, speed = args
-        robot = robots.get(robot_name) or robots.setdefault(robot_name, Robot(robot_name))
-        physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
-        due = time.perf_counter() + QUANTUM
-        heapq.heappush(heap, (due, next(order), sid, due))
-    elif kind == "close":
-        physics.pop(args[0], None)  # its heap entry is dropped when it comes up
-    elif kind == "do":
-        sid, command, value = args
-        if sid in physics:
-            physics[sid].apply(command, value)
-    elif kind == "frame":
-        sid, n = args
-        live = physics.get(sid)
-        if live is not None:
-            live.advance(time.perf_counter())
-            conn.send(("frame", sid, n, live.snapshot(lateness.value)))
-    return True
+    def _handle(self, message: tuple) -> bool:
+        try:
+            return self._dispatch(message)
+        except (EOFError, OSError):
+            raise
+        except Exception as err:  # one session's bad command must not stop the worker's other sessions
+            print(f"vbic-demo physics worker: {message[0]} failed: {type(err).__name__}: {err}", file=sys.stderr)
+            return True
+
+    def _dispatch(self, message: tuple) -> bool:
+        kind, args = message[0], message[1:]
+        physics = self.physics
+        if kind == "quit":
+            return False
+        if kind == "open":
+            sid, (robot_name, state), epoch, playing, speed = args
+            robot = self.robots.get(robot_name) or self.robots.setdefault(robot_name, Robot(robot_name))
+            physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
+            at = time.perf_counter() + QUANTUM
+            heapq.heappush(self.heap, (at, next(self.order), sid, at))
+        elif kind == "close":
+            physics.pop(args[0], None)  # its heap entry is dropped when it comes up
+            self.wanted.pop(args[0], None)
+        elif kind == "do":
+            sid, command, value = args
+            if sid in physics:
+                physics[sid].apply(command, value)
+        elif kind == "frame":
+            sid, n, fresh = args
+            live = physics.get(sid)
+            if live is None:
+                pass
+            elif fresh:
+                live.advance(time.perf_counter())
+                self.wanted.pop(sid, None)  # (answered by this one: numbers only grow)
+                self.conn.send(("frames", ((sid, n, live.snapshot(self.lateness.value)),)))
+            else:
+                self.wanted[sid] = n
+        return True

@@ -1,0 +1,82 @@
+"""A physics worker's own clock: which sessions one wake-up advances, and how late it says it runs."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+from vbic_demo.web.worker import LAG_TAU, QUANTUM, SLACK, Lateness, due
+
+
+def test_a_wake_up_advances_every_session_due_within_the_slack_and_no_later_one():
+    """Sessions whose quanta end within SLACK of each other are advanced on one wake-up (15 of them
+    woke the worker 15 times per QUANTUM: on a VM a sleep and a wake-up cost more than 10 steps)."""
+    now = 100.0
+    offsets = [-0.002, 0.0, 0.3 * SLACK, 0.9 * SLACK, 1.1 * SLACK, QUANTUM]
+    heap: list = []
+    for order, offset in enumerate(offsets):
+        heapq.heappush(heap, (now + offset, order, order, now + offset))
+    taken = due(heap, now)
+    assert [sid for sid, _ in taken] == [0, 1, 2, 3]
+    assert [expected for _, expected in taken] == [now + o for o in offsets[:4]]
+    assert [entry[2] for entry in sorted(heap)] == [4, 5]
+    assert due([], now) == []
+
+
+def test_lateness_is_a_time_weighted_average_with_time_constant_lag_tau():
+    """Late by L on every advance for many time constants: the average is L; then on time for one
+    LAG_TAU of wall time in small steps: e^-1 of it is left, however many advances that took."""
+    lateness, t = Lateness(), 0.0
+    lateness._last = t
+    for _ in range(2000):
+        t += 0.005
+        lateness.add(0.04, t)
+    assert math.isclose(lateness.value, 0.04, rel_tol=1e-9)
+    for _ in range(100):
+        t += LAG_TAU / 100
+        lateness.add(0.0, t)
+    assert math.isclose(lateness.value, 0.04 * math.exp(-1.0), rel_tol=1e-9)
+
+
+class _Pipe:
+    """The worker's end of its pipe, recording what it sends."""
+
+    def __init__(self) -> None:
+        self.sent: list = []
+
+    def send(self, message) -> None:
+        self.sent.append(message)
+
+
+def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_one_at_once():
+    """Three tabs' frame requests are answered together when their sessions' quanta come up (one
+    message, not three pipe writes and three wake-ups); a fresh request (the frame showing an input)
+    is answered at once and shows the command sent before it."""
+    import time
+
+    from vbic_demo.run.factory import build_simulation
+    from vbic_demo.scenario.preset import load
+    from vbic_demo.web.worker import _Worker
+
+    pipe = _Pipe()
+    worker = _Worker(pipe)
+    for sid, case in enumerate(load("fig4").cases, start=1):
+        state = {k: v for k, v in vars(build_simulation(case)).items() if k != "robot"}  # as LinkedSimulation
+        worker._dispatch(("open", sid, ("planar4", state), 0, True, 1.0))
+    for sid in (1, 2, 3):
+        worker._dispatch(("frame", sid, 1, False))
+    assert pipe.sent == []
+    time.sleep(QUANTUM + SLACK)
+    worker.advance_due()
+    assert len(pipe.sent) == 1 and pipe.sent[0][0] == "frames"
+    assert sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 1), (2, 1), (3, 1)]
+    assert all(snap.t > 0.0 for _, _, snap in pipe.sent[0][1])  # advanced to the moment it answered
+
+    worker._dispatch(("do", 2, "speed", 0.5))
+    worker._dispatch(("frame", 2, 2, True))
+    assert len(pipe.sent) == 2
+    ((sid, n, snap),) = pipe.sent[1][1]
+    assert (sid, n, snap.speed) == (2, 2, 0.5)
+    time.sleep(QUANTUM + SLACK)
+    worker.advance_due()
+    assert len(pipe.sent) == 2, "a fresh answer leaves no request waiting"
