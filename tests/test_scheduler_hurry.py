@@ -177,3 +177,17 @@ def test_a_slightly_late_worker_thins_the_frames_less_than_a_badly_late_one():
     _windows(slightly, 1, 1.2 * PHYSICS_LAG_S)
     _windows(badly, 1, 4.0 * PHYSICS_LAG_S)
     assert start < slightly.period < badly.period
+
+
+def test_a_tabs_other_refreshes_thin_with_its_frames():
+    """Plots, status and trails refresh at their own rate while the frames keep up; thinned, at it or
+    once per so many frames, the slower: plots every 8 frames are 2.5 Hz at 20 frames/s, 0.5 Hz at 4."""
+    from vbic_demo.web.scheduler import FRAME_HZ, Load
+
+    load = Load()
+    load.period = 1.0 / FRAME_HZ
+    assert load.every(0.2, 8.0) == 0.2
+    load.period = 1.0 / 20.0
+    assert load.thinning and load.every(0.2, 8.0) == 0.4
+    load.period = 1.0 / 4.0
+    assert load.every(0.2, 8.0) == 2.0

@@ -101,6 +101,11 @@ class Load:
         """At the longest frame period and still busy: the physics itself is at risk."""
         return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self._strained
 
+    def every(self, period: float, frames: float) -> float:
+        """``period`` (s), or while the frames are thinned the longer of it and ``frames`` frame periods:
+        a tab's other refreshes (plots, status, trails) thin with its frames."""
+        return max(period, frames * self.period) if self.thinning else period
+
     def notice(self) -> str | None:
         """What the panel says about the server's load (None when it keeps up)."""
         if self.overloaded:

@@ -46,13 +46,17 @@ from .scene import SceneFrame, build_scene, draw, gizmo_dragged, place_gizmo, sc
 from .scheduler import SCHEDULER, Gates, Scheduler
 from .view import View, aim_camera, camera_target, is_top_down
 
-PLOT_HZ = 5.0  # live plots refreshed per second (2.5 when the server is busy): viser re-sends a chart
-# whole on each update (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
-STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes (the read-out
+PLOT_HZ = 5.0  # live plots refreshed per second, at most: viser re-sends a chart whole on each update
+# (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
+STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes, at least (the read-out
 # solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
 HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
 TRAIL_SECONDS = 3.0
-TRAIL_HZ = 10.0  # trail redraws per second (each sends its two polylines whole; the samples come at 25 Hz)
+TRAIL_HZ = 10.0  # trail redraws per second, at most (each sends its two polylines whole; the samples come at 25 Hz)
+# ... and, while the frames are thinned, each at most once per this many frames (at 20 frames/s: plots at
+# 2.5 Hz, status 2 Hz, trails 5 Hz; at 4: every 2, 2.5 and 1 s). A fixed halving had kept 60 tabs at
+# 4 frames/s refreshing their plots at 2.5 Hz: the viser process spent 61-66 % of a core, now 53-58 %
+PLOT_FRAMES, STATUS_FRAMES, READOUT_FRAMES, TRAIL_FRAMES = 8.0, 10.0, 20.0, 4.0
 
 
 class Session:
@@ -475,10 +479,10 @@ class Session:
 
     # ----- publishing -----
     def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
-        """The trails, redrawn at TRAIL_HZ (halved when the scheduler is stretching its frames; at once
-        after the history restarts)."""
+        """The trails, redrawn at TRAIL_HZ, once per TRAIL_FRAMES frames at most (at once after the history
+        restarts)."""
         cleared = (id(self.history), self.history.cleared)
-        period = (2.0 if self.scheduler.load.thinning else 1.0) / TRAIL_HZ
+        period = self.scheduler.load.every(1.0 / TRAIL_HZ, TRAIL_FRAMES)
         if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, period):
             self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
         return self._trail[1]
@@ -511,21 +515,20 @@ class Session:
 
     def _publish(self, now: float) -> None:
         """One frame in one batch; only what changed (a paused, untouched session sends nothing but
-        its status); plots at PLOT_HZ, halved when the scheduler is stretching its frames."""
+        its status); plots at PLOT_HZ, status and read-out at theirs, each thinning with the frames."""
         if self._stop.is_set():  # the tab is closing: its handles are gone
             return
         gates, load = self._gates, self.scheduler.load
         changed, self._changed = self._changed, False
         self._plots_stale |= changed
-        busy = load.thinning  # the scheduler is thinning the frames: refresh the rest less often
-        status_due = gates.due("status", now, 2.0 * STATUS_PERIOD if busy else STATUS_PERIOD)
+        status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES))
         if not changed and not status_due and not self._plots_stale:
             return
         scene_frame = self._frame(now)
         if (problem := frame_problem(scene_frame)) is not None:
             self._withhold(problem)
             changed = False  # nothing of this frame is drawn
-        plot_period = (2.0 if busy else 1.0) / PLOT_HZ
+        plot_period = load.every(1.0 / PLOT_HZ, PLOT_FRAMES)
         with self.view.atomic():
             if changed:
                 draw(self.scene, scene_frame)
@@ -539,7 +542,7 @@ class Session:
             if status_due:
                 self._update_status(scene_frame)
             entered_or_left = scene_frame.inside != self._readout_inside
-            due = scene_frame.inside and gates.due("readout", now, READOUT_PERIOD)
+            due = scene_frame.inside and gates.due("readout", now, load.every(READOUT_PERIOD, READOUT_FRAMES))
             if problem is None and (entered_or_left or due):
                 self._update_readout()
                 self._readout_inside = scene_frame.inside
