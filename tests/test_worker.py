@@ -80,3 +80,17 @@ def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_
     time.sleep(QUANTUM + SLACK)
     worker.advance_due()
     assert len(pipe.sent) == 2, "a fresh answer leaves no request waiting"
+
+
+def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule():
+    """Each preset switch re-opens the session on its worker: it is still advanced once per quantum
+    (an entry per opening had it advanced k + 1 times per quantum after k switches)."""
+    from vbic_demo.run.factory import build_simulation
+    from vbic_demo.scenario.preset import load
+    from vbic_demo.web.worker import _Worker
+
+    worker = _Worker(_Pipe())
+    for case in load("fig4").cases * 3:
+        state = {k: v for k, v in vars(build_simulation(case)).items() if k != "robot"}
+        worker._dispatch(("open", 7, ("planar4", state), 0, True, 1.0))
+    assert [entry[2] for entry in worker.heap] == [7]

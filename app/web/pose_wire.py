@@ -37,7 +37,7 @@ def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     callbacks, which read it back; a frame from our thread that wrote the handle in between made the
     callback read the LED's old position, and the drag was lost (1 run of the suite in 6, under
     load). Running our writes on the loop instead cost a wake-up of it per tab and frame (a tenth of
-    the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.follow``)."""
+    the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.place_gizmo``)."""
     impl = handle._impl
     if not impl.removed:
         impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))

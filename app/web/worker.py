@@ -155,9 +155,11 @@ class _Worker:
         if kind == "open":
             sid, (robot_name, state), epoch, playing, speed = args
             robot = self.robots.get(robot_name) or self.robots.setdefault(robot_name, Robot(robot_name))
+            reopened = sid in physics  # (another preset or case: its quanta go on, one heap entry per session)
             physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
-            at = time.perf_counter() + QUANTUM
-            heapq.heappush(self.heap, (at, next(self.order), sid, at))
+            if not reopened:
+                at = time.perf_counter() + QUANTUM
+                heapq.heappush(self.heap, (at, next(self.order), sid, at))
         elif kind == "close":
             physics.pop(args[0], None)  # its heap entry is dropped when it comes up
             self.wanted.pop(args[0], None)
