@@ -75,6 +75,7 @@ class SceneHandles:
     flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
     body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
+    inside: tuple | None = None  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
 
 
 def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
@@ -172,26 +173,8 @@ def build_scene(
     _scale_bar(scene, robot.reach)
     virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
-    sphere = scene.add_icosphere(
-        f"{virtual.name}/sphere",
-        radius=1.0,
-        color=SPHERE_OUT_RGB,
-        opacity=SPHERE_OPACITY_3D if three_d else 0.15,
-        subdivisions=4 if three_d else 3,
-        scale=(0.3, 0.3, 0.3 * flatness),
-        position=(0.0, 0.0, 0.0 if three_d else -0.025),
-        cast_shadow=False,
-        receive_shadow=False,
-    )
-    angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
-    ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
-        f"{virtual.name}/ring",
-        _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
-        colors=np.array(SPHERE_OUT_RGB, np.uint8),
-        thickness=3.0,
-        thickness_units="screen",
-        scale=0.3,
-        visible=not three_d,
+    (sphere, ring), inside = (
+        _virtual_sphere(scene, virtual.name, rgb, three_d) for rgb in (SPHERE_OUT_RGB, SPHERE_IN_RGB)
     )
     led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
@@ -239,7 +222,41 @@ def build_scene(
         spring,
         flatness,
         body_parent=body_parent,
+        inside=inside,
     )
+
+
+def _virtual_sphere(scene: viser.SceneApi, parent: str, rgb, three_d: bool) -> tuple:
+    """The virtual sphere in one colour (a unit sphere and, for a planar arm, its outline; ``draw``
+    scales them to r): one pair per colour, and ``draw`` shows the pair of the moment (a page redraws
+    a changed colour a frame or two after the poses, visibility with them: at software WebGL's 3
+    frames/s the sphere stayed blue for a second with the LED inside). The orange pair starts hidden."""
+    name = parent + ("/sphere" if rgb == SPHERE_OUT_RGB else "/sphere_in")
+    shown = rgb == SPHERE_OUT_RGB
+    flatness = 1.0 if three_d else SPHERE_FLATNESS
+    sphere = scene.add_icosphere(
+        name,
+        radius=1.0,
+        color=rgb,
+        opacity=SPHERE_OPACITY_3D if three_d else 0.15,
+        subdivisions=4 if three_d else 3,
+        scale=(0.3, 0.3, 0.3 * flatness),
+        position=(0.0, 0.0, 0.0 if three_d else -0.025),
+        cast_shadow=False,
+        receive_shadow=False,
+        visible=shown,
+    )
+    angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
+    ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
+        name + "_ring",
+        _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
+        colors=np.array(rgb, np.uint8),
+        thickness=3.0,
+        thickness_units="screen",
+        scale=0.3,
+        visible=shown and not three_d,
+    )
+    return sphere, ring
 
 
 def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag) -> viser.TransformControlsHandle:
@@ -325,12 +342,12 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
             _put(handles, body, "wxyz", wxyz)
     _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
     r = float(frame.r)
-    _put(handles, handles.sphere, "scale", (r, r, r * float(handles.flatness)))
-    _put(handles, handles.ring, "scale", (r, r, r))
+    pairs = ((handles.sphere, handles.ring), *(() if handles.inside is None else (handles.inside,)))
+    for sphere, ring in pairs:
+        _put(handles, sphere, "scale", (r, r, r * float(handles.flatness)))
+        _put(handles, ring, "scale", (r, r, r))
     if frame.inside != handles.last_inside[0]:
-        rgb = SPHERE_IN_RGB if frame.inside else SPHERE_OUT_RGB
-        handles.sphere.color = rgb
-        handles.ring.colors = np.array(rgb, np.uint8)
+        _show_inside(handles, frame.inside)
         handles.last_inside[0] = frame.inside
     _put(handles, handles.led, "position", scene_point(frame.x_obj))
     if handles.ghost is not None:
@@ -352,6 +369,19 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     if frame.inside:
         spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
         _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
+
+
+def _show_inside(handles: SceneHandles, inside: bool) -> None:
+    """The sphere orange with the object inside, blue without (its outline too, for a planar arm)."""
+    if handles.inside is None:  # (one pair only: recolour it)
+        rgb = SPHERE_IN_RGB if inside else SPHERE_OUT_RGB
+        handles.sphere.color = rgb
+        handles.ring.colors = np.array(rgb, np.uint8)
+        return
+    outline = handles.flatness != 1.0  # (a planar arm's; a 3-D sphere shows its own)
+    for (sphere, ring), shown in (((handles.sphere, handles.ring), not inside), (handles.inside, inside)):
+        sphere.visible = shown
+        ring.visible = shown and outline
 
 
 def _rgb(hex_colour: str) -> tuple[int, int, int]:
