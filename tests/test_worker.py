@@ -1,4 +1,5 @@
-"""A physics worker's own clock: which sessions one wake-up advances, and how late it says it runs."""
+"""A physics worker's own clock: which sessions one wake-up advances, how late it says it runs, and the
+real-time factor its tab shows."""
 
 from __future__ import annotations
 
@@ -94,3 +95,17 @@ def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule()
         state = {k: v for k, v in vars(build_simulation(case)).items() if k != "robot"}
         worker._dispatch(("open", 7, ("planar4", state), 0, True, 1.0))
     assert [entry[2] for entry in worker.heap] == [7]
+
+
+def test_a_new_run_says_its_rtf_is_not_measured_yet_rather_than_zero():
+    """RTF is simulated over wall time per RTF_WINDOW: a run younger than that has no reading (a
+    teacher read "RTF 0.00" after each preset switch as a stall); a measured one shows its value."""
+    from vbic_demo.web.pacing import RTF_WINDOW, Pacing
+    from vbic_demo.web.readout_text import status_markdown
+
+    pacing = Pacing()
+    pacing.measure(0.5 * RTF_WINDOW, 0.5 * RTF_WINDOW)
+    fresh = status_markdown(1.0, True, 1.0, pacing.rtf, False, None)
+    assert "RTF 0.00" not in fresh and "first reading" in fresh
+    pacing.measure(0.5 * RTF_WINDOW, 0.4 * RTF_WINDOW)
+    assert "RTF 0.90" in status_markdown(2.0, True, 1.0, pacing.rtf, False, None)

@@ -8,6 +8,7 @@ from ..physics.impedance import adaptive_impedance
 from ..physics.task_law import effective_inertia
 from ..run.analysis import readout, static_displacement
 from ..scenario.params import ControlParams
+from .pacing import RTF_WINDOW
 
 
 def analysis_markdown(
@@ -67,8 +68,9 @@ def status_markdown(
 ) -> str:
     state = f"playing at {speed:.1f}x" if playing else "paused"
     clock = f"{t:6.2f}" if playing else f"{t:.3f}"  # to the ms when paused (a single step is 1-3 ms)
+    reading = f"{rtf:.2f}" if rtf > 0.0 else f"– (first reading after {RTF_WINDOW:.0f} s)"  # (0: none yet)
     lines = [
-        f"t = {clock} s · {state} · RTF {rtf:.2f}",
+        f"t = {clock} s · {state} · RTF {reading}",
         "object **inside** the sphere" if inside else "object outside the sphere",
     ]
     if near_singular:
