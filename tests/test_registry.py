@@ -142,3 +142,26 @@ def test_registered_entries_get_their_gui_controls(registered):
         assert h.sensor.build("biased", case.sensor).enabled is False
     finally:
         server.stop()
+
+
+def test_a_motion_started_from_its_example_starts_where_the_object_is():
+    """Oscillate or path chosen on a preset without them starts from Fig. 4's or Fig. 10's table,
+    shifted so that X_o(0) is the object (no jump): an oscillation X_o = c + A sin(2π t/T + φ₀) u
+    gets c = LED − A sin φ₀ u, its amplitude, period and direction kept; a preset's own motion is
+    kept as it is, and a point of another dimension (a 3-D LED) leaves the example as it is."""
+    from vbic_demo.web.table_controls import starting
+
+    fig9_object = preset.load("fig9").base.table("object")  # a step: neither of its own
+    led, x0 = (0.0, 0.2), np.array([0.3, -0.1])
+    example = preset.load("fig4").base.table("object")
+    placed = starting(MOTIONS, "oscillate", fig9_object, at=led)
+    u = np.asarray(example.direction) / np.linalg.norm(example.direction)
+    shift = example.amplitude * math.sin(math.radians(example.phase_deg)) * u
+    assert tuple(placed.center) == pytest.approx(tuple(np.asarray(led) - shift))
+    kept = (placed.amplitude, placed.period, tuple(placed.direction))
+    assert kept == (example.amplitude, example.period, tuple(example.direction))
+    for name in ("oscillate", "path"):
+        begins = starting(MOTIONS, name, fig9_object, at=led).build(x0).state(0.0).position
+        assert tuple(begins) == pytest.approx(tuple(x0 + led)), name
+    assert tuple(starting(MOTIONS, "oscillate", example, at=led).center) == tuple(example.center)
+    assert tuple(starting(MOTIONS, "oscillate", fig9_object, at=(0.0, 0.2, 0.1)).center) == tuple(example.center)

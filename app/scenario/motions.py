@@ -65,5 +65,5 @@ class Path(FrozenArrays):
 
 
 MOTIONS.register("step", Step, example="fig5")
-MOTIONS.register("oscillate", Oscillate, example="fig4")
-MOTIONS.register("path", Path, example="fig10")
+MOTIONS.register("oscillate", Oscillate, example="fig4", placed_by="center")
+MOTIONS.register("path", Path, example="fig10", placed_by="waypoints")

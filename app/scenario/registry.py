@@ -34,12 +34,15 @@ class Registry:
     default: str | None = None
     entries: dict[str, type] = field(default_factory=dict)
     examples: dict[str, str] = field(default_factory=dict)
+    placed: dict[str, str] = field(default_factory=dict)  # entry name → its key placing it (``register``)
 
-    def register(self, name: str, cls: type, example: str | None = None) -> type:
+    def register(self, name: str, cls: type, example: str | None = None, placed_by: str | None = None) -> type:
         """Add ``cls`` under ``name``; its instances answer ``getattr(obj, selector) == name``.
 
         The GUI starts the entry from ``example`` (a shipped preset using it) or, without one,
-        from the class's defaults: then every key needs a default.
+        from the class's defaults: then every key needs a default. ``placed_by``: the key (points,
+        m from X(0)) whose shift moves the entry, so that the GUI starts it where the object is (an
+        oscillation chosen on Fig. 9 starts at the LED, not 0.75 m right of X(0) as in Fig. 4).
         """
         if example is None and any(k.default is REQUIRED for k in keys.keys(cls).values()):
             raise ValueError(f"{self.table} entry '{name}': give every key a default, or an example preset")
@@ -47,11 +50,14 @@ class Registry:
         self.entries[name] = cls
         if example is not None:
             self.examples[name] = example
+        if placed_by is not None:
+            self.placed[name] = placed_by
         return cls
 
     def unregister(self, name: str) -> None:
         self.entries.pop(name)
         self.examples.pop(name, None)
+        self.placed.pop(name, None)
 
     @property
     def names(self) -> tuple[str, ...]:

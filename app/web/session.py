@@ -231,7 +231,8 @@ class Session:
         """The object's motion for the current mode (a dragged LED starts where the object is now)."""
         current = None if initial else self._object_position()
         mode = self.motion_mode
-        spec = self.case.obj if mode == DRAG else self.gui.motion.build(mode, self.case.obj)
+        at = None if current is None else tuple(float(c - x) for c, x in zip(current, self.sim.x0_world))
+        spec = self.case.obj if mode == DRAG else self.gui.motion.build(mode, self.case.obj, at)
         self.sim.motion = make_motion(mode, spec, self.sim.x0_world, self.sim.t, current)
         if isinstance(self.sim.motion, DraggedObject):
             self.dragged = self.sim.motion  # our copy; the worker moves its own (LinkedSimulation.drag)

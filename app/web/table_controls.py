@@ -15,6 +15,7 @@ from collections.abc import Callable
 from functools import cache
 from typing import Any
 
+import numpy as np
 import viser
 
 from ..scenario import keys
@@ -102,19 +103,27 @@ class RegistryPanel:
         for name, handles in self.controls.items():
             show(handles, starting(self.registry, name, current))
 
-    def build(self, name: str, current: Any) -> Any:
-        """Entry ``name`` as its controls show it, from its starting values."""
+    def build(self, name: str, current: Any, at: tuple[float, ...] | None = None) -> Any:
+        """Entry ``name`` as its controls show it, from its starting values (placed ``at``, see ``starting``)."""
         shown = values(self._usable(name, self.controls[name]))
-        return keys.with_gui_values(starting(self.registry, name, current), shown)
+        return keys.with_gui_values(starting(self.registry, name, current, at), shown)
 
 
-def starting(registry: Registry, name: str, current: Any) -> Any:
+def starting(registry: Registry, name: str, current: Any, at: tuple[float, ...] | None = None) -> Any:
     """What entry ``name`` starts from: ``current`` (the preset's) if it is that entry, else the
-    table of the shipped preset the registry names as its example, else the class's defaults."""
+    table of the shipped preset the registry names as its example, else the class's defaults; the
+    latter two moved so that they start ``at`` (m from X(0): where the object is, so it does not
+    jump), by shifting the key the registry names (``Registry.register``'s ``placed_by``) by
+    ``at`` − X_o(0), when its points have as many coordinates."""
     if getattr(current, registry.selector, None) == name:
         return current
     example = registry.examples.get(name)
-    return _example(registry.table, example) if example else registry.entries[name]()
+    start = _example(registry.table, example) if example else registry.entries[name]()
+    key = registry.placed.get(name)
+    if key is None or at is None or np.shape(getattr(start, key))[-1] != len(at):
+        return start
+    begins = start.build(np.zeros(len(at))).state(0.0).position  # X_o(0) − X(0) as the example has it
+    return dataclasses.replace(start, **{key: np.asarray(getattr(start, key)) + (np.asarray(at) - begins)})
 
 
 @cache
