@@ -162,6 +162,7 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     bodies = {pose.name: Node(log, pose.name) for pose in robot.body_poses(robot.q0)}
     names = ("end_point", "desired", "virtual", "sphere", "ring", "led", "gizmo", "force", "trail_ee", "trail_obj")
     handles = SceneHandles(bodies, *(Node(log, n) for n in names), [False], Node(log, "ghost"), Node(log, "spring"))
+    handles.inside = (Node(log, "sphere_in"), Node(log, "ring_in"))
     trail = np.array([[0.1, 0.2], [0.2, 0.3], [0.3, 0.3]])
     frame = SceneFrame(
         robot.body_poses(robot.q0), (0.5, 0.5), (0.6, 0.5), (0.5, 0.5), (-1.0, 0.0), True, 0.3, trail, trail, True

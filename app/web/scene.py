@@ -75,7 +75,7 @@ class SceneHandles:
     flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
     body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
-    inside: tuple | None = None  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
+    inside: tuple = ()  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
 
 
 def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
@@ -173,9 +173,8 @@ def build_scene(
     _scale_bar(scene, robot.reach)
     virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
-    (sphere, ring), inside = (
-        _virtual_sphere(scene, virtual.name, rgb, three_d) for rgb in (SPHERE_OUT_RGB, SPHERE_IN_RGB)
-    )
+    sphere, ring = _virtual_sphere(scene, f"{virtual.name}/sphere", SPHERE_OUT_RGB, flatness, three_d, shown=True)
+    inside = _virtual_sphere(scene, f"{virtual.name}/sphere_in", SPHERE_IN_RGB, flatness, three_d, shown=False)
     led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
     scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
@@ -226,14 +225,11 @@ def build_scene(
     )
 
 
-def _virtual_sphere(scene: viser.SceneApi, parent: str, rgb, three_d: bool) -> tuple:
+def _virtual_sphere(scene: viser.SceneApi, name: str, rgb, flatness: float, three_d: bool, shown: bool) -> tuple:
     """The virtual sphere in one colour (a unit sphere and, for a planar arm, its outline; ``draw``
     scales them to r): one pair per colour, and ``draw`` shows the pair of the moment (a page redraws
     a changed colour a frame or two after the poses, visibility with them: at software WebGL's 3
-    frames/s the sphere stayed blue for a second with the LED inside). The orange pair starts hidden."""
-    name = parent + ("/sphere" if rgb == SPHERE_OUT_RGB else "/sphere_in")
-    shown = rgb == SPHERE_OUT_RGB
-    flatness = 1.0 if three_d else SPHERE_FLATNESS
+    frames/s the sphere stayed blue for a second with the LED inside)."""
     sphere = scene.add_icosphere(
         name,
         radius=1.0,
@@ -342,8 +338,7 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
             _put(handles, body, "wxyz", wxyz)
     _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
     r = float(frame.r)
-    pairs = ((handles.sphere, handles.ring), *(() if handles.inside is None else (handles.inside,)))
-    for sphere, ring in pairs:
+    for sphere, ring in ((handles.sphere, handles.ring), handles.inside):
         _put(handles, sphere, "scale", (r, r, r * float(handles.flatness)))
         _put(handles, ring, "scale", (r, r, r))
     if frame.inside != handles.last_inside[0]:
@@ -373,11 +368,6 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
 
 def _show_inside(handles: SceneHandles, inside: bool) -> None:
     """The sphere orange with the object inside, blue without (its outline too, for a planar arm)."""
-    if handles.inside is None:  # (one pair only: recolour it)
-        rgb = SPHERE_IN_RGB if inside else SPHERE_OUT_RGB
-        handles.sphere.color = rgb
-        handles.ring.colors = np.array(rgb, np.uint8)
-        return
     outline = handles.flatness != 1.0  # (a planar arm's; a 3-D sphere shows its own)
     for (sphere, ring), shown in (((handles.sphere, handles.ring), not inside), (handles.inside, inside)):
         sphere.visible = shown
