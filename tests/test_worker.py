@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import heapq
 import math
+import time
 
-from vbic_demo.web.worker import LAG_TAU, QUANTUM, SLACK, Lateness, due
+from vbic_demo.web.worker import LAG_TAU, POLL_EVERY, QUANTUM, SLACK, Lateness, _Worker, due
 
 
 def test_a_wake_up_advances_every_session_due_within_the_slack_and_no_later_one():
@@ -40,30 +41,40 @@ def test_lateness_is_a_time_weighted_average_with_time_constant_lag_tau():
 
 
 class _Pipe:
-    """The worker's end of its pipe, recording what it sends."""
+    """The worker's end of its pipe, recording what it sends; ``arriving`` are (time, message) that
+    it receives from that time on (the viser process writing while the worker is busy)."""
 
     def __init__(self) -> None:
         self.sent: list = []
+        self.arriving: list = []
 
     def send(self, message) -> None:
         self.sent.append(message)
+
+    def poll(self, timeout=0.0) -> bool:
+        return bool(self.arriving) and self.arriving[0][0] <= time.perf_counter()
+
+    def recv(self):
+        return self.arriving.pop(0)[1]
+
+
+def _open(worker, sessions: int) -> None:
+    from vbic_demo.run.factory import build_simulation
+    from vbic_demo.scenario.preset import load
+
+    cases = load("fig4").cases
+    for sid in range(1, sessions + 1):
+        state = {k: v for k, v in vars(build_simulation(cases[sid % len(cases)])).items() if k != "robot"}
+        worker._dispatch(("open", sid, ("planar4", state), 0, True, 1.0))
 
 
 def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_one_at_once():
     """Three tabs' frame requests are answered together when their sessions' quanta come up (one
     message, not three pipe writes and three wake-ups); a fresh request (the frame showing an input)
     is answered at once and shows the command sent before it."""
-    import time
-
-    from vbic_demo.run.factory import build_simulation
-    from vbic_demo.scenario.preset import load
-    from vbic_demo.web.worker import _Worker
-
     pipe = _Pipe()
     worker = _Worker(pipe)
-    for sid, case in enumerate(load("fig4").cases, start=1):
-        state = {k: v for k, v in vars(build_simulation(case)).items() if k != "robot"}  # as LinkedSimulation
-        worker._dispatch(("open", sid, ("planar4", state), 0, True, 1.0))
+    _open(worker, 3)
     for sid in (1, 2, 3):
         worker._dispatch(("frame", sid, 1, False))
     assert pipe.sent == []
@@ -81,6 +92,32 @@ def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_
     time.sleep(QUANTUM + SLACK)
     worker.advance_due()
     assert len(pipe.sent) == 2, "a fresh answer leaves no request waiting"
+
+
+def test_an_input_arriving_during_a_long_wake_up_is_answered_before_the_wake_up_ends():
+    """30 sessions owing 60 steps each take a wake-up well over 10 ms. A command and its fresh
+    request that arrive as it begins are handled between two sessions (after POLL_EVERY), not after
+    all 30: the answer goes out first, showing the command, and the batch of the other requests after
+    it; every session is advanced by the time it owed."""
+    pipe = _Pipe()
+    worker = _Worker(pipe)
+    _open(worker, 30)
+    for sid in (1, 2, 30):
+        worker._dispatch(("frame", sid, 1, False))
+    time.sleep(0.06)
+    began = time.perf_counter()
+    pipe.arriving = [(began, ("do", 30, "speed", 0.5)), (began, ("frame", 30, 2, True))]
+    assert worker.advance_due() is not False  # (False: "quit")
+    took = time.perf_counter() - began
+    assert took > 3 * POLL_EVERY, f"the wake-up took {1e3 * took:.1f} ms: too short to tell"
+    assert not pipe.arriving and len(pipe.sent) == 2
+    ((sid, n, early),) = pipe.sent[0][1]
+    assert (sid, n, early.speed) == (30, 2, 0.5)
+    batch = {sid: (n, snap) for sid, n, snap in pipe.sent[1][1]}
+    assert sorted(batch) == [1, 2] and batch[1][0] == batch[2][0] == 1
+    steps = {sid: live.sim.steps for sid, live in worker.physics.items()}
+    assert all(steps[sid] >= 55 for sid in range(1, 30)) and steps[30] >= 27, steps  # (60 ms owed since
+    # the sleep alone; session 30 at half speed from its command on)
 
 
 def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule():

@@ -103,7 +103,10 @@ class LivePhysics:
 
     # ----- time -----
     def advance(self, now: float) -> None:
-        """Run the steps owed since the last call (nothing while paused)."""
+        """Run the steps owed since the last call (nothing while paused, or if ``now`` is not after the
+        last call: a fresh frame request advanced it past the moment its worker's wake-up began)."""
+        if now <= self._last_advance:
+            return
         wall, self._last_advance = now - self._last_advance, now
         if not self.pacing.playing:
             return

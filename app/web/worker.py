@@ -36,6 +36,8 @@ QUANTUM = 0.01  # s of wall time between two advances of one session (10 control
 # advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
 SLACK = 0.005  # s: a wake-up also advances the sessions due within this, so that their quanta fall together
 # (one wake-up per QUANTUM, not one per session: a sleep and a wake-up cost a VM more than 10 steps)
+POLL_EVERY = 0.001  # s: a wake-up reads the messages that came meanwhile at least this often, between two
+# sessions (30 sessions' quanta take 6 ms: an input's fresh request would wait for all of them)
 
 
 def _warm() -> None:
@@ -81,8 +83,8 @@ def worker_main(conn, inherited=()) -> None:
         other.close()
     worker = _Worker(conn)
     try:
-        while worker.wait_and_handle():
-            worker.advance_due()
+        while worker.wait_and_handle() and worker.advance_due():
+            pass
     except (EOFError, OSError):
         return  # the viser process is gone
 
@@ -113,18 +115,26 @@ class _Worker:
         """Wait for a message or the next quantum; handle every message there is. False on "quit"."""
         heap, conn = self.heap, self.conn
         timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
-        if conn.poll(timeout):
-            while True:
-                if not self._handle(conn.recv()):
-                    return False
-                if not conn.poll(0):
-                    break
+        return self._handle_waiting() if conn.poll(timeout) else True
+
+    def _handle_waiting(self) -> bool:
+        """Handle every message there is (without waiting). False on "quit"."""
+        conn = self.conn
+        while conn.poll(0):
+            if not self._handle(conn.recv()):
+                return False
         return True
 
-    def advance_due(self) -> None:
-        """Advance the sessions due now (``due``), answer their waiting frame requests in one message."""
-        now, answers = time.perf_counter(), []
+    def advance_due(self) -> bool:
+        """Advance the sessions due now (``due``), answer their waiting frame requests in one message;
+        between two sessions, at least every POLL_EVERY, handle the messages that came meanwhile (an
+        input's fresh request is answered then, not after the whole wake-up). False on "quit"."""
+        now, answers, polled = time.perf_counter(), [], time.perf_counter()
         for sid, expected in due(self.heap, now):
+            if (moment := time.perf_counter()) - polled >= POLL_EVERY:
+                polled = moment
+                if not self._handle_waiting():
+                    return False
             self.lateness.add(max(0.0, now - expected), now)
             live = self.physics.get(sid)
             if live is None:
@@ -137,6 +147,7 @@ class _Worker:
             heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))
         if answers:
             self.conn.send(("frames", tuple(answers)))
+        return True
 
     def _handle(self, message: tuple) -> bool:
         try:
