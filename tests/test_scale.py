@@ -229,3 +229,30 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
     best = min(max(TARGET_LOAD / c, MIN_FRAME_HZ), FRAME_HZ)
     assert load.frame_hz == pytest.approx(best, rel=0.1)
     assert c * load.frame_hz <= HIGH_LOAD or load.frame_hz == pytest.approx(MIN_FRAME_HZ)
+
+
+def _nice(pid: int) -> int:
+    with open(f"/proc/{pid}/stat") as f:
+        return int(f.read().rsplit(")", 1)[1].split()[16])  # (field 19 of stat: nice)
+
+
+def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(serve):
+    """``vbic-demo bench``: the LATENCY_PROBES tabs that time a drag have a client process at the
+    server's priority (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is
+    counted once, the probes' first (they opened the first sessions), and each probe's drag moves the LED."""
+    from vbic_demo.web.bench_sessions import LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
+
+    server = serve("fig4")
+    n = LATENCY_PROBES + 2
+    tabs = Tabs(server.port, n)
+    try:
+        assert wait_for(lambda: len(server.sessions) == n, 60), "a tab got no session"
+        probes, bulk = tabs.pids
+        assert (_nice(probes) - _nice(os.getpid()), _nice(bulk) - _nice(os.getpid())) == (PROBES_NICE, TABS_NICE)
+        first, second = tabs.counts(), tabs.counts()
+        assert len(first) == len(second) == n
+        latencies = tabs.ask("latency")
+        assert len(latencies) == LATENCY_PROBES and all(0.0 < s < 5.0 for s in latencies), latencies
+    finally:
+        tabs.close()
+    assert not any(os.path.exists(f"/proc/{pid}") for pid in (probes, bulk))

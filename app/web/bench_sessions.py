@@ -1,9 +1,13 @@
 """``vbic-demo bench --sessions N``: N headless tabs on one server, each its own simulation.
 
 The server runs in this process; the N tabs (websocket clients, the object oscillating
-through the sphere in each) run in a child process at a lower priority, counting frames
-without decoding them, as browsers would elsewhere, so they take little of the server's
-CPU (which is reported apart: the viser process, the physics workers, the tabs). Prints, per session, the
+through the sphere in each) run in two child processes, counting frames without decoding
+them, as browsers would elsewhere, so they take little of the server's CPU (which is
+reported apart: the viser process, the physics workers, the tabs). LATENCY_PROBES of them,
+the tabs that measure the latency, have a process of their own at normal priority; the
+others share one at a lower priority (a student's browser has a CPU of its own: a probe
+that waited for the server's cores behind 25 other tabs' decoding at nice 5 measured the
+bench's client, not the server: up to 180 ms between its drag and the server reading it). Prints, per session, the
 lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
 worker measures it) during the measured period, the same as the tab's frames show it
 (Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page
@@ -44,6 +48,7 @@ def free_port() -> int:
 
 
 TABS_NICE = 5  # the tabs' process runs at a lower priority: browsers run elsewhere, not on the server's cores
+PROBES_NICE = 0  # the latency probes' process: it reads its 5 tabs' frames at once (little CPU)
 
 
 def _cpu_seconds() -> float:
@@ -62,15 +67,15 @@ def _process_cpu_seconds(pid: int) -> float:
 
 
 class CpuMeter:
-    """CPU seconds of the viser process (this one), the physics workers and the tabs' process."""
+    """CPU seconds of the viser process (this one), the physics workers and the tabs' processes."""
 
-    def __init__(self, tabs_pid: int) -> None:
-        self.tabs_pid = tabs_pid
+    def __init__(self, tabs_pids: list[int]) -> None:
+        self.tabs_pids = tabs_pids
         self.worker_pids = physics_link.pool().pids()
 
     def read(self) -> tuple[float, float, float]:
         workers = sum(_process_cpu_seconds(pid) for pid in self.worker_pids)
-        return _cpu_seconds(), workers, _process_cpu_seconds(self.tabs_pid)
+        return _cpu_seconds(), workers, sum(_process_cpu_seconds(pid) for pid in self.tabs_pids)
 
 
 def _load() -> str:
@@ -144,7 +149,7 @@ async def _tabs_main(port: int, n: int, conn) -> None:
                 conn.send([(tab.frames, tab.bytes, time.perf_counter()) for tab in tabs])
             elif command == "latency":
                 probes = []
-                for i in range(min(LATENCY_PROBES, n)):
+                for i in range(n):
                     await readers[i].stop()
                     probes.append(await _latency(tabs[i]))
                     await tabs[i].set_control("Motion", "oscillate")
@@ -182,9 +187,54 @@ class Reader:
         await self._task
 
 
-def _tabs_process(port: int, n: int, conn) -> None:
-    os.nice(TABS_NICE)
+def _tabs_process(port: int, n: int, conn, nice: int = TABS_NICE) -> None:
+    os.nice(nice)
     asyncio.run(_tabs_main(port, n, conn))
+
+
+class Tabs:
+    """The bench's tabs: the latency probes' process (started first: its tabs are the first sessions)
+    and, for the others, the bulk's; each command goes to the process that has the tabs it names."""
+
+    def __init__(self, port: int, n: int) -> None:
+        context = multiprocessing.get_context("spawn")
+        self.groups = []  # (process, our end of its pipe): probes, then bulk
+        probes = min(LATENCY_PROBES, n)
+        try:
+            for count, nice in ((probes, PROBES_NICE), (n - probes, TABS_NICE)):
+                if count == 0:
+                    continue
+                ours, theirs = context.Pipe()
+                process = context.Process(target=_tabs_process, args=(port, count, theirs, nice), daemon=True)
+                process.start()
+                self.groups.append((process, ours))
+                if not ours.poll(120.0) or ours.recv() != "ready":
+                    raise RuntimeError("the tabs did not start")
+        except BaseException:
+            self.close()
+            raise
+
+    @property
+    def pids(self) -> list[int]:
+        return [process.pid for process, _ in self.groups]
+
+    def ask(self, command: str, group: int = 0):
+        conn = self.groups[group][1]
+        conn.send(command)
+        return conn.recv()
+
+    def counts(self) -> list:
+        for _, conn in self.groups:  # (both asked first: their answers are taken at about one moment)
+            conn.send("counts")
+        return [row for _, conn in self.groups for row in conn.recv()]
+
+    def close(self) -> None:
+        for process, conn in self.groups:
+            if process.is_alive():
+                conn.send("close")
+                process.join(10)
+            if process.is_alive():
+                process.terminate()
 
 
 # ----- the server side (this process) -----
@@ -200,26 +250,22 @@ def bench_sessions(n: int, seconds: float) -> int:
     print(f"machine: {os.cpu_count()} cores, {_load()} (before)")
     launch = launch_to_page_seconds()
     server = DemoServer(port=free_port())
-    context = multiprocessing.get_context("spawn")
-    ours, theirs = context.Pipe()
-    tabs = context.Process(target=_tabs_process, args=(server.port, n, theirs), daemon=True)
-    tabs.start()
+    tabs = None
     try:
-        if not ours.poll(120.0) or ours.recv() != "ready":
-            raise RuntimeError("the tabs did not start")
+        tabs = Tabs(server.port, n)
         end = time.perf_counter() + 120.0  # a panel is sent while its session is still being set up
         while len(server.sessions) < n and time.perf_counter() < end:
             time.sleep(0.1)
         time.sleep(WARMUP)
-        rows, cpu = _measure(server, ours, seconds, CpuMeter(tabs.pid))
+        rows, cpu = _measure(server, tabs, seconds, CpuMeter(tabs.pids))
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
-        ours.send("latency")
-        latencies = [1e3 * v for v in ours.recv()]
+        latencies = [1e3 * v for v in tabs.ask("latency")]
         print(
-            f"event -> physics -> frame latency (drag to the LED moved in the tab, {len(latencies)} tabs): "
+            f"event -> physics -> frame latency (drag to the LED moved in the tab, {len(latencies)} tabs, "
+            f"their client at nice {PROBES_NICE}): "
             f"median {statistics.median(latencies):.0f} ms, max {max(latencies):.0f} ms (target < 50 ms)"
         )
-        _reproduce_under_load(server, ours)
+        _reproduce_under_load(server, tabs)
         rtfs = [r for r, _ in rows]
         print(
             f"summary: {len(rows)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
@@ -227,11 +273,8 @@ def bench_sessions(n: int, seconds: float) -> int:
             f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs); {cpu}; {_load()}"
         )
     finally:
-        if tabs.is_alive():
-            ours.send("close")
-            tabs.join(10)
-        if tabs.is_alive():
-            tabs.terminate()
+        if tabs is not None:
+            tabs.close()
         server.close()
     return 0
 
@@ -247,15 +290,13 @@ def _worker_rtfs(server: DemoServer, seconds: float) -> dict[int, float]:
     return low
 
 
-def _measure(server: DemoServer, conn, seconds: float, meter: CpuMeter) -> tuple[list[tuple[float, float]], str]:
+def _measure(server: DemoServer, tabs: Tabs, seconds: float, meter: CpuMeter) -> tuple[list[tuple[float, float]], str]:
     """Per session: the worker's lowest RTF over the period, Δ(simulated t seen here) / Δwall, frames/s;
     and the CPU line: the server's processes (viser, physics workers) apart from the tabs'."""
     cpu0 = meter.read()
-    conn.send("counts")
-    counts0, sims0, wall0 = conn.recv(), _sim_times(server), time.perf_counter()
+    counts0, sims0, wall0 = tabs.counts(), _sim_times(server), time.perf_counter()
     low = _worker_rtfs(server, seconds)
-    conn.send("counts")
-    counts1, sims1, wall1 = conn.recv(), _sim_times(server), time.perf_counter()
+    counts1, sims1, wall1 = tabs.counts(), _sim_times(server), time.perf_counter()
     wall = wall1 - wall0
     viser_s, workers_s, tabs_s = (b - a for a, b in zip(cpu0, meter.read()))
     seen = _rtfs(sims0, sims1, wall)
@@ -272,17 +313,17 @@ def _measure(server: DemoServer, conn, seconds: float, meter: CpuMeter) -> tuple
         f"server CPU {100 * (viser_s + workers_s) / wall:.0f}% of one core = viser process "
         f"{100 * viser_s / wall:.0f}% ({1e3 * viser_s / max(frames, 1):.2f} ms per frame sent to a tab) + "
         f"physics workers {100 * workers_s / wall:.0f}% ({1e6 * workers_s / max(simulated_ms, 1e-9):.1f} us per "
-        f"simulated ms of a session); the tabs' clients {100 * tabs_s / wall:.0f}% (nice {TABS_NICE}, not counted)"
+        f"simulated ms of a session); the tabs' clients {100 * tabs_s / wall:.0f}% (nice {TABS_NICE}, the "
+        f"probes' {PROBES_NICE}; not counted)"
     )
     print(cpu)
     return rows, cpu
 
 
-def _reproduce_under_load(server: DemoServer, conn, timeout: float = 180.0) -> None:
-    """One tab runs Reproduce figure (in the pool process); every session's rtf meanwhile."""
+def _reproduce_under_load(server: DemoServer, tabs: Tabs, timeout: float = 180.0) -> None:
+    """One tab (the bulk's last) runs Reproduce figure (in the pool process); every session's rtf meanwhile."""
     sims0, wall0 = _sim_times(server), time.perf_counter()
-    conn.send("reproduce")
-    conn.recv()
+    tabs.ask("reproduce", group=len(tabs.groups) - 1)
     while time.perf_counter() - wall0 < timeout:
         done = [s for s in list(server.sessions.values()) if s.figure is not None]
         if done:
