@@ -43,16 +43,17 @@ def _overloaded(n: int = 20):
 
 
 def _hurried(scheduler, session: Busy, log: list, answer_after: float | None = None) -> list[int]:
-    """Hurry ``session`` (and ``answer_after`` s later once more, as its worker's answer); the sessions
-    ticked since, up to its own tick (or its second, with an answer)."""
+    """Hurry ``session`` (and ``answer_after`` s later once more, as its worker's answer, once its
+    first tick is done); the sessions ticked since the (last) hurry, up to the hurried one's tick."""
     time.sleep(0.2)
     start = len(log)
     scheduler.hurry(session)
     if answer_after is not None:
         time.sleep(answer_after)
+        wait_until(lambda: any(n == session.name for n, _ in log[start:]), 10, "the input's tick")
+        start = len(log)  # (a loaded machine's sleep can be long: count from the answer, as it comes)
         scheduler.hurry(session, answer=True)
-    wanted = 1 if answer_after is None else 2
-    wait_until(lambda: [n for n, _ in log[start:]].count(session.name) >= wanted, 10, "the hurried ticks")
+    wait_until(lambda: any(n == session.name for n, _ in log[start:]), 10, "the hurried tick")
     return [name for name, _ in log[start:]]
 
 
@@ -70,8 +71,7 @@ def test_the_answer_to_an_input_jumps_the_queue_right_after_the_input_did():
     with _overloaded() as (scheduler, sessions, log):
         for _ in range(5):
             after = _hurried(scheduler, sessions[7], log, answer_after=0.004)  # well within 1 / HURRY_HZ
-            second = after.index(7, after.index(7) + 1)
-            assert second <= 3, f"the answer's tick came {second} ticks after the hurry: {after[: second + 1]}"
+            assert after.index(7) <= 1, f"the answer's tick came after {after.index(7)} other ticks: {after}"
 
 
 def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
