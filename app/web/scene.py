@@ -169,7 +169,14 @@ def build_scene(
     desired = scene.add_cylinder(
         "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=scene_point(x_ee, 0.012)
     )
-    scene.add_label("/desired/label", "X_d", font_screen_scale=1.8, position=(0.03, -0.05, 0.0))
+    scene.add_label(  # above X_d (its text over the anchor, at any zoom): the presets push the end-point
+        # left or down (Fig. 9: 50 mm down, onto a label hanging below X_d)
+        "/desired/label",
+        "X_d",
+        font_screen_scale=1.8,
+        position=(0.03, 0.03, 0.0),
+        anchor="bottom-left",
+    )
     _scale_bar(scene, robot.reach)
     virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
