@@ -231,11 +231,6 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
     assert c * load.frame_hz <= HIGH_LOAD or load.frame_hz == pytest.approx(MIN_FRAME_HZ)
 
 
-def _nice(pid: int) -> int:
-    with open(f"/proc/{pid}/stat") as f:
-        return int(f.read().rsplit(")", 1)[1].split()[16])  # (field 19 of stat: nice)
-
-
 def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(serve):
     """``vbic-demo bench``: the LATENCY_PROBES tabs that time a drag have a client process at the
     server's priority (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is
@@ -248,7 +243,9 @@ def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(
     try:
         assert wait_for(lambda: len(server.sessions) == n, 60), "a tab got no session"
         probes, bulk = tabs.pids
-        assert (_nice(probes) - _nice(os.getpid()), _nice(bulk) - _nice(os.getpid())) == (PROBES_NICE, TABS_NICE)
+        ours = os.getpriority(os.PRIO_PROCESS, 0)
+        nices = tuple(os.getpriority(os.PRIO_PROCESS, pid) - ours for pid in (probes, bulk))
+        assert nices == (PROBES_NICE, TABS_NICE)
         first, second = tabs.counts(), tabs.counts()
         assert len(first) == len(second) == n
         latencies = tabs.ask("latency")

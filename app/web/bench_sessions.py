@@ -5,9 +5,9 @@ through the sphere in each) run in two child processes, counting frames without 
 them, as browsers would elsewhere, so they take little of the server's CPU (which is
 reported apart: the viser process, the physics workers, the tabs). LATENCY_PROBES of them,
 the tabs that measure the latency, have a process of their own at normal priority; the
-others share one at a lower priority (a student's browser has a CPU of its own: a probe
-that waited for the server's cores behind 25 other tabs' decoding at nice 5 measured the
-bench's client, not the server: up to 180 ms between its drag and the server reading it). Prints, per session, the
+others share one at a lower priority (a student's browser has a CPU of its own: the shared
+nice-5 process, at 30 tabs, waited on the run queue 2.7x as long as it ran, and its part
+of a probe's time could not be told from the server's). Prints, per session, the
 lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
 worker measures it) during the measured period, the same as the tab's frames show it
 (Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page

@@ -129,7 +129,8 @@ class _Worker:
         """Advance the sessions due now (``due``), answer their waiting frame requests in one message;
         between two sessions, at least every POLL_EVERY, handle the messages that came meanwhile (an
         input's fresh request is answered then, not after the whole wake-up). False on "quit"."""
-        now, answers, polled = time.perf_counter(), [], time.perf_counter()
+        now = polled = time.perf_counter()
+        answers = []
         for sid, expected in due(self.heap, now):
             if (moment := time.perf_counter()) - polled >= POLL_EVERY:
                 polled = moment
