@@ -175,3 +175,62 @@ def test_a_removed_handle_is_not_shown_again():
         assert [type(m).__name__ for m in queued] == []
     finally:
         server.stop()
+
+
+def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sends_at_once():
+    """Two tabs' frames queued in ``LoopWakeups`` atomic blocks are not sent while the wake-up is deferred
+    (the tabs idle: viser's senders wait on their events), are sent to both after one ``wake``, which
+    asks viser's loop once for both; a view's ``flush`` (an input's frame) wakes it at once."""
+    import asyncio
+
+    from vbic_demo.web.pose_wire import WAKEUPS
+    from vbic_demo.web.view import View
+    from vbic_demo.web.ws_client import HeadlessClient
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    deferred: list = []
+    try:
+
+        async def scenario() -> None:
+            async with HeadlessClient(server.get_port()) as a, HeadlessClient(server.get_port()) as b:
+                await until_two(server)
+                await asyncio.gather(a.read_for(0.5), b.read_for(0.5))  # (the connection's backlog)
+                views = [View.of_client(c).waking_later(deferred.append) for c in server.get_clients().values()]
+                loop = server.scene._websock_interface.get_message_buffer().event_loop
+                calls: list = []
+                real = loop.call_soon_threadsafe
+                loop.call_soon_threadsafe = lambda *args: (calls.append(args), real(*args))[1]
+                try:
+                    for view in views:  # one frame per tab, as the scheduler's thread draws them
+                        with view.atomic():
+                            view.scene.add_icosphere("/frame", radius=0.1, position=(1.0, 2.0, 3.0))
+                    await asyncio.gather(a.read_for(0.3), b.read_for(0.3))
+                    assert "/frame" not in a.positions and "/frame" not in b.positions
+                    assert calls == [] and deferred == [WAKEUPS.wake, WAKEUPS.wake]
+                    deferred[0]()
+                    assert len(calls) == 1  # one wake-up of the loop for both tabs
+                    await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
+                    assert a.positions["/frame"][0] == b.positions["/frame"][0] == (1.0, 2.0, 3.0)
+                finally:
+                    loop.call_soon_threadsafe = real
+                with views[0].atomic():
+                    views[0].scene.add_icosphere("/input", radius=0.1, position=(4.0, 5.0, 6.0))
+                views[0].flush()
+                await a.read_for(0.5)
+                await b.read_for(0.5)
+                shown = [tab.positions.get("/input", (None,))[0] for tab in (a, b)]
+                assert (4.0, 5.0, 6.0) in shown
+
+        asyncio.run(scenario())
+    finally:
+        server.stop()
+
+
+async def until_two(server) -> None:
+    import asyncio
+
+    for _ in range(250):
+        if len(server.get_clients()) == 2:
+            return
+        await asyncio.sleep(0.02)
+    raise AssertionError("two tabs did not connect")

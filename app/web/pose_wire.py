@@ -17,6 +17,9 @@ buffers' wake-up, ``wake_on_loop_only``).
 from __future__ import annotations
 
 import asyncio
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import numpy as np
 from viser import _messages as vm
@@ -87,3 +90,54 @@ def wake_on_loop_only(*apis) -> None:
         if type(event) is asyncio.Event:  # (not yet made loop-only)
             event._owner = buffer.event_loop
             event.__class__ = _LoopOnlyEvent
+
+
+class LoopWakeups:
+    """One wake-up of viser's event loop for the frames of several tabs.
+
+    viser 1.1 ends an atomic block by waking its loop (``call_soon_threadsafe``: a byte written to its
+    self-pipe, and the loop thread woken), once per tab and frame. Here a block's end only notes its
+    buffer; ``wake`` sets every noted buffer's event in one call on the loop, which then sends each
+    tab's window as before. The caller decides when (``Scheduler.later``: within a few ms, and
+    before the ticking thread waits)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._buffers: dict[int, object] = {}  # id → a message buffer whose block ended since the last wake
+
+    @contextmanager
+    def atomic(self, api, later: Callable[[Callable[[], None]], None]) -> Iterator[None]:
+        """``api``'s atomic block (a client's or the server's scene API), its wake-up left to ``later(self.wake)``."""
+        buffer = api._websock_interface.get_message_buffer()
+        buffer.atomic_start()
+        try:
+            yield
+        finally:
+            with buffer.buffer_lock:
+                buffer.atomic_counter -= 1
+                ended = buffer.atomic_counter == 0
+            if ended:
+                with self._lock:
+                    self._buffers[id(buffer)] = buffer
+                later(self.wake)
+
+    def wake(self) -> None:
+        """Wake viser's loop for every buffer noted since the last call (one call per event loop)."""
+        with self._lock:
+            buffers, self._buffers = list(self._buffers.values()), {}
+        loops: dict[int, list] = {}
+        for buffer in buffers:
+            loops.setdefault(id(buffer.event_loop), []).append(buffer)
+        for group in loops.values():
+            try:
+                group[0].event_loop.call_soon_threadsafe(_set_events, group)
+            except RuntimeError:  # the loop is closed (shutdown): nothing to wake
+                pass
+
+
+def _set_events(buffers: list) -> None:
+    for buffer in buffers:
+        buffer.message_event.set()
+
+
+WAKEUPS = LoopWakeups()  # the process's: every session's frames

@@ -34,6 +34,7 @@ import heapq
 import itertools
 import math
 import os
+import sys
 import threading
 import time
 from typing import Protocol
@@ -42,6 +43,7 @@ FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
 STARVED_FRAME_HZ = 4.0  # ... and a starved physics worker (PHYSICS_LAG_S) further: 60 tabs on 2 cores, whose
 # physics alone needs 1.1-1.2 cores, still lost time (rtf 0.946) at 10 frames/s
+LATER_S = 0.004  # s a deferred job (``Scheduler.later``: the wake-up of viser's loop for a frame) may wait
 HURRY_HZ = 60.0  # times a second one session's input may put its tick before every other's
 CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
 # threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
@@ -168,6 +170,8 @@ class Scheduler:
         self._ticking: Tickable | None = None
         self._order = itertools.count()
         self._thread: threading.Thread | None = None
+        self._later: dict = {}  # jobs deferred by ticks (``later``), run at _later_at or before a wait
+        self._later_at = math.inf
 
     def __len__(self) -> int:
         return len(self._members)
@@ -223,6 +227,25 @@ class Scheduler:
         self._hurried[id(session)] = now
         return -math.inf
 
+    def later(self, job) -> None:
+        """Run ``job()`` on the ticking thread within LATER_S, or before it waits for the next due session,
+        once however often the ticks asked meanwhile (one wake-up of viser's loop for several tabs'
+        frames: ``pose_wire.LoopWakeups``); from any other thread, now."""
+        if threading.current_thread() is not self._thread:
+            job()
+            return
+        if not self._later:
+            self._later_at = time.perf_counter() + LATER_S
+        self._later[job] = None
+
+    def _run_later(self) -> None:
+        jobs, self._later, self._later_at = list(self._later), {}, math.inf
+        for job in jobs:
+            try:
+                job()
+            except Exception as err:  # a bug must not stop the ticks of every session
+                print(f"vbic-demo scheduler: a deferred job failed: {type(err).__name__}: {err}", file=sys.stderr)
+
     def has(self, session: Tickable) -> bool:
         return id(session) in self._members
 
@@ -233,10 +256,28 @@ class Scheduler:
                 while self._heap and self._valid.get(id(self._heap[0][2])) != self._heap[0][1]:
                     heapq.heappop(self._heap)  # removed sessions and superseded entries leave lazily
                 if not self._heap:
+                    if self._later:  # (the last session's frame still goes out)
+                        self._lock.release()
+                        try:
+                            self._run_later()
+                        finally:
+                            self._lock.acquire()
+                        continue
                     self._thread = None
                     return None
                 due, _, session = self._heap[0]
-                wait = due - time.perf_counter()
+                now = time.perf_counter()
+                wait = due - now
+                if self._later and (wait > 0 or now >= self._later_at):
+                    if now < self._later_at and wait > 0:
+                        self._lock.wait(min(wait, self._later_at - now))
+                        continue
+                    self._lock.release()
+                    try:
+                        self._run_later()
+                    finally:
+                        self._lock.acquire()
+                    continue
                 if wait <= 0:
                     heapq.heappop(self._heap)
                     self._ticking = session

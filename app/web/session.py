@@ -71,11 +71,11 @@ class Session:
         scheduler: Scheduler | None = None,
         workers: WorkerPool | None = None,
     ) -> None:
-        self.view = view
+        self.scheduler = scheduler or SCHEDULER
+        self.view = view.waking_later(self.scheduler.later)
         self.names, self.titles = preset_names, titles
         self.events: queue.SimpleQueue = queue.SimpleQueue()
         self._stop = threading.Event()
-        self.scheduler = scheduler or SCHEDULER
         self.link = (workers or physics_link.pool()).link()  # the worker process that steps our simulation
         self.sim: LinkedSimulation | None = None
         self._snapshot: Snapshot | None = None

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from contextlib import AbstractContextManager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
 import viser
+
+from .pose_wire import WAKEUPS
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,17 @@ class View:
     def of_server(cls, server: viser.ViserServer) -> View:
         clients = lambda: list(server.get_clients().values())  # noqa: E731
         return cls(server.gui, server.scene, server.atomic, clients, server.flush)
+
+    def waking_later(self, later) -> View:
+        """This view with its atomic batch's wake-up of viser's loop left to ``later`` (``pose_wire.WAKEUPS``:
+        one for several tabs' frames); ``flush`` wakes it at once."""
+        scene, flush = self.scene, self.flush
+
+        def flush_now() -> None:
+            WAKEUPS.wake()
+            flush()
+
+        return replace(self, atomic=lambda: WAKEUPS.atomic(scene, later), flush=flush_now)
 
     def notify(self, title: str, body: str, color: str = "red") -> None:
         for client in self.clients():
