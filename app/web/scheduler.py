@@ -24,6 +24,9 @@ reports itself overloaded (the panel says so).
 (This thread's wall time was the measure before: it counted waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
+A tick may defer a job (``later``) by up to LATER_S: the wake-up of viser's event loop that sends its
+frame, so that one wake-up sends the frames of every tab ticked meanwhile.
+
 The thread starts with the first session and ends with the last one (an idle server
 runs nothing).
 """
@@ -228,15 +231,23 @@ class Scheduler:
         return -math.inf
 
     def later(self, job) -> None:
-        """Run ``job()`` on the ticking thread within LATER_S, or before it waits for the next due session,
-        once however often the ticks asked meanwhile (one wake-up of viser's loop for several tabs'
-        frames: ``pose_wire.LoopWakeups``); from any other thread, now."""
+        """Run ``job()`` on the ticking thread LATER_S after the first job deferred since the last run (the
+        ticks due meanwhile go first), once however often the ticks asked meanwhile: one wake-up of
+        viser's loop for several tabs' frames (``pose_wire.LoopWakeups``). From any other thread, now."""
         if threading.current_thread() is not self._thread:
             job()
             return
         if not self._later:
             self._later_at = time.perf_counter() + LATER_S
         self._later[job] = None
+
+    def _run_later_unlocked(self) -> None:
+        """Run the deferred jobs with the lock released (held on entry and on return)."""
+        self._lock.release()
+        try:
+            self._run_later()
+        finally:
+            self._lock.acquire()
 
     def _run_later(self) -> None:
         jobs, self._later, self._later_at = list(self._later), {}, math.inf
@@ -257,33 +268,22 @@ class Scheduler:
                     heapq.heappop(self._heap)  # removed sessions and superseded entries leave lazily
                 if not self._heap:
                     if self._later:  # (the last session's frame still goes out)
-                        self._lock.release()
-                        try:
-                            self._run_later()
-                        finally:
-                            self._lock.acquire()
+                        self._run_later_unlocked()
                         continue
                     self._thread = None
                     return None
                 due, _, session = self._heap[0]
                 now = time.perf_counter()
                 wait = due - now
-                if self._later and (wait > 0 or now >= self._later_at):
-                    if now < self._later_at and wait > 0:
-                        self._lock.wait(min(wait, self._later_at - now))
-                        continue
-                    self._lock.release()
-                    try:
-                        self._run_later()
-                    finally:
-                        self._lock.acquire()
+                if now >= self._later_at:  # (math.inf while nothing is deferred)
+                    self._run_later_unlocked()
                     continue
                 if wait <= 0:
                     heapq.heappop(self._heap)
                     self._ticking = session
                     self._late = -wait if due > -math.inf else 0.0  # (a hurried tick is not late)
                     return session
-                self._lock.wait(wait)
+                self._lock.wait(min(wait, self._later_at - now))
 
     def _run(self) -> None:
         lower_priority()
