@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import math
+import time
 
 import numpy as np
 import pytest
@@ -46,6 +47,11 @@ def test_shared_mode_serves_one_simulation_to_every_tab(serve):
         tabs = [await open_tab(srv), await open_tab(srv)]
         assert all("K_n (N m/rad)" in tab.controls for tab in tabs)  # each tab is shown the one panel
         assert len(srv.sessions) == 1
+        await asyncio.gather(*(tab.read_for(0.5) for tab in tabs))
+        begun = time.perf_counter()
+        await asyncio.gather(*(tab.read_for(1.0) for tab in tabs))
+        led = [tab.positions.get("/led", (None, 0.0)) for tab in tabs]  # Fig. 4's LED moves: frames keep coming
+        assert all(received > begun for _, received in led), led
         for tab in tabs:
             await close(tab)
         assert len(srv.sessions) == 1  # the lecture's simulation outlives any one tab
