@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import gc
 import io
 import socket
 import sys
@@ -51,6 +52,8 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
 
 
 GIL_SWITCH_S = 0.0005  # s: the interpreter's switch interval in a serving process (see DemoServer)
+GC_FULL_EVERY = 1000  # young-generation (gen-1) collections between two full ones in a serving process
+# (CPython's default: 10; see DemoServer)
 
 
 class DemoServer:
@@ -69,6 +72,12 @@ class DemoServer:
         # gets it within 0.5 ms rather than CPython's 5 ms. Measured with 30 tabs on 2 cores, quiet:
         # 15-16 frames/s per tab at 5 ms, 20-21 at 0.5-1 ms, at the same CPU.
         sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_S))
+        # A full garbage collection stops every thread of the process while it scans all its objects.
+        # In a 30-tab bench there were 3 once its tabs were open, pausing it 43-109 ms, and they freed nothing
+        # (nor did the 340 gen-0 and 31 gen-1 passes): the frames are freed by reference counting.
+        # So a full one runs every GC_FULL_EVERY gen-1 passes (~13 min at 30 tabs), not every 10.
+        young, middle, full = gc.get_threshold()
+        gc.set_threshold(young, middle, max(full, GC_FULL_EVERY))
         allowed = parse_allowed(allow_origin)
         self.names, self.titles = preset_catalogue()
         if preset not in self.names:
