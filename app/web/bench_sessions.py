@@ -33,8 +33,10 @@ import urllib.request
 import websockets
 
 from . import physics_link
+from .pose_wire import event_loop
 from .scheduler import SCHEDULER
 from .server import DemoServer
+from .stalls import Stalls
 from .ws_client import HeadlessClient
 
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
@@ -257,7 +259,10 @@ def bench_sessions(n: int, seconds: float) -> int:
         while len(server.sessions) < n and time.perf_counter() < end:
             time.sleep(0.1)
         time.sleep(WARMUP)
+        stalls = Stalls()
+        stalls.start(event_loop(server.server.scene))
         rows, cpu = _measure(server, tabs, seconds, CpuMeter(tabs.pids))
+        print(stalls.stop().line())
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
         latencies = [1e3 * v for v in tabs.ask("latency")]
         print(

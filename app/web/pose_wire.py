@@ -92,6 +92,11 @@ def wake_on_loop_only(*apis) -> None:
             event.__class__ = _LoopOnlyEvent
 
 
+def event_loop(api) -> asyncio.AbstractEventLoop:
+    """viser's event loop behind ``api`` (a scene or GUI API): where it reads inputs and sends frames."""
+    return api._websock_interface.get_message_buffer().event_loop
+
+
 class LoopWakeups:
     """One wake-up of viser's event loop for the frames of several tabs.
 

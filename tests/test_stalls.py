@@ -1,0 +1,59 @@
+"""The bench's stall report: a callback that blocks viser's loop for BLOCK_S shows as a wake-up at least
+that late, and a full garbage collection during the window is counted as one, with its duration."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import gc
+import time
+
+import viser
+
+from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.pose_wire import event_loop
+from vbic_demo.web.stalls import SLEEP_S, Stalls
+
+BLOCK_S = 0.08
+
+
+@contextlib.contextmanager
+def _probed():
+    """A viser server's loop with a started ``Stalls`` on it: (loop, stalls)."""
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        loop = event_loop(server.scene)
+        stalls = Stalls()
+        stalls.start(loop)
+        yield loop, stalls
+    finally:
+        server.stop()
+
+
+def test_a_blocked_loop_and_a_full_collection_show_in_the_report():
+    with _probed() as (loop, stalls):
+        time.sleep(0.2)
+        loop.call_soon_threadsafe(time.sleep, BLOCK_S)  # a callback that holds the loop
+        time.sleep(0.3)
+        gc.collect()  # a full collection, from this thread
+        time.sleep(0.1)
+        report = stalls.stop()
+    median, p99, worst = report.loop_ms
+    assert worst >= 1e3 * (BLOCK_S - SLEEP_S)  # a sleep due during the block woke after it
+    assert median < 1e3 * BLOCK_S / 2  # (the block is one of ~100 wake-ups)
+    assert report.gc_passes[2] >= 1 and report.gc_longest_ms[2] > 0.0
+    assert "stalls: viser's event loop" in report.line()
+
+
+def test_stop_ends_the_probe_on_the_loop():
+    with _probed() as (loop, stalls):
+        time.sleep(0.1)
+        stalls.stop()
+        count = len(stalls._lags)
+        time.sleep(0.1)
+        assert len(stalls._lags) <= count + 1 and gc.callbacks.count(stalls._note_gc) == 0
+
+        async def probes() -> int:
+            return sum(1 for t in asyncio.all_tasks() if t.get_coro().__qualname__ == "Stalls._probe")
+
+        assert asyncio.run_coroutine_threadsafe(probes(), loop).result(5.0) == 0
