@@ -84,7 +84,7 @@ def wake_on_loop_only(*apis) -> None:
     a tab got no session at all), leaving the event set and its sender asleep for good. Every push
     also sets the event on viser's loop (``call_soon_threadsafe``, at once or when its atomic block
     ends), so the other thread's set is redundant: here it does nothing, and only the loop wakes."""
-    buffers = {id(b): b for b in (api._websock_interface.get_message_buffer() for api in apis)}
+    buffers = {id(b): b for b in map(_buffer, apis)}
     for buffer in buffers.values():
         event = buffer.message_event
         if type(event) is asyncio.Event:  # (not yet made loop-only)
@@ -94,7 +94,12 @@ def wake_on_loop_only(*apis) -> None:
 
 def event_loop(api) -> asyncio.AbstractEventLoop:
     """viser's event loop behind ``api`` (a scene or GUI API): where it reads inputs and sends frames."""
-    return api._websock_interface.get_message_buffer().event_loop
+    return _buffer(api).event_loop
+
+
+def _buffer(api):
+    """The message buffer behind ``api`` (a scene or GUI API of a client, or of the server)."""
+    return api._websock_interface.get_message_buffer()
 
 
 class LoopWakeups:
@@ -103,8 +108,8 @@ class LoopWakeups:
     viser 1.1 ends an atomic block by waking its loop (``call_soon_threadsafe``: a byte written to its
     self-pipe, and the loop thread woken), once per tab and frame. Here a block's end only notes its
     buffer; ``wake`` sets every noted buffer's event in one call on the loop, which then sends each
-    tab's window as before. The caller decides when (``Scheduler.later``: within a few ms, and
-    before the ticking thread waits)."""
+    tab's window as before. The caller decides when (``Scheduler.later``: LATER_S after the first
+    frame that asked)."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
@@ -113,7 +118,7 @@ class LoopWakeups:
     @contextmanager
     def atomic(self, api, later: Callable[[Callable[[], None]], None]) -> Iterator[None]:
         """``api``'s atomic block (a client's or the server's scene API), its wake-up left to ``later(self.wake)``."""
-        buffer = api._websock_interface.get_message_buffer()
+        buffer = _buffer(api)
         buffer.atomic_start()
         try:
             yield
