@@ -177,13 +177,14 @@ def test_a_removed_handle_is_not_shown_again():
         server.stop()
 
 
-def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sends_at_once():
+def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sends_its_own_at_once():
     """Two tabs' frames queued in ``LoopWakeups`` atomic blocks are not sent while the wake-up is deferred
     (the tabs idle: viser's senders wait on their events), are sent to both after one ``wake``, which
-    asks viser's loop once for both; a view's ``flush`` (an input's frame) wakes it at once."""
+    asks viser's loop once for both; a view's ``flush`` (an input's frame) wakes it at once for that tab
+    alone, the other tab's frame still waiting for the deferred wake-up."""
     import asyncio
 
-    from vbic_demo.web.pose_wire import WAKEUPS
+    from vbic_demo.web.pose_wire import WAKEUPS, wake_on_loop_only
     from vbic_demo.web.view import View
     from vbic_demo.web.ws_client import HeadlessClient
 
@@ -195,6 +196,8 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
             async with HeadlessClient(server.get_port()) as a, HeadlessClient(server.get_port()) as b:
                 await until_two(server)
                 await asyncio.gather(a.read_for(0.5), b.read_for(0.5))  # (the connection's backlog)
+                for client in server.get_clients().values():  # as the server does for each tab
+                    wake_on_loop_only(client.scene, client.gui)
                 views = [View.of_client(c).waking_later(deferred.append) for c in server.get_clients().values()]
                 loop = server.scene._websock_interface.get_message_buffer().event_loop
                 calls: list = []
@@ -213,13 +216,20 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
                     assert a.positions["/frame"][0] == b.positions["/frame"][0] == (1.0, 2.0, 3.0)
                 finally:
                     loop.call_soon_threadsafe = real
-                with views[0].atomic():
+                deferred.clear()
+                with views[0].atomic():  # an input's frame, while the other tab's frame waits too
                     views[0].scene.add_icosphere("/input", radius=0.1, position=(4.0, 5.0, 6.0))
+                with views[1].atomic():
+                    views[1].scene.add_icosphere("/other", radius=0.1, position=(7.0, 8.0, 9.0))
                 views[0].flush()
-                await a.read_for(0.5)
-                await b.read_for(0.5)
+                await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
                 shown = [tab.positions.get("/input", (None,))[0] for tab in (a, b)]
-                assert (4.0, 5.0, 6.0) in shown
+                assert (4.0, 5.0, 6.0) in shown  # sent at once, alone:
+                assert "/other" not in a.positions and "/other" not in b.positions
+                deferred[-1]()  # the deferred wake-up sends the other tab's frame
+                await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
+                other = (a, b)[1 - shown.index((4.0, 5.0, 6.0))]
+                assert other.positions["/other"][0] == (7.0, 8.0, 9.0)
 
         asyncio.run(scenario())
     finally:

@@ -144,6 +144,18 @@ class LoopWakeups:
             except RuntimeError:  # the loop is closed (shutdown): nothing to wake
                 pass
 
+    def wake_now(self, api) -> None:
+        """Wake viser's loop at once for ``api``'s buffer alone (an input's frame): it goes out before
+        the frames noted for the next ``wake``, which would otherwise be sent first, one after the other
+        (at 30 tabs up to ~30 windows serialized on the loop before it)."""
+        buffer = _buffer(api)
+        with self._lock:
+            self._buffers.pop(id(buffer), None)
+        try:
+            buffer.event_loop.call_soon_threadsafe(_set_events, [buffer])
+        except RuntimeError:  # the loop is closed (shutdown): nothing to wake
+            pass
+
 
 def _set_events(buffers: list) -> None:
     for buffer in buffers:

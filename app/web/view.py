@@ -35,11 +35,12 @@ class View:
 
     def waking_later(self, later) -> View:
         """This view with its atomic batch's wake-up of viser's loop left to ``later`` (``pose_wire.WAKEUPS``:
-        one for several tabs' frames); ``flush`` wakes it at once."""
+        one for several tabs' frames); ``flush`` wakes it at once for this view's frame alone (the others
+        noted meanwhile keep their later wake-up, so an input's frame is not sent behind them)."""
         scene, flush = self.scene, self.flush
 
         def flush_now() -> None:
-            WAKEUPS.wake()
+            WAKEUPS.wake_now(scene)
             flush()
 
         return replace(self, atomic=lambda: WAKEUPS.atomic(scene, later), flush=flush_now)
