@@ -234,8 +234,9 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
 def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(serve):
     """``vbic-demo bench``: the LATENCY_PROBES tabs that time a drag have a client process at the
     server's priority (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is
-    counted once, the probes' first (they opened the first sessions), and each probe's drag moves the LED."""
-    from vbic_demo.web.bench_sessions import LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
+    counted once, the probes' first (they opened the first sessions), and each of a probe's drags, to and
+    fro, moves the LED."""
+    from vbic_demo.web.bench_sessions import DRAGS, LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
 
     server = serve("fig4")
     n = LATENCY_PROBES + 2
@@ -249,7 +250,7 @@ def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(
         first, second = tabs.counts(), tabs.counts()
         assert len(first) == len(second) == n
         latencies = tabs.ask("latency")
-        assert len(latencies) == LATENCY_PROBES and all(0.0 < s < 5.0 for s in latencies), latencies
+        assert len(latencies) == LATENCY_PROBES * DRAGS and all(0.0 < s < 5.0 for s in latencies), latencies
     finally:
         tabs.close()
     assert not any(os.path.exists(f"/proc/{pid}") for pid in (probes, bulk))

@@ -11,8 +11,8 @@ of a probe's time could not be told from the server's). Prints, per session, the
 lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
 worker measures it) during the measured period, the same as the tab's frames show it
 (Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page
-served; the event → physics → frame latency (a drag sent by a tab until the frame with
-the LED moved reaches it); the same sessions while one tab runs *Reproduce figure*; and
+served; the event → physics → frame latency (a drag sent by a tab until the first frame with
+the LED moved towards it reaches it: DRAGS per probe tab); the same sessions while one tab runs *Reproduce figure*; and
 a summary with the server's CPU and the machine's load average (other
 programs on the machine pollute every figure: rerun it on a quiet machine).
 """
@@ -41,6 +41,9 @@ from .ws_client import HeadlessClient
 
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
 LATENCY_PROBES = 5
+DRAGS, DRAG_M, SETTLE_S = 3, 0.05, 0.5  # drags per probe, each 5 cm, the LED left to settle 0.5 s after
+# (its filter, ω = 25 rad/s, then holds it within 3 µm of the target)
+MOVED_M = 1e-5  # m: the LED moved towards the drag by this much (30x what its filter leaves of the last one)
 
 
 def free_port() -> int:
@@ -116,21 +119,32 @@ async def _learn(tab: HeadlessClient, timeout: float = 60.0) -> None:
         await tab.read_for(0.2)
 
 
-async def _latency(tab: HeadlessClient) -> float:
-    """s from a drag sent to the first frame with the LED moved (drag mode, the LED at rest before)."""
+async def _latency(tab: HeadlessClient) -> list[float]:
+    """s from each of DRAGS drags sent (drag mode, the LED at rest before) to the first frame with the LED
+    moved MOVED_M towards the drag's target: the frame showing the drag's physics. The LED follows a drag
+    through its filter (``DraggedObject``, ω = 25 rad/s: 31 µm after one 1-ms step, 0.1 mm after three), so
+    a frame answering the drag after one step shows it 31 µm on its way."""
     await tab.read_for(0.3)  # (decoded: where the oscillating LED is)
     await tab.set_control("Motion", "drag")
     await tab.read_for(0.6)  # the LED stops where it is; its filter settles
     if "/led" not in tab.positions:
         print("latency probe: the tab saw no LED position", flush=True)
-        return float("nan")
+        return [float("nan")]
+    times = []
+    for k in range(DRAGS):
+        times.append(await _drag_latency(tab, DRAG_M if k % 2 == 0 else -DRAG_M))
+        await tab.read_for(SETTLE_S)
+    return times
+
+
+async def _drag_latency(tab: HeadlessClient, dx: float) -> float:
     before = tab.positions["/led"][0]
     sent = time.perf_counter()
-    await tab.drag("/led_gizmo", before[0] + 0.05, before[1])
+    await tab.drag("/led_gizmo", before[0] + dx, before[1])
     while time.perf_counter() - sent < 5.0:
-        await tab.read_for(0.005)
+        await tab.read_for(0.002)
         position, received = tab.positions.get("/led", (before, 0.0))
-        if abs(position[0] - before[0]) > 1e-4:
+        if (position[0] - before[0]) * (1.0 if dx > 0 else -1.0) >= MOVED_M:
             return received - sent
     print("latency probe: no LED move seen", before, tab.positions.get("/led"), flush=True)
     return float("nan")
@@ -153,7 +167,7 @@ async def _tabs_main(port: int, n: int, conn) -> None:
                 probes = []
                 for i in range(n):
                     await readers[i].stop()
-                    probes.append(await _latency(tabs[i]))
+                    probes.extend(await _latency(tabs[i]))
                     await tabs[i].set_control("Motion", "oscillate")
                     readers[i] = Reader(tabs[i])
                 conn.send(probes)
@@ -265,11 +279,7 @@ def bench_sessions(n: int, seconds: float) -> int:
         print(stalls.stop().line())
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
         latencies = [1e3 * v for v in tabs.ask("latency")]
-        print(
-            f"event -> physics -> frame latency (drag to the LED moved in the tab, {len(latencies)} tabs, "
-            f"their client at nice {PROBES_NICE}): "
-            f"median {statistics.median(latencies):.0f} ms, max {max(latencies):.0f} ms (target < 50 ms)"
-        )
+        print(latency_line(latencies))
         _reproduce_under_load(server, tabs)
         rtfs = [r for r, _ in rows]
         print(
@@ -282,6 +292,22 @@ def bench_sessions(n: int, seconds: float) -> int:
             tabs.close()
         server.close()
     return 0
+
+
+def latency_line(latencies_ms: list[float]) -> str:
+    """The bench's latency line: median, 90th percentile and worst of the probes' drags (a drag whose
+    move was never seen, NaN, is counted apart)."""
+    seen = sorted(v for v in latencies_ms if v == v)
+    lost = len(latencies_ms) - len(seen)
+    if not seen:
+        return f"event -> physics -> frame latency: no drag's move was seen ({lost} drags)"
+    p90 = seen[min(len(seen) - 1, int(0.9 * len(seen)))]
+    return (
+        f"event -> physics -> frame latency (a drag until the first frame with the LED moved towards it, "
+        f"{len(seen)} drags, {DRAGS} per probe tab, their client at nice {PROBES_NICE}"
+        f"{f'; {lost} never seen' if lost else ''}): median {statistics.median(seen):.0f} ms, "
+        f"90th percentile {p90:.0f} ms, max {seen[-1]:.0f} ms (target < 50 ms)"
+    )
 
 
 def _worker_rtfs(server: DemoServer, seconds: float) -> dict[int, float]:
