@@ -61,11 +61,21 @@ class Link:
         with self._arrived:
             if wait > 0.0:
                 self._arrived.wait_for(lambda: self._latest_n >= at_least, wait)
-            if self._latest_n <= self._taken_n:
-                return None
-            self._taken_n = self._latest_n
-            snapshot, self._latest = self._latest, None
-            return snapshot
+            return self._take_locked()
+
+    def _take_locked(self) -> Snapshot | None:
+        if self._latest_n <= self._taken_n:
+            return None
+        self._taken_n = self._latest_n
+        snapshot, self._latest = self._latest, None
+        return snapshot
+
+    def take_showing(self, n: int) -> tuple[Snapshot | None, bool]:
+        """As ``take``, and whether the snapshots taken so far include the answer to request ``n`` (the
+        one showing an input), read under one lock: an answer arriving just after is not counted as
+        taken (it was, when a check after ``take`` counted it and the frame showed the snapshot before)."""
+        with self._arrived:
+            return self._take_locked(), self._taken_n >= n
 
     def on_answer(self, n: int, call) -> bool:
         """Have ``call()`` run (on the receiving thread) when the answer to request ``n`` arrives;

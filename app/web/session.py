@@ -439,11 +439,15 @@ class Session:
     def _receive(self) -> bool:
         """Mirror the newest snapshot from our worker (never waiting: the scheduler ticks every session);
         True if it is the one that shows the last input (asked for by ``_drain``)."""
-        snap = self.link.take()
-        answered = False
-        if self._fresh:  # after an input: when the snapshot showing it arrives, tick at once (not a period later)
-            if not self.link.on_answer(self._fresh, lambda: self.scheduler.hurry(self, answer=True)):
-                self._fresh, answered = 0, True
+        if not self._fresh:
+            snap, answered = self.link.take(), False
+        else:  # after an input: when the snapshot showing it arrives, tick at once (not a period later)
+            snap, answered = self.link.take_showing(self._fresh)
+            hurry = lambda: self.scheduler.hurry(self, answer=True)  # noqa: E731
+            if answered:
+                self._fresh = 0
+            elif not self.link.on_answer(self._fresh, hurry):  # it arrived just now: tick again at once
+                hurry()
         self.link.request()  # the next one, ready for the next tick
         self._apply(snap)
         return answered

@@ -1,0 +1,75 @@
+"""A session's frame requests to its worker. The frame after an input shows it: the snapshot answering
+the input's fresh request is the one drawn when the session says "answered" (and flushes that frame at
+once), even when the answer arrives while the session is taking the snapshot before it."""
+
+from types import SimpleNamespace
+
+from vbic_demo.web.physics_link import Link
+from vbic_demo.web.session import Session
+
+
+class _Pool:
+    def __init__(self) -> None:
+        self.sent: list = []
+
+    def send(self, worker, message) -> None:
+        self.sent.append(message)
+
+    def forget(self, link) -> None:
+        pass
+
+
+class _AnswerJustAfterTaking(Link):
+    """A link whose receiver thread delivers the answer to request 2 right after a snapshot is taken."""
+
+    def _deliver_answer(self) -> None:
+        if self._latest_n < 2:
+            self.deliver(2, "showing the input")
+
+    def take(self, *args, **kwargs):
+        snapshot = super().take(*args, **kwargs)
+        self._deliver_answer()
+        return snapshot
+
+    def take_showing(self, n):
+        taken = super().take_showing(n)
+        self._deliver_answer()
+        return taken
+
+
+def _session(link) -> SimpleNamespace:
+    hurried, applied = [], []
+    scheduler = SimpleNamespace(hurry=lambda session, answer=False: hurried.append(answer), later=lambda job: job())
+    return SimpleNamespace(
+        link=link, _fresh=0, scheduler=scheduler, _apply=applied.append, hurried=hurried, drawn=applied
+    )
+
+
+def test_an_answer_arriving_while_the_snapshot_before_it_is_taken_is_drawn_by_the_next_tick_not_skipped():
+    link = _AnswerJustAfterTaking(_Pool(), 0, 1)
+    assert link.request() == 1  # a regular frame request in flight
+    link.deliver(1, "before the input")
+    session = _session(link)
+    session._fresh = link.request(fresh=True)  # the input's request: 2
+    assert session._fresh == 2
+
+    answered = Session._receive(session)
+    assert session.drawn == ["before the input"]
+    assert not answered  # that frame does not show the input: it is not the one flushed as its answer
+    assert session.hurried == [True]  # the answer has come meanwhile: tick again at once
+    assert session._fresh == 2
+
+    answered = Session._receive(session)  # the hurried tick
+    assert answered and session.drawn[-1] == "showing the input"
+    assert session._fresh == 0
+
+
+def test_the_answer_taken_in_the_tick_is_reported_answered_at_once():
+    link = Link(_Pool(), 0, 1)
+    session = _session(link)
+    session._fresh = link.request(fresh=True)
+    assert not Session._receive(session)  # not arrived: wait for it
+    assert session.hurried == []
+    link.deliver(session._fresh, "showing the input")  # the receiver thread: it hurries the session
+    assert session.hurried == [True]
+    assert Session._receive(session) and session.drawn == [None, "showing the input"]
