@@ -1,16 +1,18 @@
 """A session's frame requests to its worker. The frame after an input shows it: the snapshot answering
 the input's fresh request is the one drawn when the session says "answered" (and flushes that frame at
-once), even when the answer arrives while the session is taking the snapshot before it."""
+once), even when the answer arrives while the session is taking the snapshot before it. The other
+requests of several sessions go in one message."""
 
 from types import SimpleNamespace
 
-from vbic_demo.web.physics_link import Link
+from vbic_demo.web.physics_link import Link, Requests
 from vbic_demo.web.session import Session
 
 
 class _Pool:
     def __init__(self) -> None:
         self.sent: list = []
+        self.requests = Requests(1, self.send)
 
     def send(self, worker, message) -> None:
         self.sent.append(message)
@@ -73,3 +75,24 @@ def test_the_answer_taken_in_the_tick_is_reported_answered_at_once():
     link.deliver(session._fresh, "showing the input")  # the receiver thread: it hurries the session
     assert session.hurried == [True]
     assert Session._receive(session) and session.drawn == [None, "showing the input"]
+
+
+def test_requests_that_are_not_fresh_go_to_each_worker_in_one_message_and_a_fresh_one_at_once():
+    """Three sessions on two workers ask for their next frames: nothing is written until the deferred
+    job runs (once, however many asked), then one message per worker with each session's number; an
+    input's fresh request is written at once, alone."""
+    sent, deferred = [], []
+    pool = SimpleNamespace(send=lambda worker, message: sent.append((worker, message)))
+    pool.requests = Requests(2, pool.send)
+    links = [Link(pool, worker, sid) for worker, sid in ((0, 1), (1, 2), (0, 3))]
+    numbers = [link.request(later=deferred.append) for link in links]
+    assert numbers == [1, 1, 1] and sent == []
+    assert links[0].request(later=deferred.append) == 1  # (one in flight: not asked again)
+    assert set(deferred) == {pool.requests.send_all}
+    deferred[0]()
+    assert sorted(sent) == [(0, ("frames?", ((1, 1), (3, 1)))), (1, ("frames?", ((2, 1),)))]
+    deferred[-1]()
+    assert len(sent) == 2  # nothing filed since: nothing written
+    sent.clear()
+    assert links[1].request(fresh=True, later=deferred.append) == 2
+    assert sent == [(1, ("frame", 2, 2, True))]

@@ -94,6 +94,21 @@ def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_
     assert len(pipe.sent) == 2, "a fresh answer leaves no request waiting"
 
 
+def test_several_sessions_requests_in_one_message_are_answered_as_each_alone_would_be():
+    """A "frames?" message (the viser process's requests that are not fresh, one write for several
+    sessions) files each request as a "frame" message would: answered together at the quanta, with
+    the numbers asked; a closed session's request is dropped."""
+    pipe = _Pipe()
+    worker = _Worker(pipe)
+    _open(worker, 3)
+    worker._dispatch(("close", 3))
+    worker._dispatch(("frames?", ((1, 4), (2, 7), (3, 1))))
+    assert pipe.sent == []
+    time.sleep(QUANTUM + SLACK)
+    worker.advance_due()
+    assert len(pipe.sent) == 1 and sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 4), (2, 7)]
+
+
 def test_an_input_arriving_during_a_long_wake_up_is_answered_before_the_wake_up_ends():
     """30 sessions owing 60 steps each take a wake-up well over 10 ms. A command and its fresh
     request that arrive as it begins are handled between two sessions (after POLL_EVERY), not after

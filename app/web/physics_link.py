@@ -44,15 +44,20 @@ class Link:
     def do(self, kind: str, value: object = None) -> None:
         self.send("do", self.sid, kind, value)
 
-    def request(self, fresh: bool = False) -> int:
+    def request(self, fresh: bool = False, later=None) -> int:
         """Ask for a snapshot (one in flight, unless ``fresh``: then one that shows every command sent
-        so far); returns the request's number."""
+        so far, sent at once); returns the request's number. ``later``: a request that is not fresh
+        goes with the other sessions' in one message when ``later`` runs the job it is given
+        (``Scheduler.later``; ``Requests``)."""
         with self._arrived:
             if self.closed or (not fresh and self._sent_n > self._latest_n):
                 return self._sent_n
             self._sent_n += 1
             n = self._sent_n
-        self.send("frame", self.sid, n, fresh)  # (one thread, the scheduler's, requests: numbers go out in order)
+        if fresh or later is None:  # (one thread, the scheduler's, requests: numbers go out in order)
+            self.send("frame", self.sid, n, fresh)
+        else:
+            self.pool.requests.add(self.worker, self.sid, n, later)
         return n
 
     def take(self, at_least: int = 0, wait: float = 0.0) -> Snapshot | None:
@@ -153,6 +158,30 @@ class LinkedSimulation:
             setattr(self._sim, name, getattr(snapshot, name))
 
 
+class Requests:
+    """Frame requests that are not fresh, filed per worker until the job given to ``later`` sends them:
+    one pipe write, and one wake-up of the worker, for several sessions' requests (at 30 tabs a write
+    per frame took 12 % of the publishing thread's samples). Such an answer is not needed before the
+    tab's next frame, a period later; a fresh one (an input's) is sent at once."""
+
+    def __init__(self, workers: int, send) -> None:
+        self._send = send  # (worker, message)
+        self._lock = threading.Lock()
+        self._filed: list[list[tuple[int, int]]] = [[] for _ in range(workers)]  # per worker: (sid, n)
+
+    def add(self, worker: int, sid: int, n: int, later) -> None:
+        with self._lock:
+            self._filed[worker].append((sid, n))
+        later(self.send_all)
+
+    def send_all(self) -> None:
+        with self._lock:
+            batches, self._filed = self._filed, [[] for _ in self._filed]
+        for worker, batch in enumerate(batches):
+            if batch:
+                self._send(worker, ("frames?", tuple(batch)))
+
+
 class WorkerPool:
     """One physics process per core; sessions pinned to the least loaded one."""
 
@@ -175,6 +204,7 @@ class WorkerPool:
             self._procs.append(process)
             self._locks.append(threading.Lock())
         self._links: dict[int, Link] = {}
+        self.requests = Requests(n, self.send)
         self._lock = threading.Lock()
         self._ids = itertools.count()
         for i in range(n):

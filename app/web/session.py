@@ -448,7 +448,7 @@ class Session:
                 self._fresh = 0
             elif not self.link.on_answer(self._fresh, hurry):  # it arrived just now: tick again at once
                 hurry()
-        self.link.request()  # the next one, ready for the next tick
+        self.link.request(later=self.scheduler.later)  # the next one, ready for the next tick
         self._apply(snap)
         return answered
 

@@ -9,6 +9,7 @@ frame request with the session's ``Snapshot``. Messages are pickled tuples on a 
                      ("close", sid)
                      ("do", sid, kind, value)    (a LivePhysics command)
                      ("frame", sid, n, fresh)    ("quit",)
+                     ("frames?", ((sid, n), ...))  (several sessions' frame requests, not fresh)
     worker → viser   ("frames", ((sid, n, snapshot), ...))   (the answers to frame requests)
 
 Commands and frame requests of one session travel on one pipe in order, so a frame
@@ -179,6 +180,10 @@ class _Worker:
             sid, command, value = args
             if sid in physics:
                 physics[sid].apply(command, value)
+        elif kind == "frames?":
+            for sid, n in args[0]:
+                if sid in physics:
+                    self.wanted[sid] = n
         elif kind == "frame":
             sid, n, fresh = args
             live = physics.get(sid)
