@@ -41,8 +41,10 @@ from .ws_client import HeadlessClient
 
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
 LATENCY_PROBES = 5
-DRAGS, DRAG_M, SETTLE_S = 3, 0.05, 0.5  # drags per probe, each 5 cm, the LED left to settle 0.5 s after
-# (its filter, ω = 25 rad/s, then holds it within 3 µm of the target)
+DRAGS, DRAG_M, SETTLE_S = 3, 0.05, 1.2  # drags per probe, each 5 cm, the LED left to settle 1.2 s before
+# each: its filter (ω = 25 rad/s) then holds it within 1e-12 m of its target, and at 4 frames/s the last
+# frame read shows that (0.5 s had left a frame of the LED still moving, 3 mm from where it was: the next
+# drag's first frames were read as moving away from it, 200-550 ms "latencies" at 60 tabs)
 MOVED_M = 1e-5  # m: the LED moved towards the drag by this much (30x what its filter leaves of the last one)
 
 
@@ -125,15 +127,14 @@ async def _latency(tab: HeadlessClient) -> list[float]:
     through its filter (``DraggedObject``, ω = 25 rad/s: 31 µm after one 1-ms step, 0.1 mm after three), so
     a frame answering the drag after one step shows it 31 µm on its way."""
     await tab.read_for(0.3)  # (decoded: where the oscillating LED is)
-    await tab.set_control("Motion", "drag")
-    await tab.read_for(0.6)  # the LED stops where it is; its filter settles
-    if "/led" not in tab.positions:
-        print("latency probe: the tab saw no LED position", flush=True)
-        return [float("nan")]
+    await tab.set_control("Motion", "drag")  # the LED stops where it is
     times = []
     for k in range(DRAGS):
+        await tab.read_for(SETTLE_S)  # its filter settles, and the last frame read shows it at rest
+        if "/led" not in tab.positions:
+            print("latency probe: the tab saw no LED position", flush=True)
+            return [float("nan")]
         times.append(await _drag_latency(tab, DRAG_M if k % 2 == 0 else -DRAG_M))
-        await tab.read_for(SETTLE_S)
     return times
 
 
