@@ -68,3 +68,39 @@ def test_a_stop_signal_stops_server_and_workers_without_a_traceback(signum, to_g
     while _group_alive(process.pid) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not _group_alive(process.pid), "a worker outlived the server"
+
+
+def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
+    """`vbic-demo bench` stops the server it launched the moment its page is served, which can be
+    before the server has said "serving": still exit status 0, nothing said, no process left (it had
+    exited 130, "interrupted (nothing written)", its server never closed; once not within 10 s)."""
+    import urllib.request
+
+    port = free_port()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
+                    if response.status == 200:
+                        break
+            except OSError:
+                time.sleep(0.01)
+        os.kill(process.pid, signal.SIGTERM)
+        _, errors = process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 0, errors
+    assert errors.strip() == "", errors
+    deadline = time.monotonic() + 5.0
+    while _group_alive(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _group_alive(process.pid), "a worker outlived the server"

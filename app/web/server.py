@@ -89,16 +89,23 @@ class DemoServer:
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         with contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.sessions: dict[int, Session] = {}
+        try:
+            self._serve(host, port, preset, shared, allowed)
+        except BaseException:  # a busy port, or a stop signal (KeyboardInterrupt) during start-up
+            self.close()
+            raise
+
+    def _serve(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
+        """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         self.gate = ClientGate(self.server, allowed)  # foreign origins closed, every client message checked
         if self.server.get_port() != port:
-            self.close()
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
         self.server.gui.configure_theme(
             control_width="large", dark_mode=False, show_logo=False, show_share_button=False
         )
         self.server.gui.main_panel.dock_right()
         self.host, self.port = host, port
-        self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         wake_on_loop_only(self.server.scene, self.server.gui)  # we push from our threads (see pose_wire)
         if shared:
@@ -179,18 +186,23 @@ def lan_urls(port: int) -> list[str]:
 
 
 def serve(host: str, port: int, preset: str, shared: bool, allow_origin: tuple[str, ...] = ()) -> int:
+    """Serve until a stop signal (SIGINT, or SIGTERM as ``cli`` turns it into one): exit status 0 even
+    when it comes during start-up, once the page can already be loaded (``vbic-demo bench`` stops the
+    server it launched right then; it had gone out as "interrupted", with the server left to exit by itself)."""
     t0 = time.perf_counter()
-    app = DemoServer(host, port, preset, shared, allow_origin)
-    mode = "one simulation shared by every tab" if shared else "one simulation per browser tab"
-    print(f"vbic-demo: serving {app.url}  ({mode}; ready in {time.perf_counter() - t0:.2f} s; Ctrl-C stops)")
-    if host in EVERY_INTERFACE:
-        print("vbic-demo: warning: listening on every network interface: anyone on this network can open the app")
-        print(f"vbic-demo: students open {'  or  '.join(lan_urls(port))}")
+    app = None
     try:
+        app = DemoServer(host, port, preset, shared, allow_origin)  # (closes itself if stopped while starting)
+        mode = "one simulation shared by every tab" if shared else "one simulation per browser tab"
+        print(f"vbic-demo: serving {app.url}  ({mode}; ready in {time.perf_counter() - t0:.2f} s; Ctrl-C stops)")
+        if host in EVERY_INTERFACE:
+            print("vbic-demo: warning: listening on every network interface: anyone on this network can open the app")
+            print(f"vbic-demo: students open {'  or  '.join(lan_urls(port))}")
         while True:  # in short sleeps: a Ctrl-C the kernel hands to another thread reaches Python's
             time.sleep(0.2)  # handler only when this (the main) thread runs again (a 3600 s sleep hung)
     except KeyboardInterrupt:
         pass
     finally:
-        app.close()
+        if app is not None:
+            app.close()
     return 0
