@@ -107,7 +107,12 @@ def launch_to_page_seconds() -> float:
         return float("nan")
     finally:
         process.terminate()
-        process.wait(10)
+        try:
+            process.wait(10)
+        except subprocess.TimeoutExpired:  # a finding, not a reason to lose the bench's other lines
+            process.kill()
+            process.wait()
+            print("launch: the launched server had not stopped 10 s after SIGTERM (killed)", flush=True)
 
 
 # ----- the tabs (child process) -----
