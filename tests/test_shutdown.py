@@ -35,6 +35,19 @@ def _group_alive(pgid: int) -> bool:
     return True
 
 
+def _launch(port: int, stderr) -> subprocess.Popen:
+    """The teacher's command as shipped: its own worker count (one per core, not the suite's
+    VBIC_DEMO_WORKERS), in a process group of its own, as a shell gives a foreground job."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "vbic_demo", "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=stderr,
+        text=True,
+        env={**{k: v for k, v in os.environ.items() if k != "VBIC_DEMO_WORKERS"}, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True,
+    )
+
+
 @pytest.mark.parametrize(
     ("signum", "to_group"),
     [(signal.SIGINT, True), (signal.SIGTERM, False), (signal.SIGTERM, True)],
@@ -42,15 +55,7 @@ def _group_alive(pgid: int) -> bool:
 )
 def test_a_stop_signal_stops_server_and_workers_without_a_traceback(signum, to_group):
     port = free_port()
-    process = subprocess.Popen(
-        [sys.executable, "-m", "vbic_demo", "--port", str(port)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        # the teacher's command as shipped: its own worker count (one per core), not the suite's VBIC_DEMO_WORKERS
-        env={**{k: v for k, v in os.environ.items() if k != "VBIC_DEMO_WORKERS"}, "PYTHONUNBUFFERED": "1"},
-        start_new_session=True,  # its own process group, as a shell gives a foreground job
-    )
+    process = _launch(port, stderr=subprocess.STDOUT)
     try:
         assert "serving" in process.stdout.readline()
         asyncio.run(_open_a_tab(port))  # a tab open, so a worker steps a session
@@ -77,13 +82,7 @@ def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
     import urllib.request
 
     port = free_port()
-    process = subprocess.Popen(
-        [sys.executable, "-m", "vbic_demo", "--port", str(port)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
+    process = _launch(port, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 30.0
         while time.monotonic() < deadline:
