@@ -10,6 +10,7 @@ import sys
 
 import pytest
 import websockets
+from terminal import ctrl_c_reaches_it
 
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.bench_sessions import free_port
@@ -84,6 +85,7 @@ def test_every_interface_prints_a_warning_and_real_urls():
         stderr=subprocess.STDOUT,
         text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        preexec_fn=ctrl_c_reaches_it,
     )
     try:
         lines = [process.stdout.readline() for _ in range(3)]

@@ -12,6 +12,7 @@ import sys
 import time
 
 import pytest
+from terminal import ctrl_c_reaches_it
 
 from vbic_demo.cli import main
 from vbic_demo.run import atomic_file, runner
@@ -102,7 +103,7 @@ def test_a_write_that_fails_half_way_leaves_the_old_file(tmp_path):
 
 def test_ctrl_c_mid_run_leaves_the_old_file(tmp_path):
     (tmp_path / "X.csv").write_text(OLD)
-    proc = vbic(tmp_path, "run", "fig4", "--duration", "600", "--out", "X.csv")
+    proc = vbic(tmp_path, "run", "fig4", "--duration", "600", "--out", "X.csv", preexec_fn=ctrl_c_reaches_it)
     deadline = time.monotonic() + 60
     while not any(name.startswith(".X.csv.") for name in os.listdir(tmp_path)):  # --out checked: the run starts
         assert proc.poll() is None and time.monotonic() < deadline

@@ -14,6 +14,7 @@ import sys
 import time
 
 import pytest
+from terminal import ctrl_c_reaches_it
 
 from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.ws_client import HeadlessClient
@@ -45,6 +46,7 @@ def _launch(port: int, stderr) -> subprocess.Popen:
         text=True,
         env={**{k: v for k, v in os.environ.items() if k != "VBIC_DEMO_WORKERS"}, "PYTHONUNBUFFERED": "1"},
         start_new_session=True,
+        preexec_fn=ctrl_c_reaches_it,
     )
 
 
