@@ -60,11 +60,16 @@ def _drag_and_see(app, page, screenshot_path) -> None:
         return np.array([box["x"] + (0.5 * w + f * pc[0] / pc[2]) * box["width"] / w,
                          box["y"] + (0.5 * h + f * pc[1] / pc[2]) * box["height"] / h])  # fmt: skip
 
-    # the LED is drawn red where we project it (the handle's centre is on it)
-    img = pixels(page.screenshot(clip=box))
+    # the LED is drawn red where we project it (the handle's centre is on it), once the page has drawn
+    # the frame that moved it there (a page at 3 animation frames a second, on a loaded machine: one
+    # screenshot had once come before it)
     cx, cy = (project(led0) - (box["x"], box["y"])).round().astype(int)
-    patch = img[cy - 8 : cy + 9, cx - 8 : cx + 9]
-    assert ((patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)).sum() >= 10, "no LED there"
+
+    def led_drawn() -> bool:
+        patch = pixels(page.screenshot(clip=box))[cy - 8 : cy + 9, cx - 8 : cx + 9]
+        return ((patch[..., 0] > 180) & (patch[..., 1] < 150) & (patch[..., 2] < 150)).sum() >= 10
+
+    wait_for(led_drawn, SLOW_S, "the LED drawn red where it is projected")
 
     # the mouse on the handle's z arrow, moved along its screen image by DRAG_M down
     grab = led0 + (0.0, 0.0, 0.6 * GIZMO_SCALE)
