@@ -15,6 +15,7 @@ import math
 import os
 import signal
 import sys
+import threading
 import traceback
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -92,8 +93,9 @@ def preset_name(text: str) -> str:
 def command_serve(args: argparse.Namespace) -> int:
     from .web.server import serve
 
-    with _sigterm_as_interrupt():  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
-        return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin))
+    stop = threading.Event()  # set by the stop signal as well: the server stops even if its interrupt is lost
+    with _sigterm_as_interrupt(stop):  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
+        return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin), stop)
 
 
 # --- run ---------------------------------------------------------------------------------------
@@ -174,21 +176,28 @@ def _run_one(runner, case):
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """``kill`` (SIGTERM) during a run cleans up like Ctrl-C (no partial file left behind)."""
+def _sigterm_as_interrupt(stop: threading.Event | None = None) -> Iterator[None]:
+    """``kill`` (SIGTERM) during a run cleans up like Ctrl-C (no partial file left behind). ``stop``:
+    also set by SIGTERM, and by a Ctrl-C (SIGINT, unless it is ignored, as in a background job)."""
+
+    def interrupt(signum, frame):
+        if stop is not None:
+            stop.set()
+        raise KeyboardInterrupt
+
+    handled = [signal.SIGTERM]
+    if stop is not None and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        handled.append(signal.SIGINT)
     try:
-        previous = signal.signal(signal.SIGTERM, _interrupt)
+        previous = {signum: signal.signal(signum, interrupt) for signum in handled}
     except ValueError:  # not the main thread (main() called from a worker): leave signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 # --- presets, bench ----------------------------------------------------------------------------

@@ -105,3 +105,31 @@ def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
     while _group_alive(process.pid) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not _group_alive(process.pid), "a worker outlived the server"
+
+
+def test_the_server_stops_when_its_stop_event_is_set_though_no_interrupt_reaches_it():
+    """A stop signal's handler also sets ``serve``'s ``stop`` event: the serving loop ends on it and the
+    server closes (its port free again), even if the KeyboardInterrupt is lost on the way (a server
+    SIGTERMed by the bench as its page was first served had gone on serving, for 40 minutes)."""
+    import socket
+    import threading
+    import urllib.request
+
+    from vbic_demo.web.server import serve
+
+    port, stop, result = free_port(), threading.Event(), []
+    thread = threading.Thread(target=lambda: result.append(serve("127.0.0.1", port, "fig4", False, (), stop)))
+    thread.start()
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
+                if response.status == 200:
+                    break
+        except OSError:
+            time.sleep(0.02)
+    stop.set()
+    thread.join(10)
+    assert not thread.is_alive() and result == [0]
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", port))  # the server's port is free: it closed

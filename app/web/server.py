@@ -185,10 +185,19 @@ def lan_urls(port: int) -> list[str]:
     return [f"http://{h}:{port}" for h in hosts]
 
 
-def serve(host: str, port: int, preset: str, shared: bool, allow_origin: tuple[str, ...] = ()) -> int:
-    """Serve until a stop signal (SIGINT, or SIGTERM as ``cli`` turns it into one): exit status 0 even
-    when it comes during start-up, once the page can already be loaded (``vbic-demo bench`` stops the
-    server it launched right then; it had gone out as "interrupted", with the server left to exit by itself)."""
+def serve(
+    host: str,
+    port: int,
+    preset: str,
+    shared: bool,
+    allow_origin: tuple[str, ...] = (),
+    stop: threading.Event | None = None,
+) -> int:
+    """Serve until a stop signal (SIGINT, or SIGTERM as ``cli`` turns it into one), or until ``stop`` is
+    set (``cli``'s signal handler sets it too: a server whose interrupt was caught somewhere during
+    start-up served on, a SIGTERM later). Exit status 0 even when the signal comes during start-up,
+    once the page can already be loaded (``vbic-demo bench`` stops the server it launched right then;
+    it had gone out as "interrupted", with the server left to exit by itself)."""
     t0 = time.perf_counter()
     app = None
     try:
@@ -198,8 +207,8 @@ def serve(host: str, port: int, preset: str, shared: bool, allow_origin: tuple[s
         if host in EVERY_INTERFACE:
             print("vbic-demo: warning: listening on every network interface: anyone on this network can open the app")
             print(f"vbic-demo: students open {'  or  '.join(lan_urls(port))}")
-        while True:  # in short sleeps: a Ctrl-C the kernel hands to another thread reaches Python's
-            time.sleep(0.2)  # handler only when this (the main) thread runs again (a 3600 s sleep hung)
+        while stop is None or not stop.is_set():  # in short sleeps: a Ctrl-C the kernel hands to another
+            time.sleep(0.2)  # thread reaches Python's handler only when this (the main) thread runs again
     except KeyboardInterrupt:
         pass
     finally:
