@@ -50,6 +50,21 @@ def _launch(port: int, stderr) -> subprocess.Popen:
     )
 
 
+def _until_served(port: int, timeout: float = 30.0) -> None:
+    """Poll until the server on ``port`` serves its page (as the bench's launch measurement does)."""
+    import urllib.request
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
+                if response.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.01)
+    raise AssertionError(f"nothing served on port {port} within {timeout} s")
+
+
 @pytest.mark.parametrize(
     ("signum", "to_group"),
     [(signal.SIGINT, True), (signal.SIGTERM, False), (signal.SIGTERM, True)],
@@ -81,19 +96,10 @@ def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
     """`vbic-demo bench` stops the server it launched the moment its page is served, which can be
     before the server has said "serving": still exit status 0, nothing said, no process left (it had
     exited 130, "interrupted (nothing written)", its server never closed; once not within 10 s)."""
-    import urllib.request
-
     port = free_port()
     process = _launch(port, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline:
-            try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                time.sleep(0.01)
+        _until_served(port)
         os.kill(process.pid, signal.SIGTERM)
         _, errors = process.communicate(timeout=20)
     finally:
@@ -113,21 +119,13 @@ def test_the_server_stops_when_its_stop_event_is_set_though_no_interrupt_reaches
     SIGTERMed by the bench as its page was first served had gone on serving, for 40 minutes)."""
     import socket
     import threading
-    import urllib.request
 
     from vbic_demo.web.server import serve
 
     port, stop, result = free_port(), threading.Event(), []
     thread = threading.Thread(target=lambda: result.append(serve("127.0.0.1", port, "fig4", False, (), stop)))
     thread.start()
-    deadline = time.monotonic() + 30.0
-    while time.monotonic() < deadline:
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
-                if response.status == 200:
-                    break
-        except OSError:
-            time.sleep(0.02)
+    _until_served(port)
     stop.set()
     thread.join(10)
     assert not thread.is_alive() and result == [0]
