@@ -139,10 +139,7 @@ class LoopWakeups:
         for buffer in buffers:
             loops.setdefault(id(buffer.event_loop), []).append(buffer)
         for group in loops.values():
-            try:
-                group[0].event_loop.call_soon_threadsafe(_set_events, group)
-            except RuntimeError:  # the loop is closed (shutdown): nothing to wake
-                pass
+            _wake(group)
 
     def wake_now(self, api) -> None:
         """Wake viser's loop at once for ``api``'s buffer alone (an input's frame): it goes out before
@@ -151,10 +148,15 @@ class LoopWakeups:
         buffer = _buffer(api)
         with self._lock:
             self._buffers.pop(id(buffer), None)
-        try:
-            buffer.event_loop.call_soon_threadsafe(_set_events, [buffer])
-        except RuntimeError:  # the loop is closed (shutdown): nothing to wake
-            pass
+        _wake([buffer])
+
+
+def _wake(buffers: list) -> None:
+    """Set the events of ``buffers`` (all on one event loop) in one call on that loop."""
+    try:
+        buffers[0].event_loop.call_soon_threadsafe(_set_events, buffers)
+    except RuntimeError:  # the loop is closed (shutdown): nothing to wake
+        pass
 
 
 def _set_events(buffers: list) -> None:
