@@ -36,7 +36,7 @@ from . import physics_link
 from .pose_wire import event_loop
 from .scheduler import SCHEDULER
 from .server import DemoServer
-from .stalls import Stalls
+from .stalls import Stalls, percentile
 from .ws_client import HeadlessClient
 
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
@@ -307,7 +307,7 @@ def latency_line(latencies_ms: list[float]) -> str:
     lost = len(latencies_ms) - len(seen)
     if not seen:
         return f"event -> physics -> frame latency: no drag's move was seen ({lost} drags)"
-    p90 = seen[min(len(seen) - 1, int(0.9 * len(seen)))]
+    p90 = percentile(seen, 0.9)
     return (
         f"event -> physics -> frame latency (a drag until the first frame with the LED moved towards it, "
         f"{len(seen)} drags, {DRAGS} per probe tab, their client at nice {PROBES_NICE}"

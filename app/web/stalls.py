@@ -72,9 +72,14 @@ class Stalls:
             self._gc.append((info["generation"], time.perf_counter() - self._gc_start))
 
 
+def percentile(ordered: list[float], q: float) -> float:
+    """The ``q``-quantile (0..1) of ``ordered`` (sorted, not empty), as the value at rank ⌊q n⌋."""
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+
 def _report(lags: list[float], passes: list[tuple[int, float]]) -> StallReport:
     lags = sorted(lags) or [0.0]
-    p99 = lags[min(len(lags) - 1, int(0.99 * len(lags)))]
+    p99 = percentile(lags, 0.99)
     counts = tuple(sum(1 for g, _ in passes if g == gen) for gen in range(3))
     longest = tuple(1e3 * max((d for g, d in passes if g == gen), default=0.0) for gen in range(3))
     return StallReport((1e3 * statistics.median(lags), 1e3 * p99, 1e3 * lags[-1]), counts, longest)
