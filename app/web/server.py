@@ -91,12 +91,12 @@ class DemoServer:
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.sessions: dict[int, Session] = {}
         try:
-            self._serve(host, port, preset, shared, allowed)
+            self._set_up(host, port, preset, shared, allowed)
         except BaseException:  # a busy port, or a stop signal (KeyboardInterrupt) during start-up
             self.close()
             raise
 
-    def _serve(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
+    def _set_up(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
         """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         self.gate = ClientGate(self.server, allowed)  # foreign origins closed, every client message checked
         if self.server.get_port() != port:
