@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from vbic_demo.physics.robot import Robot
+from vbic_demo.physics.robot import LinkPose, Robot
 from vbic_demo.web.arm_nodes import ROTATION_QUANTUM, body_parents, relative_pose
 from vbic_demo.web.urdf_visuals import link_parents, link_visuals
 
@@ -85,3 +85,22 @@ def test_a_snapshots_body_poses_are_pinocchios_placements(robot):
         assert np.allclose(_se3(position, wxyz).rotation, placement.rotation, atol=1e-12), name
         assert np.isclose(yaw, np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]), atol=1e-12), name
     assert all(wxyz is None for *_, wxyz in robot.body_pose_tuples(q, rotations=False))
+
+
+def test_a_planar_arms_yaw_only_poses_compose_back_to_the_world_poses():
+    """A snapshot carries a planar arm's links by their yaw alone (no quaternion): those relative poses
+    too, composed with the parent's world pose (Pinocchio's SE3 product), give each link's world pose."""
+    robot = Robot("planar4")
+    rng = np.random.default_rng(5)
+    q = robot.q0 + rng.uniform(-2.5, 2.5, robot.nq)  # (past ±π between links: the w ≥ 0 flip)
+    parent, _, _ = _relative(robot, q)
+    yaw_only = {n: LinkPose(n, p, yaw, None) for n, p, yaw, _ in robot.body_pose_tuples(q, rotations=False)}
+    pairs = [(name, up) for name, up in parent.items() if up is not None and name in yaw_only]
+    assert any(abs(yaw_only[n].yaw - yaw_only[u].yaw) > np.pi for n, u in pairs), "a link's yaw wraps past ±π"
+    for name, up in pairs:
+        position, wxyz = relative_pose(yaw_only[up], yaw_only[name])
+        assert wxyz[0] >= 0.0 and wxyz[1] == wxyz[2] == 0.0, name
+        placed = _se3(*relative_pose(None, yaw_only[up])) * _se3(position, wxyz)
+        truth = _se3(*relative_pose(None, yaw_only[name]))
+        assert np.allclose(placed.translation, truth.translation, atol=1e-8), name
+        assert np.allclose(placed.rotation, truth.rotation, atol=4 * ROTATION_QUANTUM), name

@@ -7,7 +7,7 @@ import numpy as np
 import viser
 
 from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.pose_wire import send_chart_data, send_prop
+from vbic_demo.web.pose_wire import pose_message, send_chart_data, send_markdown, send_prop
 
 
 def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
@@ -26,9 +26,63 @@ def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
         send_chart_data(chart, data)
         np.testing.assert_array_equal(chart.data[1], np.arange(5.0))
 
+        note = server.gui.add_markdown("before")
+        send_markdown(note, "**t = 1.0 s** · rtf 1.000")
+        assert note.content == "**t = 1.0 s** · rtf 1.000" and note._impl.props._markdown == note.content
+        note.content = "by viser's setter"  # the same prop both ways: what the page shows
+        assert note._impl.props._markdown == "by viser's setter"
+
         line.remove()
+        note.remove()
+        send_markdown(note, "after removal")  # no error, no update
+        assert note._impl.props._markdown == "by viser's setter"
         send_prop(line, "points", np.ones((1, 2, 3), np.float32))  # no error, no update
         np.testing.assert_array_equal(line.points[0, 0], [0.0, 1.0, 2.0])
+    finally:
+        server.stop()
+
+
+def test_a_pose_message_goes_on_the_wire_as_viser_s_own_serializer_writes_it():
+    """The pose messages' wire form is built directly (not by viser's walk over type hints): the same
+    dict, owner included, as viser's generic serializer gives for the same message."""
+    from viser import _messages as vm
+    from viser.infra._messages import Message
+
+    for attribute, cls, value in (
+        ("position", vm.SetPositionMessage, (0.1, -2.0, 3.5)),
+        ("wxyz", vm.SetOrientationMessage, (0.6, 0.0, 0.0, 0.8)),
+    ):
+        fast = pose_message(attribute, "/arm/base/link1", value)
+        fast.owner = "client-7"
+        plain = cls("/arm/base/link1", value)
+        plain.owner = "client-7"  # (as a tab's scene stamps each message it queues)
+        assert fast.as_serializable_dict([]) == Message.as_serializable_dict(plain, [])
+        assert type(fast) is cls  # (viser's buffer coalesces by type and node: a later frame replaces it)
+
+
+def test_a_prop_update_goes_on_the_wire_as_viser_s_own_serializer_writes_it():
+    """``send_prop``'s update (an array's bytes beside the dict, or a tuple inline) is the dict and the
+    binary buffers viser's generic serializer gives for the same message."""
+    from viser import _messages as vm
+    from viser.infra._messages import Message
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        line = server.scene.add_line_segments("/line", np.zeros((1, 2, 3), np.float32), colors=(0, 0, 0))
+        sent = []
+        line._impl.api._queue_scene_message = sent.append
+        segments = np.arange(12, dtype=np.float32).reshape(2, 2, 3)
+        for attribute, value in (("points", segments), ("points", segments[:, ::-1]), ("scale", (0.3, 0.3, 0.1))):
+            send_prop(line, attribute, value)
+            plain = vm.SceneNodeUpdateMessage("/line", {attribute: value})
+            fast_buffers, plain_buffers = [], []
+            fast, generic = (
+                sent[-1].as_serializable_dict(fast_buffers),
+                Message.as_serializable_dict(plain, plain_buffers),
+            )
+            assert fast == generic
+            assert [bytes(b) for b in fast_buffers] == [bytes(b) for b in plain_buffers]
+            assert Message.as_serializable_dict(plain) == sent[-1].as_serializable_dict()  # (arrays inline)
     finally:
         server.stop()
 

@@ -315,3 +315,25 @@ def test_whole_arm_reproduce_figure_shows_clearance_and_deviation(story):
     assert clearance["nullspace"].min() > clearance["off"].min() + 0.05
     assert deviation["nullspace"].max() < 0.001 < 0.003 < deviation["sum"].max()
     assert b"clearance" in run.csv_bytes.splitlines()[0]
+
+
+def test_clearance_is_the_distance_to_the_nearest_measured_segment():
+    """Point-to-segment distances by hand: beside a segment, past its end (clamped), in 3-D; and the
+    status line's ``clearance`` equals the CSV's vectorized ``clearance_series`` on random postures."""
+    from vbic_demo.physics.robot import Robot
+    from vbic_demo.physics.whole_arm import chain_positions, clearance, clearance_series
+
+    chain = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    assert clearance(chain, (1, 2), (0.5, 0.3)) == pytest.approx(0.3)  # above segment 1
+    assert clearance(chain, (1, 2), (2.0, 0.5)) == pytest.approx(1.0)  # beside segment 2
+    assert clearance(chain, (1, 2), (-1.0, -1.0)) == pytest.approx(np.sqrt(2.0))  # past P_0: its end
+    assert clearance(chain, (2,), (0.5, 0.3)) == pytest.approx(0.5)  # segment 1 not measured
+    spatial = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]])
+    assert clearance(spatial, (1,), (3.0, 4.0, 1.0)) == pytest.approx(5.0)
+    robot = Robot("planar4")
+    rng = np.random.default_rng(11)
+    q_rows = robot.q0 + rng.uniform(-1.0, 1.0, (20, robot.nq))
+    obj_rows = rng.uniform(-1.0, 1.0, (20, 2))
+    links = (1, 2, 3)
+    one_by_one = [clearance(chain_positions(robot, q), links, xo) for q, xo in zip(q_rows, obj_rows)]
+    assert np.allclose(one_by_one, clearance_series(robot, q_rows, obj_rows, links), atol=1e-12)

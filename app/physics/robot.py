@@ -70,12 +70,13 @@ BodyPose = tuple[str, tuple[float, float, float], float, "tuple[float, float, fl
 @dataclass(frozen=True)
 class LinkPose:
     """Pose of one body for drawing: world position (3,), rotation about z (rad; a planar arm's
-    whole rotation) and the full rotation as a unit quaternion (w, x, y, z) (4,)."""
+    whole rotation) and the full rotation as a unit quaternion (w, x, y, z) (4,) (arrays, or the
+    plain floats of a snapshot's ``body_pose_tuples``)."""
 
     name: str
-    position: np.ndarray
+    position: np.ndarray | tuple[float, ...]
     yaw: float
-    wxyz: np.ndarray | None = None
+    wxyz: np.ndarray | tuple[float, ...] | None = None
 
 
 class Robot:

@@ -143,13 +143,19 @@ def chain_positions(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 
 def clearance(chain_xy: np.ndarray, links: tuple[int, ...], x_obj) -> float:
-    """min over ``links`` of the distance from X_o to the segment chain_xy[i−1] → chain_xy[i], m."""
-    a = chain_xy[[i - 1 for i in links]]
-    d = chain_xy[list(links)] - a
-    w = np.asarray(x_obj, dtype=float) - a
-    s = np.clip(np.einsum("ij,ij->i", w, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
-    gap = w - s[:, None] * d
-    return float(np.min(np.hypot(*gap.T) if gap.shape[1] == 2 else np.linalg.norm(gap, axis=1)))
+    """min over ``links`` of the distance from X_o to the segment chain_xy[i−1] → chain_xy[i], m: with
+    d = P_i − P_{i−1}, w = X_o − P_{i−1} and s = clip(w·d / d·d, 0, 1), |w − s d| (a few links: plain
+    floats, a fifth of numpy's cost on these short rows; ``clearance_series`` vectorizes over a run)."""
+    chain = chain_xy.tolist() if isinstance(chain_xy, np.ndarray) else chain_xy
+    obj = [float(c) for c in x_obj]
+    best = math.inf
+    for i in links:
+        a, b = chain[i - 1], chain[i]
+        d = [q - p for p, q in zip(a, b)]
+        w = [o - p for p, o in zip(a, obj)]
+        s = min(1.0, max(0.0, sum(x * y for x, y in zip(w, d)) / max(sum(x * x for x in d), 1e-300)))
+        best = min(best, math.sqrt(sum((x - s * y) ** 2 for x, y in zip(w, d))))
+    return best
 
 
 def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, links: tuple[int, ...]) -> np.ndarray:

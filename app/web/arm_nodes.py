@@ -111,6 +111,8 @@ def relative_pose(parent: LinkPose | None, child: LinkPose) -> tuple[tuple[float
     w first); with no parent, its world pose. The position is rounded to POSITION_QUANTUM and the
     quaternion (w ≥ 0) to ROTATION_QUANTUM, so that a joint's fixed offset, a fixed joint's rotation and a link
     at rest compare equal from frame to frame and are not sent again."""
+    if parent is not None and parent.wxyz is None and child.wxyz is None:
+        return _relative_yaw(parent, child)
     q_c = pose_wxyz(child)
     p_c = tuple(float(c) for c in child.position) + (0.0,) * (3 - len(child.position))
     if parent is None:
@@ -123,3 +125,21 @@ def relative_pose(parent: LinkPose | None, child: LinkPose) -> tuple[tuple[float
     turn = _quat_mul(inverse, q_c)
     sign = -1.0 if turn[0] < 0.0 else 1.0  # q and −q are one rotation: w ≥ 0, so that it compares equal too
     return position, tuple(round(sign * c / ROTATION_QUANTUM) * ROTATION_QUANTUM + 0.0 for c in turn)
+
+
+def _relative_yaw(parent: LinkPose, child: LinkPose) -> tuple[tuple[float, float, float], tuple]:
+    """``relative_pose`` of two links turned about z alone (a planar arm's, by yaw): p = R_z(−ψ_p)(p_c − p_p),
+    q = (cos δ/2, 0, 0, sin δ/2) with δ = ψ_c − ψ_p, rounded alike (a sixth of the quaternion algebra's
+    cost: at 30 tabs it was a fifth of ``scene.draw``)."""
+    (cx, cy, *cz), (px, py, *pz) = child.position, parent.position
+    dz = (float(cz[0]) if cz else 0.0) - (float(pz[0]) if pz else 0.0)
+    dx, dy = float(cx) - float(px), float(cy) - float(py)
+    c, s = math.cos(parent.yaw), math.sin(parent.yaw)
+    offset = (c * dx + s * dy, c * dy - s * dx, dz)
+    half = 0.5 * (child.yaw - parent.yaw)
+    w, z = math.cos(half), math.sin(half)
+    if w < 0.0:  # (w ≥ 0, as relative_pose)
+        w, z = -w, -z
+    position = tuple(round(v / POSITION_QUANTUM) * POSITION_QUANTUM + 0.0 for v in offset)
+    w, z = (round(c / ROTATION_QUANTUM) * ROTATION_QUANTUM + 0.0 for c in (w, z))
+    return position, (w, 0.0, 0.0, z)

@@ -17,6 +17,7 @@ buffers' wake-up, ``wake_on_loop_only``).
 from __future__ import annotations
 
 import asyncio
+import functools
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -27,11 +28,33 @@ from viser import _messages as vm
 _MESSAGES = {"position": vm.SetPositionMessage, "wxyz": vm.SetOrientationMessage}
 
 
+def pose_message(attribute: str, name: str, value: tuple[float, ...]):
+    """viser's message setting node ``name``'s "position" or "wxyz" to ``value`` (plain floats), with its
+    wire form built directly: viser's generic ``as_serializable_dict`` walks the message's type hints
+    field by field, ~8 µs a message on its event loop at 30 tabs (6 % of a core), for a dict of a name,
+    a tuple of floats and the owner (``tests/test_pose_wire.py`` checks both give the same dict)."""
+    message = _MESSAGES[attribute](name, value)
+    message.as_serializable_dict = functools.partial(_pose_dict, message, attribute)
+    return message
+
+
+def _pose_dict(message, attribute: str, binary_buffers=None) -> dict:
+    return {
+        "name": message.name,
+        attribute: getattr(message, attribute),
+        "owner": message.owner,
+        "type": _TYPES[attribute],
+    }
+
+
+_TYPES = {attribute: cls.__name__ for attribute, cls in _MESSAGES.items()}
+
+
 def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     """``handle.<attribute> = value`` for "position" (x, y, z) or "wxyz" (a unit quaternion)."""
     impl = handle._impl
     getattr(impl, attribute)[:] = value
-    impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
+    impl.api._queue_scene_message(pose_message(attribute, impl.name, value))
 
 
 def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
@@ -43,7 +66,7 @@ def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.place_gizmo``)."""
     impl = handle._impl
     if not impl.removed:
-        impl.api._queue_scene_message(_MESSAGES[attribute](impl.name, value))
+        impl.api._queue_scene_message(pose_message(attribute, impl.name, value))
 
 
 def send_prop(handle, attribute: str, value) -> None:
@@ -54,7 +77,24 @@ def send_prop(handle, attribute: str, value) -> None:
     if impl.removed:
         return
     setattr(impl.props, attribute, value.copy() if isinstance(value, np.ndarray) else value)
-    impl.api._queue_scene_message(vm.SceneNodeUpdateMessage(impl.name, {attribute: value}))
+    message = vm.SceneNodeUpdateMessage(impl.name, {attribute: value})
+    message.as_serializable_dict = functools.partial(_prop_dict, message)
+    impl.api._queue_scene_message(message)
+
+
+def _prop_dict(message, binary_buffers=None) -> dict:
+    """A prop update's wire form, as viser's serializer writes it: an array's bytes go to
+    ``binary_buffers`` (a placeholder naming their index and dtype in the dict), a tuple as it is."""
+    updates = {}
+    for key, value in message.updates.items():
+        if isinstance(value, np.ndarray):
+            data = value.data if value.flags.c_contiguous else value.copy().data
+            if binary_buffers is not None:
+                binary_buffers.append(data)
+                data = {"__binary_index": len(binary_buffers) - 1, "dtype": value.dtype.str}
+            value = data
+        updates[key] = value
+    return {"name": message.name, "updates": updates, "owner": message.owner, "type": "SceneNodeUpdateMessage"}
 
 
 def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
@@ -64,6 +104,19 @@ def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
         return
     impl.props.data = data
     impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"data": data}))
+
+
+def send_markdown(handle, content: str) -> None:
+    """``markdown_handle.content = content`` for a text with no images (the status line, the read-out,
+    4 and 1 times a second per tab): viser's setter also rewrites image links (a regex) and casts
+    the prop, 3x the message. Unchanged text is not sent again, as there."""
+    impl = handle._impl
+    if impl.removed:
+        return
+    object.__setattr__(handle, "_content", content)
+    if impl.props._markdown != content:
+        impl.props._markdown = content
+        impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"_markdown": content}))
 
 
 class _LoopOnlyEvent(asyncio.Event):

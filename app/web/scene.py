@@ -13,6 +13,7 @@ and a handle free in x, y and z; every point is drawn where it is.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -109,9 +110,19 @@ def gizmo_dragged(handles: SceneHandles) -> None:
 _GIZMO_SHOWN = ("gizmo", "shown")  # the ``sent`` slot of where the page shows the LED's handle
 
 
-def _trail_key(points: np.ndarray) -> tuple:
-    """Identifies a trail window: its length and end points (a new sample changes the last one)."""
-    return (len(points), *points[0], *points[-1]) if len(points) else (0,)
+class _Same:
+    """A ``_put`` key that equals another only if both hold the very same object: a trail window is a
+    new array exactly when a sample arrived (``History.trails``), so it is sent again then only
+    (comparing the arrays themselves, or their ends, cost more than the rest of a frame's trail)."""
+
+    __slots__ = ("obj",)
+    __hash__ = None
+
+    def __init__(self, obj) -> None:
+        self.obj = obj
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Same) and other.obj is self.obj
 
 
 def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
@@ -314,22 +325,30 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
 def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -> np.ndarray:
     """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, dim);
     in 3-D it zigzags in the vertical plane through a (or the x-z plane when a is vertical)."""
-    x_ee, x_obj = np.asarray(x_ee, float), np.asarray(x_obj, float)
-    x_r = x_obj - x_ee
-    dist = float(np.linalg.norm(x_r))
-    a = x_r / dist if dist > 0 else np.eye(len(x_ee))[0]
+    x_ee, x_obj = tuple(map(float, x_ee)), tuple(map(float, x_obj))
+    x_r = tuple(o - e for o, e in zip(x_obj, x_ee))
+    dist = math.sqrt(sum(c * c for c in x_r))
+    a = tuple(c / dist for c in x_r) if dist > 0 else (1.0,) + (0.0,) * (len(x_ee) - 1)
     if len(a) == 2:
-        side_dir = np.array((-a[1], a[0]))
+        side_dir = (-a[1], a[0])
     else:
         across = np.cross(a, (0.0, 0.0, 1.0))
         across = across if np.linalg.norm(across) > 1e-6 else np.cross(a, (1.0, 0.0, 0.0))
-        side_dir = np.cross(across, a) / np.linalg.norm(across)
-    start = x_ee + r * a
-    s = np.linspace(0.0, 1.0, 2 * coils + 3)
-    side = np.zeros_like(s)
+        side_dir = tuple(np.cross(across, a) / np.linalg.norm(across))
+    start = np.array([e + r * c for e, c in zip(x_ee, a)])
+    along, side = _zigzag(coils, width)
+    return start + np.outer(along, np.subtract(x_obj, start)) + np.outer(side, side_dir)
+
+
+@functools.cache
+def _zigzag(coils: int, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """The spring's template: each vertex's fraction of the way (0 … 1) and its offset across, m (a
+    straight lead at each end)."""
+    along = np.linspace(0.0, 1.0, 2 * coils + 3)
+    side = np.zeros_like(along)
     side[2:-2:2], side[3:-2:2] = width, -width
-    along = start + np.outer(s, x_obj - start)
-    return along + np.outer(side, side_dir)
+    along.flags.writeable = side.flags.writeable = False
+    return along, side
 
 
 def draw(handles: SceneHandles, frame: SceneFrame) -> None:
@@ -365,8 +384,8 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         start = scene_point(frame.x_ee, 0.06)
         end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
         _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
-    _put(handles, handles.trail_ee, "points", _trail_key(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
-    _put(handles, handles.trail_obj, "points", _trail_key(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
+    _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
+    _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
     handles.spring.visible = frame.inside
     if frame.inside:
         spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731

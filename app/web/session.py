@@ -40,6 +40,7 @@ from .motion_modes import DRAG, make_motion
 from .pacing import Pacing
 from .physics_link import LinkedSimulation, WorkerPool
 from .plots import History
+from .pose_wire import send_markdown
 from .readout_text import analysis_markdown, status_markdown
 from .reproduce import FigureRun, clear_figure, legend_markdown, show_figure
 from .scene import SceneFrame, build_scene, draw, gizmo_dragged, place_gizmo, scene_point, show_paths
@@ -497,9 +498,7 @@ class Session:
         if snap is None:
             bodies = sim.robot.body_poses(sim.joints.q)
         else:  # the worker's forward kinematics
-            bodies = [
-                LinkPose(name, np.array(p), yaw, None if q is None else np.array(q)) for name, p, yaw, q in snap.bodies
-            ]
+            bodies = [LinkPose(name, p, yaw, q) for name, p, yaw, q in snap.bodies]  # (floats: relative_pose's)
         tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
         obj = self._object_position()
         f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0,) * self.dim, False)
@@ -569,7 +568,8 @@ class Session:
             self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
         ) + self._clearance_line(f)
         f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)  # (planar only)
-        self.gui.status.content = text + "  \n" + contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
+        contact = contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
+        send_markdown(self.gui.status, text + "  \n" + contact)
 
     def _clearance_line(self, f: SceneFrame) -> str:
         """The LED's clearance to links 1..n−1 (and any link carrying a sphere), as the CSV's ``clearance``."""
@@ -582,9 +582,9 @@ class Session:
         x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
         depth = max(0.0, sim.params.virtual.r - float(np.linalg.norm(obj - x_ee)))
         inside = self.last_sample is not None and self.last_sample.inside
-        self.gui.readout.content = analysis_markdown(
-            sim.params, sim.dt, depth, obj - np.array(sim.x_desired_world), obj - x_ee, held_inside=inside
-        )
+        to_obj = obj - np.array(sim.x_desired_world)
+        text = analysis_markdown(sim.params, sim.dt, depth, to_obj, obj - x_ee, held_inside=inside)
+        send_markdown(self.gui.readout, text)
 
     # ----- reproduce figure (in the process pool) -----
     def _start_figure(self, mine: bool = False) -> None:
