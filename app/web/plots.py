@@ -93,11 +93,16 @@ class History:
         return self._trails[1]
 
     def _trails_now(self, seconds: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
-        w = self.window()
-        if len(w) == 0:
+        """The rows of the last ``seconds`` only, read from the ring in place (not the whole window
+        copied, masked and indexed: 10 times a second per tab)."""
+        n = len(self.data)
+        rows = (np.arange(self.count - min(self.count, n), self.count)) % n  # oldest first
+        if len(rows) == 0:
             return np.zeros((0, dim)), np.zeros((0, dim))
-        recent = w[w[:, 0] >= w[-1, 0] - seconds]
-        return (recent[:, _XYZ], recent[:, _XYZ_OBJ]) if dim == 3 else (recent[:, _XY], recent[:, _XY_OBJ])
+        t = self.data[rows, 0]
+        recent = rows[np.searchsorted(t, t[-1] - seconds) :]  # (t rises along the ring)
+        ee, obj = (_XYZ, _XYZ_OBJ) if dim == 3 else (_XY, _XY_OBJ)
+        return self.data[np.ix_(recent, ee)], self.data[np.ix_(recent, obj)]
 
 
 def _series(label: str, stroke: str, scale: str = "y", dash=None) -> dict:

@@ -379,17 +379,23 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     if frame.gizmo_follows:
         place_gizmo(handles, scene_point(frame.x_obj))
     force = tuple(float(f) for f in frame.f_virtual)
-    handles.force.visible = frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6
+    _show(handles.force, frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6)
     if handles.force.visible:
         start = scene_point(frame.x_ee, 0.06)
         end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
         _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
     _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
     _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
-    handles.spring.visible = frame.inside
+    _show(handles.spring, frame.inside)
     if frame.inside:
         spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
         _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
+
+
+def _show(node, visible: bool) -> None:
+    """``node.visible = visible`` only if it changes (viser's setter casts and compares: 3 a frame)."""
+    if node.visible != visible:
+        node.visible = visible
 
 
 def _show_inside(handles: SceneHandles, inside: bool) -> None:
