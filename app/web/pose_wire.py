@@ -11,7 +11,8 @@ plots have already skipped what did not change and build their values in the wir
 (float32 segments, float64 columns, 3-tuples), so this module sends the message itself,
 updating the stored value as viser's setter would (what ``handle.<attribute>`` reads back
 stays true). Only this module touches viser's private scene and GUI API (and its message
-buffers' wake-up, ``wake_on_loop_only``).
+buffers' wake-up, ``wake_on_loop_only``), and ``frame_channel`` its wire: a frame drawn in a
+``LoopWakeups`` block is collected there and written to its tab in one websocket message.
 """
 
 from __future__ import annotations
@@ -20,10 +21,12 @@ import asyncio
 import functools
 import threading
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 
 import numpy as np
 from viser import _messages as vm
+
+from . import frame_channel
 
 _MESSAGES = {"position": vm.SetPositionMessage, "wxyz": vm.SetOrientationMessage}
 
@@ -54,7 +57,7 @@ def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     """``handle.<attribute> = value`` for "position" (x, y, z) or "wxyz" (a unit quaternion)."""
     impl = handle._impl
     getattr(impl, attribute)[:] = value
-    impl.api._queue_scene_message(pose_message(attribute, impl.name, value))
+    _queue_scene(impl, pose_message(attribute, impl.name, value))
 
 
 def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
@@ -66,7 +69,7 @@ def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.place_gizmo``)."""
     impl = handle._impl
     if not impl.removed:
-        impl.api._queue_scene_message(pose_message(attribute, impl.name, value))
+        _queue_scene(impl, pose_message(attribute, impl.name, value))
 
 
 def send_prop(handle, attribute: str, value) -> None:
@@ -79,7 +82,28 @@ def send_prop(handle, attribute: str, value) -> None:
     setattr(impl.props, attribute, value.copy() if isinstance(value, np.ndarray) else value)
     message = vm.SceneNodeUpdateMessage(impl.name, {attribute: value})
     message.as_serializable_dict = functools.partial(_prop_dict, message)
-    impl.api._queue_scene_message(message)
+    _queue_scene(impl, message)
+
+
+def _queue_scene(impl, message) -> None:
+    """``impl.api._queue_scene_message(message)`` (stamped with the scene's owner, as there), into the
+    frame being drawn if there is one (``frame_channel``)."""
+    api = impl.api
+    frame = frame_channel.collected_for(api)
+    if frame is None:
+        api._queue_scene_message(message)
+    else:
+        message.owner = api._owner_id
+        frame.append((impl, message))
+
+
+def _queue_gui(impl, message) -> None:
+    """``impl``'s GUI API queues ``message``, into the frame being drawn if there is one."""
+    frame = frame_channel.collected_for(impl.gui_api)
+    if frame is None:
+        impl.gui_api._websock_interface.queue_message(message)
+    else:
+        frame.append((impl, message))
 
 
 def _prop_dict(message, binary_buffers=None) -> dict:
@@ -103,7 +127,7 @@ def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
     if impl.removed:
         return
     impl.props.data = data
-    impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"data": data}))
+    _queue_gui(impl, vm.GuiUpdateMessage(impl.uuid, {"data": data}))
 
 
 def send_markdown(handle, content: str) -> None:
@@ -116,7 +140,7 @@ def send_markdown(handle, content: str) -> None:
     object.__setattr__(handle, "_content", content)
     if impl.props._markdown != content:
         impl.props._markdown = content
-        impl.gui_api._websock_interface.queue_message(vm.GuiUpdateMessage(impl.uuid, {"_markdown": content}))
+        _queue_gui(impl, vm.GuiUpdateMessage(impl.uuid, {"_markdown": content}))
 
 
 class _LoopOnlyEvent(asyncio.Event):
@@ -156,63 +180,79 @@ def _buffer(api):
 
 
 class LoopWakeups:
-    """One wake-up of viser's event loop for the frames of several tabs.
+    """One wake-up of viser's event loop for the frames of several tabs, each frame sent in one piece.
 
     viser 1.1 ends an atomic block by waking its loop (``call_soon_threadsafe``: a byte written to its
     self-pipe, and the loop thread woken), once per tab and frame. Here a block's end only notes its
-    buffer; ``wake`` sets every noted buffer's event in one call on the loop, which then sends each
-    tab's window as before. The caller decides when (``Scheduler.later``: LATER_S after the first
-    frame that asked)."""
+    buffer and the frame collected in it (``frame_channel``: a tab's own, not a ``--shared`` view's);
+    ``wake`` asks the loop once to deliver every noted frame (one websocket message each, or behind
+    what viser holds for that tab) and to set every noted buffer's event. The caller decides when
+    (``Scheduler.later``: LATER_S after the first frame that asked)."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._buffers: dict[int, object] = {}  # id → a message buffer whose block ended since the last wake
+        self._frames: dict[int, tuple] = {}  # id of a buffer → (its route, [frame, …]) not yet delivered
 
     @contextmanager
     def atomic(self, api, later: Callable[[Callable[[], None]], None]) -> Iterator[None]:
         """``api``'s atomic block (a client's or the server's scene API), its wake-up left to ``later(self.wake)``."""
-        buffer = _buffer(api)
+        buffer, to = _buffer(api), frame_channel.route(api)
+        own = to is not None and frame_channel.collected_for(api) is None  # (nested: the outer block's frame)
+        frame: list = []
         buffer.atomic_start()
         try:
-            yield
+            with frame_channel.collecting(to, frame) if own else nullcontext():
+                yield
         finally:
             with buffer.buffer_lock:
                 buffer.atomic_counter -= 1
                 ended = buffer.atomic_counter == 0
-            if ended:
-                with self._lock:
+            with self._lock:
+                if frame:  # (delivered even if another thread's block is open: then behind it, in viser's order)
+                    self._frames.setdefault(id(buffer), (to, []))[1].append(frame)
+                if ended:
                     self._buffers[id(buffer)] = buffer
+            if ended or frame:
                 later(self.wake)
 
     def wake(self) -> None:
-        """Wake viser's loop for every buffer noted since the last call (one call per event loop)."""
+        """Deliver every frame and wake every buffer noted since the last call (one call per event loop)."""
         with self._lock:
             buffers, self._buffers = list(self._buffers.values()), {}
-        loops: dict[int, list] = {}
+            frames, self._frames = list(self._frames.values()), {}
+        loops: dict[int, tuple[list, list]] = {}
         for buffer in buffers:
-            loops.setdefault(id(buffer.event_loop), []).append(buffer)
-        for group in loops.values():
-            _wake(group)
+            loops.setdefault(id(buffer.event_loop), ([], []))[0].append(buffer)
+        for to, pending in frames:
+            loops.setdefault(id(to.buffer.event_loop), ([], []))[1].append((to, pending))
+        for group, routed in loops.values():
+            _wake(group, routed)
 
     def wake_now(self, api) -> None:
-        """Wake viser's loop at once for ``api``'s buffer alone (an input's frame): it goes out before
-        the frames noted for the next ``wake``, which would otherwise be sent first, one after the other
-        (at 30 tabs up to ~30 windows serialized on the loop before it)."""
+        """Deliver ``api``'s frames and wake its buffer at once, alone (an input's frame): it goes out
+        before the frames noted for the next ``wake``, which would otherwise go first, one after the
+        other (at 30 tabs up to ~30 windows on the loop before it)."""
         buffer = _buffer(api)
         with self._lock:
             self._buffers.pop(id(buffer), None)
-        _wake([buffer])
+            routed = self._frames.pop(id(buffer), None)
+        _wake([buffer], [routed] if routed else [])
 
 
-def _wake(buffers: list) -> None:
-    """Set the events of ``buffers`` (all on one event loop) in one call on that loop."""
+def _wake(buffers: list, routed: list) -> None:
+    """On viser's loop (that of ``buffers`` and of the routes), in one call: deliver the routed frames,
+    then set the buffers' events."""
+    loop = buffers[0].event_loop if buffers else routed[0][0].buffer.event_loop
     try:
-        buffers[0].event_loop.call_soon_threadsafe(_set_events, buffers)
+        loop.call_soon_threadsafe(_deliver_and_set, buffers, routed)
     except RuntimeError:  # the loop is closed (shutdown): nothing to wake
         pass
 
 
-def _set_events(buffers: list) -> None:
+def _deliver_and_set(buffers: list, routed: list) -> None:
+    for to, frames in routed:
+        frame_channel.deliver(to, frames)
     for buffer in buffers:
         buffer.message_event.set()
 
