@@ -1,0 +1,72 @@
+"""A tab that stops reading (a frozen laptop, a hostile client) costs the server a bounded amount of
+memory and nothing of the other tabs' frames; when it reads again it gets the current scene."""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import time
+
+import viser
+import websockets
+
+from vbic_demo.web import frame_channel
+from vbic_demo.web.scheduler import MIN_FRAME_HZ
+from vbic_demo.web.ws_client import CAMERA, HeadlessClient, decode
+
+LIMIT = 64 * 1024  # MAX_UNSENT for this test: bytes unsent in a socket past which frames take viser's path
+
+
+def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_frames(serve, monkeypatch):
+    monkeypatch.setattr(frame_channel, "MAX_UNSENT", LIMIT)
+    srv = serve("fig4")
+    written: list = []
+    real = frame_channel._write
+    monkeypatch.setattr(
+        frame_channel, "_write", lambda to, m: written.append((to.client_id, real(to, m))) or written[-1][1]
+    )
+
+    async def main():
+        sock = socket.socket()
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # (before connecting: a small window)
+        sock.connect(("127.0.0.1", srv.port))
+        stalled = await websockets.connect(
+            f"ws://127.0.0.1:{srv.port}", sock=sock, subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
+            max_queue=1,  # (its library stops reading once one message waits unread)
+        )  # fmt: skip
+        await stalled.send(__import__("msgspec").msgpack.encode(CAMERA))
+        async with HeadlessClient(srv.port) as other:
+            await other.read_for(3.0)  # both tabs open, their sessions running
+            connections = srv.server._websock_server._live_connections
+            server_side = connections[min(connections)].transport.get_extra_info("socket")  # (it came first)
+            server_side.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)  # a slow link: the kernel holds little
+            start, frames = time.perf_counter(), other.frames
+            await other.read_for(5.0)  # the stalled tab reads nothing all along
+            rate = (other.frames - frames) / (time.perf_counter() - start)
+            unsent = {cid: c.transport.get_write_buffer_size() for cid, c in connections.items()}
+            buffers = {
+                cid: len(s.message_buffer.message_from_id)
+                for cid, s in srv.server._websock_server._client_state_from_id.items()
+            }
+            # it reads again: what was queued for it arrives, and then new frames
+            last = None
+            end = time.perf_counter() + 3.0
+            while time.perf_counter() < end:
+                try:
+                    frame = await asyncio.wait_for(stalled.recv(), timeout=1.0)
+                except TimeoutError:
+                    break
+                last = [m for m in decode(frame) if m["type"] == "SetOrientationMessage"] or last
+            await stalled.close()
+            return rate, unsent, buffers, last
+
+    rate, unsent, buffers, last = asyncio.run(main())
+    # (not held up behind the stalled one: at least the rate the load may thin every tab to, MIN_FRAME_HZ)
+    assert rate >= MIN_FRAME_HZ, f"the other tab got {rate:.1f} frames/s while one tab stalled"
+    worst = max(unsent.values())
+    assert worst > LIMIT // 2, f"the stalled tab's socket never filled ({unsent}): the test did not stall it"
+    # (a frame is a few kB, a chart update ~8 kB each: past the limit, at most a frame's worth more; without
+    # the limit this socket held 255 kB after 5 s, growing ~50 kB/s)
+    assert worst <= LIMIT + 64 * 1024, f"unsent bytes grew past the bound: {unsent}"
+    assert max(buffers.values()) < 300, f"viser's buffer for the stalled tab grew: {buffers}"
+    assert last, "the stalled tab got the arm's frames again once it read"
