@@ -161,3 +161,46 @@ def test_a_new_run_says_its_rtf_is_not_measured_yet_rather_than_zero():
     assert "RTF 0.00" not in fresh and "first reading" in fresh
     pacing.measure(0.5 * RTF_WINDOW, 0.4 * RTF_WINDOW)
     assert "RTF 0.90" in status_markdown(2.0, True, 1.0, pacing.rtf, False, None)
+
+
+def test_a_session_that_fails_in_a_wake_up_is_dropped_and_the_others_are_answered(capsys):
+    """An exception out of one session's advance or snapshot (a bug) ends that session only: the worker
+    answers the others' requests in the same wake-up, says which one it dropped, and goes on."""
+    pipe = _Pipe()
+    worker = _Worker(pipe)
+    _open(worker, 3)
+
+    def broken(lag=0.0):
+        raise ValueError("operands could not be broadcast together")
+
+    worker.physics[2].snapshot = broken
+    worker._dispatch(("frames?", ((1, 1), (2, 1), (3, 1))))
+    time.sleep(QUANTUM + SLACK)
+    assert worker.advance_due()
+    assert sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 1), (3, 1)]
+    assert 2 not in worker.physics and "session 2 dropped: ValueError" in capsys.readouterr().err
+    worker._dispatch(("frames?", ((1, 2), (3, 2))))
+    time.sleep(QUANTUM + SLACK)
+    assert worker.advance_due() and sorted((sid, n) for sid, n, _ in pipe.sent[1][1]) == [(1, 2), (3, 2)]
+
+
+def test_a_drag_of_another_dimension_is_refused_and_leaves_the_object_alone():
+    """A planar LED dragged to a 3-D point (a tab's drag from before a switch to the Panda) is refused
+    at the physics' door; a planar point moves its target."""
+    import pytest
+
+    from vbic_demo.run.factory import build_simulation
+    from vbic_demo.scenario.objects import DraggedObject
+    from vbic_demo.scenario.preset import load
+    from vbic_demo.web.live_physics import LivePhysics
+
+    sim = build_simulation(load("fig4").cases[0])
+    sim.motion = DraggedObject((0.3, 0.2))
+    live = LivePhysics(sim)
+    with pytest.raises(ValueError, match="3-D drag for a 2-D object"):
+        live.apply("drag", (0.3, 0.1, 0.05))
+    with pytest.raises(ValueError, match="3-D place"):
+        live.apply("place", (0.3, 0.1, 0.05))
+    assert tuple(sim.motion.target) == (0.3, 0.2)
+    live.apply("drag", (0.4, 0.1))
+    assert tuple(sim.motion.target) == (0.4, 0.1)

@@ -80,10 +80,13 @@ class LivePhysics:
         sim = self.sim
         if kind == "set":  # (attribute, value): new parameters, motion, sensor … as the session set them
             setattr(sim, *value)
-        elif kind == "drag" and isinstance(sim.motion, DraggedObject):
-            sim.motion.target = value
-        elif kind == "place" and isinstance(sim.motion, DraggedObject):
-            sim.motion.place(value)
+        elif kind in ("drag", "place") and isinstance(sim.motion, DraggedObject):
+            if len(value) != len(sim.motion.target):  # (the session drops these: a point of another arm's space)
+                raise ValueError(f"a {len(value)}-D {kind} for a {len(sim.motion.target)}-D object")
+            if kind == "drag":
+                sim.motion.target = value
+            else:
+                sim.motion.place(value)
         elif kind == "play":
             self.pacing.playing = bool(value)
             self._last_advance = time.perf_counter()

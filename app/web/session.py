@@ -351,11 +351,15 @@ class Session:
                 self.gui.motion.show_entry(DRAG)
 
     def _on_drag(self, e: ev.LedDragged) -> None:
+        if len(e.position) != self.dim:  # from the scene before a switch to an arm of another dimension: stale
+            return
         gizmo_dragged(self.scene)
         self._to_drag_mode()
         self.sim.drag(e.position)
 
     def _on_click(self, e: ev.FloorClicked) -> None:
+        if len(e.position) != self.dim:  # (as a drag: stale)
+            return
         self._to_drag_mode()
         self.sim.place(e.position)
         place_gizmo(self.scene, scene_point(e.position))

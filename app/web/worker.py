@@ -141,9 +141,15 @@ class _Worker:
             live = self.physics.get(sid)
             if live is None:
                 continue
-            live.advance(now)
-            if sid in self.wanted:
-                answers.append((sid, self.wanted.pop(sid), live.snapshot(self.lateness.value)))
+            try:
+                live.advance(now)
+                if sid in self.wanted:
+                    answers.append((sid, self.wanted.pop(sid), live.snapshot(self.lateness.value)))
+            except Exception as err:  # a bug in one session: drop it, not the worker and its other sessions
+                print(f"vbic-demo physics worker: session {sid} dropped: {type(err).__name__}: {err}", file=sys.stderr)
+                self.physics.pop(sid, None)
+                self.wanted.pop(sid, None)
+                continue
             # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
             # the advance (the process preempted, or stopped) counts as lateness too
             heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))

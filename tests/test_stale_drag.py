@@ -1,0 +1,53 @@
+"""A drag that arrives after a switch to an arm of another dimension (the planar arm's 2-D LED, the
+Panda's 3-D one) is dropped at the session: no physics worker hears of it, none dies, the tab goes on.
+
+Found by trying the app as a hostile client: switching Fig. 4 ↔ Panda and dragging at once, 5 rounds,
+killed a physics worker (a 3-D target in a 2-D LED's filter: ValueError in its wake-up) and with it
+every tab pinned to that worker."""
+
+from __future__ import annotations
+
+import asyncio
+
+from vbic_demo.web import physics_link
+from vbic_demo.web.ws_client import HeadlessClient
+
+
+def test_switching_between_planar_and_3d_arms_while_dragging_leaves_every_worker_alive(serve, capfd):
+    srv = serve("fig4")
+
+    async def main():
+        async with HeadlessClient(srv.port) as tab:
+            options: dict = {}
+
+            def note(m):
+                if m["type"] == "GuiDropdownMessage" and m["props"].get("label") == "Preset":
+                    options.setdefault("titles", m["props"]["options"])
+
+            tab.on_message.append(note)
+            while "titles" not in options or not tab.owner:
+                await tab.read_for(0.2)
+            planar = next(t for t in options["titles"] if t.startswith("Fig. 4"))
+            spatial = next(t for t in options["titles"] if t.startswith("Panda"))
+            for i in range(6):
+                await tab.set_control("Preset", spatial if i % 2 == 0 else planar)
+                for x in (0.30, 0.31, 0.32):  # before the new scene: the drags come from the old one
+                    await tab.send(
+                        {
+                            "type": "TransformControlsUpdateMessage",
+                            "name": "/led_gizmo",
+                            "wxyz": [1.0, 0.0, 0.0, 0.0],
+                            "position": [x, 0.1, 0.05],
+                            "owner": tab.owner,
+                        }
+                    )
+                await tab.read_for(0.5)
+            before = tab.frames
+            await tab.read_for(1.0)
+            return tab.frames - before
+
+    frames = asyncio.run(main())
+    assert all(process.is_alive() for process in physics_link.pool()._procs), "a physics worker died"
+    assert frames >= 5, f"the tab got {frames} frames in 1 s after the switches"
+    err = capfd.readouterr().err
+    assert "physics worker" not in err, err[-2000:]
