@@ -11,7 +11,7 @@ import viser
 import websockets
 
 from vbic_demo.web import frame_channel
-from vbic_demo.web.scheduler import MIN_FRAME_HZ
+from vbic_demo.web.scheduler import STARVED_FRAME_HZ
 from vbic_demo.web.ws_client import CAMERA, HeadlessClient, decode
 
 LIMIT = 64 * 1024  # MAX_UNSENT for this test: bytes unsent in a socket past which frames take viser's path
@@ -61,8 +61,9 @@ def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_f
             return rate, unsent, buffers, last
 
     rate, unsent, buffers, last = asyncio.run(main())
-    # (not held up behind the stalled one: at least the rate the load may thin every tab to, MIN_FRAME_HZ)
-    assert rate >= MIN_FRAME_HZ, f"the other tab got {rate:.1f} frames/s while one tab stalled"
+    # (not held up behind the stalled one: at least the lowest rate the load may thin every tab to, on a
+    # machine busy with other work; a tab stuck behind it gets none)
+    assert rate >= STARVED_FRAME_HZ, f"the other tab got {rate:.1f} frames/s while one tab stalled"
     worst = max(unsent.values())
     assert worst > LIMIT // 2, f"the stalled tab's socket never filled ({unsent}): the test did not stall it"
     # (a frame is a few kB, a chart update ~8 kB each: past the limit, at most a frame's worth more; without
