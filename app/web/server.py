@@ -54,6 +54,8 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
 GIL_SWITCH_S = 0.0005  # s: the interpreter's switch interval in a serving process (see DemoServer)
 GC_FULL_EVERY = 1000  # young-generation (gen-1) collections between two full ones in a serving process
 # (CPython's default: 10; see DemoServer)
+GC_AFTER_CLOSED = 30  # closed tabs between two full collections run for them (see DemoServer._disconnect)
+GC_DELAY_S = 1.0  # s from the closing that asks for one to the collection
 
 
 class DemoServer:
@@ -90,6 +92,7 @@ class DemoServer:
         with contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.sessions: dict[int, Session] = {}
+        self._closed = 0  # tabs closed since the last full collection run for them (``_disconnect``)
         try:
             self._set_up(host, port, preset, shared, allowed)
         except BaseException:  # a busy port, or a stop signal (KeyboardInterrupt) during start-up
@@ -154,6 +157,22 @@ class DemoServer:
 
     def _disconnect(self, client: viser.ClientHandle) -> None:
         self._drop(client.client_id)
+        with self._lock:
+            self._closed += 1
+            collect = self._closed >= GC_AFTER_CLOSED
+            if collect:
+                self._closed = 0
+        if collect:
+            # A closed tab's ClientHandle sits in reference cycles with its scene and GUI APIs (viser's
+            # structure), and the session that drew it (if it had one) with them: only a full collection
+            # frees them, and in a serving process those are rare (GC_FULL_EVERY). Without this, tried as
+            # a hostile client: ~200 kB per tab that ever opened, never given back (117 MB -> 1.2 GB over
+            # 5,000 tabs), then one collection stopping every thread for 2.6 s. One per GC_AFTER_CLOSED
+            # tabs keeps both small (~20 ms each). It runs GC_DELAY_S later: the tabs closing with this
+            # one are still being torn down now (at once, a third of the 30 closed just before survived).
+            timer = threading.Timer(GC_DELAY_S, gc.collect)
+            timer.daemon = True
+            timer.start()
 
     def _drop(self, client_id: int) -> None:
         with self._lock:
