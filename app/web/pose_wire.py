@@ -197,7 +197,8 @@ class LoopWakeups:
     @contextmanager
     def atomic(self, api, later: Callable[[Callable[[], None]], None]) -> Iterator[None]:
         """``api``'s atomic block (a client's or the server's scene API), its wake-up left to ``later(self.wake)``."""
-        buffer, to = _buffer(api), frame_channel.route(api)
+        to = frame_channel.route(api)
+        buffer = _buffer(api) if to is None else to.buffer
         own = to is not None and frame_channel.collected_for(api) is None  # (nested: the outer block's frame)
         frame: list = []
         buffer.atomic_start()
