@@ -149,3 +149,25 @@ def test_without_example_robot_data_a_panda_preset_is_one_line_saying_what_to_in
     finally:
         resources._robot.cache_clear()
     assert str(err.value) == "robot 'panda' needs the example-robot-data package: pip install 'vbic-demo[panda]'"
+
+
+def test_the_panda_clearance_column_is_the_distance_to_its_nearest_measured_link(panda):
+    """The CSV's vectorized ``clearance_series`` on random 3-D postures equals, row by row, the
+    point-to-segment distance to the joint origins Pinocchio's forward kinematics gives, by hand:
+    min over links i of |w − s d|, d = P_i − P_{i−1}, w = X_o − P_{i−1}, s = clip(w·d / d·d, 0, 1)."""
+    from vbic_demo.physics.whole_arm import chain_positions, clearance_series
+
+    rng = np.random.default_rng(5)
+    q_rows = panda.q0 + rng.uniform(-0.8, 0.8, (25, panda.nq))
+    obj_rows = rng.uniform(-0.8, 0.8, (25, 3))
+    links = tuple(range(1, panda.nq))
+    by_hand = []
+    for q, xo in zip(q_rows, obj_rows):
+        chain = chain_positions(panda, q)
+        gaps = []
+        for i in links:
+            d, w = chain[i] - chain[i - 1], xo - chain[i - 1]
+            s = min(1.0, max(0.0, float(w @ d) / float(d @ d))) if d @ d > 0 else 0.0
+            gaps.append(float(np.linalg.norm(w - s * d)))
+        by_hand.append(min(gaps))
+    assert np.allclose(clearance_series(panda, q_rows, obj_rows, links), by_hand, atol=1e-12)

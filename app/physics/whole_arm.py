@@ -159,16 +159,17 @@ def clearance(chain_xy: np.ndarray, links: tuple[int, ...], x_obj) -> float:
 
 
 def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, links: tuple[int, ...]) -> np.ndarray:
-    """``clearance`` at every row of a run (θ rows (N, n), X_o rows (N, 2)), m; vectorized over rows."""
+    """``clearance`` at every row of a run (θ rows (N, n), X_o rows (N, d)), m; the distances vectorized over
+    rows (a 3-D arm's joint origins by one forward kinematics per row, a planar chain's in closed form)."""
     chains = _planar_chains(robot, q_rows)
     if chains is None:  # not a chain of z-axis revolute joints with unrotated placements: one FK per row
-        return np.array([clearance(chain_positions(robot, q), links, xo) for q, xo in zip(q_rows, obj_rows)])
+        chains = np.array([chain_positions(robot, q) for q in q_rows]).reshape(len(q_rows), -1, robot.task_dim)
     idx = np.array(links)
-    a, d = chains[:, idx - 1], chains[:, idx] - chains[:, idx - 1]  # (N, L, 2): segment starts, vectors
+    a, d = chains[:, idx - 1], chains[:, idx] - chains[:, idx - 1]  # (N, L, d): segment starts, vectors
     w = obj_rows[:, None, :] - a
     s = np.clip(np.einsum("nlj,nlj->nl", w, d) / np.maximum(np.einsum("nlj,nlj->nl", d, d), 1e-300), 0.0, 1.0)
     gap = w - s[..., None] * d
-    return np.min(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
+    return np.min(np.sqrt(np.einsum("nlj,nlj->nl", gap, gap)), axis=1)
 
 
 def _planar_chains(robot: Robot, q_rows: np.ndarray) -> np.ndarray | None:
