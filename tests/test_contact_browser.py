@@ -54,6 +54,36 @@ def approaching(session, near: float, far: float):
     return check
 
 
+def _stopped(session, still: float = 0.5):
+    """A check: the simulated time has not moved for ``still`` s of wall time (the pause reached the physics)."""
+    seen = [None, time.perf_counter()]
+
+    def check() -> bool:
+        t, now = session.last_sample.t, time.perf_counter()
+        if t != seen[0]:
+            seen[:] = [t, now]
+        return now - seen[1] >= still
+
+    return check
+
+
+def _pause_during_a_bump(session, attempts: int = 5) -> None:
+    """Pause while the ball pushes. The arm (M_e = 1 kg) rebounds off the stiff, lightly damped contact (ζ = 50 /
+    (2 √(2e4 · 1)) = 0.18): a bump is two touches, 23 and 43 ms of simulated time (headless), 0.2-0.4 s of wall
+    time at 0.1x. A pause that reaches the physics after a touch (a loaded machine: once in CI) is undone, and
+    the next touch tried."""
+    for _ in range(attempts):
+        wait_until(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
+        session.post(ev.PlayPressed())  # pause during the bump
+        wait_until(lambda: not session.pacing.playing, 10, "the pause")
+        wait_until(_stopped(session), 10, "the simulation to stop")
+        if session.last_sample.f_contact != (0.0, 0.0):
+            return
+        session.post(ev.PlayPressed())
+        wait_until(lambda: session.pacing.playing, 10, "play again")
+    raise AssertionError(f"paused while pushing: every one of {attempts} pauses came after its touch")
+
+
 def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_path):
     srv = serve("contact")
     with chromium.page(srv.url, {"width": 1280, "height": 720}) as page:
@@ -86,10 +116,7 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         zoom()
         apart = page.screenshot(path=str(tmp_path / "contact_apart.png"), clip=box, timeout=120_000)
         session.post(ev.PlayPressed())
-        wait_until(lambda: session.last_sample.f_contact != (0.0, 0.0), 60, "the ball to touch the end-point")
-        session.post(ev.PlayPressed())  # pause during the bump
-        wait_until(lambda: not session.pacing.playing, 10, "the pause")
-        assert session.last_sample.f_contact != (0.0, 0.0), "paused while pushing"
+        _pause_during_a_bump(session)
         peak = session.sim.contact_peak
         page.wait_for_function("() => document.body.innerText.includes('touching')", timeout=30_000)
         zoom()
