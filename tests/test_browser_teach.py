@@ -125,6 +125,7 @@ def assert_live_window(page, session, what: str, fresh: bool = False) -> None:
     _poll(newest_shown, what)
     if playing:
         session.post(PlayPressed())
+        wait_until(lambda: session.pacing.playing, 30, "play on")
 
 
 def _texts(page) -> str:
@@ -268,9 +269,13 @@ def test_live_plots_keep_the_present(page, session):
         ("pause", lambda: session.post(PlayPressed())),
         ("play", lambda: session.post(PlayPressed())),
     ]
+    playing_after = {"pause": False, "play": True}
     for what, act in actions:
         act()
         wait_until(session.events.empty, 20, f"the loop to apply '{what}'")
+        if what in playing_after:  # (the queue is empty once the loop took the event, before a pause is applied:
+            # it first waits up to 1 s for the worker's last samples; read then, the session looked still playing)
+            wait_until(lambda want=playing_after[what]: session.pacing.playing == want, 30, f"'{what}' applied")
         assert_live_window(page, session, what, fresh=True)
     # the long run: past the 10 s window, the window slides (at 2x, as the speed slider allows)
     g.speed.value = 2.0
