@@ -16,6 +16,12 @@ from vbic_demo.web.ws_client import HeadlessClient
 from polling import wait_for
 
 
+def unknown_machine() -> None:
+    """A machine whose load cannot be read (no /proc/stat): the pacing on the process's CPU alone, as these
+    tests feed it (the real machine's load, whatever else runs, must not move their numbers)."""
+    return None
+
+
 @pytest.fixture
 def server(serve):
     return serve("fig9")
@@ -105,7 +111,7 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     idle again: back to FRAME_HZ and no notice."""
     from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
-    load = Load()
+    load = Load(machine=unknown_machine)
     now = load._start
     rates = []
     for _ in range(12):
@@ -115,7 +121,7 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     assert rates[0] < FRAME_HZ and all(a >= b for a, b in zip(rates, rates[1:]))
     assert rates[-1] == pytest.approx(MIN_FRAME_HZ) and load.overloaded
     assert load.notice().startswith("server overloaded")
-    load = Load()
+    load = Load(machine=unknown_machine)
     load.add(0.95 * LOAD_WINDOW, load._start + LOAD_WINDOW)
     assert not load.overloaded and load.notice().startswith("server busy") and "keep real time" in load.notice()
     now = load._start
@@ -221,7 +227,7 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
     from vbic_demo.web.scheduler import FRAME_HZ, HIGH_LOAD, LOAD_WINDOW, MIN_FRAME_HZ, TARGET_LOAD, Load
 
     c = ms_per_second_of_frames / 1000.0
-    load = Load()
+    load = Load(machine=unknown_machine)
     now = load._start
     for window in range(60):
         now += LOAD_WINDOW

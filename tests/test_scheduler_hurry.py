@@ -26,6 +26,12 @@ class Busy:
         self.log.append((self.name, time.perf_counter()))
 
 
+def unknown_machine() -> None:
+    """A machine whose load cannot be read (no /proc/stat): the pacing on the process's CPU alone, as these
+    tests feed it (the real machine's load, whatever else runs, must not move their numbers)."""
+    return None
+
+
 @contextlib.contextmanager
 def _overloaded(n: int = 20):
     """A scheduler always behind: n sessions of 3 ms each (removed on leaving)."""
@@ -103,7 +109,7 @@ def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
     on time again, back to FRAME_HZ."""
     from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
-    load = Load()
+    load = Load(machine=unknown_machine)
     now = load._start
     for _ in range(12):
         for _ in range(10):
@@ -123,7 +129,7 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
     once the workers keep up, it shrinks back."""
     from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
 
-    load = Load()
+    load = Load(machine=unknown_machine)
     now = load._start
     for _ in range(12):
         for _ in range(10):
@@ -157,7 +163,7 @@ def test_workers_nearly_late_hold_the_frames_where_they_are():
     stall (which made the frames saw between 8 and 21 per second at 30 tabs); well on time, it shrinks."""
     from vbic_demo.web.scheduler import FRAME_HZ, LAG_HOLD, PHYSICS_LAG_S, Load
 
-    load = Load()
+    load = Load(machine=unknown_machine)
     _windows(load, 4, 2.0 * PHYSICS_LAG_S)
     thinned = load.period
     assert load.frame_hz < 0.5 * FRAME_HZ
@@ -172,7 +178,7 @@ def test_a_slightly_late_worker_thins_the_frames_less_than_a_badly_late_one():
     by less per window than one far past it, and both stretch it."""
     from vbic_demo.web.scheduler import PHYSICS_LAG_S, Load
 
-    slightly, badly = Load(), Load()
+    slightly, badly = Load(machine=unknown_machine), Load(machine=unknown_machine)
     start = slightly.period
     _windows(slightly, 1, 1.2 * PHYSICS_LAG_S)
     _windows(badly, 1, 4.0 * PHYSICS_LAG_S)
@@ -184,7 +190,7 @@ def test_a_tabs_other_refreshes_thin_with_its_frames():
     once per so many frames, the slower: plots every 8 frames are 2.5 Hz at 20 frames/s, 0.5 Hz at 4."""
     from vbic_demo.web.scheduler import FRAME_HZ, Load
 
-    load = Load()
+    load = Load(machine=unknown_machine)
     load.period = 1.0 / FRAME_HZ
     assert load.every(0.2, 8.0) == 0.2
     load.period = 1.0 / 20.0

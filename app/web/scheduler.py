@@ -16,7 +16,10 @@ worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with
 than a period late on average (the process does not get the CPU), or with a physics worker late on
 its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period stretches, down to
 ``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``, on time and with
-every worker well on time (``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. Each step aims at the
+every worker well on time (``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. The whole machine counts too
+(``machine_load``: every core, the workers and other programs with it): past ``MACHINE_HIGH`` busy the
+period stretches by what would give back the cores it lacks, and it shrinks only below ``MACHINE_LOW``,
+so that viser's event loop finds a core for a tab's input. Each step aims at the
 period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
 rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30
 tabs stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server
@@ -40,7 +43,10 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Callable
 from typing import Protocol
+
+from .machine_load import MachineLoad
 
 FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
 MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
@@ -60,6 +66,10 @@ LAG_HOLD = 0.6  # ... and one more than this fraction of it late is nearly so: t
 # The window's largest lag grows with the frame rate on a full machine (30 tabs: 3-12 ms at 8-13 frames/s,
 # 15-25 at 14-17, 25-48 at 19-21): with no band the frames climbed back into starving, fell 1.5x twice and
 # climbed again (a saw between 8 and 21 frames/s, 11-13 on average); with it they settle below the stall
+MACHINE_HIGH, MACHINE_TARGET, MACHINE_LOW = 0.85, 0.78, 0.72  # the whole machine's busy fraction (all cores,
+# ``machine_load``): above HIGH, stretch the period so that the process's share would bring it to TARGET; shrink
+# only below LOW. At 60 tabs on 2 cores (the physics a core) the machine had been 85-95 % busy and viser's loop
+# waited for a core: worst drag 30-121 ms in 3 benches, against 18-24 ms at ~76 % busy (10-13 frames/s)
 FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
 # ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
@@ -81,9 +91,12 @@ class Tickable(Protocol):
 class Load:
     """Busy fraction of the viser process (CPU seconds per wall second) and the frame period it implies."""
 
-    def __init__(self) -> None:
+    def __init__(self, machine: Callable[[], float | None] | None = None, cores: int | None = None) -> None:
         self.period = 1.0 / FRAME_HZ
         self.busy = 0.0  # last window's busy fraction
+        self.machine: float | None = None  # last window's busy fraction of the whole machine (None: not known)
+        self._machine = MachineLoad() if machine is None else machine
+        self._cores = cores or os.cpu_count() or 1
         self.behind = 0.0  # last window's mean lateness of a tick, in frame periods
         self.starving = False  # in the last window, a physics worker ran late (``physics_late``)
         self._lag = 0.0  # the largest worker lag of this window's snapshots (s)
@@ -103,8 +116,9 @@ class Load:
 
     @property
     def overloaded(self) -> bool:
-        """At the longest frame period and still busy: the physics itself is at risk."""
-        return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and self._strained
+        """At the longest frame period and still busy (the process, or the whole machine): the physics
+        itself is at risk."""
+        return self.period >= 1.0 / MIN_FRAME_HZ - 1e-9 and (self._strained or self._machine_full)
 
     def every(self, period: float, frames: float) -> float:
         """``period`` (s), or while the frames are thinned the longer of it and ``frames`` frame periods:
@@ -125,6 +139,17 @@ class Load:
         physics worker late on its quanta (it cannot: physics first)."""
         return self.busy > HIGH_LOAD or self.behind > 1.0 or self.starving
 
+    @property
+    def _machine_full(self) -> bool:
+        return self.machine is not None and self.machine > MACHINE_HIGH
+
+    def _machine_factor(self) -> float:
+        """The period's stretch that would bring the machine to MACHINE_TARGET by thinning this process's
+        frames alone (its CPU about proportional to the frame rate): busy / (busy − excess), with excess =
+        (machine − MACHINE_TARGET) × cores the cores to give back."""
+        excess = (self.machine - MACHINE_TARGET) * self._cores
+        return self.busy / max(self.busy - excess, 0.2 * self.busy, 1e-9)
+
     def physics_late(self, lag: float) -> None:
         """A snapshot's worker lag (s, ``worker.Lateness``): past PHYSICS_LAG_S, this window is strained;
         past LAG_HOLD of it, the period may not shrink."""
@@ -143,6 +168,7 @@ class Load:
         self.behind = self._late_s / self._ticks / self.period
         lag, self._lag = self._lag, 0.0
         self.starving = lag > PHYSICS_LAG_S
+        self.machine = self._machine()
         # the busy fraction is about proportional to the frame rate: the period that would give TARGET_LOAD,
         # approached by at most 1.5x (stretching) or 1.1x (shrinking) a window (late ticks: 1.25x; late workers:
         # 1.2x, 1.5x past twice PHYSICS_LAG_S)
@@ -151,7 +177,15 @@ class Load:
             factor = late_workers if self.starving else self.busy / TARGET_LOAD if self.busy > HIGH_LOAD else 1.25
             longest = 1.0 / (STARVED_FRAME_HZ if self.starving else MIN_FRAME_HZ)
             self.period = max(self.period, min(self.period * min(max(factor, 1.05), 1.5), longest))
-        elif self.busy < LOW_LOAD and self.behind < 0.5 and lag <= LAG_HOLD * PHYSICS_LAG_S:
+        elif self._machine_full:  # the process keeps up, the machine does not (the workers, other programs)
+            factor = min(max(self._machine_factor(), 1.05), 1.5)
+            self.period = max(self.period, min(self.period * factor, 1.0 / MIN_FRAME_HZ))
+        elif (
+            self.busy < LOW_LOAD
+            and self.behind < 0.5
+            and lag <= LAG_HOLD * PHYSICS_LAG_S
+            and (self.machine is None or self.machine < MACHINE_LOW)
+        ):
             self.period = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
         self._busy_s = self._late_s = 0.0
         self._ticks, self._start = 0, now
