@@ -2,8 +2,8 @@
 
 Known answers: the busy fraction of two ``/proc/stat`` readings by hand; the period's stretch that gives
 back the cores a full machine lacks; and, for a model machine (the physics a fixed core, the viser process
-proportional to the frame rate), frames that settle where the machine is between MACHINE_LOW and
-MACHINE_HIGH busy.
+proportional to the frame rate), frames that settle where the machine is at most MACHINE_HIGH busy and
+not thinned below MACHINE_TARGET; frames a burst thinned come back on a machine just under the target.
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ from vbic_demo.web.scheduler import (
     FRAME_HZ,
     LOAD_WINDOW,
     MACHINE_HIGH,
-    MACHINE_LOW,
     MACHINE_TARGET,
     MIN_FRAME_HZ,
     Load,
@@ -72,12 +71,26 @@ def test_a_full_machine_stretches_the_period_by_the_share_of_cores_to_give_back(
     assert load.frame_hz == pytest.approx(FRAME_HZ / factor)
     assert load.notice().startswith("server busy")
     held = load.frame_hz
-    machine.busy = 0.5 * (MACHINE_LOW + MACHINE_HIGH)  # in the band: the period holds
+    machine.busy = 0.5 * (MACHINE_TARGET + MACHINE_HIGH)  # between target and limit: the period holds
     windows(load, 0.4, 4)
     assert load.frame_hz == pytest.approx(held)
-    machine.busy = MACHINE_LOW - 0.1  # room again: back up to FRAME_HZ
+    machine.busy = MACHINE_TARGET - 0.1  # room again: back up to FRAME_HZ
     windows(load, 0.3, 20)
     assert load.frame_hz == pytest.approx(FRAME_HZ) and load.notice() is None
+
+
+def test_frames_a_burst_thinned_come_back_on_a_machine_just_under_the_target():
+    """The process 0.5 of a core, the machine MACHINE_TARGET − 0.04 busy on 2 cores. One step back up raises the
+    frame rate by 1.1 at most, adding 0.5 × 0.1 / 2 = 0.025 of the machine: still under the target, so the frames
+    climb back to FRAME_HZ (they had stayed at 20/s in one 30-tab bench: a fixed lower bound of 0.72 held them)."""
+    load = Load(machine=FedMachine(MACHINE_TARGET - 0.04), cores=2)
+    load.period = 1.0 / 20.0
+    windows(load, 0.5, 10)
+    assert load.frame_hz == pytest.approx(FRAME_HZ)
+    load = Load(machine=FedMachine(MACHINE_TARGET - 0.01), cores=2)  # 0.77 + 0.025 > the target: held
+    load.period = 1.0 / 20.0
+    windows(load, 0.5, 10)
+    assert load.frame_hz == pytest.approx(20.0)
 
 
 def test_a_machine_full_at_the_lowest_rate_is_overloaded():
@@ -96,8 +109,9 @@ def test_an_unknown_machine_leaves_the_pacing_to_the_process_s_cpu():
 def test_frames_settle_where_the_model_machine_is_between_low_and_high():
     """60 tabs on 2 cores: the physics 1.0 core, the tabs' clients 0.1, the viser process 0.03 s of CPU per
     frame/s (60 tabs × 0.5 ms). At 30 frames/s the process is 0.9 busy (below HIGH_LOAD: it keeps up) and the
-    machine (1.0 + 0.1 + 0.9) / 2 = 100 %; the frames must fall until it is MACHINE_LOW..MACHINE_HIGH busy:
-    f in [(2 LOW − 1.1) / 0.03, (2 HIGH − 1.1) / 0.03] = [11.3, 20] frames/s, not at the floor."""
+    machine (1.0 + 0.1 + 0.9) / 2 = 100 %; the frames must fall until it is at most MACHINE_HIGH busy, but not
+    below MACHINE_TARGET less one step up's share (1.1x the frames: 0.1 × 0.03 f / 2):
+    f in [(2 TARGET − 1.1) / 0.033, (2 HIGH − 1.1) / 0.03] = [13.9, 20] frames/s, not at the floor."""
     c, fixed, cores = 0.03, 1.1, 2
     machine = FedMachine(None)
     load = Load(machine=machine, cores=cores)
@@ -106,6 +120,4 @@ def test_frames_settle_where_the_model_machine_is_between_low_and_high():
         machine.busy = (fixed + c * load.frame_hz) / cores
         now += LOAD_WINDOW
         load.add(c * load.frame_hz * LOAD_WINDOW, now)
-    busy = (fixed + c * load.frame_hz) / cores
-    assert MACHINE_LOW <= busy <= MACHINE_HIGH
-    assert (cores * MACHINE_LOW - fixed) / c <= load.frame_hz <= (cores * MACHINE_HIGH - fixed) / c
+    assert (cores * MACHINE_TARGET - fixed) / (1.1 * c) - 1e-9 <= load.frame_hz <= (cores * MACHINE_HIGH - fixed) / c

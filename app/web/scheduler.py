@@ -18,9 +18,9 @@ its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period stretche
 ``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``, on time and with
 every worker well on time (``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. The whole machine counts too
 (``machine_load``: every core, the workers and other programs with it): past ``MACHINE_HIGH`` busy the
-period stretches by what would give back the cores it lacks, and it shrinks only below ``MACHINE_LOW``,
-so that viser's event loop finds a core for a tab's input. Each step aims at the
-period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
+period stretches by what would give back the cores it lacks, and it shrinks only while that leaves the
+machine at most ``MACHINE_TARGET`` busy, so that viser's event loop finds a core for a tab's input.
+Each step aims at the period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
 rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30
 tabs stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server
 reports itself overloaded (the panel says so).
@@ -66,10 +66,11 @@ LAG_HOLD = 0.6  # ... and one more than this fraction of it late is nearly so: t
 # The window's largest lag grows with the frame rate on a full machine (30 tabs: 3-12 ms at 8-13 frames/s,
 # 15-25 at 14-17, 25-48 at 19-21): with no band the frames climbed back into starving, fell 1.5x twice and
 # climbed again (a saw between 8 and 21 frames/s, 11-13 on average); with it they settle below the stall
-MACHINE_HIGH, MACHINE_TARGET, MACHINE_LOW = 0.85, 0.78, 0.72  # the whole machine's busy fraction (all cores,
-# ``machine_load``): above HIGH, stretch the period so that the process's share would bring it to TARGET; shrink
-# only below LOW. At 60 tabs on 2 cores (the physics a core) the machine had been 85-95 % busy and viser's loop
-# waited for a core: worst drag 30-121 ms in 3 benches, against 18-24 ms at ~76 % busy (10-13 frames/s)
+MACHINE_HIGH, MACHINE_TARGET = 0.85, 0.78  # the whole machine's busy fraction (all cores, ``machine_load``): above
+# HIGH, stretch the period so that the process's share would bring it to TARGET; shrink only while the process's
+# CPU that the shrink adds would leave it at most TARGET (a fixed lower bound froze frames that a burst had thinned
+# with the machine just above it). At 60 tabs on 2 cores (the physics a core) the machine had been 85-95 % busy and
+# viser's loop waited for a core: worst drag 50-102 ms in 3 benches, against 16-21 ms at ~76 % (11-14 frames/s)
 FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
 # the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
 # ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
@@ -180,13 +181,11 @@ class Load:
         elif self._machine_full:  # the process keeps up, the machine does not (the workers, other programs)
             factor = min(max(self._machine_factor(), 1.05), 1.5)
             self.period = max(self.period, min(self.period * factor, 1.0 / MIN_FRAME_HZ))
-        elif (
-            self.busy < LOW_LOAD
-            and self.behind < 0.5
-            and lag <= LAG_HOLD * PHYSICS_LAG_S
-            and (self.machine is None or self.machine < MACHINE_LOW)
-        ):
-            self.period = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
+        elif self.busy < LOW_LOAD and self.behind < 0.5 and lag <= LAG_HOLD * PHYSICS_LAG_S:
+            shrunk = max(self.period * max(self.busy / TARGET_LOAD, 1.0 / 1.1), 1.0 / FRAME_HZ)
+            added = self.busy * (self.period / shrunk - 1.0) / self._cores  # the machine's share the frames add
+            if self.machine is None or self.machine + added <= MACHINE_TARGET:
+                self.period = shrunk
         self._busy_s = self._late_s = 0.0
         self._ticks, self._start = 0, now
 
