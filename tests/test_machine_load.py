@@ -20,6 +20,8 @@ from vbic_demo.web.scheduler import (
     Load,
 )
 
+from machines import FedMachine
+
 
 def stat_line(user, nice, system, idle, iowait, irq=0, softirq=0, steal=0) -> str:
     return f"cpu  {user} {nice} {system} {idle} {iowait} {irq} {softirq} {steal} 0 0\ncpu0 1 2 3 4 5 6 7 8 0 0\n"
@@ -42,16 +44,6 @@ def test_an_unreadable_stat_tells_nothing(tmp_path, text):
     stat.write_text(text)
     assert read_ticks(str(stat)) is None and MachineLoad(str(stat))() is None
     assert MachineLoad(str(tmp_path / "missing"))() is None
-
-
-class FedMachine:
-    """The machine's busy fraction a test sets."""
-
-    def __init__(self, busy: float | None) -> None:
-        self.busy = busy
-
-    def __call__(self) -> float | None:
-        return self.busy
 
 
 def windows(load: Load, process_busy: float, n: int = 1) -> None:

@@ -13,13 +13,8 @@ from vbic_demo.web.bench_sessions import free_port
 from vbic_demo.web.figure_pool import POOL
 from vbic_demo.web.ws_client import HeadlessClient
 
+from machines import unknown_machine
 from polling import wait_for
-
-
-def unknown_machine() -> None:
-    """A machine whose load cannot be read (no /proc/stat): the pacing on the process's CPU alone, as these
-    tests feed it (the real machine's load, whatever else runs, must not move their numbers)."""
-    return None
 
 
 @pytest.fixture

@@ -14,6 +14,7 @@ import time
 
 from vbic_demo.web.scheduler import HURRY_HZ, Scheduler
 
+from machines import unknown_machine
 from polling import wait_until
 
 
@@ -24,12 +25,6 @@ class Busy:
     def tick(self, now: float) -> None:
         time.sleep(0.003)
         self.log.append((self.name, time.perf_counter()))
-
-
-def unknown_machine() -> None:
-    """A machine whose load cannot be read (no /proc/stat): the pacing on the process's CPU alone, as these
-    tests feed it (the real machine's load, whatever else runs, must not move their numbers)."""
-    return None
 
 
 @contextlib.contextmanager
