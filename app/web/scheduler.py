@@ -10,20 +10,20 @@ Physics first, frames second: the physics runs in worker processes at normal pri
 (they pace themselves by the wall clock), this thread at a lower one (``FRAMES_NICE``), so
 a full machine thins the frames first.
 
-The frame period follows the load: the viser process's CPU seconds per wall second (every thread:
-this one, viser's event loop that serializes and sends, the snapshot receivers; one interpreter's
-worth at most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with ticks starting more
-than a period late on average (the process does not get the CPU), or with a physics worker late on
-its own quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period stretches, down to
-``MIN_FRAME_HZ`` (``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``, on time and with
-every worker well on time (``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. The whole machine counts too
-(``machine_load``: every core, the workers and other programs with it): past ``MACHINE_HIGH`` busy the
-period stretches by what would give back the cores it lacks, and it shrinks only while that leaves the
-machine at most ``MACHINE_TARGET`` busy, so that viser's event loop finds a core for a tab's input.
-Each step aims at the period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
-rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30
-tabs stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server
-reports itself overloaded (the panel says so).
+The frame period follows the load: the viser process's CPU seconds per wall second (every thread: this
+one, viser's event loop that serializes and sends, the snapshot receivers; one interpreter's worth at
+most), measured over each ``LOAD_WINDOW``. Above ``HIGH_LOAD``, or with ticks starting more than a
+period late on average (the process does not get the CPU), or with a physics worker late on its own
+quanta (``PHYSICS_LAG_S``: it does not get the CPU), the period stretches, down to ``MIN_FRAME_HZ``
+(``STARVED_FRAME_HZ`` for a late worker); below ``LOW_LOAD``, on time and with every worker well on time
+(``LAG_HOLD``) it shrinks, up to ``FRAME_HZ``. The whole machine counts too (``machine_load``: every
+core, the workers and other programs with it): past ``MACHINE_HIGH`` busy the period stretches by what
+would give back the cores it lacks, and it shrinks only while that leaves the machine at most
+``MACHINE_TARGET`` busy, so that viser's event loop finds a core for a tab's input. Each step aims at
+the period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
+rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30 tabs
+stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server reports itself
+overloaded (the panel says so).
 (This thread's wall time was the measure before: it counted waits for the GIL, which the event
 loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
 
