@@ -105,7 +105,9 @@ def run_flags(p: argparse.ArgumentParser) -> None:
     from .scenario.preset import MAX_DURATION
 
     p.add_argument("preset", metavar="PRESET", help="a name from 'vbic-demo presets' or a .toml path")
-    p.add_argument("--out", metavar="FILE.csv", required=True, help="the CSV (DESIGN §5), replaced whole at the end")
+    p.add_argument(
+        "--out", metavar="FILE.csv", required=True, help="the CSV (docs/design.md §5), replaced whole at the end"
+    )
     p.add_argument(
         "--duration",
         metavar="S",

@@ -1,6 +1,6 @@
 """Independent reference formulas for the tests (never the app's own code).
 
-The robot data are DESIGN §3's table (the paper's Sec. IV and Table 1), typed
+The robot data are docs/design.md §3's table (the paper's Sec. IV and Table 1), typed
 in again here; the formulas are the textbook ones for a planar serial arm
 whose joint axes are all along z, and the paper's eqs. 8-9, 14.
 """
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-# DESIGN §3 / paper Sec. IV (planar4) and Table 1 (kobelco3).
+# docs/design.md §3 / paper Sec. IV (planar4) and Table 1 (kobelco3).
 # L: link length (m), m: mass (kg), c: CoM distance from the link's joint (m),
 # I: inertia about the CoM (kg m^2), D: viscous joint friction (N m s/rad).
 ROBOTS = {
@@ -125,7 +125,7 @@ def jacobian(q, robot: str) -> np.ndarray:
 
 
 def eq8_rates(x_r, xd_r, xdd_r, r: float):
-    """Eq. 8 with a = X_r/|X_r| differentiated (issue 9's formulas), in numpy:
+    """Eq. 8 with a = X_r/|X_r| differentiated (docs/design.md §2, "exact"), in numpy:
 
     Q = I − (r/ρ)(I − a aᵀ), ȧ = (I − a aᵀ) Ẋ_r / ρ, ρ̇ = a·Ẋ_r,
     c = (r/ρ)(2 ȧ ρ̇ + a (ȧ·Ẋ_r));  returns (dX_o, dẊ_o = Q Ẋ_r, dẌ_o = Q Ẍ_r + c, Q, c).
@@ -159,7 +159,7 @@ def rk4(accel, x0, v0, t_end: float, h: float):
 
 
 def eq9_task_rk4(t_end: float, obj, m_e, b_e, k_e, r: float, impedance, h: float = 2e-3):
-    """Eq. 9 with eq. 8 (``a`` held constant over a step, DESIGN §2) integrated by RK4 in task space,
+    """Eq. 9 with eq. 8 (``a`` held constant over a step, docs/design.md §2) integrated by RK4 in task space,
     positions relative to X_d = X(0), from rest at 0; the arm realizes this exactly (eq. 10).
 
     obj(t) → (X_o, Ẋ_o, Ẍ_o) as (x, y) pairs; impedance(depth) → (M_o, B_o, K_o), 2×2 in force
@@ -228,7 +228,7 @@ def constant(m_o, b_o, k_o):
 
 
 def oscillation(center, amplitude: float, period: float, phase_deg: float, direction=(1.0, 0.0)):
-    """X_o(t) = center + A sin(2π t / T + φ₀) u (DESIGN §4's oscillate), with its derivatives."""
+    """X_o(t) = center + A sin(2π t / T + φ₀) u (docs/design.md §4's oscillate), with its derivatives."""
     norm = math.hypot(*direction)
     (cx, cy), (ux, uy) = center, (direction[0] / norm, direction[1] / norm)
     w, phase = 2.0 * math.pi / period, math.radians(phase_deg)
@@ -242,7 +242,7 @@ def oscillation(center, amplitude: float, period: float, phase_deg: float, direc
 
 
 def closed_path(points, speed: float):
-    """A closed polygon through ``points`` at constant ``speed`` (DESIGN §4's path, loop = true)."""
+    """A closed polygon through ``points`` at constant ``speed`` (docs/design.md §4's path, loop = true)."""
     pts = np.asarray(points, dtype=float)
     pts = np.vstack([pts, pts[:1]])
     seg = np.diff(pts, axis=0)

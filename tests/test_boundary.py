@@ -29,7 +29,7 @@ def run(coro):
     return asyncio.run(coro)
 
 
-# The defects of issue 6, as a hostile page would send them: per control, values in a burst.
+# Past defects, as a hostile page would send them: per control, values in a burst.
 SLIDER_DEFECTS = {
     "Speed (x real time)": [NAN, 0.0, -1.0],  # NaN paused for good, 0 / -1 froze the loop
     "Amplitude (m)": [1e308],  # OverflowError, inf trails

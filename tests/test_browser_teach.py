@@ -1,4 +1,4 @@
-"""Issue 8 in real Chromium: what a teacher sees after each action.
+"""The teacher's tools in real Chromium: what a teacher sees after each action.
 
 One server and one browser tab for the module (Chromium with software WebGL is slow to start);
 each test drives the app the way a user does (the GUI handles post the same events a click

@@ -1,4 +1,4 @@
-"""The headless CLI (DESIGN §5) end to end, run from an empty folder so the installed data must be found."""
+"""The headless CLI (docs/design.md §6) end to end, run from an empty folder so the installed data must be found."""
 
 import contextlib
 import csv
@@ -110,7 +110,7 @@ BAD_INPUT = {
     "--duration 1e9": (["run", "fig9", "--duration", "1e9", "--out", "X.csv"], "--duration"),
     # Parameters eq. 14 calls unstable (B_e + B_o < 0): the run diverges, nothing is written.
     "diverging parameters": (["run", "fig4", "--set", "virtual.B=[-200,-200]", "--out", "X.csv"], "diverged"),
-    # Issue 6: each was a traceback. M_e⁻¹ of a 1e-300 kg mass divided by zero;
+    # Each was once a traceback. M_e⁻¹ of a 1e-300 kg mass divided by zero;
     "M_e of 1e-300 kg": (["run", "fig4", "--set", "endpoint.M=[1e-300,1e-300]", "--out", "X.csv"], "endpoint.M"),
     # 3 cases × 3600 s / 1e-5 s = 1.08e9 steps of 20 floats: 160 GiB asked of numpy;
     "over the memory budget": (["run", "fig9", "--duration", "3600", "--set", "dt=1e-5", "--out", "X.csv"], "duration"),

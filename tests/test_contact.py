@@ -1,4 +1,4 @@
-"""Real contact beside the virtual sphere (issue 10): the penalty force, the arm under it, the preset.
+"""Real contact beside the virtual sphere: the penalty force, the arm under it, the preset.
 
 Every number here follows from the force law's definition, eq. 9 with F_ext = F_c, a static
 balance, energy, or an independent 1-D integration of eq. 9 — never from the app's own output.

@@ -14,7 +14,7 @@ import pytest
 
 import reference as ref
 
-# DESIGN §3 / the presets: Figs. 4 and 6 share the planar arm's end-point impedance and the object
+# docs/design.md §3 / the presets: Figs. 4 and 6 share the planar arm's end-point impedance and the object
 M_E, B_E, K_E, R = (1.0, 1.0), (20.0, 20.0), (100.0, 100.0), 0.3
 OSCILLATION = ref.oscillation(center=(0.45, 0.0), amplitude=0.3, period=2.0, phase_deg=90.0)
 FIG10_PATH = [[0.0, 0.3], [0.0, 0.12], [0.12, 0.12], [0.12, -0.12], [-0.12, -0.12], [-0.12, 0.12], [0.0, 0.12]]

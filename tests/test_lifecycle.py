@@ -18,7 +18,7 @@ from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
 
-IDLE_CPU_LIMIT = 0.05  # fraction of one core the idle server may use (issue 6)
+IDLE_CPU_LIMIT = 0.05  # fraction of one core the idle server may use
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""Null-space damping (DESIGN §1): τ_null = (I − Jᵀ J̄ᵀ)(−D_n θ̇) on the redundant planar4.
+"""Null-space damping (docs/design.md §1): τ_null = (I − Jᵀ J̄ᵀ)(−D_n θ̇) on the redundant planar4.
 
 The paper's law (τ_null = 0) leaves the 2-dimensional self-motion of the 4-joint arm
 uncontrolled and, without friction, undamped: whatever null-space speed the task motion
@@ -57,7 +57,7 @@ def test_paper_law_drifts_and_nullspace_damping_holds_the_posture(runs):
         assert np.hypot(r.column("x")[-1] - r.column("x")[0], r.column("y")[-1] - r.column("y")[0]) < 0.001
     drift_paper = np.linalg.norm(joints(paper)[-1] - joints(paper)[0])
     drift_damped = np.linalg.norm(joints(damped)[-1] - joints(damped)[0])
-    assert drift_paper > 0.5  # DESIGN: about 1 rad in 10 s
+    assert drift_paper > 0.5  # the paper's law drifts about 1 rad in 10 s
     assert drift_damped < drift_paper / 5
 
 

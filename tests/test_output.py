@@ -1,4 +1,4 @@
-"""`vbic-demo run --out` (issue 6): checked before the run, and the CSV appears whole or not at all.
+"""`vbic-demo run --out`: checked before the run, and the CSV appears whole or not at all.
 
 A bad --out (a folder, a FIFO, an unwritable folder) is refused before anything is simulated; a
 write that fails half-way or a Ctrl-C leaves the old file as it was and no partial file.

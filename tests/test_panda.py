@@ -1,4 +1,4 @@
-"""The Franka Panda (issue 13): a reduced 7-joint model from example-robot-data, its tool point the
+"""The Franka Panda: a reduced 7-joint model from example-robot-data, its tool point the
 end-point, gravity compensated by eqs. 3-5 (g(θ) in τ), and 3-D presets validated in 3-D."""
 
 import math
@@ -43,7 +43,7 @@ def _hold(robot: Robot, seconds: float) -> float:
 
 
 def test_gravity_compensation_holds_the_panda_still_at_q0(panda):
-    # eq. 9 with no object and X(0) = X_d: X stays at X_d, so |X − X_d| ≤ 0.1 mm over 5 s (issue 13)
+    # eq. 9 with no object and X(0) = X_d: X stays at X_d, so |X − X_d| ≤ 0.1 mm over 5 s
     assert _hold(panda, 5.0) <= 1e-4
     # without g(θ) in τ the hand sags: in 0.2 s against K_e it is far beyond 0.1 mm
     uncompensated = Robot("panda")

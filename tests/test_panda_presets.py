@@ -1,4 +1,4 @@
-"""The 3-D presets' stories (issue 13), measured against eq. 9's physics: the hand gives way along the
+"""The 3-D presets' stories, measured against eq. 9's physics: the hand gives way along the
 LED's approach by the static balance of eq. 14, lifts with the LED's oscillation along z, and under
 R(φ) about y deviates by R(φ) dX_o (K_e dX = R(φ) K_o dX_o at rest)."""
 

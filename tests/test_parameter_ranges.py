@@ -1,4 +1,4 @@
-"""Issue 6 item 4: the ranges the physics needs, enforced in the one path presets, ``--set`` and the GUI share.
+"""The ranges the physics needs, enforced in the one path presets, ``--set`` and the GUI share.
 
 Every ControlParams passes ``params.check`` and every object motion its own constructor, so the
 same value is refused the same way, naming the key, whether it comes from a file or a slider.

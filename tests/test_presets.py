@@ -1,4 +1,4 @@
-"""Preset files (DESIGN §4): the shipped ones load and match the paper's set-ups (DESIGN §3);
+"""Preset files (docs/design.md §4): the shipped ones load and match the paper's set-ups (docs/design.md §3);
 every invalid key is refused with one line naming the file and the dotted key."""
 
 import copy
@@ -31,7 +31,7 @@ def diag(m) -> list[float]:
     return [float(m[0, 0]), float(m[1, 1])]
 
 
-# DESIGN §3, the paper's figure set-ups: robot, θ(0), dt, M_e/B_e/K_e, r, and the swept parameter.
+# docs/design.md §3, the paper's figure set-ups: robot, θ(0), dt, M_e/B_e/K_e, r, and the swept parameter.
 FIGURES = {
     "fig4": ("planar4", [math.pi / 2, -math.pi / 4, -math.pi / 4, -math.pi / 4], 0.001, (1, 20, 100), 0.3),
     "fig5": ("planar4", [math.pi / 2, -math.pi / 4, -math.pi / 4, -math.pi / 4], 0.001, (1, 20, 100), 0.3),
@@ -181,7 +181,7 @@ def test_override_is_validated_like_the_file():
 
 
 def test_override_wins_over_every_sweep_entry():
-    # DESIGN §5: --set applies to every sweep case, also to a key the sweep itself varies.
+    # docs/design.md §6: --set applies to every sweep case, also to a key the sweep itself varies.
     cases = preset.load("fig9", {"virtual.B": [50.0, 50.0]}).cases
     assert len(cases) == 3
     assert all(diag(c.params.virtual.B) == [50.0, 50.0] for c in cases)
@@ -197,7 +197,7 @@ VALID_TOML = (
 
 @pytest.mark.parametrize("file_name", ["mine.toml", "my preset.toml"])
 def test_title_defaults_to_the_file_name(tmp_path, file_name):
-    # DESIGN §4: optional `title`, default the file name: its stem, as for the shipped files.
+    # docs/design.md §4: optional `title`, default the file name: its stem, as for the shipped files.
     path = tmp_path / file_name
     path.write_text(VALID_TOML + '[[sweep]]\nlabel = "one"\n')
     loaded = preset.load(str(path))

@@ -1,4 +1,4 @@
-"""Robot files (issue 7): ``robots/<name>.toml`` and its URDF validated like presets, one line naming
+"""Robot files: ``robots/<name>.toml`` and its URDF validated like presets, one line naming
 the file and the key; the CLI reports it with status 2, never a traceback."""
 
 import shutil
@@ -97,7 +97,7 @@ def test_a_missing_file_is_named(robots, which):
 
 
 def test_the_cli_names_the_robot_file_with_status_2(robots, monkeypatch, tmp_path, capsys):
-    # Issue 6: a robot TOML without tip_frame was a KeyError traceback.
+    # A robot TOML without tip_frame was once a KeyError traceback.
     (robots / "planar4.toml").write_text(TOML.replace('tip_frame = "tip"\n', ""))
     monkeypatch.setattr(resources, "robots_dir", lambda: robots)
     monkeypatch.chdir(tmp_path)

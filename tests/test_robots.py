@@ -1,4 +1,4 @@
-"""The URDF models are the paper's arms (DESIGN §3): inertia, friction, kinematics, Jacobians."""
+"""The URDF models are the paper's arms (docs/design.md §3): inertia, friction, kinematics, Jacobians."""
 
 import numpy as np
 import pytest
@@ -20,7 +20,7 @@ def robot(request):
 
 
 def test_mass_matrix_is_the_closed_form_planar_formula(robot):
-    # M = Σ m_k J_vkᵀ J_vk + I_k J_ωkᵀ J_ωk with DESIGN §3's link data (reference.mass_matrix).
+    # M = Σ m_k J_vkᵀ J_vk + I_k J_ωkᵀ J_ωk with docs/design.md §3's link data (reference.mass_matrix).
     for q in postures(robot.nq):
         np.testing.assert_allclose(robot.mass_matrix(q), ref.mass_matrix(q, robot.name), rtol=1e-10, atol=1e-12)
 

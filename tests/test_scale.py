@@ -23,7 +23,7 @@ def server(serve):
 
 
 def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement(server):
-    """Fig. 9 (DESIGN §3): object 0.2 m along y, r = 0.3 m, K_e = K_o = 400 N/m; every B_o case settles at
+    """Fig. 9 (docs/design.md §3): object 0.2 m along y, r = 0.3 m, K_e = K_o = 400 N/m; every B_o case settles at
     dX = K_o (d − r) / (K_e + K_o) = −0.05 m (eq. 14). The run happens in another process."""
 
     async def scenario():
@@ -86,7 +86,7 @@ def _running(pid: int) -> bool:
 
 
 def test_a_cancelled_figure_stops_in_the_pool_instead_of_running_to_the_end():
-    """A closed tab cancels its Reproduce (issue 6): a running figure stops at its next progress report,
+    """A closed tab cancels its Reproduce: a running figure stops at its next progress report,
     so the pool process is free for the next tab's figure; it never returns a result."""
     from vbic_demo.scenario import preset
     from vbic_demo.web.figure_pool import FigureCancelled

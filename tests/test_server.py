@@ -181,7 +181,7 @@ FIG9_SLIDERS = {"me": 25.0, "be": 200.0, "ke": 400.0, "mo": 4.0, "bo": 20.0, "ko
 
 
 def test_choosing_a_preset_loads_its_robot_and_writes_the_sliders(server):
-    """Fig. 9 (DESIGN §3): kobelco3 at 2.6 ms, M_e 25 kg, B_e 200 N s/m, K_e 400 N/m, M_o 4, K_o 400, r 0.3."""
+    """Fig. 9 (docs/design.md §3): kobelco3 at 2.6 ms, M_e 25 kg, B_e 200 N s/m, K_e 400 N/m, M_o 4, K_o 400, r 0.3."""
 
     async def scenario():
         tab = await open_tab(server)

@@ -1,4 +1,4 @@
-"""The 3-D closed loop (issue 13): the Panda's end-point under eqs. 3-5, 10 follows eq. 9 as an
+"""The 3-D closed loop: the Panda's end-point under eqs. 3-5, 10 follows eq. 9 as an
 arm-free 3-D task-space RK4 integration (reference.eq9_space_rk4, fine step) within 1 mm, for a
 fixed object under a rotated impedance (φ about a non-z axis) and an object oscillating along z."""
 

@@ -1,4 +1,4 @@
-"""The general (numpy, any d) law equals the planar fast path on random 2-D states (issue 13: to 1e-12),
+"""The general (numpy, any d) law equals the planar fast path on random 2-D states (to 1e-12),
 inside and outside the sphere, constant, rotated and adaptive (T = I and T ≠ I); and R(φ) in 3-D is
 the rotation by φ about ``[virtual] axis`` (Rodrigues' formula, written independently in reference)."""
 

@@ -1,4 +1,4 @@
-"""Issue 6: TOML from outside is read within limits, a size cap (1 MiB, never read whole) and a nesting
+"""TOML from outside is read within limits, a size cap (1 MiB, never read whole) and a nesting
 depth cap, each refused in one line naming the file (or the ``--set`` key)."""
 
 import os

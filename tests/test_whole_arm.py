@@ -1,4 +1,4 @@
-"""Whole-arm link spheres (issue 11, the paper's ref. [15]) against independent planar-arm formulas.
+"""Whole-arm link spheres (the paper's ref. [15]) against independent planar-arm formulas.
 
 Everything the app computes is checked with ``reference`` (closed-form M, Lagrange h, the
 tip and joint positions of a planar serial arm) and finite differences:

@@ -2,7 +2,7 @@
 
 Pure functions of positions and parameters (``mat2`` float tuples). The paper's
 analysis (eqs. 13-14) treats the unit vector ``a`` as constant over a step; so
-do we (DESIGN §2): ``dẊ_o = Ẋ_o − Ẋ``, ``dẌ_o = Ẍ_o − Ẍ``, with ``a``
+do we (docs/design.md §2): ``dẊ_o = Ẋ_o − Ẋ``, ``dẌ_o = Ẍ_o − Ẍ``, with ``a``
 recomputed from the positions every step.
 """
 

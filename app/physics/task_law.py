@@ -1,7 +1,7 @@
 """The designed end-point dynamics, eq. 9 with eq. 8's virtual force, solved for Ẍ.
 
 Eq. 8's F_o contains dẌ_o = Ẍ_o − Ẍ: an algebraic loop. With ``a`` constant
-(DESIGN §2) it closes exactly:
+(docs/design.md §2) it closes exactly:
 
     (M_e + M_o) Ẍ = M_e Ẍ_d + M_o Ẍ_o + F_ext − B_e dẊ − K_e dX
                     + B_o (Ẋ_o − Ẋ) + K_o dX_o                 (inside the sphere)

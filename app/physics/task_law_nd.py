@@ -1,7 +1,7 @@
 """Eqs. 6-9 (and 21-23) for a task of any dimension d, in numpy: the 3-D law of a spatial arm.
 
 The same law as ``task_law`` (the planar fast path, in scalars), for X ∈ R^d. With ``a``
-constant over a step (DESIGN §2), X_r = X_o − X, a = X_r / |X_r|, dX_o = X_r − r a:
+constant over a step (docs/design.md §2), X_r = X_o − X, a = X_r / |X_r|, dX_o = X_r − r a:
 
     inside (|X_r| < r):  (M_e + M_o) Ẍ = M_e Ẍ_d + M_o Ẍ_o + F_ext − B_e dẊ − K_e dX
                                          + B_o (Ẋ_o − Ẋ) + K_o dX_o

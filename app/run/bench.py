@@ -120,5 +120,5 @@ def bench_physics(steps: int = 2000) -> int:
     print(f"presets   {n_cases} cases, {n_steps} steps headless in {wall:.2f} s (target <= 3 s)")
     if "panda" in ratios:
         print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
-    print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step (issue 12)
+    print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step
     return 0

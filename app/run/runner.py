@@ -1,9 +1,9 @@
-"""Headless runs of a preset's cases, and the CSV of DESIGN §5.
+"""Headless runs of a preset's cases, and the CSV of docs/design.md §5.
 
 Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
-then the extensions of DESIGN §6: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
+then the extensions: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
 0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
-``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run (DESIGN §6)
+``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run
 adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings.
 (SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
@@ -46,8 +46,8 @@ BASE_COLUMNS = (
     "ko_y",
     "inside",
 )
-EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact", "clearance")  # after q1..qn (DESIGN §6 extensions)
-# The 3-D run's columns: each task-space group gains its z sibling (DESIGN §6 names them).
+EXTRA_COLUMNS = ("xo_meas", "yo_meas", "f_contact", "clearance")  # after q1..qn (docs/design.md §5)
+# The 3-D run's columns: each task-space group gains its z sibling (docs/design.md §5 names them).
 _Z_AFTER = {"y": "z", "yo": "zo", "yv": "zv", "fo_y": "fo_z", "mo_y": "mo_z", "bo_y": "bo_z", "ko_y": "ko_z"}
 _Z_AFTER["yo_meas"] = "zo_meas"
 

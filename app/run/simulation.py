@@ -92,7 +92,7 @@ class Simulation:
         self.sensor: ObjectSensor = sensor or PerfectSensor()
         self.q0 = robot.q0.copy() if q0 is None else np.array(q0, dtype=float)
         self.x0_world: Vec2 = robot.tip_position(self.q0)
-        self.contact = contact  # the object's body (issue 10); may be swapped between steps
+        self.contact = contact  # the object's body; may be swapped between steps
         self.f_ext: Vec2 = ZERO2  # F_ext, N: the contact force measured at the last step
         self._x_d_for: ControlParams | None = None
         self._points_for: tuple[str, ...] | None = None  # whole_arm.points the located points are for

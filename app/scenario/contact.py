@@ -1,4 +1,4 @@
-"""The physical object of issue 10: the ``[contact]`` preset table (DESIGN §6), a ``registry.Section``.
+"""The physical object: the ``[contact]`` preset table (docs/design.md §4), a ``registry.Section``.
 
 The LED can carry a body that touches the end-effector; ``radius`` is the sum
 of both balls' radii, so they touch when |X − X_o| = radius. Off by default

@@ -1,4 +1,4 @@
-"""Preset files (``presets/*.toml``, DESIGN §4): load, validate every key, expand sweeps.
+"""Preset files (``presets/*.toml``, docs/design.md §4): load, validate every key, expand sweeps.
 
 A ``Preset`` is one runnable case; a ``PresetFile`` holds the base case and one
 case per ``[[sweep]]`` entry (each entry's dotted keys override the file, and

@@ -8,7 +8,7 @@ simulation (Sec. IV); ``vision.VisionSensor`` adds frame rate, latency, noise,
 dropout and derivative estimators (the ``[sensor]`` preset table).
 
 What the controller sees is either an ``ObjectState`` (world frame: the law
-forms X_r = X_o − X, dẊ_o, dẌ_o with the arm's current Ẋ, Ẍ, DESIGN §2), or a
+forms X_r = X_o − X, dẊ_o, dẌ_o with the arm's current Ẋ, Ẍ, docs/design.md §2), or a
 ``RelativeState``: X_r, Ẋ_r, Ẍ_r as a camera looking at X_r delivered them
 (delayed, estimated), which the law uses as they are — so the camera's delay
 enters the loop.

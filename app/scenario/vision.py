@@ -16,7 +16,7 @@ and acceleration at the exposure instant (delayed with the position);
 (``estimators``).
 
 ``measures`` = "object": the camera sees X_o (the arm's own Ẋ, Ẍ close eq. 8's
-loop at the control instant, DESIGN §2). "relative": it sees X_r = X_o − X, so
+loop at the control instant, docs/design.md §2). "relative": it sees X_r = X_o − X, so
 X_r, Ẋ_r, Ẍ_r reach the law delayed (``RelativeState``) and the delay acts on
 the arm's own motion: for a fixed object, eq. 9 becomes
 M_e Ẍ + B_e Ẋ + K_e dX = −(M_o s² + B_o s + K_o) X e^{−sτ}. With "true", Ẍ_r at
@@ -56,7 +56,7 @@ class RateSlider(Slider):
 
 @dataclass(frozen=True, kw_only=True)
 class SensorSpec:
-    """The ``[sensor]`` table (DESIGN §6).
+    """The ``[sensor]`` table (docs/design.md §4).
 
     rate:      frames per second, Hz; None = a frame every control step
     latency:   exposure → controller, s

@@ -1,4 +1,4 @@
-"""The *Contact* folder (issue 10), made from ``[contact]``'s declared keys, and its read-out line.
+"""The *Contact* folder, made from ``[contact]``'s declared keys, and its read-out line.
 
 The controls come from ``ContactParams``' key declarations (``table_controls.add_controls``):
 enable, radius, stiffness, damping. Callbacks only post ``ValuesEdited("contact")``; the session

@@ -1,4 +1,4 @@
-"""The object's body and the contact force F_c in the scene (issue 10), beside ``scene.py``'s nodes.
+"""The object's body and the contact force F_c in the scene, beside ``scene.py``'s nodes.
 
 When ``[contact]`` is on, the LED carries a ball: drawn as a grey disc with a dark rim and the LED
 on top (above the LED's glow), of radius ρ − (the end-point marker's radius), so that the drawn

@@ -82,7 +82,7 @@ class GuiHandles:
     kinematics: viser.GuiDropdownHandle  # [virtual] kinematics (eq. 8 reading)
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
     whole_arm: whole_arm_panel.WholeArmGui | None = None
-    contact: ContactControls | None = None  # the Contact folder (issue 10)
+    contact: ContactControls | None = None  # the Contact folder
     axis: viser.GuiVector3Handle | None = None  # R(phi)'s axis, a 3-D task only
     dim: int = 2  # the shown preset's task dimension: 3 shows the z sliders and the axis
 

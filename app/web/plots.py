@@ -70,7 +70,7 @@ class History:
             math.sqrt(sum(f * f for f in s.f_virtual)),
             1e3 * (s.x_ee_world[0] - s.x_ideal_world[0]),
             1e3 * (s.x_ee_world[1] - s.x_ideal_world[1]),
-            s.x_obj_seen_world[0],  # what the vision sensor delivered (issue 9)
+            s.x_obj_seen_world[0],  # what the vision sensor delivered
             s.x_ee_world[2] if spatial else 0.0,
             s.x_obj_world[2] if spatial else 0.0,
         )

@@ -71,7 +71,7 @@ class SceneHandles:
     trail_ee: viser.LineSegmentsHandle
     trail_obj: viser.LineSegmentsHandle
     last_inside: list[bool]
-    ghost: viser.IcosphereHandle | None = None  # the measured LED (issue 9)
+    ghost: viser.IcosphereHandle | None = None  # the measured LED
     spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
     flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)

@@ -318,7 +318,7 @@ class Session:
         self._HANDLERS[type(event)](self, event)
 
     def _on_values(self, e: ev.ValuesEdited) -> None:
-        if e.key == "contact":  # the Contact folder (issue 10)
+        if e.key == "contact":  # the Contact folder
             self._apply_contact()
         else:
             self._apply_values()
