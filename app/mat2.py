@@ -44,14 +44,6 @@ def diag(m: Mat2) -> Vec2:
     return (m[0], m[3])
 
 
-def sym_eigs(a: np.ndarray) -> tuple[float, float]:
-    """Eigenvalues (min, max) of the symmetric part of a 2×2 matrix."""
-    p, s = float(a[0, 0]), float(a[1, 1])
-    q = 0.5 * float(a[0, 1] + a[1, 0])
-    mean, rad = 0.5 * (p + s), math.hypot(0.5 * (p - s), q)
-    return mean - rad, mean + rad
-
-
 def frozen(a) -> np.ndarray:
     """A read-only float copy, fit for a frozen dataclass field."""
     out = np.array(a, dtype=float)

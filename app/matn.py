@@ -37,11 +37,6 @@ def min_sym_eig(a: np.ndarray) -> float:
     return float(np.linalg.eigvalsh(0.5 * (a + a.T))[0])
 
 
-def dim_of(a: np.ndarray) -> int:
-    """d of a d×d task-space matrix."""
-    return int(np.shape(a)[0])
-
-
 def inverse_and_det(a: np.ndarray) -> tuple[np.ndarray, float]:
     """A⁻¹ and det A of a 3×3 matrix by the adjugate (in floats: ~10× faster than np.linalg on this size);
     ZeroDivisionError if singular."""

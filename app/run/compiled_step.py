@@ -15,6 +15,7 @@ from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
 from ..scenario.sensor import PerfectSensor
+from .step_sample import StepSample
 
 KERNEL_ENV = "VBIC_DEMO_PURE"  # set (to anything) to run the pure path even with numba installed
 
@@ -61,7 +62,6 @@ class CompiledStep:
     def step(self, sim):
         """What ``Simulation.step`` does, for a simulation that ``fits`` (the glue kept to plain locals:
         at ~12 µs a step, an import statement or a module attribute per output shows)."""
-        sample_type = _sample_type()
         obj = sim.motion.state(sim.t)
         q, v = sim.joints
         qdd, acc, m_inv, jac, tip = sim.robot.free_motion(q, v)
@@ -79,7 +79,7 @@ class CompiledStep:
         sim._check((u0, u1), v)
         near = near > 0.0
         position = obj.position
-        sample = sample_type(
+        sample = StepSample(
             sim.t, (x0, x1), position, ideal_x, (f0, f1), inside > 0.0, q, (m0, m1), (b0, b1), (k0, k1), near, position
         )
         sim.joints = JointState(q_new, v_new)
@@ -88,15 +88,3 @@ class CompiledStep:
         sim.steps += 1
         sim.t = sim.steps * sim.dt
         return sample
-
-
-_STEP_SAMPLE = []
-
-
-def _sample_type():
-    """``simulation.StepSample`` (imported on first use: simulation imports this module)."""
-    if not _STEP_SAMPLE:
-        from .simulation import StepSample
-
-        _STEP_SAMPLE.append(StepSample)
-    return _STEP_SAMPLE[0]

@@ -11,7 +11,6 @@ sensor), so e = X − X_v shows what a camera (``[sensor]``) does to the law.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
@@ -31,39 +30,11 @@ from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from ..scenario.whole_arm import check_robot
 from . import compiled_step
 from .analysis import Cause, Concern, readout
+from .step_sample import StepSample
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
 MAX_TASK_SPEED = 100.0  # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
 PLANT_DT_MAX = 0.001  # s: the plant substeps a longer control period to at most this
-
-
-class StepSample(NamedTuple):
-    """What one control step saw and did, at time t (before the step's integration).
-
-    Task-space vectors have d floats (the robot's ``task_dim``: 2 planar, 3 in space).
-    x_ee_world, x_obj_world, x_ideal_world: X, X_o (true), X_v, m
-    f_virtual: F_o, N; inside: object in the sphere; q: θ, rad (n,)
-    mo_diag, bo_diag, ko_diag: diagonal of the virtual impedance in force (0 outside)
-    near_singular: the damped inverse was used
-    x_obj_seen_world: X_o as the controller saw it (the sensor's measurement), m
-    f_contact: F_c = F_ext, the contact force the (ideal) force sensor measured, N (0 when off)
-    links: the link spheres (``whole_arm``), None when off
-    """
-
-    t: float
-    x_ee_world: Vec2
-    x_obj_world: Vec2
-    x_ideal_world: Vec2
-    f_virtual: Vec2
-    inside: bool
-    q: np.ndarray
-    mo_diag: Vec2
-    bo_diag: Vec2
-    ko_diag: Vec2
-    near_singular: bool
-    x_obj_seen_world: Vec2
-    f_contact: Vec2 = ZERO2
-    links: LinkSpheres | None = None
 
 
 class Simulation:

@@ -28,10 +28,6 @@ class ObjectState(NamedTuple):
     acceleration: Vec2
 
 
-def vec2(v) -> Vec2:
-    return (float(v[0]), float(v[1]))
-
-
 def vec(v) -> tuple[float, ...]:
     """A task-space vector of any dimension d as a tuple of floats."""
     return tuple(float(c) for c in v)
