@@ -22,7 +22,7 @@ from .origin import parse_allowed
 from .pose_wire import wake_on_loop_only
 from .session import Session
 from .view import View
-from .wire import ClientGate
+from .wire import ClientGate, quiet_handshake_failures
 
 
 def check_port(host: str, port: int) -> None:
@@ -89,6 +89,7 @@ class DemoServer:
         physics_link.pool()  # the physics worker processes: forked now, before the server's threads exist
         # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
+        quiet_handshake_failures()  # a bare connect and close: one line, not websockets' traceback
         with contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.sessions: dict[int, Session] = {}

@@ -11,12 +11,20 @@ before viser reads the connection's first message. It
    ``NOTIFY_EVERY`` s: a malformed drag arrives at 60 Hz), and its control is set back to the
    server's value.
 
+A connection that fails its opening handshake (a port scanner's bare connect and close, a health
+check, a stray HTTP client) is the client's business: ``quiet_handshake_failures`` makes websockets
+print one line for it (at most one per ``QUIET_EVERY`` s, with the count of the others) instead of
+its 30-line traceback.
+
 Only this module touches viser's private attributes (the connection table, the per-scope
 control registries); tests run it against viser's real server.
 """
 
 from __future__ import annotations
 
+import logging
+import sys
+import threading
 import time
 from typing import Any
 
@@ -29,6 +37,43 @@ from .origin import origin_refusal
 
 POLICY_VIOLATION = 1008  # websocket close code
 NOTIFY_EVERY = 1.0  # s between two notifications about the same control in one tab
+QUIET_EVERY = 60.0  # s between two lines about connections that failed their opening handshake
+
+
+class _QuietHandshakes(logging.Filter):
+    """websockets' "opening handshake failed" (with a traceback) as one line on stderr, at most one per
+    ``QUIET_EVERY`` s; every other record passes unchanged."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._lock = threading.Lock()
+        self._last = -QUIET_EVERY
+        self._unsaid = 0
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.getMessage() != "opening handshake failed":
+            return True
+        error = record.exc_info[1] if record.exc_info else None
+        with self._lock:
+            now = time.monotonic()
+            if now - self._last < QUIET_EVERY:
+                self._unsaid += 1
+                return False
+            self._last, others, self._unsaid = now, self._unsaid, 0
+        why = f": {error}" if error is not None and str(error) else ""
+        more = f" ({others} more since the last line)" if others else ""
+        print(f"vbic-demo: a connection closed without a valid request{why}{more}", file=sys.stderr)
+        return False
+
+
+_QUIET = _QuietHandshakes()
+
+
+def quiet_handshake_failures() -> None:
+    """Install the one-line report of failed handshakes on websockets' server logger (idempotent)."""
+    logger = logging.getLogger("websockets.server")
+    if _QUIET not in logger.filters:
+        logger.addFilter(_QUIET)
 
 
 class _Targets:
