@@ -106,7 +106,10 @@ def run_flags(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("preset", metavar="PRESET", help="a name from 'vbic-demo presets' or a .toml path")
     p.add_argument(
-        "--out", metavar="FILE.csv", required=True, help="the CSV (docs/design.md §5), replaced whole at the end"
+        "--out",
+        metavar="FILE.csv",
+        required=True,
+        help="the CSV, one row per step of every case, replaced whole at the end",
     )
     p.add_argument(
         "--duration",
@@ -209,12 +212,14 @@ def command_presets(args: argparse.Namespace) -> int:
     from .scenario import preset
     from .scenario.resources import preset_names
 
-    for name in preset_names():
+    names = preset_names()
+    width = max(map(len, names), default=0)  # one column of titles, whatever the longest name
+    for name in names:
         try:
             loaded = preset.load(name)
-            print(f"{name:10s} {loaded.base.title}  ({len(loaded.cases)} case(s))")
+            print(f"{name:<{width}}  {loaded.base.title}  ({len(loaded.cases)} case(s))")
         except VbicError as err:
-            print(f"{name:10s} INVALID: {err}")
+            print(f"{name:<{width}}  INVALID: {err}")
     return 0
 
 

@@ -232,3 +232,31 @@ def test_presets_lists_every_file_with_its_title(tmp_path):
     for path in files:
         title = tomllib.loads(path.read_text())["title"]
         assert any(line.split()[0] == path.stem and title in line for line in lines), (path.stem, lines)
+
+
+def test_presets_puts_every_title_in_one_column(tmp_path):
+    """Whatever the length of a name (camera_latency is 14 characters), the titles start in one column."""
+    lines = vbic(tmp_path, "presets").stdout.splitlines()
+    names = [path.stem for path in sorted(presets_dir().glob("*.toml"))]
+    starts = set()
+    for line in lines:
+        name = line.split()[0]
+        assert name in names, line
+        title = tomllib.loads((presets_dir() / f"{name}.toml").read_text())["title"]
+        starts.add(line.index(title))
+        assert line.index(title) > len(name)
+    assert len(starts) == 1, lines
+
+
+@pytest.mark.parametrize("command", [c.name for c in cli.COMMANDS])
+def test_help_cites_no_file_missing_from_the_checkout(command, capsys):
+    """Every file a command's --help names (``*.md``, ``*.toml``, ...) exists in the checkout."""
+    import re
+    from pathlib import Path
+
+    assert main([command, "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "DESIGN" not in text and "../" not in text, text
+    root = Path(__file__).resolve().parents[1]
+    for cited in re.findall(r"[\w./-]+\.(?:md|toml|urdf|py|txt)\b", text):
+        assert (root / cited).exists() or (presets_dir() / cited).exists(), cited
