@@ -2,6 +2,10 @@
 ``serve``, a demo server closed after the test; ``chromium``, one headless browser per test process;
 ``--screenshot PATH``, where the browser test saves its picture (default: a temporary folder).
 
+Every test that drives Chromium is marked ``browser`` (pyproject.toml declares it; ``--strict-markers``):
+``pytest -m "not browser"`` is the inner loop. A test using the ``chromium`` fixture without it stops the
+run at collection.
+
 The tests that use ``chromium`` run first, each file's in one xdist group (one process, one after
 another), so one browser per process serves them; it is closed after the last, before any test runs
 its own asyncio loop (Playwright's sync API keeps one running in the main thread while it is open).
@@ -100,10 +104,14 @@ def chromium():
     return _CHROMIUM
 
 
+@pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     """The browser tests first, one xdist group per file (a file's tests share a page or a server and run
     one after another in one process; two files can run in two processes at once)."""
     browser = [item for item in items if "chromium" in item.fixturenames]
+    unmarked = [item.nodeid for item in browser if item.get_closest_marker("browser") is None]
+    if unmarked:  # (before -m deselects anything: a browser test must not slip into the inner loop)
+        raise pytest.UsageError(f"these tests start Chromium without @pytest.mark.browser: {', '.join(unmarked)}")
     for item in browser:
         item.add_marker(pytest.mark.xdist_group(f"browser:{item.path.name}"))
     items[:] = browser + [item for item in items if "chromium" not in item.fixturenames]

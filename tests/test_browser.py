@@ -26,6 +26,8 @@ from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until
 
+pytestmark = pytest.mark.browser  # each test here drives Chromium
+
 VIEWPORT = {"width": 1400, "height": 900}
 # the labels that are not the whole text of any rendered element (one with a box, not hidden)
 MISSING_TEXTS_JS = """labels => {

@@ -23,6 +23,8 @@ from vbic_demo.web.scene import GIZMO_SCALE
 from browser_util import BOX_JS, CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until as wait_for
 
+pytestmark = pytest.mark.browser  # each test here drives Chromium
+
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 60.0
 START = np.array((0.0, -0.12, 0.3))  # m from X(0): above the hand, on the camera's side (in view, not behind it)

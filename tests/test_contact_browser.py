@@ -11,11 +11,14 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import pytest
 
 from vbic_demo.web import events as ev
 
 from browser_util import CLOSE_TOASTS_JS, pixels
 from polling import wait_until
+
+pytestmark = pytest.mark.browser  # each test here drives Chromium
 
 SCENE_BOX_JS = """() => {
     const boxes = [...document.querySelectorAll("canvas")].map(c => c.getBoundingClientRect());
