@@ -69,9 +69,9 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     sim = session.sim
     # read the state from the loop's last StepSample (immutable, swapped in whole): calling the
     # robot's kinematics from this thread would share its pinocchio data with the loop thread
-    # fig4 opens with its LED oscillating: park it (drag mode) at its start, 0.75 m ahead, and restart
-    session.post(ev.MotionEdited("drag"))
+    # fig4 opens with its LED oscillating: restart, and park it (drag mode) at its start, 0.75 m ahead
     session.post(ev.ResetPressed())
+    session.post(ev.MotionEdited("drag"))
     wait_until(lambda: session.motion_mode == "drag" and session.sim.t < 1.0, SLOW_S, "the restart in drag mode")
     sim = session.sim
     first = wait_until(lambda: session.last_sample, SLOW_S, "the simulation to step")

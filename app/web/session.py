@@ -139,9 +139,9 @@ class Session:
         return self.scheduler.has(self) and not self._stop.is_set()
 
     # ----- preset and parameters (loop thread) -----
-    def _load_preset(self, name: str, draggable: bool = False, case_index: int | None = None) -> None:
+    def _load_preset(self, name: str, case_index: int | None = None) -> None:
         """Show preset ``name`` on ``case_index`` (default: the case its ``[app]`` opens on), in its own
-        object motion unless ``draggable``."""
+        object motion."""
         previous = self.preset_file
         self.preset_file = preset_io.load(name)
         if previous is not None and previous.name != name:
@@ -154,7 +154,7 @@ class Session:
             self.robot = Robot(self.case.robot)
             self.dim = self.robot.task_dim  # 2: a planar arm, top-down; 3: the Panda, an orbit camera
         self._link_simulation(build_simulation(self.case, self.robot))
-        self.motion_mode = DRAG if draggable else self.case.obj.motion
+        self.motion_mode = self.case.obj.motion
         self.camera_target = camera_target(self.sim.x0_world, self.robot.reach)
         if robot_changed:
             self._build_scene()
@@ -379,10 +379,10 @@ class Session:
         self.sim.control("step", 1)
 
     def _on_reset(self, _: ev.ResetPressed) -> None:
+        """The case as the preset defines it: its sliders, its object motion (a click or a drag had put
+        the LED in *drag*), its sensor; the case dropdown on it (not "edited")."""
         self._load_preset(
-            self.preset_file.name,
-            draggable=self.motion_mode == DRAG,
-            case_index=[c.label for c in self.preset_file.cases].index(self.case.label),
+            self.preset_file.name, case_index=[c.label for c in self.preset_file.cases].index(self.case.label)
         )
         self._set_playing(True)
 
