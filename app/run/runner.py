@@ -27,6 +27,7 @@ from ..scenario.preset import Preset
 from ..scenario.whole_arm import check_robot
 from .atomic_file import atomic_output
 from .factory import build_simulation
+from .simulation import StepSample
 
 BASE_COLUMNS = (
     "t",
@@ -82,8 +83,10 @@ def run_case(
     duration: float | None = None,
     robot: Robot | None = None,
     progress: Callable[[float], None] | None = None,
+    observe: Callable[[int, StepSample], None] | None = None,
 ) -> RunResult:
-    """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up."""
+    """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up.
+    ``observe(k, sample)`` sees every step's sample as it is made (row k; the recorder's frames)."""
     sim = build_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
     nq, d = sim.robot.nq, sim.robot.task_dim
@@ -106,6 +109,8 @@ def run_case(
         row[inside + 1 : q_end] = s.q
         row[q_end : q_end + d] = s.x_obj_seen_world
         row[q_end + d] = math.hypot(*s.f_contact)
+        if observe is not None:
+            observe(k, s)
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
     links = measured_links(nq, check_robot(case.robot, case.params.whole_arm))
