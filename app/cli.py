@@ -91,7 +91,7 @@ def preset_name(text: str) -> str:
 
 
 def command_serve(args: argparse.Namespace) -> int:
-    from .web.server import serve
+    from .web.server.server import serve
 
     stop = threading.Event()  # set by the stop signal as well: the server stops even if its interrupt is lost
     with _sigterm_as_interrupt(stop):  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
@@ -271,10 +271,10 @@ def command_figure(args: argparse.Namespace) -> int:
 
 def command_bench(args: argparse.Namespace) -> int:
     if args.sessions:
-        from .web.bench_sessions import bench_sessions
+        from .bench.sessions import bench_sessions
 
         return bench_sessions(args.sessions, args.seconds)
-    from .run.bench import bench_physics
+    from .bench.physics import bench_physics
 
     return bench_physics()
 

@@ -61,8 +61,8 @@ def simulate():
 
 @contextlib.contextmanager
 def _serving():
-    from vbic_demo.web.bench_sessions import free_port
-    from vbic_demo.web.server import DemoServer
+    from vbic_demo.bench.sessions import free_port
+    from vbic_demo.web.server.server import DemoServer
 
     servers = []
 

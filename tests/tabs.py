@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import time
 
-from vbic_demo.web.server import DemoServer
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.server.server import DemoServer
 
 from polling import until
 

@@ -12,8 +12,8 @@ import pinocchio as pin
 import pytest
 
 from vbic_demo.physics.robot import LinkPose, Robot
-from vbic_demo.web.arm_nodes import ROTATION_QUANTUM, body_parents, relative_pose
-from vbic_demo.web.urdf_visuals import link_parents, link_visuals
+from vbic_demo.web.scene.arm_nodes import ROTATION_QUANTUM, body_parents, relative_pose
+from vbic_demo.web.scene.urdf_visuals import link_parents, link_visuals
 
 
 def _se3(position, wxyz) -> pin.SE3:

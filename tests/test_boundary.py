@@ -11,7 +11,7 @@ import msgspec
 import numpy as np
 import pytest
 
-from vbic_demo.web.boundary import check_frame, conformance
+from vbic_demo.web.server.boundary import check_frame, conformance
 
 from polling import wait_for
 from tabs import close, tab_and_session
@@ -230,8 +230,8 @@ def test_conformance_follows_the_message_annotations():
 def test_every_event_type_has_exactly_one_handler():
     """The session's dispatch is checked at import (``events.exhaustive``); a new event without its
     handler, or a handler for no event, is a TypeError naming it."""
-    from vbic_demo.web import events
-    from vbic_demo.web.session import Session
+    from vbic_demo.web.panel import events
+    from vbic_demo.web.session.session import Session
 
     assert set(Session._HANDLERS) == set(events.EVENT_TYPES)
 
@@ -250,7 +250,7 @@ def test_an_oversized_frame_is_refused_from_its_header_and_the_server_goes_on(se
     by the parser from its length (close 1009, message too big) before it is read whole; a fresh tab works."""
     import websockets
 
-    from vbic_demo.web.boundary import MAX_FRAME_BYTES
+    from vbic_demo.web.server.boundary import MAX_FRAME_BYTES
 
     def rss_kib() -> int:
         with open("/proc/self/status") as f:

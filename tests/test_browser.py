@@ -19,9 +19,9 @@ import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from viser import transforms as tf
 
-from vbic_demo.web import events as ev
-from vbic_demo.web.events import ValuesEdited
-from vbic_demo.web.scene import GIZMO_SCALE, SPHERE_IN_RGB
+from vbic_demo.web.panel import events as ev
+from vbic_demo.web.panel.events import ValuesEdited
+from vbic_demo.web.scene.scene import GIZMO_SCALE, SPHERE_IN_RGB
 
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from viser import transforms as tf
 
-from vbic_demo.web import events as ev
-from vbic_demo.web.scene import GIZMO_SCALE
+from vbic_demo.web.panel import events as ev
+from vbic_demo.web.scene.scene import GIZMO_SCALE
 
 from browser_util import BOX_JS, CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until as wait_for

@@ -13,9 +13,9 @@ import time
 import numpy as np
 import pytest
 
-from vbic_demo.web import events as ev
-from vbic_demo.web.events import PlayPressed, ResetPressed
-from vbic_demo.web.plots import LIVE_SPAN_S, PANELS, panel_columns
+from vbic_demo.web.panel import events as ev
+from vbic_demo.web.panel.events import PlayPressed, ResetPressed
+from vbic_demo.web.panel.plots import LIVE_SPAN_S, PANELS, panel_columns
 
 from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS
 from polling import wait_until

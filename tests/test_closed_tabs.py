@@ -13,8 +13,8 @@ import time
 
 import viser
 
-from vbic_demo.web.server import GC_AFTER_CLOSED
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.server.server import GC_AFTER_CLOSED
 
 
 def _handles() -> int:

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from vbic_demo.web import events as ev
+from vbic_demo.web.panel import events as ev
 
 from browser_util import CLOSE_TOASTS_JS, pixels
 from polling import wait_until

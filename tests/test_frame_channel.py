@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import viser
 
-from vbic_demo.web import frame_channel
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.pose_wire import LoopWakeups, send_pose, send_prop
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.viser_ext import frame_channel
+from vbic_demo.web.viser_ext.pose_wire import LoopWakeups, send_pose, send_prop
 
 
 @pytest.fixture

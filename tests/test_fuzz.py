@@ -13,9 +13,9 @@ import time
 import msgspec
 from test_nonfinite import Watch
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.server import DemoServer
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.server.server import DemoServer
 
 ROUNDS = 500
 SKIP = {"Reproduce figure", "Download CSV"}  # a figure run is a separate process's minute, not input handling

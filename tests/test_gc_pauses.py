@@ -40,7 +40,7 @@ def _long_lived_frames() -> None:
 def test_a_serving_process_runs_young_collections_but_no_full_one(serve):
     serve("fig4")
     serving = gc.get_threshold()
-    from vbic_demo.web.server import GC_FULL_EVERY
+    from vbic_demo.web.server.server import GC_FULL_EVERY
 
     assert serving[2] >= GC_FULL_EVERY
     try:

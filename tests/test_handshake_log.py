@@ -13,8 +13,8 @@ import sys
 
 from terminal import ctrl_c_reaches_it
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
 
 from tabs import read_until
 

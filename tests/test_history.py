@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from vbic_demo.web.plots import History
+from vbic_demo.web.panel.plots import History
 
 
 def _sample(t: float, spatial: bool = False) -> SimpleNamespace:

@@ -5,8 +5,8 @@ requests of several sessions go in one message."""
 
 from types import SimpleNamespace
 
-from vbic_demo.web.physics_link import Link, Requests
-from vbic_demo.web.session import Session
+from vbic_demo.web.live.physics_link import Link, Requests
+from vbic_demo.web.session.session import Session
 
 
 class _Pool:

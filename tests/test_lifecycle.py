@@ -13,8 +13,8 @@ import time
 
 import pytest
 
-from vbic_demo.web import server as server_mod
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.server import server as server_mod
 
 from polling import wait_for
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import pytest
 
-from vbic_demo.web.machine_load import MachineLoad, read_ticks
-from vbic_demo.web.scheduler import (
+from vbic_demo.web.live.machine_load import MachineLoad, read_ticks
+from vbic_demo.web.live.scheduler import (
     FRAME_HZ,
     LOAD_WINDOW,
     MACHINE_HIGH,

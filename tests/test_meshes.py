@@ -13,8 +13,8 @@ import pinocchio as pin
 import pytest
 
 from vbic_demo.exceptions import RobotError
-from vbic_demo.web import meshes
-from vbic_demo.web.urdf_visuals import link_visuals, mesh_file
+from vbic_demo.web.scene import meshes
+from vbic_demo.web.scene.urdf_visuals import link_visuals, mesh_file
 
 PANDA_DIR = "example-robot-data/robots/panda_description"
 

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import pytest
 
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.scenario import preset
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.ws_client import HeadlessClient
 
 NGINX = shutil.which("nginx") or "/usr/sbin/nginx"
 if not os.environ.get("CI") and not os.path.exists(NGINX):

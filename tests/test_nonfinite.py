@@ -10,12 +10,12 @@ import math
 import numpy as np
 import pytest
 
+from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.exceptions import DivergenceError
 from vbic_demo.run import runner
 from vbic_demo.run.analysis import Cause
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
-from vbic_demo.web.ws_client import HeadlessClient
 
 from polling import wait_for
 from tabs import read_until
@@ -89,8 +89,8 @@ def test_a_nan_past_the_boundary_is_never_published_and_reset_recovers(server):
 
 def test_the_frame_check_names_what_is_not_finite():
     from vbic_demo.physics.robot import LinkPose
-    from vbic_demo.web.guard import frame_problem
-    from vbic_demo.web.scene import SceneFrame
+    from vbic_demo.web.scene.scene import SceneFrame
+    from vbic_demo.web.session.guard import frame_problem
 
     link = LinkPose("link1", np.zeros(3), 0.0)
     good = SceneFrame(

@@ -7,9 +7,9 @@ import math
 
 import pytest
 
+from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.scenario import preset
 from vbic_demo.scenario.resources import preset_names
-from vbic_demo.web.ws_client import HeadlessClient
 
 from tabs import close, read_until
 

@@ -12,10 +12,10 @@ import pytest
 import websockets
 from terminal import ctrl_c_reaches_it
 
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.exceptions import UsageError
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.origin import origin_refusal, parse_allowed
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.web.server.origin import origin_refusal, parse_allowed
 
 PANEL = {"Preset", "Reset to preset", "Speed (x real time)", "K_n (N m/rad)"}
 

@@ -16,7 +16,7 @@ def test_plain_install_finds_robots_and_presets_from_another_directory(tmp_path)
     source = tmp_path / "source"
     for name in ("app", "robots", "presets"):
         shutil.copytree(REPO / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
-    for name in ("pyproject.toml", "README.md"):
+    for name in ("pyproject.toml", "setup.py", "README.md"):
         shutil.copy(REPO / name, source / name)
     target = tmp_path / "site"
     install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation"]

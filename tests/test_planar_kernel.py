@@ -11,10 +11,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from vbic_demo.bench.physics import _bench_simulation
 from vbic_demo.physics.ideal import TaskState
 from vbic_demo.physics.plant import JointState
 from vbic_demo.physics.robot import Robot
-from vbic_demo.run.bench import _bench_simulation
 from vbic_demo.scenario.contact import ContactParams
 from vbic_demo.scenario.params import AdaptiveGains, NullSpace
 from vbic_demo.scenario.vision import SensorSpec, VisionSensor
@@ -112,7 +112,7 @@ def test_a_worker_compiles_the_kernel_before_its_first_tab():
     """The first compiled step used to build the kernel inside a tab's first frame (a 0.5-2 s stall);
     a worker's start-up builds it (numba records the signature it compiled). In a fresh interpreter."""
     script = (
-        "from vbic_demo.physics import planar_kernel as pk; from vbic_demo.web import worker; "
+        "from vbic_demo.physics import planar_kernel as pk; from vbic_demo.web.live import worker; "
         "before = pk._compiled; worker._warm(); print(before is None, len(pk._compiled.signatures))"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True)

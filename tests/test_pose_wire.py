@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.pose_wire import pose_message, send_chart_data, send_markdown, send_prop
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.web.viser_ext.pose_wire import pose_message, send_chart_data, send_markdown, send_prop
 
 
 def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
@@ -102,8 +102,8 @@ def test_a_push_from_our_thread_never_touches_the_loop_s_waiters_and_still_wakes
     import asyncio
     import concurrent.futures
 
-    from vbic_demo.web.pose_wire import wake_on_loop_only
-    from vbic_demo.web.ws_client import HeadlessClient
+    from vbic_demo.bench.ws_client import HeadlessClient
+    from vbic_demo.web.viser_ext.pose_wire import wake_on_loop_only
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
@@ -163,8 +163,8 @@ def test_a_drag_is_read_back_as_dragged_while_frames_keep_moving_the_handle_on_t
     import threading
     import time
 
-    from vbic_demo.web.pose_wire import show_pose
-    from vbic_demo.web.ws_client import HeadlessClient
+    from vbic_demo.bench.ws_client import HeadlessClient
+    from vbic_demo.web.viser_ext.pose_wire import show_pose
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     stop, read, gizmos = threading.Event(), [], []
@@ -213,7 +213,7 @@ def test_a_drag_is_read_back_as_dragged_while_frames_keep_moving_the_handle_on_t
 
 
 def test_a_removed_handle_is_not_shown_again():
-    from vbic_demo.web.pose_wire import show_pose
+    from vbic_demo.web.viser_ext.pose_wire import show_pose
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
@@ -238,9 +238,9 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
     alone, the other tab's frame still waiting for the deferred wake-up."""
     import asyncio
 
-    from vbic_demo.web.pose_wire import WAKEUPS, wake_on_loop_only
-    from vbic_demo.web.view import View
-    from vbic_demo.web.ws_client import HeadlessClient
+    from vbic_demo.bench.ws_client import HeadlessClient
+    from vbic_demo.web.scene.view import View
+    from vbic_demo.web.viser_ext.pose_wire import WAKEUPS, wake_on_loop_only
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     deferred: list = []

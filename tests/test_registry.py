@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import viser
 
+from vbic_demo.bench.sessions import free_port
 from vbic_demo.exceptions import PresetError
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
@@ -17,8 +18,7 @@ from vbic_demo.scenario.keys import Checkbox, Slider, key
 from vbic_demo.scenario.motions import MOTIONS
 from vbic_demo.scenario.objects import ObjectState
 from vbic_demo.scenario.sensor import SENSORS, PerfectSensor
-from vbic_demo.web import gui as gui_mod
-from vbic_demo.web.bench_sessions import free_port
+from vbic_demo.web.panel import gui as gui_mod
 
 
 @dataclass(frozen=True)
@@ -149,7 +149,7 @@ def test_a_motion_started_from_its_example_starts_where_the_object_is():
     shifted so that X_o(0) is the object (no jump): an oscillation X_o = c + A sin(2π t/T + φ₀) u
     gets c = LED − A sin φ₀ u, its amplitude, period and direction kept; a preset's own motion is
     kept as it is, and a point of another dimension (a 3-D LED) leaves the example as it is."""
-    from vbic_demo.web.table_controls import starting
+    from vbic_demo.web.panel.table_controls import starting
 
     fig9_object = preset.load("fig9").base.table("object")  # a step: neither of its own
     led, x0 = (0.0, 0.2), np.array([0.3, -0.1])

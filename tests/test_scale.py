@@ -9,9 +9,9 @@ import time
 import numpy as np
 import pytest
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.figure_pool import POOL
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.live.figure_pool import POOL
 
 from machines import unknown_machine
 from polling import wait_for
@@ -89,7 +89,7 @@ def test_a_cancelled_figure_stops_in_the_pool_instead_of_running_to_the_end():
     """A closed tab cancels its Reproduce: a running figure stops at its next progress report,
     so the pool process is free for the next tab's figure; it never returns a result."""
     from vbic_demo.scenario import preset
-    from vbic_demo.web.figure_pool import FigureCancelled
+    from vbic_demo.web.live.figure_pool import FigureCancelled
 
     long_run = preset.load("fig4", {"duration": 600.0})  # 3 cases x 600 s: minutes of CPU if not stopped
     token, future = POOL.submit(long_run)
@@ -104,7 +104,7 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     """Busy past HIGH_LOAD: the frame period stretches window by window down to MIN_FRAME_HZ (the panel
     says "busy", the simulations keep real time in their workers); still busy there: "overloaded";
     idle again: back to FRAME_HZ and no notice."""
-    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     now = load._start
@@ -133,7 +133,7 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     from types import SimpleNamespace
 
     from vbic_demo.physics.robot import Robot
-    from vbic_demo.web.scene import SceneFrame, SceneHandles, draw, gizmo_dragged
+    from vbic_demo.web.scene.scene import SceneFrame, SceneHandles, draw, gizmo_dragged
 
     _POSE = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
 
@@ -198,7 +198,7 @@ def test_the_publishing_thread_runs_below_the_physics_priority():
     the physics workers the CPU first."""
     import threading
 
-    from vbic_demo.web.scheduler import FRAMES_NICE, Scheduler
+    from vbic_demo.web.live.scheduler import FRAMES_NICE, Scheduler
 
     seen = {}
 
@@ -219,7 +219,7 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
     frame/s), after a burst that took the whole core (30 tabs connecting), settles back within 10 % of the
     rate f* = TARGET_LOAD / c that makes it TARGET_LOAD busy (clamped to [MIN_FRAME_HZ, FRAME_HZ]), never
     resting above HIGH_LOAD: where the burst left it is not where it stays."""
-    from vbic_demo.web.scheduler import FRAME_HZ, HIGH_LOAD, LOAD_WINDOW, MIN_FRAME_HZ, TARGET_LOAD, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, HIGH_LOAD, LOAD_WINDOW, MIN_FRAME_HZ, TARGET_LOAD, Load
 
     c = ms_per_second_of_frames / 1000.0
     load = Load(machine=unknown_machine)
@@ -237,7 +237,7 @@ def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(
     server's priority (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is
     counted once, the probes' first (they opened the first sessions), and each of a probe's drags, to and
     fro, moves the LED."""
-    from vbic_demo.web.bench_sessions import DRAGS, LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
+    from vbic_demo.bench.sessions import DRAGS, LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
 
     server = serve("fig4")
     n = LATENCY_PROBES + 2

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import viser
 
+from vbic_demo.bench.sessions import free_port
 from vbic_demo.physics.robot import Robot
 from vbic_demo.scenario.preset import load
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.scene import build_scene
+from vbic_demo.web.scene.scene import build_scene
 
 END_POINT_RADIUS = 0.018  # m: the end-point's marker (scene.build_scene)
 

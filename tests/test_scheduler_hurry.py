@@ -12,7 +12,7 @@ import contextlib
 import threading
 import time
 
-from vbic_demo.web.scheduler import HURRY_HZ, Scheduler
+from vbic_demo.web.live.scheduler import HURRY_HZ, Scheduler
 
 from machines import unknown_machine
 from polling import wait_until
@@ -102,7 +102,7 @@ def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
     """A process that gets little CPU (the machine is full) is not busy but its ticks start late:
     more than a period late on average stretches the frame period to MIN_FRAME_HZ and says so;
     on time again, back to FRAME_HZ."""
-    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     now = load._start
@@ -122,7 +122,7 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
     """Physics first: snapshots saying their worker runs its quanta late (it does not get the CPU) stretch
     the frame period, with this process idle and on time, past MIN_FRAME_HZ down to STARVED_FRAME_HZ;
     once the workers keep up, it shrinks back."""
-    from vbic_demo.web.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     now = load._start
@@ -142,7 +142,7 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
 
 def _windows(load, count: int, lag: float) -> None:
     """``count`` load windows of an idle, on-time process whose snapshots carry worker lag ``lag``."""
-    from vbic_demo.web.scheduler import LOAD_WINDOW
+    from vbic_demo.web.live.scheduler import LOAD_WINDOW
 
     now = load._start
     for _ in range(count):
@@ -156,7 +156,7 @@ def test_workers_nearly_late_hold_the_frames_where_they_are():
     """A full machine's worker lag grows with the frame rate: a worker nearly late (past LAG_HOLD of
     PHYSICS_LAG_S) holds the frame period, neither thinning it nor letting it shrink back into the
     stall (which made the frames saw between 8 and 21 per second at 30 tabs); well on time, it shrinks."""
-    from vbic_demo.web.scheduler import FRAME_HZ, LAG_HOLD, PHYSICS_LAG_S, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, LAG_HOLD, PHYSICS_LAG_S, Load
 
     load = Load(machine=unknown_machine)
     _windows(load, 4, 2.0 * PHYSICS_LAG_S)
@@ -171,7 +171,7 @@ def test_workers_nearly_late_hold_the_frames_where_they_are():
 def test_a_slightly_late_worker_thins_the_frames_less_than_a_badly_late_one():
     """Thinning follows how late the workers run: a worker just past PHYSICS_LAG_S stretches the period
     by less per window than one far past it, and both stretch it."""
-    from vbic_demo.web.scheduler import PHYSICS_LAG_S, Load
+    from vbic_demo.web.live.scheduler import PHYSICS_LAG_S, Load
 
     slightly, badly = Load(machine=unknown_machine), Load(machine=unknown_machine)
     start = slightly.period
@@ -183,7 +183,7 @@ def test_a_slightly_late_worker_thins_the_frames_less_than_a_badly_late_one():
 def test_a_tabs_other_refreshes_thin_with_its_frames():
     """Plots, status and trails refresh at their own rate while the frames keep up; thinned, at it or
     once per so many frames, the slower: plots every 8 frames are 2.5 Hz at 20 frames/s, 0.5 Hz at 4."""
-    from vbic_demo.web.scheduler import FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     load.period = 1.0 / FRAME_HZ

@@ -11,7 +11,7 @@ from __future__ import annotations
 import threading
 import time
 
-from vbic_demo.web.scheduler import Scheduler
+from vbic_demo.web.live.scheduler import Scheduler
 
 from polling import wait_until
 

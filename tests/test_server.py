@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from vbic_demo.exceptions import UsageError
-from vbic_demo.web.events import PlayPressed
-from vbic_demo.web.server import check_port
+from vbic_demo.web.panel.events import PlayPressed
+from vbic_demo.web.server.server import check_port
 
 from polling import until
 from tabs import close, only_session, open_tab, read_until
@@ -143,7 +143,7 @@ def test_diverging_parameters_pause_the_session_and_name_the_cause(server):
 def test_random_slider_combinations_never_publish_nan_nor_stop_the_loop(server):
     """Any slider combination (within the sliders' ranges) is either applied, refused, or pauses
     a diverging run; the loop keeps serving and every published sample is finite."""
-    from vbic_demo.web.controls import PAIRED
+    from vbic_demo.web.panel.controls import PAIRED
 
     rng = np.random.default_rng(7)
 
@@ -253,8 +253,8 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
     import signal
     import time
 
-    from vbic_demo.web.physics_link import pool
-    from vbic_demo.web.scheduler import PHYSICS_LAG_S
+    from vbic_demo.web.live.physics_link import pool
+    from vbic_demo.web.live.scheduler import PHYSICS_LAG_S
 
     async def offset(session) -> float:
         """wall − t of the freshest snapshots over 0.5 s (the least delayed one's)."""

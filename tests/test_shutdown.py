@@ -16,8 +16,8 @@ import time
 import pytest
 from terminal import ctrl_c_reaches_it
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
 
 from tabs import read_until
 
@@ -120,7 +120,7 @@ def test_the_server_stops_when_its_stop_event_is_set_though_no_interrupt_reaches
     import socket
     import threading
 
-    from vbic_demo.web.server import serve
+    from vbic_demo.web.server.server import serve
 
     port, stop, result = free_port(), threading.Event(), []
     thread = threading.Thread(target=lambda: result.append(serve("127.0.0.1", port, "fig4", False, (), stop)))

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import asyncio
 
-from vbic_demo.web import physics_link
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.live import physics_link
 
 
 def test_switching_between_planar_and_3d_arms_while_dragging_leaves_every_worker_alive(serve, capfd):

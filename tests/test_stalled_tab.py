@@ -10,9 +10,9 @@ import time
 import viser
 import websockets
 
-from vbic_demo.web import frame_channel
-from vbic_demo.web.scheduler import STARVED_FRAME_HZ
-from vbic_demo.web.ws_client import CAMERA, HeadlessClient, decode
+from vbic_demo.bench.ws_client import CAMERA, HeadlessClient, decode
+from vbic_demo.web.live.scheduler import STARVED_FRAME_HZ
+from vbic_demo.web.viser_ext import frame_channel
 
 LIMIT = 64 * 1024  # MAX_UNSENT for this test: bytes unsent in a socket past which frames take viser's path
 

@@ -10,9 +10,9 @@ import time
 
 import viser
 
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.pose_wire import event_loop
-from vbic_demo.web.stalls import SLEEP_S, Stalls
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.stalls import SLEEP_S, Stalls
+from vbic_demo.web.viser_ext.pose_wire import event_loop
 
 BLOCK_S = 0.08
 

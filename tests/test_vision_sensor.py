@@ -156,7 +156,7 @@ def test_the_arm_answers_the_measured_object_its_path_shifts_by_the_latency(simu
 
 def test_panel_values_carry_the_readings_of_eqs_8_and_10():
     from vbic_demo.scenario import preset
-    from vbic_demo.web.controls import params_from_values, values_from_params
+    from vbic_demo.web.panel.controls import params_from_values, values_from_params
 
     base = preset.load("fig5_exact").cases[1].params  # exact
     values = values_from_params(base)

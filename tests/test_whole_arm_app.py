@@ -11,10 +11,10 @@ import asyncio
 
 import numpy as np
 
-from vbic_demo.web import whole_arm_panel
-from vbic_demo.web.bench_sessions import free_port
-from vbic_demo.web.server import DemoServer
-from vbic_demo.web.ws_client import HeadlessClient
+from vbic_demo.bench.sessions import free_port
+from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.web.panel import whole_arm_panel
+from vbic_demo.web.server.server import DemoServer
 
 import reference as ref
 from polling import until

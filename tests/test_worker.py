@@ -7,7 +7,7 @@ import heapq
 import math
 import time
 
-from vbic_demo.web.worker import LAG_TAU, POLL_EVERY, QUANTUM, SLACK, Lateness, _Worker, due
+from vbic_demo.web.live.worker import LAG_TAU, POLL_EVERY, QUANTUM, SLACK, Lateness, _Worker, due
 
 
 def test_a_wake_up_advances_every_session_due_within_the_slack_and_no_later_one():
@@ -140,7 +140,7 @@ def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule()
     (an entry per opening had it advanced k + 1 times per quantum after k switches)."""
     from vbic_demo.run.factory import build_simulation
     from vbic_demo.scenario.preset import load
-    from vbic_demo.web.worker import _Worker
+    from vbic_demo.web.live.worker import _Worker
 
     worker = _Worker(_Pipe())
     for case in load("fig4").cases * 3:
@@ -152,8 +152,8 @@ def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule()
 def test_a_new_run_says_its_rtf_is_not_measured_yet_rather_than_zero():
     """RTF is simulated over wall time per RTF_WINDOW: a run younger than that has no reading (a
     teacher read "RTF 0.00" after each preset switch as a stall); a measured one shows its value."""
-    from vbic_demo.web.pacing import RTF_WINDOW, Pacing
-    from vbic_demo.web.readout_text import status_markdown
+    from vbic_demo.web.live.pacing import RTF_WINDOW, Pacing
+    from vbic_demo.web.panel.readout_text import status_markdown
 
     pacing = Pacing()
     pacing.measure(0.5 * RTF_WINDOW, 0.5 * RTF_WINDOW)
@@ -192,7 +192,7 @@ def test_a_drag_of_another_dimension_is_refused_and_leaves_the_object_alone():
     from vbic_demo.run.factory import build_simulation
     from vbic_demo.scenario.objects import DraggedObject
     from vbic_demo.scenario.preset import load
-    from vbic_demo.web.live_physics import LivePhysics
+    from vbic_demo.web.live.live_physics import LivePhysics
 
     sim = build_simulation(load("fig4").cases[0])
     sim.motion = DraggedObject((0.3, 0.2))

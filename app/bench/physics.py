@@ -1,0 +1,124 @@
+"""``vbic-demo bench``: cost of one control + physics step, against one bare ``pin.aba``.
+
+Timed in one process, each figure the median of several repeats of a long
+loop, so that ratios are comparable on a noisy machine. Prints, per robot, µs
+per step compiled (``physics.planar_kernel``, numba) and pure Python, and the
+compiled step's Pinocchio calls alone; then the wall time to run every preset's
+every case headless; and as its last line ``ratio_to_aba R`` (the worst robot's
+step cost / bare ABA, for the step the app runs: compiled when numba is there; the planar arms:
+the 3-D Panda's is ``ratio_to_aba_3d``; without its package the Panda is skipped with one line).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import RobotError
+from ..physics.robot import Robot
+from ..run import runner
+from ..run.simulation import Simulation
+from ..scenario import preset
+from ..scenario.objects import OscillateMotion
+from ..scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
+from ..scenario.resources import preset_names
+
+REPEATS = 7
+
+
+def _cpu_us(fn, n: int) -> float:
+    """µs of CPU time per call over n calls (this process's CPU time, not the wall clock: a shared
+    machine's other programs preempt a loop, which would count against the interpreter-heavy step)."""
+    t0 = time.process_time()
+    for _ in range(n):
+        fn()
+    return (time.process_time() - t0) / n * 1e6
+
+
+def _medians_us(fns: dict, n: int) -> dict:
+    """Median µs of each of ``fns`` over REPEATS rounds, the functions interleaved within a round (so that
+    ratios between them are taken at the same load)."""
+    samples: dict = {name: [] for name in fns}
+    for _ in range(REPEATS):
+        for name, fn in fns.items():
+            samples[name].append(_cpu_us(fn, n))
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def _bench_simulation(robot: Robot) -> Simulation:
+    """The object oscillates through the sphere, so both branches of eq. 8 are timed (a 3-D robot: in 3-D)."""
+    d = robot.task_dim
+    diag = lambda a, b: np.diag([a, b] + [b] * (d - 2))
+    params = ControlParams(
+        EndpointImpedance(diag(1.0, 1.0), diag(20.0, 20.0), diag(100.0, 100.0), np.zeros(d)),
+        VirtualImpedance(0.3, diag(0.5, 0.5), diag(10.0, 10.0), diag(50.0, 50.0)),
+    )
+    x0 = robot.tip_position(robot.q0)
+    motion = OscillateMotion((x0[0] + 0.3, *x0[1:]), 0.3, 2.0, (1.0,) + (0.0,) * (d - 1))
+    return Simulation(robot, params, motion, dt=0.001)
+
+
+def _stepper(sim: Simulation):
+    def step() -> None:
+        if sim.steps >= 8000:
+            sim.reset()
+        sim.step()
+
+    sim.step()  # (the compiled kernel is built, or loaded from its cache, on the first step)
+    return step
+
+
+def _bench_robot(name: str, steps: int) -> tuple[float, float | None, float, float]:
+    """Median µs of: one pure-Python step, one compiled step (None without it), one bare pin.aba, the
+    compiled step's Pinocchio calls alone (``Robot.free_motion``: what no arrangement of the algebra removes)."""
+    robot = Robot(name)
+    q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
+    model, data = robot.model, robot.data
+    compiled = _bench_simulation(robot)
+    pure = _bench_simulation(robot)
+    pure.compiled = None
+    fns = {"aba": lambda: pin.aba(model, data, q, v, tau), "pure": _stepper(pure)}
+    if compiled.compiled is not None:
+        fns.update(compiled=_stepper(compiled), pinocchio=lambda: robot.free_motion(q, v))
+    us = _medians_us(fns, steps)
+    return us["pure"], us.get("compiled"), us["aba"], us.get("pinocchio", float("nan"))
+
+
+def bench_physics(steps: int = 2000) -> int:
+    ratios = {}
+    for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law (numpy), gravity compensated
+        try:
+            pure_us, compiled_us, aba_us, pin_us = _bench_robot(name, steps)
+        except RobotError as err:  # the Panda without its package
+            print(f"{name:9s} skipped: {err}")
+            continue
+        ratios[name] = (pure_us if compiled_us is None else compiled_us) / aba_us
+        compiled = (
+            f"compiled {compiled_us:5.1f} us ratio {compiled_us / aba_us:4.1f}   "
+            f"its Pinocchio calls {pin_us:4.1f} us = {pin_us / aba_us:3.1f} x aba   "
+            if compiled_us is not None
+            else "compiled (none: no numba, or not the planar g = 0 kernel's case)   "
+        )
+        print(
+            f"{name:9s} step {compiled}pure {pure_us:5.1f} us ratio {pure_us / aba_us:4.1f}   "
+            f"(control + physics + X_v, dt 1 ms)   bare pin.aba {aba_us:4.2f} us"
+        )
+    t0 = time.perf_counter()
+    n_cases = n_steps = 0
+    for name in preset_names():
+        try:
+            cases = preset.load(name).cases
+        except RobotError:  # a Panda preset without the Panda's package (said above)
+            continue
+        for case in cases:
+            n_steps += len(runner.run_case(case).data)
+            n_cases += 1
+    wall = time.perf_counter() - t0
+    print(f"presets   {n_cases} cases, {n_steps} steps headless in {wall:.2f} s (target <= 3 s)")
+    if "panda" in ratios:
+        print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
+    print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step
+    return 0

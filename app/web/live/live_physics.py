@@ -1,0 +1,175 @@
+"""One session's live physics, paced by the wall clock, wherever it runs (a worker process).
+
+``LivePhysics`` owns a ``Simulation`` and its pacing: ``advance(now)`` runs the control
+steps that wall time × speed owes since the last call (at most ``pacing.MAX_CATCH_UP``
+of simulated time at once), keeps the samples the live plots need (HISTORY_HZ), and
+``snapshot()`` returns what one rendered frame shows, as a small picklable ``Snapshot``.
+Commands (``apply``) are the only way in: new parameters, motion or sensor, a drag,
+play/pause, speed, a single step, a reset.
+
+Pacing here and not in the viser process is what puts physics first: a worker keeps
+every simulation at real time whether or not the frames of its tabs are published.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+from ...exceptions import DivergenceError
+from ...physics.plant import JointState
+from ...physics.robot import Robot
+from ...run.simulation import Simulation, StepSample
+from ...scenario.objects import DraggedObject
+from .pacing import Pacing
+
+HISTORY_HZ = 25.0  # samples per second kept for the live plots and trails
+MAX_PENDING = 250  # samples held for a view that does not ask for frames (10 s at 25 Hz)
+
+
+class Snapshot(NamedTuple):
+    """One frame's state of a live simulation.
+
+    epoch:     the number of resets applied (a view ignores snapshots from before its last reset)
+    t, steps:  simulated time, s, and control steps since the reset
+    joints:    θ, θ̇ at t
+    bodies:    (link name, (x, y, z), yaw, (w, x, y, z) or None) of every body, world frame, for
+               drawing (the quaternion is the full rotation of a 3-D arm's link; a planar one's is its yaw)
+    x_obj:     the object's true position at t, m (d floats)
+    samples:   samples for the live plots since the previous snapshot (HISTORY_HZ)
+    last:      the last step's sample (None before the first step or after a divergence)
+    playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
+    error, error_count: the last divergence or failure, and how many there were
+    contact_peak: the largest |F_c| of the current or last touch, N (over plant substeps)
+    lag:       how late its worker has lately run its sessions, s (``worker.Lateness``; 0 in-process)
+    """
+
+    epoch: int
+    t: float
+    steps: int
+    joints: JointState
+    bodies: tuple[tuple[str, tuple[float, float, float], float, tuple[float, ...] | None], ...]
+    x_obj: tuple[float, ...]
+    samples: tuple[StepSample, ...]
+    last: StepSample | None
+    playing: bool
+    speed: float
+    rtf: float
+    error: str | None
+    error_count: int
+    contact_peak: float = 0.0
+    lag: float = 0.0
+
+
+class LivePhysics:
+    """A Simulation advanced in real time × speed; commands in, snapshots out."""
+
+    def __init__(self, sim: Simulation, epoch: int = 0, playing: bool = True, speed: float = 1.0) -> None:
+        self.sim = sim
+        self.pacing = Pacing(speed=speed, playing=playing)
+        self.epoch = epoch
+        self.every = max(1, round(1.0 / (HISTORY_HZ * sim.dt)))
+        self.pending: list[StepSample] = []
+        self.last: StepSample | None = None
+        self.error: str | None = None
+        self.error_count = 0
+        self._last_advance = time.perf_counter()
+
+    # ----- commands -----
+    def apply(self, kind: str, value: object) -> None:
+        sim = self.sim
+        if kind == "set":  # (attribute, value): new parameters, motion, sensor … as the session set them
+            setattr(sim, *value)
+        elif kind in ("drag", "place") and isinstance(sim.motion, DraggedObject):
+            if len(value) != len(sim.motion.target):  # (the session drops these: a point of another arm's space)
+                raise ValueError(f"a {len(value)}-D {kind} for a {len(sim.motion.target)}-D object")
+            if kind == "drag":
+                sim.motion.target = value
+            else:
+                sim.motion.place(value)
+        elif kind == "play":
+            self.pacing.playing = bool(value)
+            self._last_advance = time.perf_counter()
+        elif kind == "speed":
+            self.pacing.speed = float(value)
+        elif kind == "step":
+            self.pacing.playing = False
+            self._run(int(value))
+        elif kind == "reset":
+            sim.reset()
+            self.epoch = int(value)
+            self.pending.clear()
+            self.last, self.error = None, None
+            self.pacing.budget = 0.0
+        else:
+            raise ValueError(f"unknown physics command {kind!r}")
+
+    # ----- time -----
+    def advance(self, now: float) -> None:
+        """Run the steps owed since the last call (nothing while paused, or if ``now`` is not after the
+        last call: a fresh frame request advanced it past the moment its worker's wake-up began)."""
+        if now <= self._last_advance:
+            return
+        wall, self._last_advance = now - self._last_advance, now
+        if not self.pacing.playing:
+            return
+        done = self._run(self.pacing.owed_steps(min(wall, 0.5), self.sim.dt))
+        self.pacing.measure(wall, done * self.sim.dt)
+
+    def _run(self, n: int) -> int:
+        sim, every, done = self.sim, self.every, 0
+        try:
+            for _ in range(n):
+                sample = sim.step()
+                done += 1
+                if sim.steps % every == 0:
+                    self.pending.append(sample)
+            if done:
+                sim.check_finite(sample)  # nothing non-finite leaves the worker
+                self.last = sample
+                if len(self.pending) > MAX_PENDING:
+                    del self.pending[: len(self.pending) - MAX_PENDING]
+        except DivergenceError as err:
+            self._fail(str(err))
+        except Exception as err:  # a bug must not take the other sessions of the worker down
+            self._fail(f"internal error: {type(err).__name__}: {err}")
+        return done
+
+    def _fail(self, message: str) -> None:
+        self.error, self.error_count = message, self.error_count + 1
+        self.pacing.playing = False
+        self.pending.clear()
+        self.last = None
+
+    # ----- out -----
+    def snapshot(self, lag: float = 0.0) -> Snapshot:
+        sim, p = self.sim, self.pacing
+        spatial = sim.robot.task_dim == 3
+        bodies = tuple(sim.robot.body_pose_tuples(sim.joints.q, rotations=spatial))
+        samples, self.pending = tuple(self.pending), []
+        x_obj = sim.motion.state(sim.t).position
+        return Snapshot(
+            self.epoch,
+            sim.t,
+            sim.steps,
+            JointState(sim.joints.q.copy(), sim.joints.v.copy()),
+            bodies,
+            tuple(float(c) for c in x_obj),
+            samples,
+            self.last,
+            p.playing,
+            p.speed,
+            p.rtf,
+            self.error,
+            self.error_count,
+            sim.contact_peak,
+            lag,
+        )
+
+
+def restore(robot: Robot, state: dict) -> Simulation:
+    """The Simulation a session built, from its attributes (all but the robot) and this process's Robot."""
+    sim = object.__new__(Simulation)
+    vars(sim).update(state)
+    sim.robot = robot
+    return sim

@@ -1,0 +1,204 @@
+"""Physics worker processes: the sessions' simulations, off the viser process's interpreter.
+
+One worker per core; each session is pinned to one worker (the least loaded when it
+opens). A worker steps its sessions round-robin in deadline order, every QUANTUM of
+wall time each, so 30 simulations share a core without a thread each; it answers a
+frame request with the session's ``Snapshot``. Messages are pickled tuples on a pipe:
+
+    viser → worker   ("open", sid, (robot name, Simulation attributes), epoch, playing, speed)
+                     ("close", sid)
+                     ("do", sid, kind, value)    (a LivePhysics command)
+                     ("frame", sid, n, fresh)    ("quit",)
+                     ("frames?", ((sid, n), ...))  (several sessions' frame requests, not fresh)
+    worker → viser   ("frames", ((sid, n, snapshot), ...))   (the answers to frame requests)
+
+Commands and frame requests of one session travel on one pipe in order, so a frame
+always shows every command sent before it. A ``fresh`` request (the frame showing an
+input) is answered at once; any other when its session's quantum next comes up, with
+the other answers of that wake-up in one message (at 20 frames/s, 15 tabs' requests had
+woken the worker 300 times a second, each answer a pipe write and a wake-up of the
+viser process's receiving thread; the answer is ready long before the tab's next frame).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import signal
+import sys
+import time
+
+from ...physics.robot import Robot
+from .live_physics import LivePhysics, restore
+
+LAG_TAU = 0.1  # s: the time constant of a worker's running average of its lateness (Lateness)
+QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
+# advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
+SLACK = 0.005  # s: a wake-up also advances the sessions due within this, so that their quanta fall together
+# (one wake-up per QUANTUM, not one per session: a sleep and a wake-up cost a VM more than 10 steps)
+POLL_EVERY = 0.001  # s: a wake-up reads the messages that came meanwhile at least this often, between two
+# sessions (30 sessions' quanta take 6 ms: an input's fresh request would wait for all of them)
+
+
+def _warm() -> None:
+    """One step of a planar simulation, so the compiled kernel (``run/compiled_step``) is built, or
+    loaded from numba's cache, when the worker starts: on a tab's first step it stalled 0.5-2 s."""
+    from ...run.factory import build_simulation
+    from ...scenario.preset import load
+
+    build_simulation(load("fig4").cases[0]).step()
+
+
+class Lateness:
+    """How late a worker has lately run its sessions' quanta (s): a running average of now −
+    expected (QUANTUM after the session's previous advance began) over each advance it makes on
+    its own clock, weighted by the wall time since the previous one (time constant LAG_TAU: a
+    0.5 s stall counts as such with one session or thirty). A worker that gets its CPU runs them
+    within a few ms; one starved of it (the machine full: the viser process, other programs)
+    runs them late, and past ``pacing.MAX_CATCH_UP`` its simulations drop time (RTF < 1). Sent
+    in every snapshot (``lag``): the viser process thins its frames on it, physics first."""
+
+    def __init__(self) -> None:
+        self.value = 0.0
+        self._last = time.perf_counter()
+
+    def add(self, late: float, now: float) -> None:
+        weight = 1.0 - math.exp(-max(0.0, now - self._last) / LAG_TAU)
+        self._last = now
+        self.value += weight * (late - self.value)
+
+
+def worker_main(conn, inherited=()) -> None:
+    """The worker process's loop (until "quit" or the viser process goes away: EOF on ``conn``).
+
+    inherited: the viser process's ends of the pipes, copied into this process by fork: closed here.
+    A terminal's Ctrl-C reaches the whole process group: the worker ignores it and stops when the
+    viser process, which owns the shutdown, sends "quit" or goes away. SIGTERM ends it at once, as
+    multiprocessing's exit handler expects (fork copied the server's handler, which would raise).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _warm()
+    for other in inherited:
+        other.close()
+    worker = _Worker(conn)
+    try:
+        while worker.wait_and_handle() and worker.advance_due():
+            pass
+    except (EOFError, OSError):
+        return  # the viser process is gone
+
+
+def due(heap: list, now: float) -> list[tuple[int, float]]:
+    """Pop the sessions to advance at ``now``: every one due by ``now + SLACK``, as (session id, expected
+    time of its advance), soonest first."""
+    taken = []
+    while heap and heap[0][0] <= now + SLACK:
+        _, _, sid, expected = heapq.heappop(heap)
+        taken.append((sid, expected))
+    return taken
+
+
+class _Worker:
+    """One worker's sessions, their schedule and the frame requests waiting for their quantum."""
+
+    def __init__(self, conn) -> None:
+        self.conn = conn
+        self.robots: dict[str, Robot] = {}  # one Pinocchio model per robot, shared by this worker's sessions
+        self.physics: dict[int, LivePhysics] = {}
+        self.heap: list[tuple[float, int, int, float]] = []  # (run at, order, session id, expected: Lateness)
+        self.order = itertools.count()
+        self.lateness = Lateness()
+        self.wanted: dict[int, int] = {}  # session id → the number of its frame request waiting for its quantum
+
+    def wait_and_handle(self) -> bool:
+        """Wait for a message or the next quantum; handle every message there is. False on "quit"."""
+        heap, conn = self.heap, self.conn
+        timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
+        return self._handle_waiting() if conn.poll(timeout) else True
+
+    def _handle_waiting(self) -> bool:
+        """Handle every message there is (without waiting). False on "quit"."""
+        conn = self.conn
+        while conn.poll(0):
+            if not self._handle(conn.recv()):
+                return False
+        return True
+
+    def advance_due(self) -> bool:
+        """Advance the sessions due now (``due``), answer their waiting frame requests in one message;
+        between two sessions, at least every POLL_EVERY, handle the messages that came meanwhile (an
+        input's fresh request is answered then, not after the whole wake-up). False on "quit"."""
+        now = polled = time.perf_counter()
+        answers = []
+        for sid, expected in due(self.heap, now):
+            if (moment := time.perf_counter()) - polled >= POLL_EVERY:
+                polled = moment
+                if not self._handle_waiting():
+                    return False
+            self.lateness.add(max(0.0, now - expected), now)
+            live = self.physics.get(sid)
+            if live is None:
+                continue
+            try:
+                live.advance(now)
+                if sid in self.wanted:
+                    answers.append((sid, self.wanted.pop(sid), live.snapshot(self.lateness.value)))
+            except Exception as err:  # a bug in one session: drop it, not the worker and its other sessions
+                print(f"vbic-demo physics worker: session {sid} dropped: {type(err).__name__}: {err}", file=sys.stderr)
+                self.physics.pop(sid, None)
+                self.wanted.pop(sid, None)
+                continue
+            # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
+            # the advance (the process preempted, or stopped) counts as lateness too
+            heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))
+        if answers:
+            self.conn.send(("frames", tuple(answers)))
+        return True
+
+    def _handle(self, message: tuple) -> bool:
+        try:
+            return self._dispatch(message)
+        except (EOFError, OSError):
+            raise
+        except Exception as err:  # one session's bad command must not stop the worker's other sessions
+            print(f"vbic-demo physics worker: {message[0]} failed: {type(err).__name__}: {err}", file=sys.stderr)
+            return True
+
+    def _dispatch(self, message: tuple) -> bool:
+        kind, args = message[0], message[1:]
+        physics = self.physics
+        if kind == "quit":
+            return False
+        if kind == "open":
+            sid, (robot_name, state), epoch, playing, speed = args
+            robot = self.robots.get(robot_name) or self.robots.setdefault(robot_name, Robot(robot_name))
+            reopened = sid in physics  # (another preset or case: its quanta go on, one heap entry per session)
+            physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
+            if not reopened:
+                at = time.perf_counter() + QUANTUM
+                heapq.heappush(self.heap, (at, next(self.order), sid, at))
+        elif kind == "close":
+            physics.pop(args[0], None)  # its heap entry is dropped when it comes up
+            self.wanted.pop(args[0], None)
+        elif kind == "do":
+            sid, command, value = args
+            if sid in physics:
+                physics[sid].apply(command, value)
+        elif kind == "frames?":
+            for sid, n in args[0]:
+                if sid in physics:
+                    self.wanted[sid] = n
+        elif kind == "frame":
+            sid, n, fresh = args
+            live = physics.get(sid)
+            if live is None:
+                pass
+            elif fresh:
+                live.advance(time.perf_counter())
+                self.wanted.pop(sid, None)  # (answered by this one: numbers only grow)
+                self.conn.send(("frames", ((sid, n, live.snapshot(self.lateness.value)),)))
+            else:
+                self.wanted[sid] = n
+        return True

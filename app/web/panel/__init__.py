@@ -1,0 +1,1 @@
+"""The GUI panel: folders, controls, plots, read-outs and the events their callbacks post."""

@@ -1,0 +1,39 @@
+"""The LED's motion in the app: ``drag`` (the gizmo) or any entry of ``MOTIONS``.
+
+``drag`` follows the gizmo (``DraggedObject``); every registered motion starts
+from the preset's own values when the preset has that motion, else from its
+registry example (``table_controls.starting``), with the Object folder's
+controls applied. Timed motions start at the moment they are chosen (``Delayed``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ...mat2 import Vec2
+from ...scenario.motions import MOTIONS
+from ...scenario.objects import DraggedObject, Motion, ObjectState
+
+DRAG = "drag"
+
+
+def modes() -> tuple[str, ...]:
+    return (DRAG, *MOTIONS.names)
+
+
+class Delayed:
+    """A motion started at ``t0``: ``state(t) = motion.state(t − t0)``."""
+
+    def __init__(self, motion: Motion, t0: float) -> None:
+        self.motion, self.t0 = motion, t0
+
+    def state(self, t: float) -> ObjectState:
+        return self.motion.state(t - self.t0)
+
+
+def make_motion(mode: str, spec: Any, x0_world: Vec2, t_now: float, start: Vec2 | None = None) -> Motion:
+    """The motion for ``mode``: ``spec`` (a MOTIONS entry) started now, or for ``drag`` a dragged LED
+    starting at ``start`` (default: where ``spec`` puts the object at t = 0)."""
+    if mode == DRAG:
+        return DraggedObject(start if start is not None else spec.build(x0_world).state(0.0).position)
+    return Delayed(spec.build(x0_world), t_now)

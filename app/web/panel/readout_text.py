@@ -1,0 +1,82 @@
+"""The panel's text read-outs: eq. 14 per axis, the static displacement, the run status."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...physics.impedance import adaptive_impedance
+from ...physics.task_law import effective_inertia
+from ...run.analysis import readout, static_displacement
+from ...scenario.params import ControlParams
+from ..live.pacing import RTF_WINDOW
+
+
+def analysis_markdown(
+    params: ControlParams,
+    dt: float,
+    depth: float,
+    obj_from_xd: np.ndarray,
+    x_r: np.ndarray | None = None,
+    held_inside: bool = True,
+) -> str:
+    """Totals M, B, K, ζ, ω_n per axis (eq. 14, at ``depth`` in adaptive mode), warnings, the static dX
+    for the object held where it is (only while it is inside the sphere: outside there is none);
+    with the exact eq. 8, the effective inertia M_e + M_o Q at the object's X_r = X_o − X."""
+    info = readout(params, dt, depth)
+    rows = ["| axis | M kg | B N s/m | K N/m | ζ | ω_n rad/s |", "|---|---|---|---|---|---|"]
+    for name, a in (("x", info.x), ("y", info.y)):
+        rows.append(f"| {name} | {a.M:.3g} | {a.B:.3g} | {a.K:.3g} | {a.zeta:.3g} | {a.omega_n:.3g} |")
+    if held_inside:
+        static = static_displacement(params, obj_from_xd)
+        rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
+    else:
+        rows.append("\nStatic dX for the object held here: none (the object is outside the sphere)")
+    rows += _readings(params, depth, x_r)
+    rows += [f"\n⚠ {w}" for w in info.warnings]
+    return "\n".join(rows)
+
+
+def _readings(params: ControlParams, depth: float, x_r: np.ndarray | None) -> list[str]:
+    """The non-default readings of eqs. 8 and 10, and what they do to the loop here."""
+    rows = []
+    if params.virtual.kinematics == "exact" and x_r is not None and 0.0 < float(np.hypot(*x_r)) < params.virtual.r:
+        m_o = adaptive_impedance(depth, params)[0] if params.virtual.adaptive is not None else None
+        eff = np.array(effective_inertia(params, (float(x_r[0]), float(x_r[1])), m_o)).reshape(2, 2)
+        ratio = np.linalg.det(eff) / np.linalg.det(params.endpoint.M)
+        rows.append(
+            f"\nEq. 8 exact: effective inertia M_e + M_o Q here = [[{eff[0, 0]:.3g}, {eff[0, 1]:.3g}], "
+            f"[{eff[1, 0]:.3g}, {eff[1, 1]:.3g}]] kg (det / det M_e = {ratio:.2f}; refused below 0.02)"
+        )
+    elif params.virtual.kinematics == "exact":
+        rows.append("\nEq. 8 exact: the effective inertia M_e + M_o Q is shown while the object is inside")
+    if params.virtual.injection == "literal":
+        rows.append(
+            "\nEq. 10 literal (tau_o = J^T F_o): the end-point obeys M_e Xddot + ... = M_e M_x^-1 F_o, not eq. 9"
+        )
+    return rows
+
+
+def status_markdown(
+    t: float,
+    playing: bool,
+    speed: float,
+    rtf: float,
+    inside: bool,
+    error: str | None,
+    near_singular: bool = False,
+    server_notice: str | None = None,
+) -> str:
+    state = f"playing at {speed:.1f}x" if playing else "paused"
+    clock = f"{t:6.2f}" if playing else f"{t:.3f}"  # to the ms when paused (a single step is 1-3 ms)
+    reading = f"{rtf:.2f}" if rtf > 0.0 else f"– (first reading after {RTF_WINDOW:.0f} s)"  # (0: none yet)
+    lines = [
+        f"t = {clock} s · {state} · RTF {reading}",
+        "object **inside** the sphere" if inside else "object outside the sphere",
+    ]
+    if near_singular:
+        lines.append("⚠ near a singular posture: damped inverse in use, eq. 9 only approximate")
+    if error:
+        lines.append(f"**Paused:** {error}")
+    if server_notice:
+        lines.append(f"⚠ {server_notice}")
+    return "  \n".join(lines)

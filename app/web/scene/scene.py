@@ -1,0 +1,430 @@
+"""The 3-D scene of one view: arm (from its URDF), X_d, virtual sphere, LED, F_o, trails.
+
+``build_scene`` creates the nodes once and returns their handles; ``draw`` sets
+their poses from a ``SceneFrame`` (the loop calls it inside one atomic batch
+per rendered frame, never per 1 ms step). Callbacks here only forward the
+user's drag or click to the session through the callables it passes in.
+
+A planar arm (task dimension 2) lives in the plane z = 0: the sphere is drawn as a
+flat disc with a ring, the LED's handle moves in x and y, markers are lifted a little
+for legibility. A 3-D arm (the Panda, task dimension 3) gets a true translucent sphere
+and a handle free in x, y and z; every point is drawn where it is.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import viser
+
+from ...physics.robot import LinkPose, Robot
+from ...run.figure_data import PALETTE
+from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
+from .arm_nodes import add_arm, relative_pose
+
+SPHERE_OUT_RGB = (70, 130, 230)
+SPHERE_IN_RGB = (245, 140, 40)
+LED_RGB = (255, 40, 30)
+FORCE_SCALE = 0.01  # m of arrow per N of F_o
+SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
+# transparency sorting (far first) never hides the LED or X_d behind it
+RING_POINTS = 96
+GIZMO_SCALE = 0.15  # m: the drag handle's arrows
+SPRING_RGB = (30, 140, 60)
+FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
+SPHERE_OPACITY_3D = 0.22  # the 3-D sphere: see-through, the hand and the LED inside it stay visible
+
+
+@dataclass(frozen=True)
+class SceneFrame:
+    """What one rendered frame shows (world frame, m): points have the task's dimension, 2
+    (a planar arm, in the plane z = 0) or 3."""
+
+    bodies: list[LinkPose]
+    x_ee: tuple[float, ...]
+    x_obj: tuple[float, ...]
+    x_desired: tuple[float, ...]
+    f_virtual: tuple[float, ...]
+    inside: bool
+    r: float
+    trail_ee: np.ndarray  # (N, dim)
+    trail_obj: np.ndarray  # (N, dim)
+    gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
+    x_obj_seen: tuple[float, ...] | None = None  # the vision sensor's measurement (None: the true LED)
+
+
+@dataclass
+class SceneHandles:
+    bodies: dict[str, viser.FrameHandle]
+    end_point: viser.IcosphereHandle
+    desired: viser.CylinderHandle
+    virtual: viser.FrameHandle
+    sphere: viser.IcosphereHandle
+    ring: viser.LineSegmentsHandle
+    led: viser.FrameHandle
+    gizmo: viser.TransformControlsHandle
+    force: viser.ArrowsHandle
+    trail_ee: viser.LineSegmentsHandle
+    trail_obj: viser.LineSegmentsHandle
+    last_inside: list[bool]
+    ghost: viser.IcosphereHandle | None = None  # the measured LED
+    spring: viser.LineSegmentsHandle | None = None  # the virtual spring-damper dX_o, r·a to the LED (inside)
+    flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
+    sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
+    body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
+    inside: tuple = ()  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
+
+
+def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
+    """``node.attribute = make() if make else key``, unless ``key`` equals what was last given: a frame
+    sends only what changed (and does not build what did not: a trail's segments, the spring). Poses
+    and props go through ``pose_wire`` (viser's setter costs 5x the message), so a value is of the
+    prop's own type: float32 segments, a 3-tuple scale."""
+    slot = (id(node), attribute)
+    if handles.sent.get(slot) != key:
+        handles.sent[slot] = key
+        if attribute in ("position", "wxyz"):
+            send_pose(node, attribute, key)
+        else:
+            send_prop(node, attribute, key if make is None else make())
+
+
+def place_gizmo(handles: SceneHandles, point: tuple[float, float, float]) -> None:
+    """Put the LED's drag handle at ``point`` on the page (the LED moved; the session placed it), unless
+    it already shows there. Only the page's copy moves (``pose_wire.show_pose``): what the handle
+    stores is the user's last drag, which viser's loop writes and the drag's callback reads."""
+    if handles.sent.get(_GIZMO_SHOWN) != point:
+        handles.sent[_GIZMO_SHOWN] = point
+        show_pose(handles.gizmo, "position", point)
+
+
+def gizmo_dragged(handles: SceneHandles) -> None:
+    """The user moved the handle on the page: where it shows is no longer where we last put it."""
+    handles.sent.pop(_GIZMO_SHOWN, None)
+
+
+_GIZMO_SHOWN = ("gizmo", "shown")  # the ``sent`` slot of where the page shows the LED's handle
+
+
+class _Same:
+    """A ``_put`` key that equals another only if both hold the very same object: a trail window is a
+    new array exactly when a sample arrived (``History.trails``), so it is sent again then only
+    (comparing the arrays themselves, or their ends, cost more than the rest of a frame's trail)."""
+
+    __slots__ = ("obj",)
+    __hash__ = None
+
+    def __init__(self, obj) -> None:
+        self.obj = obj
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Same) and other.obj is self.obj
+
+
+def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
+    """A scene point: a planar (x, y) lifted to z; a 3-D point where it is."""
+    return (float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else z)
+
+
+def _segments(points: np.ndarray, z: float) -> np.ndarray:
+    """(N, 2) polyline lifted to z, or (N, 3) → (N−1, 2, 3) segments for add_line_segments (at least one)."""
+    points = np.asarray(points, float)
+    dim = points.shape[1] if points.ndim == 2 and points.shape[1] in (2, 3) else 2
+    if len(points) < 2:
+        points = np.zeros((2, dim)) if len(points) == 0 else np.vstack([points, points])
+    pts = points if dim == 3 else np.column_stack([points, np.full(len(points), z)])
+    pts = pts.astype(np.float32)
+    return np.stack([pts[:-1], pts[1:]], axis=1)
+
+
+def _polyline(scene, name: str, rgb, z: float, width: float, points=None, **options):
+    """Line segments along ``points`` (N, 2; None: none yet) at height ``z``, ``width`` screen pixels wide."""
+    segments = _segments(np.zeros((0, 2)) if points is None else points, z)
+    colors = np.array(rgb, np.uint8)
+    return scene.add_line_segments(name, segments, colors=colors, thickness=width, thickness_units="screen", **options)
+
+
+def build_scene(
+    scene: viser.SceneApi,
+    robot: Robot,
+    q: np.ndarray,
+    on_drag: Callable[[tuple[float, ...]], None],
+    on_click: Callable[[tuple[float, ...]], None],
+    three_d: bool = False,
+) -> SceneHandles:
+    """Create every node of the view; ``on_drag``/``on_click`` receive task points: (x, y) for a
+    planar arm, (x, y, z) for a 3-D one (a click lands at the height of the arm's X(0))."""
+    span = robot.reach
+    floor = FLOOR_REACHES * span  # half width of the floor: the LED is dragged and clicked within it
+    scene.add_grid(
+        "/grid",
+        width=2.0 * floor,
+        height=2.0 * floor,
+        plane="xy",
+        cell_size=0.1,
+        section_size=0.5,
+        position=(0.0, 0.0, -0.002 if three_d else -0.031),
+    )
+    bodies, body_parent = add_arm(scene, robot.urdf_path, robot.package_dirs)
+    x_ee = robot.tip_position(q)
+    # The end-point's marker and the virtual sphere ride on the tip's frame (both are round about the
+    # tip's z axis, which is the world's for a planar arm): no message of their own per frame.
+    tip = bodies[robot.tip_frame_name].name
+    end_point = scene.add_icosphere(
+        f"{tip}/end_point", radius=0.018, color=(30, 30, 30), position=(0.0, 0.0, 0.0 if three_d else 0.02)
+    )
+    desired = scene.add_cylinder(
+        "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=scene_point(x_ee, 0.012)
+    )
+    scene.add_label(  # above X_d (its text over the anchor, at any zoom): the presets push the end-point
+        # left or down (Fig. 9: 50 mm down, onto a label hanging below X_d)
+        "/desired/label",
+        "X_d",
+        font_screen_scale=1.8,
+        position=(0.03, 0.03, 0.0),
+        anchor="bottom-left",
+    )
+    _scale_bar(scene, robot.reach)
+    virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
+    flatness = 1.0 if three_d else SPHERE_FLATNESS
+    sphere, ring = _virtual_sphere(scene, f"{virtual.name}/sphere", SPHERE_OUT_RGB, flatness, three_d, shown=True)
+    inside = _virtual_sphere(scene, f"{virtual.name}/sphere_in", SPHERE_IN_RGB, flatness, three_d, shown=False)
+    led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
+    scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
+    scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
+    gizmo = _led_handle(scene, x_ee, floor, three_d, on_drag)
+    click_z = float(x_ee[2]) if three_d else 0.0  # the horizontal plane a click lands in
+
+    @scene.on_click()
+    def _(event) -> None:
+        origin, direction = np.asarray(event.ray_origin), np.asarray(event.ray_direction)
+        if abs(direction[2]) > 1e-9 and (click_z - origin[2]) / direction[2] > 0:
+            hit = origin + direction * ((click_z - origin[2]) / direction[2])
+            if abs(hit[0]) <= floor and abs(hit[1]) <= floor:  # (a click towards the horizon: off the floor)
+                on_click(tuple(float(v) for v in hit[: 3 if three_d else 2]))
+
+    force = scene.add_arrows(
+        "/force",
+        np.zeros((1, 2, 3), np.float32),
+        colors=(200, 30, 200),
+        shaft_radius=0.006,
+        head_radius=0.015,
+        head_length=0.03,
+        visible=False,
+    )
+    trail_ee = _polyline(scene, "/trail_ee", (40, 40, 40), 0.005, 2.0)
+    trail_obj = _polyline(scene, "/trail_obj", LED_RGB, 0.005, 2.0)
+    spring = _polyline(scene, "/spring", SPRING_RGB, 0.03, 3.0, np.zeros((2, 2)), visible=False)
+    # The LED as the controller saw it: a pale ghost, shown only when it differs from the true one.
+    ghost = scene.add_icosphere("/led_seen", radius=0.03, color=(255, 200, 60), opacity=0.55, visible=False)
+    scene.add_label("/led_seen/label", "measured", font_screen_scale=0.7, position=(0.03, -0.03, 0.0))
+    return SceneHandles(
+        bodies,
+        end_point,
+        desired,
+        virtual,
+        sphere,
+        ring,
+        led,
+        gizmo,
+        force,
+        trail_ee,
+        trail_obj,
+        [False],
+        ghost,
+        spring,
+        flatness,
+        body_parent=body_parent,
+        inside=inside,
+    )
+
+
+def _virtual_sphere(scene: viser.SceneApi, name: str, rgb, flatness: float, three_d: bool, shown: bool) -> tuple:
+    """The virtual sphere in one colour (a unit sphere and, for a planar arm, its outline; ``draw``
+    scales them to r): one pair per colour, and ``draw`` shows the pair of the moment (a page redraws
+    a changed colour a frame or two after the poses, visibility with them: at software WebGL's 3
+    frames/s the sphere stayed blue for a second with the LED inside)."""
+    sphere = scene.add_icosphere(
+        name,
+        radius=1.0,
+        color=rgb,
+        opacity=SPHERE_OPACITY_3D if three_d else 0.15,
+        subdivisions=4 if three_d else 3,
+        scale=(0.3, 0.3, 0.3 * flatness),
+        position=(0.0, 0.0, 0.0 if three_d else -0.025),
+        cast_shadow=False,
+        receive_shadow=False,
+        visible=shown,
+    )
+    angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
+    ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
+        name + "_ring",
+        _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
+        colors=np.array(rgb, np.uint8),
+        thickness=3.0,
+        thickness_units="screen",
+        scale=0.3,
+        visible=shown and not three_d,
+    )
+    return sphere, ring
+
+
+def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag) -> viser.TransformControlsHandle:
+    """The LED's drag handle: small, thin, see-through (a handle on the LED, not world axes). Its
+    translation limits are also the boundary's range for a drag (a box in world coordinates): the
+    floor's half width in x, y and, in 3-D, z. The page applies them to the offset from where a
+    drag starts, so they are symmetric (an asymmetric z range would stop a drag downwards)."""
+    gizmo = scene.add_transform_controls(
+        "/led_gizmo",
+        scale=GIZMO_SCALE,
+        line_width=1.5,
+        opacity=0.55,
+        disable_rotations=True,
+        active_axes=(True, True, three_d),
+        depth_test=False,
+        position=scene_point(x_ee),
+        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
+    )
+    dim = 3 if three_d else 2
+
+    @gizmo.on_update
+    async def _(event) -> None:
+        """On viser's event loop, in message order, right after it stored an update's position: a
+        plain ``def`` ran on a thread pool, where start/update/end could swap and read the handle
+        after a frame had moved it back to the LED (a lost drag). Only an update moves the LED: a
+        start or an end carries no position (the handle's is the last accepted update's, or, after a
+        refused one, older still). Only posts an event."""
+        if event.phase == "update":
+            on_drag(tuple(float(v) for v in event.target.position[:dim]))
+
+    return gizmo
+
+
+def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
+    """A bar in metres on the floor, below the arm's base: ticks every 0.1 m, labelled."""
+    length = 0.5 if reach > 1.0 else 0.2
+    x0, y0, z = 0.0, -0.18 * reach, 0.002
+    ticks = [(x0 + k * 0.1, y0) for k in range(int(round(length / 0.1)) + 1)]
+    segments = [[(x0, y0, z), (x0 + length, y0, z)]] + [[(x, y - 0.015, z), (x, y + 0.015, z)] for x, y in ticks]
+    scene.add_line_segments(
+        "/scale_bar",
+        np.array(segments, np.float32),
+        colors=np.array((20, 20, 20), np.uint8),
+        thickness=2.5,
+        thickness_units="screen",
+    )
+    scene.add_label(
+        "/scale_bar/label", f"{length:g} m (ticks 0.1 m)", font_screen_scale=1.4, position=(x0 + length + 0.03, y0, z)
+    )
+
+
+def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -> np.ndarray:
+    """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, dim);
+    in 3-D it zigzags in the vertical plane through a (or the x-z plane when a is vertical)."""
+    x_ee, x_obj = tuple(map(float, x_ee)), tuple(map(float, x_obj))
+    x_r = tuple(o - e for o, e in zip(x_obj, x_ee))
+    dist = math.sqrt(sum(c * c for c in x_r))
+    a = tuple(c / dist for c in x_r) if dist > 0 else (1.0,) + (0.0,) * (len(x_ee) - 1)
+    if len(a) == 2:
+        side_dir = (-a[1], a[0])
+    else:
+        across = np.cross(a, (0.0, 0.0, 1.0))
+        across = across if np.linalg.norm(across) > 1e-6 else np.cross(a, (1.0, 0.0, 0.0))
+        side_dir = tuple(np.cross(across, a) / np.linalg.norm(across))
+    start = np.array([e + r * c for e, c in zip(x_ee, a)])
+    along, side = _zigzag(coils, width)
+    return start + np.outer(along, np.subtract(x_obj, start)) + np.outer(side, side_dir)
+
+
+@functools.cache
+def _zigzag(coils: int, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """The spring's template: each vertex's fraction of the way (0 … 1) and its offset across, m (a
+    straight lead at each end)."""
+    along = np.linspace(0.0, 1.0, 2 * coils + 3)
+    side = np.zeros_like(along)
+    side[2:-2:2], side[3:-2:2] = width, -width
+    along.flags.writeable = side.flags.writeable = False
+    return along, side
+
+
+def draw(handles: SceneHandles, frame: SceneFrame) -> None:
+    """Move every node to the frame's state (call inside one ``atomic()`` block); what did not change
+    since the last frame is not sent again (each link's pose relative to its parent: a joint's fixed
+    offset once, its rotation per frame)."""
+    world = {pose.name: pose for pose in frame.bodies}
+    for pose in frame.bodies:
+        body = handles.bodies.get(pose.name)
+        if body is not None:
+            position, wxyz = relative_pose(world.get(handles.body_parent.get(pose.name)), pose)
+            _put(handles, body, "position", position)
+            _put(handles, body, "wxyz", wxyz)
+    _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
+    r = float(frame.r)
+    for sphere, ring in ((handles.sphere, handles.ring), handles.inside):
+        _put(handles, sphere, "scale", (r, r, r * float(handles.flatness)))
+        _put(handles, ring, "scale", (r, r, r))
+    if frame.inside != handles.last_inside[0]:
+        _show_inside(handles, frame.inside)
+        handles.last_inside[0] = frame.inside
+    _put(handles, handles.led, "position", scene_point(frame.x_obj))
+    if handles.ghost is not None:
+        if frame.x_obj_seen is not None:
+            _put(handles, handles.ghost, "position", scene_point(frame.x_obj_seen, 0.01))
+        if handles.ghost.visible != (frame.x_obj_seen is not None):
+            handles.ghost.visible = frame.x_obj_seen is not None
+    if frame.gizmo_follows:
+        place_gizmo(handles, scene_point(frame.x_obj))
+    force = tuple(float(f) for f in frame.f_virtual)
+    _show(handles.force, frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6)
+    if handles.force.visible:
+        start = scene_point(frame.x_ee, 0.06)
+        end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
+        _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
+    _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
+    _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
+    _show(handles.spring, frame.inside)
+    if frame.inside:
+        spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
+        _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
+
+
+def _show(node, visible: bool) -> None:
+    """``node.visible = visible`` only if it changes (viser's setter casts and compares: 3 a frame)."""
+    if node.visible != visible:
+        node.visible = visible
+
+
+def _show_inside(handles: SceneHandles, inside: bool) -> None:
+    """The sphere orange with the object inside, blue without (its outline too, for a planar arm)."""
+    outline = handles.flatness != 1.0  # (a planar arm's; a 3-D sphere shows its own)
+    for (sphere, ring), shown in (((handles.sphere, handles.ring), not inside), (handles.inside, inside)):
+        sphere.visible = shown
+        ring.visible = shown and outline
+
+
+def _rgb(hex_colour: str) -> tuple[int, int, int]:
+    return tuple(int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
+
+
+def show_paths(scene: viser.SceneApi, old: list, paths) -> list:
+    """The reproduced figure's end-point paths on the floor, one colour per case (PALETTE);
+    removes the ``old`` ones. Returns the new handles."""
+    for handle in old:
+        handle.remove()
+    handles = []
+    for i, path in enumerate(paths):
+        colour = np.array(_rgb(PALETTE[i % len(PALETTE)]), np.uint8)
+        handles.append(
+            scene.add_line_segments(
+                f"/figure_path/{i}",
+                _segments(np.asarray(path), 0.004),
+                colors=colour,
+                thickness=3.0,
+                thickness_units="screen",
+            )
+        )
+    return handles

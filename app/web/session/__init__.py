@@ -1,0 +1,1 @@
+"""One browser tab: its state, the handlers of its events and the frame it publishes."""
