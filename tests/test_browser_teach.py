@@ -235,7 +235,7 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
         page.get_by_role("button", name="Download CSV").click(timeout=60_000)  # one click
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(path)
-    assert path.name == "fig9.csv" and path.read_text().startswith("case,t,x,y,")
+    assert path.name == "fig9.csv" and path.read_text().startswith("case,label,t,x,y,")
     with page.expect_download(timeout=60_000) as download:
         page.get_by_role("button", name="Download PNG").click(timeout=60_000)
     png = tmp_path / download.value.suggested_filename

@@ -14,7 +14,7 @@ from vbic_demo import cli
 from vbic_demo.cli import main
 from vbic_demo.scenario.resources import presets_dir
 
-HEADER_START = "case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1,q2,q3"
+HEADER_START = "case,label,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1,q2,q3"
 FIG9_ROWS = round(3.0 / 0.0026) + 1  # t = 0 … 3 s at the 2.6 ms sampling period
 
 
@@ -62,10 +62,14 @@ def test_run_writes_the_csv_contract(fig9_csv):
     assert ",".join(header).startswith(HEADER_START)
     assert rows_per_case(rows) == [FIG9_ROWS] * 3
     assert all(len(r) == len(header) for r in rows)
-    t = [float(r[1]) for r in rows if r[0] == "0"]
+    t = [float(r[header.index("t")]) for r in rows if r[0] == "0"]
     assert t == pytest.approx([k * 0.0026 for k in range(FIG9_ROWS)], abs=1e-9)  # one row per sample
     assert abs(t[-1] - 3.0) <= 0.0026 / 2  # the nearest sample to the 3 s duration
     assert {r[header.index("inside")] for r in rows} <= {"0", "1"}
+    # `label`, right after `case`: each case's sweep label, on every one of its rows
+    assert header[:2] == ["case", "label"]
+    sweep = [entry["label"] for entry in tomllib.loads((presets_dir() / "fig9.toml").read_text())["sweep"]]
+    assert {(int(r[0]), r[1]) for r in rows} == set(enumerate(sweep))
 
 
 def test_every_keeps_every_nth_row(tmp_path):

@@ -141,7 +141,7 @@ def test_a_good_run_replaces_the_file_whole_keeping_its_permissions(folder, caps
     (folder / "X.csv").chmod(0o640)
     assert main(["run", "fig9", "--duration", "0.1", "--out", "X.csv"]) == 0
     rows = (folder / "X.csv").read_text().splitlines()
-    assert rows[0].startswith("case,t,") and len(rows) == 1 + 3 * (round(0.1 / 0.0026) + 1)
+    assert rows[0].startswith("case,label,t,") and len(rows) == 1 + 3 * (round(0.1 / 0.0026) + 1)
     assert (folder / "X.csv").stat().st_mode & 0o777 == 0o640
     assert os.listdir(folder) == ["X.csv"]
 

@@ -117,9 +117,12 @@ def test_a_3d_run_writes_the_z_columns_after_their_y_siblings(panda):
     rows = list(csv.reader(io.StringIO(buffer.getvalue())))
     groups = ["x,y,z", "xo,yo,zo", "xv,yv,zv", "fo_x,fo_y,fo_z", "mo_x,mo_y,mo_z", "bo_x,bo_y,bo_z", "ko_x,ko_y,ko_z"]
     q = ",".join(f"q{i}" for i in range(1, 8))
-    assert ",".join(rows[0]) == f"case,t,{','.join(groups)},inside,{q},xo_meas,yo_meas,zo_meas,f_contact,clearance"
+    assert (
+        ",".join(rows[0]) == f"case,label,t,{','.join(groups)},inside,{q},xo_meas,yo_meas,zo_meas,f_contact,clearance"
+    )
     assert len(rows) == 1 + 51
-    last = dict(zip(rows[0], map(float, rows[-1])))
+    assert rows[-1][1] == result.label  # the case's label, right after its index
+    last = dict(zip(rows[0][2:], map(float, rows[-1][2:])))
     tip = panda.tip_position(np.array([last[f"q{i}"] for i in range(1, 8)]))
     np.testing.assert_allclose([last["x"], last["y"], last["z"]], tip, atol=1e-8)  # X(θ) of the row's own θ
     # the LED: X(0) + centre + A sin(2π t/T − π/2) along z (the preset's oscillation), seen as it is

@@ -1,11 +1,11 @@
 """Headless runs of a preset's cases, and the CSV of docs/design.md §5.
 
-Columns: case,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
+Columns: case,label,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,inside,q1..qn,
 then the extensions: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
 0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
 ``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run
 adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings.
-(SI units, world frame; ``case`` counts sweep cases from 0). One row per step,
+(SI units, world frame; ``case`` counts sweep cases from 0, ``label`` is that case's sweep label). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
 
@@ -129,13 +129,13 @@ def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: 
     base, extra = columns_for(dim, BASE_COLUMNS), columns_for(dim, EXTRA_COLUMNS)
     n_q = max(len(r.columns) for r in results) - len(base) - len(extra)
     writer = csv.writer(target)
-    writer.writerow(("case",) + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra)
+    writer.writerow(("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra)
     inside_col = len(base) - 1
     rows = 0
     for case_index, result in enumerate(results):
         for row in result.data[::every]:
             values = [f"{v:.9g}" for v in row]
             values[inside_col] = str(int(row[inside_col]))
-            writer.writerow([case_index, *values])
+            writer.writerow([case_index, result.label, *values])
             rows += 1
     return rows

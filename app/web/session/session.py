@@ -13,7 +13,6 @@ import queue
 import threading
 from concurrent.futures import Future
 from contextlib import contextmanager
-from dataclasses import replace
 
 import numpy as np
 import viser
@@ -22,6 +21,7 @@ from ...exceptions import ParameterError, VbicError
 from ...physics.robot import LinkPose, Robot
 from ...physics.whole_arm import chain_positions, clearance, measured_links
 from ...run.factory import build_simulation
+from ...run.my_settings import with_my_settings
 from ...run.simulation import Simulation, StepSample
 from ...scenario import preset as preset_io
 from ...scenario.objects import DraggedObject
@@ -599,9 +599,8 @@ class Session:
             self.view.notify("Reproduce figure", "already running for this tab", color="yellow")
             return
         presets = self.preset_file
-        if mine:
-            own = replace(self.case, params=self.sim.params, label="my settings")
-            presets = replace(presets, cases=(*presets.cases, own))
+        if mine:  # one more case, named by what differs from the case on show ("K_o = 300 N/m")
+            presets = with_my_settings(presets, self.case, self.sim.params)
         self._figure_job = POOL.submit(presets)
         g = self.gui
         g.reproduce.disabled = g.figure.reproduce_mine.disabled = True
