@@ -20,7 +20,7 @@ OUTSIDE = {
     "a tracker number": re.compile(r"\b[Ii]ssues?\s*#?[0-9]|\bPR\s*#[0-9]|(?<![\w/])#[0-9]+\b(?=\))"),
 }
 # A section sign is fine as docs/design.md's own section: "docs/design.md §4", or inside that file.
-OWN_SECTION = re.compile(r"design\.md\s+" + SECTION + r"[0-9]")
+OWN_SECTION = re.compile(r"design\.md\)?\s+" + SECTION + r"[0-9]")  # also a link: [..](docs/design.md) §4
 
 
 def _tracked() -> list[Path]:
@@ -79,7 +79,7 @@ def test_the_search_names_the_file_and_line_of_each_kind_of_reference():
         "see ../" + "shared/notes.md",
         "fixed in is" + "sue 10",
         f"a bare section sign: {sign}4",
-        f"fine: docs/design.md {sign}4 and eq. 14",
+        f"fine: docs/design.md {sign}4, [design.md](design.md) {sign}2 and eq. 14",
     ]
     got = outside_references(ROOT / "app" / "example.py", "\n".join(lines))
     assert [g.split(":")[:2] for g in got] == [["app/example.py", str(n)] for n in (1, 1, 2, 3, 4)]

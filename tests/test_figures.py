@@ -1,4 +1,4 @@
-"""Each figure's story, as the paper tells it, asserted on the shipped preset (README's numbers).
+"""Each figure's story, as the paper tells it, asserted on the shipped preset (and docs/presets.md's numbers).
 
 The reference for a moving object is eq. 9 with eq. 8 integrated independently by RK4 in task
 space (``reference.eq9_task_rk4``; the arm realizes eq. 9, so X follows it); a fixed object's
@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import reference as ref
+from docs_text import preset_row, slashed
 
 # docs/design.md §3 / the presets: Figs. 4 and 6 share the planar arm's end-point impedance and the object
 M_E, B_E, K_E, R = (1.0, 1.0), (20.0, 20.0), (100.0, 100.0), 0.3
@@ -37,14 +38,19 @@ def displacement(result) -> np.ndarray:
     return np.stack([x - x[0], y - y[0]], axis=1)
 
 
-@pytest.mark.parametrize("case, k_o, readme_mm", [(0, 0.0, -25), (1, 50.0, -47), (2, 100.0, -69)])
-def test_fig4_the_arm_retreats_as_eq9_says(simulate, case, k_o, readme_mm):
+@pytest.mark.parametrize("case, k_o", [(0, 0.0), (1, 50.0), (2, 100.0)])
+def test_fig4_the_arm_retreats_as_eq9_says(simulate, case, k_o):
     """The end-point's largest retreat from the oscillating LED: as eq. 9 integrated on its own (within
-    1 mm), and as the README gives it."""
+    1 mm)."""
     retreat = displacement(simulate("fig4", case=case))[:, 0].min()
     expected = fig4_reference(k_o)[1][:, 0].min()
     assert retreat == pytest.approx(expected, abs=1e-3)
-    assert 1000.0 * expected == pytest.approx(readme_mm, abs=0.6)
+
+
+def test_docs_fig4_retreats_are_eq9s():
+    # docs/presets.md, fig4: "K_o = 0 / 50 / 100 N/m: largest retreat −25 / −47 / −69 mm"
+    expected = [1000.0 * fig4_reference(k_o)[1][:, 0].min() for k_o in (0.0, 50.0, 100.0)]
+    assert slashed(preset_row("fig4"), "largest retreat") == pytest.approx(expected, abs=0.6)
 
 
 def test_fig4_retreat_grows_with_k_o(simulate):
@@ -60,12 +66,17 @@ def test_fig4_without_k_o_the_arm_follows_the_receding_led_and_overshoots(simula
     assert overshoot > 0.04
 
 
-@pytest.mark.parametrize("case, m_max, readme_mm", [(0, 0.5, -21), (1, 1.0, -34), (2, 1.5, -43)])
-def test_fig6_adaptive_retreat_as_eqs_21_to_23_say(simulate, case, m_max, readme_mm):
+@pytest.mark.parametrize("case, m_max", [(0, 0.5), (1, 1.0), (2, 1.5)])
+def test_fig6_adaptive_retreat_as_eqs_21_to_23_say(simulate, case, m_max):
     retreat = displacement(simulate("fig6", case=case))[:, 0].min()
     expected = fig6_reference(m_max)[1][:, 0].min()
     assert retreat == pytest.approx(expected, abs=1e-3)
-    assert 1000.0 * expected == pytest.approx(readme_mm, abs=0.6)
+
+
+def test_docs_fig6_retreats_are_eqs_21_to_23s():
+    # docs/presets.md, fig6: "M_max = 0.5 / 1.0 / 1.5 kg: largest retreat −21 / −34 / −43 mm"
+    expected = [1000.0 * fig6_reference(m_max)[1][:, 0].min() for m_max in (0.5, 1.0, 1.5)]
+    assert slashed(preset_row("fig6"), "largest retreat") == pytest.approx(expected, abs=0.6)
 
 
 @pytest.mark.parametrize("case", [0, 1, 2])
@@ -97,26 +108,30 @@ def test_fig7_impedance_histories_follow_eqs_21_to_23_along_the_motion(simulate,
     assert np.all(result.column("bo_x")[clear & (depth < 0)] == 0.0)
 
 
+@cache
+def fig10_reference() -> tuple[np.ndarray, np.ndarray]:
+    impedance = ref.constant((4.0, 4.0), (80.0, 80.0), (400.0, 400.0))
+    path = ref.closed_path(FIG10_PATH, 0.1)
+    return ref.eq9_task_rk4(12.0, path, (25.0, 25.0), (200.0, 200.0), (400.0, 400.0), 0.2, impedance)
+
+
 def test_fig10_the_dd_robot_gives_way_to_the_led_moved_around_it(simulate):
-    """Fig. 10: the LED comes in from above and circles X(0) at 0.12 m; the end-point gives way (the
-    README's largest displacement, 50 mm, from eq. 9 integrated on its own) and keeps further from the
-    LED than the 0.12 m it would have if it stood still."""
+    """Fig. 10: the LED comes in from above and circles X(0) at 0.12 m; the end-point gives way (as eq. 9
+    integrated on its own) and keeps further from the LED than the 0.12 m it would have if it stood still."""
     result = simulate("fig10")
-    t_ref, x_ref = ref.eq9_task_rk4(
-        12.0,
-        ref.closed_path(FIG10_PATH, 0.1),
-        (25.0, 25.0),
-        (200.0, 200.0),
-        (400.0, 400.0),
-        0.2,
-        ref.constant((4.0, 4.0), (80.0, 80.0), (400.0, 400.0)),
-    )
+    t_ref, x_ref = fig10_reference()
     dx = displacement(result)
     t = result.column("t")
     expected = np.stack([np.interp(t, t_ref, x_ref[:, i]) for i in range(2)], axis=1)
     assert np.max(np.abs(dx - expected)) < 1e-3
     largest = np.max(np.hypot(dx[:, 0], dx[:, 1]))
-    assert 1000.0 * largest == pytest.approx(50.0, abs=0.6)
     assert largest == pytest.approx(np.max(np.hypot(x_ref[:, 0], x_ref[:, 1])), abs=1e-3)
     gap = np.hypot(result.column("xo") - result.column("x"), result.column("yo") - result.column("y"))
     assert result.column("inside").mean() > 0.5 and gap.min() > 0.12 + 0.02
+
+
+def test_docs_fig10_largest_displacement_is_eq9s():
+    # docs/presets.md, fig10: "largest displacement 50 mm"
+    x_ref = fig10_reference()[1]
+    expected = 1000.0 * np.max(np.hypot(x_ref[:, 0], x_ref[:, 1]))
+    assert slashed(preset_row("fig10"), "largest displacement") == [pytest.approx(expected, abs=0.6)]

@@ -6,6 +6,7 @@ solved here by Newton's method and compared to the simulated final displacement.
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from vbic_demo.run import analysis
 from vbic_demo.scenario import preset
 
 import reference as ref
+from docs_text import number, preset_row
 
 K_E, K_O, R_SPHERE = 100.0, 50.0, 0.3
 P_OBJ = np.array([0.15, 0.0])
@@ -55,12 +57,16 @@ def test_final_displacement_is_the_rotated_static_equilibrium(simulate, case, ph
     np.testing.assert_allclose(final_displacement(simulate("fig5", case=case)), expected, atol=0.001)
 
 
-@pytest.mark.parametrize("phi, readme_mm", [(0.0, (-50.0, 0.0)), (45.0, (-28.1, -50.1)), (90.0, (54.0, -72.0))])
-def test_readme_numbers_are_the_rotated_equilibrium(phi, readme_mm):
-    # README, Fig. 5: φ = 0°: (−50.0, 0.0) mm; ±45°: (−28.1, ∓50.1) mm; ±90°: (+54.0, ∓72.0) mm
-    for sign in (1.0, -1.0):
-        expected = (readme_mm[0], sign * readme_mm[1])
-        np.testing.assert_allclose(1000.0 * equilibrium(sign * phi), expected, atol=0.06)
+def test_docs_numbers_are_the_rotated_equilibrium():
+    # docs/presets.md, fig5: "φ = 0°: static (−50.0, 0.0) mm …; ±45°: (−28.1, ∓50.1) mm; ±90°: (+54.0, ∓72.0) mm"
+    row = preset_row("fig5")
+    pairs = re.findall(r"(±?\d+)°: (?:static )?\(([−+]?[\d.]+), ([∓±−+]?[\d.]+)\) mm", row)
+    assert [phi for phi, _, _ in pairs] == ["0", "±45", "±90"], row
+    for phi, x, y in pairs:
+        for sign in (1.0, -1.0) if phi.startswith("±") else (1.0,):
+            flip = -sign if y.startswith("∓") else sign  # ∓: the lower sign goes with the lower φ
+            expected = (number(x), flip * number(y.lstrip("∓±")))
+            np.testing.assert_allclose(1000.0 * equilibrium(sign * float(phi.lstrip("±"))), expected, atol=0.06)
 
 
 def test_equilibrium_solver_reproduces_the_unrotated_closed_form():

@@ -14,6 +14,7 @@ from vbic_demo.run import analysis
 from vbic_demo.scenario import preset
 
 import reference as ref
+from docs_text import preset_row, slashed
 
 M_E, B_E, K_E = 25.0, 200.0, 400.0
 M_O, K_O = 4.0, 400.0
@@ -43,10 +44,18 @@ def test_fig9_underdamped_overshoot_and_peak_time(simulate):
     k = int(np.argmin(dy))  # FINAL < 0: the peak is the most negative point
     assert dy[k] / FINAL - 1.0 == pytest.approx(overshoot, abs=0.01)
     assert t[k] == pytest.approx(peak_time, rel=0.05)
-    # the README's Fig. 9 row: ζ = 0.72 / 0.98 / 1.31, overshoot 3.8 %, peak −51.9 mm
+
+
+def test_docs_fig9_row_is_eq14():
+    # docs/presets.md, fig9: "(ζ = 0.72 / 0.98 / 1.31): static −50.0 mm, peak −51.9 / … (overshoot 3.8 % …)"
+    row = preset_row("fig9")
+    M, K = M_E + M_O, K_E + K_O
     zetas = [ref.zeta_omega(M, B_E + b_o, K)[0] for b_o in FIG9_B_O]
-    assert np.round(zetas, 2).tolist() == [0.72, 0.98, 1.31]
-    assert (round(100 * overshoot, 1), round(1000 * FINAL * (1 + overshoot), 1)) == (3.8, -51.9)
+    assert slashed(row, "ζ =") == np.round(zetas, 2).tolist()
+    overshoot = math.exp(-math.pi * zetas[0] / math.sqrt(1 - zetas[0] ** 2))
+    assert slashed(row, "overshoot") == [round(100 * overshoot, 1)]
+    assert slashed(row, "static") == [round(1000 * FINAL, 1)]
+    assert slashed(row, "peak")[0] == round(1000 * FINAL * (1 + overshoot), 1)
 
 
 @pytest.mark.parametrize("case", [1, 2])
