@@ -1,5 +1,6 @@
 """The documentation points at real things: every file it names exists, every link resolves, every
-``docs/design.md §n`` it is cited by is a section of that file, and the README stays a short page.
+section of docs/design.md cited anywhere is one of its numbered sections, and the README stays a
+short page.
 """
 
 from __future__ import annotations
