@@ -1,4 +1,4 @@
-"""The README's deployment beyond one process: two ``vbic-demo`` servers behind Debian's nginx.
+"""The deployment beyond one process (docs/serving.md): two ``vbic-demo`` servers behind Debian's nginx.
 
 Runs ``deploy/nginx-vbic-demo.conf`` as shipped (only its ports changed) on loopback, with a
 temporary prefix (pid, logs, temp files under tmp_path; nothing root-owned written), and checks
