@@ -17,7 +17,6 @@ import signal
 import sys
 import threading
 import traceback
-import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -125,6 +124,7 @@ def run_flags(p: argparse.ArgumentParser) -> None:
         help="override a preset key with a TOML value, e.g. virtual.K=[70,70] (repeatable)",
     )
     p.add_argument("--every", metavar="N", type=number(1, 10**9, whole=True), default=1, help="keep every N-th row")
+    p.add_argument("--case", metavar="LABEL|N", help="only this sweep case (its label, or its number from 0)")
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
@@ -145,39 +145,24 @@ def command_run(args: argparse.Namespace) -> int:
     from .run import runner
     from .run.atomic_file import atomic_output
     from .scenario import preset
-    from .scenario.whole_arm import note
+    from .scenario.cases import case_index
 
     overrides = parse_overrides(args.set)
     if args.duration is not None:
         overrides["duration"] = args.duration  # through the preset's checks (range, memory budget)
     loaded = preset.load(args.preset, overrides)
-    for line in dict.fromkeys(note(case.robot, case.params.whole_arm) for case in loaded.cases):
-        if line:
-            print(f"note: {line}", file=sys.stderr)
+    numbers = list(range(len(loaded.cases))) if args.case is None else [case_index(loaded, args.case)]
     try:
         with _sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
-            with warnings.catch_warnings():  # numpy's overflow notes on the way to a DivergenceError: its line says it
-                warnings.simplefilter("ignore", RuntimeWarning)
-                results = [_run_one(runner, case) for case in loaded.cases]
+            results = runner.run_cases([loaded.cases[i] for i in numbers], lambda line: print(line, file=sys.stderr))
             try:
-                rows = runner.write_csv(out, results, args.every)
+                rows = runner.write_csv(out, results, args.every, case_numbers=numbers)
             except OSError as err:
                 raise OutputError(args.out, f"could not be written ({err.strerror}); nothing was replaced") from None
     except OutputError as err:
         raise UsageError(f"--out: {err}") from None
     print(f"{args.out}: {len(results)} case(s), {rows} rows")
     return 0
-
-
-def _run_one(runner, case):
-    result = runner.run_case(case)
-    if result.near_singular_steps:
-        print(
-            f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
-            "(damped inverse used)",
-            file=sys.stderr,
-        )
-    return result
 
 
 @contextlib.contextmanager

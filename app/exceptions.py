@@ -47,7 +47,7 @@ class SingularInertiaError(VbicError):
 
 
 class UsageError(VbicError):
-    """A command-line flag or value is wrong."""
+    """A command-line flag, or an argument of the Python API, is wrong (the message names it)."""
 
 
 class OutputError(VbicError):
@@ -56,3 +56,17 @@ class OutputError(VbicError):
     def __init__(self, path: str, problem: str) -> None:
         self.path, self.problem = path, problem
         super().__init__(f"'{path}' {problem}")
+
+
+class CaseError(PresetError, LookupError):
+    """No such sweep case: a label the preset does not have, or a number out of range (``--case``, ``case=``)."""
+
+    def __init__(self, source: str, problem: str) -> None:
+        super().__init__(source, "case", problem)
+
+
+class ColumnError(VbicError, KeyError):
+    """A run has no such column (``run["..."]``); the message lists the ones it has."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""

@@ -122,7 +122,7 @@ def test_interrupted_while_writing_leaves_the_old_file(folder, monkeypatch, caps
     # Half the rows are written to the hidden file, then Ctrl-C (or a full disk): X.csv is untouched.
     write_csv = runner.write_csv
 
-    def half_then_fail(target, results, every=1):
+    def half_then_fail(target, results, every=1, **options):
         write_csv(target, results[:1], every)
         raise failure
 

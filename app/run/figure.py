@@ -23,7 +23,17 @@ def render_png(run: FigureRun, analytic: bool = True) -> bytes:
     import matplotlib
 
     matplotlib.use("Agg", force=True)
-    from matplotlib.figure import Figure  # no pyplot: no global state, thread-safe
+    fig = draw(run, analytic)
+    buffer = io.BytesIO()
+    # "tight": an equal-scale x–y panel is shorter than its slot; crop the blank band it leaves
+    fig.savefig(buffer, format="png", bbox_inches="tight", pad_inches=0.08)
+    return buffer.getvalue()
+
+
+def draw(run: FigureRun, analytic: bool = True):
+    """The figure as a ``matplotlib.figure.Figure`` (no pyplot: no global state, thread-safe; what the
+    PNG and the Python API's ``figure`` show)."""
+    from matplotlib.figure import Figure
 
     n = len(run.panels)
     cols = 2 if n >= 4 else 1
@@ -36,10 +46,7 @@ def render_png(run: FigureRun, analytic: bool = True) -> bytes:
     for ax in axes[n:]:
         ax.set_visible(False)
     fig.suptitle(run.title, fontsize=11)
-    buffer = io.BytesIO()
-    # "tight": an equal-scale x–y panel is shorter than its slot; crop the blank band it leaves
-    fig.savefig(buffer, format="png", bbox_inches="tight", pad_inches=0.08)
-    return buffer.getvalue()
+    return fig
 
 
 def _path_size(panel: PanelData, width: float = 5.2) -> tuple[float, float]:

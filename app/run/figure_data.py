@@ -76,17 +76,18 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None] = lambda f
     results: list[RunResult] = []
     robot = None
     n = len(presets.cases)
-    single = n == 1
     for i, case in enumerate(presets.cases):
         robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
-        result = run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n))
-        results.append(replace(result, label="end-point") if single and case.label == case.title else result)
+        results.append(run_case(case, robot=robot, progress=lambda f, i=i: progress((i + f) / n)))
     progress(1.0)
     return figure_from_runs(presets, results)
 
 
 def figure_from_runs(presets: PresetFile, results: list[RunResult]) -> FigureRun:
-    """The layout of ``presets`` applied to its cases' runs (one per case, in order)."""
+    """The layout of ``presets`` applied to its cases' runs (one per case, in order; a preset without
+    a sweep names its one curve "end-point")."""
+    if len(results) == 1 and presets.cases[0].label == presets.cases[0].title:
+        results = [replace(results[0], label="end-point")]
     letters = len(presets.panels) > 1
     panels = tuple(
         _titled(PANEL_DATA[spec.kind](presets, results, spec), spec, f"({chr(97 + k)}) " if letters else "")

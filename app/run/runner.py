@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import math
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,7 @@ from ..mat2 import FrozenArrays
 from ..physics.robot import Robot
 from ..physics.whole_arm import clearance_series, measured_links
 from ..scenario.preset import Preset
-from ..scenario.whole_arm import check_robot
+from ..scenario.whole_arm import check_robot, note
 from .atomic_file import atomic_output
 from .factory import build_simulation
 from .simulation import StepSample
@@ -119,23 +120,77 @@ def run_case(
     return RunResult(case.label, columns, data, sim.near_singular_steps)
 
 
-def write_csv(target: Path | str | TextIO, results: Iterable[RunResult], every: int = 1) -> int:
-    """Write the CSV contract to a path (atomically) or an open text stream; returns the number of data rows."""
-    if not hasattr(target, "write"):
-        with atomic_output(target) as f:
-            return write_csv(f, results, every)
+def run_cases(cases: Iterable[Preset], say: Callable[[str], None] = lambda line: None) -> list[RunResult]:
+    """Every case in order, as ``vbic-demo run`` and the Python API run them; ``say`` gets the
+    one-line notes (``note: ...``, ``warning: ...``) a user should read. DivergenceError on blow-up."""
+    cases = list(cases)
+    for line in dict.fromkeys(note(case.robot, case.params.whole_arm) for case in cases):
+        if line:
+            say(f"note: {line}")
+    results = []
+    robot = None
+    with warnings.catch_warnings():  # numpy's overflow notes on the way to a DivergenceError: its line says it
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for case in cases:
+            robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
+            result = run_case(case, robot=robot)
+            if result.near_singular_steps:
+                say(
+                    f"warning: {case.label}: near a singular posture for {result.near_singular_steps} steps "
+                    "(damped inverse used)"
+                )
+            results.append(result)
+    return results
+
+
+def csv_header(results: Iterable[RunResult]) -> tuple[str, ...]:
+    """The CSV's columns for these runs, in the file's order (``case``, ``label``, BASE_COLUMNS, q1..qn,
+    EXTRA_COLUMNS)."""
     results = list(results)
     dim = 3 if any("z" in r.columns for r in results) else 2
     base, extra = columns_for(dim, BASE_COLUMNS), columns_for(dim, EXTRA_COLUMNS)
     n_q = max(len(r.columns) for r in results) - len(base) - len(extra)
+    return ("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra
+
+
+def csv_cells(result: RunResult, case_number: int, name: str, every: int = 1) -> list[str]:
+    """Column ``name`` of one case's rows as the CSV writes it: numbers to 9 significant digits,
+    ``inside`` as 0/1, ``case`` the case's number in its preset, ``label`` its sweep label, '' where
+    this run has no such column."""
+    n = len(range(0, len(result.data), every))
+    if name == "case":
+        return [str(case_number)] * n
+    if name == "label":
+        return [result.label] * n
+    if name not in result.columns:
+        return [""] * n
+    values = result.column(name)[::every].tolist()
+    if name == "inside":
+        return [str(int(v)) for v in values]
+    return [f"{v:.9g}" for v in values]
+
+
+def write_csv(
+    target: Path | str | TextIO,
+    results: Iterable[RunResult],
+    every: int = 1,
+    case_numbers: Iterable[int] | None = None,
+) -> int:
+    """Write the CSV contract to a path (atomically) or an open text stream; returns the number of data rows.
+
+    ``case_numbers``: each run's number in its preset (the ``case`` column); default 0, 1, 2, ...
+    """
+    if not hasattr(target, "write"):
+        with atomic_output(target) as f:
+            return write_csv(f, results, every, case_numbers)
+    results = list(results)
+    numbers = range(len(results)) if case_numbers is None else list(case_numbers)
+    header = csv_header(results)
     writer = csv.writer(target)
-    writer.writerow(("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra)
-    inside_col = len(base) - 1
+    writer.writerow(header)
     rows = 0
-    for case_index, result in enumerate(results):
-        for row in result.data[::every]:
-            values = [f"{v:.9g}" for v in row]
-            values[inside_col] = str(int(row[inside_col]))
-            writer.writerow([case_index, result.label, *values])
-            rows += 1
+    for number, result in zip(numbers, results):
+        cells = [csv_cells(result, number, name, every) for name in header]
+        writer.writerows(zip(*cells))
+        rows += len(cells[0])
     return rows

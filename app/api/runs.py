@@ -1,0 +1,221 @@
+"""``simulate()``: a preset's sweep cases run headless, as ``vbic-demo run`` runs them, as ``Runs``.
+
+Each ``Run`` is one case's time series, one row per control step (t = 0, dt, ..., the duration),
+with the CSV's columns in the CSV's order (docs/design.md "Headless runs"): ``case, label, t, x, y,
+xo, yo, xv, yv, fo_x, fo_y, mo_x, ..., inside, q1..qn, ...`` in SI units, world frame. The numbers
+are the CSV's: each value as the file writes it (9 significant digits), so a notebook and a reader
+of the CSV see the same numbers, and ``to_csv`` writes that file byte for byte.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..exceptions import CaseError, ColumnError, UsageError
+from .presets import Preset, load
+
+if TYPE_CHECKING:
+    from ..run.runner import RunResult
+    from ..scenario.preset import PresetFile
+
+__all__ = ["Run", "Runs", "simulate"]
+
+
+def simulate(
+    preset: str | os.PathLike | Preset,
+    *,
+    set: Mapping[str, Any] | None = None,
+    duration: float | None = None,
+    case: str | int | None = None,
+) -> Runs:
+    """Simulate a preset's sweep cases from t = 0, as ``vbic-demo run`` does; one ``Run`` per case, in order.
+
+    The arm (eq. 1) under the impedance controller (eq. 10), whose closed loop is eq. 9,
+    ``M_e dẌ + B_e dẊ + K_e dX = F_ext + F_o``, with the virtual impedance's force (eq. 8)
+    ``F_o = M_o dẌ_o + B_o dẊ_o + K_o dX_o`` while the object is inside the sphere of radius r.
+
+    preset: a name from ``presets()``, a ``.toml`` path or a ``Preset``; ``set``: overrides as in
+    ``load``; ``duration``: simulated seconds per case (default: the preset's); ``case``: only
+    that case, by its label or its number (0-based). Errors: ``PresetError`` (a key, the duration),
+    ``CaseError`` (no such case), ``DivergenceError`` (the run left every physical range).
+    Notes and warnings the CLI prints (a singular posture met, a narrow null space) come as
+    Python warnings.
+    """
+    from ..run import runner
+    from ..scenario import preset as preset_io
+    from ..scenario.cases import case_index
+
+    chosen = load(preset, set)
+    file = chosen.file
+    if duration is not None:
+        if isinstance(duration, bool) or not isinstance(duration, (int, float, np.integer, np.floating)):
+            raise UsageError(f"duration: expected a number of seconds, got a {type(duration).__name__}")
+        file = preset_io.load(chosen.source, {**chosen.set, "duration": float(duration)})
+    numbers = list(range(len(file.cases))) if case is None else [case_index(file, case)]
+    results = runner.run_cases([file.cases[i] for i in numbers], lambda line: warnings.warn(line, stacklevel=4))
+    header = runner.csv_header(results)
+    runs = tuple(
+        Run(chosen, i, r.label, float(file.cases[i].duration), header, r, file) for i, r in zip(numbers, results)
+    )
+    return Runs(chosen, runs, file)
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """One sweep case's run: ``run["fo_x"]`` (or ``run.fo_x``) is a column as a numpy array.
+
+    label: the case's label; case: its number in the preset (the CSV's ``case``); preset: the
+    ``Preset`` it came from; duration: simulated seconds; columns: the CSV's, in its order.
+    Units: m (x, y, xo, yo, xv, yv: end-point X, object X_o, ideal X_v of eq. 9 alone), N (fo_*:
+    F_o), kg, N s/m, N/m (mo_*, bo_*, ko_*: the diagonal of M_o, B_o, K_o in force, 0 outside),
+    rad (q1..qn), s (t); ``inside`` is 0/1.
+    """
+
+    preset: Preset
+    case: int
+    label: str
+    duration: float
+    columns: tuple[str, ...]
+    result: RunResult = field(repr=False)
+    file: PresetFile = field(repr=False)  # the preset file as run (with the duration asked for)
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Column ``name`` as the CSV holds it: floats; ``case`` ints; text columns (``label``) strings."""
+        if name not in self.columns:
+            raise ColumnError(f"run {self.label!r} has no column {name!r:.60} (columns: {', '.join(self.columns)})")
+        if name not in self._cache:
+            from ..run.runner import csv_cells
+
+            cells = csv_cells(self.result, self.case, name)
+            if name == "case":
+                values = np.full(len(cells), self.case)
+            elif name in self.result.columns:
+                values = np.array(cells, dtype=float)
+            else:
+                values = np.array(cells, dtype=str)
+            values.flags.writeable = False
+            self._cache[name] = values
+        return self._cache[name]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        if name.startswith("_") or name not in self.__dict__.get("columns", ()):
+            raise AttributeError(f"'Run' object has no attribute {name!r}")
+        return self[name]
+
+    def __dir__(self) -> list[str]:
+        return sorted(set(super().__dir__()) | {c for c in self.columns if c.isidentifier()})
+
+    def __len__(self) -> int:
+        """Rows: one per control step, t = 0 to the duration."""
+        return len(self.result.data)
+
+    def __repr__(self) -> str:
+        return f"Run({self.preset.name!r}, case {self.case}: {self.label!r}, {len(self)} rows x {len(self.columns)})"
+
+    def to_csv(self, path: str | os.PathLike) -> int:
+        """Write this case's CSV: the file ``vbic-demo run PRESET --case N`` writes (same header, same
+        bytes), replaced whole. Returns the number of data rows; ``OutputError`` if it cannot be written."""
+        from ..run.runner import write_csv
+
+        return write_csv(os.fspath(path), [self.result], case_numbers=[self.case])
+
+    def to_pandas(self):
+        """A ``pandas.DataFrame`` of the columns (pandas is optional: ``pip install pandas``)."""
+        pandas = _pandas()
+        return pandas.DataFrame({name: self[name] for name in self.columns})
+
+    def show(self, seconds: float | None = None, fps: float = 30.0):
+        """The run's 3-D scene as the app draws it (arm, sphere orange while inside, LED, F_o, trails),
+        a self-contained player: shown inline in Jupyter, ``.html()`` the page (no server, no network).
+
+        seconds: how much to record (default: the run's duration); fps: frames per simulated second.
+        """
+        from ..record import record
+
+        return record(
+            self.preset.source,
+            self.case,
+            seconds=self.duration if seconds is None else seconds,
+            fps=fps,
+            set=dict(self.preset.set) or None,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Runs(Sequence):
+    """The runs of one ``simulate`` call, in case order: ``runs[0]``, ``runs["K_o = 50 N/m"]``, ``len(runs)``.
+
+    ``runs[i]`` is the i-th run here (``runs[i].case`` its number in the preset); ``preset``: the
+    ``Preset``; ``labels``: each run's label.
+    """
+
+    preset: Preset
+    runs: tuple[Run, ...]
+    file: PresetFile = field(repr=False)  # as run (with the duration asked for)
+
+    def __getitem__(self, key):
+        if isinstance(key, slice):
+            return Runs(self.preset, self.runs[key], self.file)
+        if isinstance(key, str):
+            for run in self.runs:
+                if run.label == key:
+                    return run
+            have = ", ".join(f"'{label}'" for label in self.labels)
+            raise CaseError(self.file.source, f"'{key[:60]}' is not a label of these runs (have: {have})")
+        try:
+            return self.runs[key]
+        except IndexError:
+            raise CaseError(self.file.source, f"run {key} is out of range ({len(self.runs)} run(s))") from None
+        except TypeError:
+            raise UsageError(f"runs[...]: expected a number, a label or a slice, got {type(key).__name__}") from None
+
+    def __len__(self) -> int:
+        return len(self.runs)
+
+    def __iter__(self) -> Iterator[Run]:
+        return iter(self.runs)
+
+    @property
+    def labels(self) -> list[str]:
+        return [run.label for run in self.runs]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's columns (every run's)."""
+        return self.runs[0].columns if self.runs else ()
+
+    def __repr__(self) -> str:
+        return f"Runs({self.preset.name!r}: {', '.join(repr(label) for label in self.labels)})"
+
+    def to_csv(self, path: str | os.PathLike) -> int:
+        """Write every run to one CSV: the file ``vbic-demo run PRESET`` writes for the same preset, set
+        and duration, byte for byte (one case: as with ``--case``). Returns the number of data rows."""
+        from ..run.runner import write_csv
+
+        return write_csv(os.fspath(path), [r.result for r in self.runs], case_numbers=[r.case for r in self.runs])
+
+    def to_pandas(self):
+        """One ``pandas.DataFrame`` of every run's rows, in order (``case`` and ``label`` tell them apart)."""
+        pandas = _pandas()
+        return pandas.concat([run.to_pandas() for run in self.runs], ignore_index=True)
+
+    def figure(self, analytic: bool = True):
+        """The preset's figure drawn from these runs (``vb.figure(runs)``)."""
+        from .figure import figure
+
+        return figure(self, analytic=analytic)
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError:
+        raise UsageError("to_pandas needs pandas: pip install pandas") from None
+    return pandas
