@@ -264,3 +264,25 @@ def test_help_cites_no_file_missing_from_the_checkout(command, capsys):
     root = Path(__file__).resolve().parents[1]
     for cited in re.findall(r"[\w./-]+\.(?:md|toml|urdf|py|txt)\b", text):
         assert (root / cited).exists() or (presets_dir() / cited).exists(), cited
+
+
+def _folder(path):
+    path.mkdir()
+
+
+@pytest.mark.parametrize(
+    "make, said",
+    [
+        (_folder, "is a folder, not a file"),
+        (os.mkfifo, "is a FIFO (named pipe), not a file"),
+        (lambda path: path.symlink_to("/dev/zero"), "is a character device (/dev/zero), not a file"),
+    ],
+    ids=["folder", "fifo", "dev-zero-link"],
+)
+@pytest.mark.parametrize("command", ["run", "figure"])
+def test_a_preset_path_that_is_not_a_file_says_what_it_is(tmp_path, make, said, command):
+    make(tmp_path / "p.toml")
+    done = vbic_process(tmp_path, command, "p.toml", "--out", "X.png" if command == "figure" else "X.csv")
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == [f"vbic-demo: error: p.toml: {said}"]
+    assert sorted(os.listdir(tmp_path)) == ["p.toml"]

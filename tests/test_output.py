@@ -152,3 +152,46 @@ def test_a_symlinked_output_replaces_the_file_it_points_to(folder):
     with atomic_file.atomic_output("link.csv") as f:
         f.write("new\n")
     assert (folder / "link.csv").is_symlink() and (folder / "real.csv").read_text() == "new\n"
+
+
+def test_a_figure_past_the_file_size_limit_names_out_and_leaves_the_old_file(tmp_path):
+    # RLIMIT_FSIZE = 20 kB (ulimit -f): fig9's PNG (~100 kB) cannot be written whole (EFBIG).
+    (tmp_path / "F.png").write_text(OLD)
+    limit = lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))  # noqa: E731
+    proc = vbic(tmp_path, "figure", "fig9", "--out", "F.png", preexec_fn=limit)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 2
+    assert err.splitlines() == [
+        "vbic-demo: error: --out: 'F.png' could not be written (File too large); nothing was replaced"
+    ]
+    assert (tmp_path / "F.png").read_text() == OLD
+    assert os.listdir(tmp_path) == ["F.png"]
+
+
+# The hidden file the output is written to, opened on /dev/full: every write meets a full disk (ENOSPC).
+DISK_FULL = """
+import os, sys, tempfile
+from vbic_demo import cli
+from vbic_demo.run import atomic_file
+made = tempfile.mkstemp
+def on_a_full_disk(*args, **kwargs):
+    fd, path = made(*args, **kwargs)
+    os.dup2(os.open("/dev/full", os.O_WRONLY), fd)
+    return fd, path
+atomic_file.tempfile.mkstemp = on_a_full_disk
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("command, out", [("run", "X.csv"), ("figure", "X.png")])
+def test_a_full_disk_names_out_and_leaves_the_old_file(tmp_path, command, out):
+    (tmp_path / out).write_text(OLD)
+    args = [sys.executable, "-c", DISK_FULL, command, "fig9", "--out", out]
+    done = subprocess.run(args + (["--duration", "0.5"] if command == "run" else []), cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.splitlines() == [
+        f"vbic-demo: error: --out: '{out}' could not be written (No space left on device); nothing was replaced"
+    ]
+    assert (tmp_path / out).read_text() == OLD
+    assert os.listdir(tmp_path) == [out]

@@ -9,6 +9,7 @@ file untouched and no partial file behind.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import tempfile
@@ -17,6 +18,11 @@ from pathlib import Path
 from typing import IO
 
 from ..exceptions import OutputError
+
+__all__ = ["atomic_output", "WRITE_ERRNOS"]
+
+# What a write to the output can meet: no space left, the file-size limit, the disk quota, an I/O error.
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO})
 
 
 @contextlib.contextmanager
@@ -34,13 +40,15 @@ def atomic_output(path: Path | str, binary: bool = False) -> Iterator[IO]:
     except OSError as err:
         raise OutputError(str(path), f"cannot be written in folder '{target.parent}' ({err.strerror})") from None
     try:
-        with os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            yield f
-            try:
+        try:
+            with os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+                yield f
                 f.flush()
                 os.fsync(f.fileno())
-            except OSError as err:
-                raise OutputError(str(path), f"could not be written ({err.strerror}); nothing was replaced") from None
+        except OSError as err:  # the disk is full, a file-size limit (ulimit -f), a quota: the output's
+            if err.errno not in WRITE_ERRNOS:  # (any other error is not the output's: its own message)
+                raise
+            raise OutputError(str(path), f"could not be written ({err.strerror}); nothing was replaced") from None
         os.chmod(tmp, mode)
         os.replace(tmp, target)
     except BaseException:

@@ -88,8 +88,8 @@ def resolve(name_or_path: str) -> Path:
     path = Path(name_or_path)
     try:
         if path.suffix == ".toml":
-            if not path.is_file():
-                raise PresetError(str(path), "", "no such file")
+            if (problem := toml_file.not_a_file(path)) is not None:  # a folder, a FIFO, /dev/zero: say so
+                raise PresetError(str(path), "", problem)
             return path
         candidate = presets_dir() / f"{name_or_path}.toml"
         if not candidate.is_file():

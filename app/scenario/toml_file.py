@@ -8,7 +8,9 @@ interpreter's stack). Every problem is one line for the caller's own error type.
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
@@ -63,11 +65,34 @@ def parse(text: str, fail: Fail) -> dict[str, Any]:
     return data
 
 
+def not_a_file(path: Path) -> str | None:
+    """Why ``path`` is not a regular file to read (``None`` if it is one): what it is instead, through
+    a symbolic link to what it points at, e.g. "is a character device (/dev/zero), not a file"."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return "no such file" if not os.path.islink(path) else f"is a broken symbolic link (to {os.readlink(path)})"
+    except OSError as err:
+        return f"cannot be opened ({err.strerror})"
+    if stat.S_ISREG(mode):
+        return None
+    kinds = (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISSOCK, "a socket"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+    )
+    kind = next((name for test, name in kinds if test(mode)), "not a regular file")
+    target = f" ({os.path.realpath(path)})" if os.path.islink(path) else ""
+    return f"is {kind}{target}, not a file"
+
+
 def read_capped(path: Path, fail: Fail) -> bytes:
     """The bytes of the regular file at ``path``, refused beyond ``MAX_BYTES`` (never read whole)."""
     try:
-        if not path.is_file():
-            raise fail("no such file" if not path.exists() else "not a regular file")
+        if (problem := not_a_file(path)) is not None:
+            raise fail(problem)
         with open(path, "rb") as f:
             data = f.read(MAX_BYTES + 1)
     except OSError as err:
