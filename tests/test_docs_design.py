@@ -1,6 +1,6 @@
 """docs/design.md states the whole contract: every declared preset key, every CSV column, every command
-and flag of the command line is named in its section, so a key, column or flag added to the code and
-not to the contract fails here, naming it.
+and flag of the command line and every name of the Python API is named in its section, so one added to
+the code and not to the contract fails here, naming it.
 """
 
 from __future__ import annotations
@@ -19,12 +19,12 @@ from vbic_demo.scenario.params import NullSpace
 from vbic_demo.scenario.sensor import SENSORS
 from vbic_demo.scenario.whole_arm import WholeArm
 
-DESIGN = Path(__file__).resolve().parent.parent / "docs" / "design.md"
+CONTRACT_PAGE = Path(__file__).resolve().parent.parent / "docs" / "design.md"
 
 
 def section(number: int) -> str:
     """The text of docs/design.md's section ``## number.`` up to the next one."""
-    text = DESIGN.read_text()
+    text = CONTRACT_PAGE.read_text()
     match = re.search(rf"^## {number}\. .*?(?=^## \d+\. |\Z)", text, re.M | re.S)
     assert match, f"docs/design.md has no section '## {number}.'"
     return match.group(0)
@@ -90,3 +90,11 @@ def test_docs_design_names_every_command_and_flag():
         assert f"`{command.name}" in text, f"docs/design.md §6 does not name the command {command.name}"
         missing = [flag for flag in _flags(command) if flag not in text]
         assert not missing, f"docs/design.md §6 does not name {command.name}'s flags {missing}"
+
+
+def test_docs_design_names_every_public_api_name():
+    import vbic_demo
+
+    text = section(7)
+    missing = [name for name in vbic_demo.__all__ if f"`{name}" not in text]
+    assert not missing, f"docs/design.md §7 does not name {missing} of vbic_demo.__all__"
