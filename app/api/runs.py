@@ -184,6 +184,7 @@ class Runs(Sequence):
 
     @property
     def labels(self) -> list[str]:
+        """Each run's label, in order."""
         return [run.label for run in self.runs]
 
     @property

@@ -40,6 +40,7 @@ class Server:
 
     @property
     def running(self) -> bool:
+        """Whether the app's process is still up."""
         return self.process.poll() is None
 
     def stop(self) -> None:
