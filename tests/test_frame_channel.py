@@ -116,8 +116,8 @@ def test_a_tab_with_a_full_socket_gets_its_frames_through_viser(served, monkeypa
     server, clients, connected = served
     monkeypatch.setattr(frame_channel, "MAX_UNSENT", -1)
     written: list = []
-    real = frame_channel._write
-    monkeypatch.setattr(frame_channel, "_write", lambda to, m: written.append(real(to, m)) or written[-1])
+    real = frame_channel.write
+    monkeypatch.setattr(frame_channel, "write", lambda to, m: written.append(real(to, m)) or written[-1])
 
     async def scenario(tab, client, seen):
         link = client.scene.add_frame("/link", show_axes=False)

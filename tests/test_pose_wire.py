@@ -7,7 +7,15 @@ import numpy as np
 import viser
 
 from vbic_demo.bench.sessions import free_port
-from vbic_demo.web.viser_ext.pose_wire import pose_message, send_chart_data, send_markdown, send_prop
+from vbic_demo.web.viser_ext import pose_wire
+from vbic_demo.web.viser_ext.pose_wire import (
+    markdown_shown,
+    message_buffer,
+    pose_message,
+    send_chart_data,
+    send_markdown,
+    send_prop,
+)
 
 
 def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
@@ -28,14 +36,14 @@ def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
 
         note = server.gui.add_markdown("before")
         send_markdown(note, "**t = 1.0 s** · rtf 1.000")
-        assert note.content == "**t = 1.0 s** · rtf 1.000" and note._impl.props._markdown == note.content
+        assert note.content == "**t = 1.0 s** · rtf 1.000" and markdown_shown(note) == note.content
         note.content = "by viser's setter"  # the same prop both ways: what the page shows
-        assert note._impl.props._markdown == "by viser's setter"
+        assert markdown_shown(note) == "by viser's setter"
 
         line.remove()
         note.remove()
         send_markdown(note, "after removal")  # no error, no update
-        assert note._impl.props._markdown == "by viser's setter"
+        assert markdown_shown(note) == "by viser's setter"
         send_prop(line, "points", np.ones((1, 2, 3), np.float32))  # no error, no update
         np.testing.assert_array_equal(line.points[0, 0], [0.0, 1.0, 2.0])
     finally:
@@ -45,8 +53,7 @@ def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
 def test_a_pose_message_goes_on_the_wire_as_viser_s_own_serializer_writes_it():
     """The pose messages' wire form is built directly (not by viser's walk over type hints): the same
     dict, owner included, as viser's generic serializer gives for the same message."""
-    from viser import _messages as vm
-    from viser.infra._messages import Message
+    from vbic_demo.web.viser_ext.messages import Message, vm
 
     for attribute, cls, value in (
         ("position", vm.SetPositionMessage, (0.1, -2.0, 3.5)),
@@ -60,17 +67,16 @@ def test_a_pose_message_goes_on_the_wire_as_viser_s_own_serializer_writes_it():
         assert type(fast) is cls  # (viser's buffer coalesces by type and node: a later frame replaces it)
 
 
-def test_a_prop_update_goes_on_the_wire_as_viser_s_own_serializer_writes_it():
+def test_a_prop_update_goes_on_the_wire_as_viser_s_own_serializer_writes_it(monkeypatch):
     """``send_prop``'s update (an array's bytes beside the dict, or a tuple inline) is the dict and the
     binary buffers viser's generic serializer gives for the same message."""
-    from viser import _messages as vm
-    from viser.infra._messages import Message
+    from vbic_demo.web.viser_ext.messages import Message, vm
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         line = server.scene.add_line_segments("/line", np.zeros((1, 2, 3), np.float32), colors=(0, 0, 0))
         sent = []
-        line._impl.api._queue_scene_message = sent.append
+        monkeypatch.setattr(pose_wire, "queue_scene", lambda node, message: sent.append(message))
         segments = np.arange(12, dtype=np.float32).reshape(2, 2, 3)
         for attribute, value in (("points", segments), ("points", segments[:, ::-1]), ("scale", (0.3, 0.3, 0.1))):
             send_prop(line, attribute, value)
@@ -107,7 +113,7 @@ def test_a_push_from_our_thread_never_touches_the_loop_s_waiters_and_still_wakes
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        buffer = server.scene._websock_interface.get_message_buffer()
+        buffer = message_buffer(server.scene)
         event = buffer.message_event
         real_waiters, event._waiters = event._waiters, _Raising()
         event.clear()
@@ -212,15 +218,15 @@ def test_a_drag_is_read_back_as_dragged_while_frames_keep_moving_the_handle_on_t
         server.stop()
 
 
-def test_a_removed_handle_is_not_shown_again():
+def test_a_removed_handle_is_not_shown_again(monkeypatch):
     from vbic_demo.web.viser_ext.pose_wire import show_pose
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         gizmo = server.scene.add_transform_controls("/gizmo", position=(0.0, 0.0, 0.0))
         queued: list = []
-        real = gizmo._impl.api._queue_scene_message
-        gizmo._impl.api._queue_scene_message = lambda m: (queued.append(m), real(m))
+        real = pose_wire.queue_scene
+        monkeypatch.setattr(pose_wire, "queue_scene", lambda node, m: (queued.append(m), real(node, m)))
         show_pose(gizmo, "position", (0.5, 0.5, 0.0))
         assert [type(m).__name__ for m in queued] == ["SetPositionMessage"]
         gizmo.remove()
@@ -253,7 +259,7 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
                 for client in server.get_clients().values():  # as the server does for each tab
                     wake_on_loop_only(client.scene, client.gui)
                 views = [View.of_client(c).waking_later(deferred.append) for c in server.get_clients().values()]
-                loop = server.scene._websock_interface.get_message_buffer().event_loop
+                loop = message_buffer(server.scene).event_loop
                 calls: list = []
                 real = loop.call_soon_threadsafe
                 loop.call_soon_threadsafe = lambda *args: (calls.append(args), real(*args))[1]

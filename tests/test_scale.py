@@ -126,36 +126,26 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     assert load.frame_hz == pytest.approx(FRAME_HZ) and load.notice() is None
 
 
-def test_a_frame_sends_only_what_changed_since_the_last():
+def test_a_frame_sends_only_what_changed_since_the_last(monkeypatch):
     """The same frame drawn twice: the second sets no pose, scale or points again (only the cheap
     visibility flags); a dragged LED sets the LED alone; a moving one the LED and its handle, once;
     the handle again, to the same place, once the user has dragged it away on the page."""
-    from types import SimpleNamespace
-
     from vbic_demo.physics.robot import Robot
     from vbic_demo.web.scene.scene import SceneFrame, SceneHandles, draw, gizmo_dragged
+    from vbic_demo.web.viser_ext import contract
 
-    _POSE = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
+    monkeypatch.setattr(contract, "FAST", False)  # viser's public setters: each a logged assignment here
 
     class Node:
-        """A scene handle that logs what is set on it (poses and props arrive as queued messages, see pose_wire)."""
+        """A scene handle that logs what is set on it."""
 
         def __init__(self, log, name):
-            object.__setattr__(self, "_log", log)
+            object.__setattr__(self, "log", log)
+            object.__setattr__(self, "name", name)
             object.__setattr__(self, "visible", False)
 
-            def queued(m):  # a pose message, or a props update (pose_wire.send_prop)
-                keys = m.updates if type(m).__name__ == "SceneNodeUpdateMessage" else [_POSE[type(m).__name__]]
-                log.extend((name, key) for key in keys)
-
-            api = SimpleNamespace(_queue_scene_message=queued)
-            impl = SimpleNamespace(
-                name=name, api=api, position=np.zeros(3), wxyz=np.zeros(4), removed=False, props=SimpleNamespace()
-            )
-            object.__setattr__(self, "_impl", impl)
-
         def __setattr__(self, attribute, value):
-            self._log.append((self._impl.name, attribute))
+            self.log.append((self.name, attribute))
             object.__setattr__(self, attribute, value)
 
     robot = Robot("planar4")
@@ -180,7 +170,7 @@ def test_a_frame_sends_only_what_changed_since_the_last():
     draw(handles, moved)
     changed = {(n, a) for n, a in log if a != "visible"}
     assert changed == {("led", "position"), ("spring", "points")}
-    assert tuple(handles.led._impl.position) == (0.61, 0.5, 0.0)  # what the handle reads back
+    assert tuple(handles.led.position) == (0.61, 0.5, 0.0)  # what the handle reads back
     log.clear()
     following = SceneFrame(**{**frame.__dict__, "x_obj": (0.62, 0.5)})
     draw(handles, following)

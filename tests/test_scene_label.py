@@ -23,8 +23,10 @@ def test_the_x_d_label_sits_above_x_d_clear_of_fig_9s_displaced_end_point():
     robot = Robot(case.robot)
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
+        labels, add_label = {}, server.scene.add_label
+        server.scene.add_label = lambda name, *a, **k: labels.setdefault(name, add_label(name, *a, **k))
         build_scene(server.scene, robot, case.q0, lambda p: None, lambda p: None, three_d=False)
-        label = server.scene._handle_from_node_name["/desired/label"]  # (a child of X_d's marker)
+        label = labels["/desired/label"]  # (a child of X_d's marker)
         assert label.anchor.startswith("bottom-")  # its text lies above its anchor, at any zoom
         above_x_d = float(label.position[1])
         assert above_x_d > END_POINT_RADIUS  # clear of the end-point at X_d too (Fig. 4 pushes it along x)

@@ -12,7 +12,8 @@ import websockets
 
 from vbic_demo.bench.ws_client import CAMERA, HeadlessClient, decode
 from vbic_demo.web.live.scheduler import STARVED_FRAME_HZ
-from vbic_demo.web.viser_ext import frame_channel
+from vbic_demo.web.viser_ext import frame_channel, gate
+from vbic_demo.web.viser_ext.pose_wire import message_buffer
 
 LIMIT = 64 * 1024  # MAX_UNSENT for this test: bytes unsent in a socket past which frames take viser's path
 
@@ -21,9 +22,9 @@ def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_f
     monkeypatch.setattr(frame_channel, "MAX_UNSENT", LIMIT)
     srv = serve("fig4")
     written: list = []
-    real = frame_channel._write
+    real = frame_channel.write
     monkeypatch.setattr(
-        frame_channel, "_write", lambda to, m: written.append((to.client_id, real(to, m))) or written[-1][1]
+        frame_channel, "write", lambda to, m: written.append((to.client_id, real(to, m))) or written[-1][1]
     )
 
     async def main():
@@ -37,7 +38,7 @@ def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_f
         await stalled.send(__import__("msgspec").msgpack.encode(CAMERA))
         async with HeadlessClient(srv.port) as other:
             await other.read_for(3.0)  # both tabs open, their sessions running
-            connections = srv.server._websock_server._live_connections
+            connections = {cid: gate.connection(srv.server, cid) for cid in srv.server.get_clients()}
             server_side = connections[min(connections)].transport.get_extra_info("socket")  # (it came first)
             server_side.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)  # a slow link: the kernel holds little
             start, frames = time.perf_counter(), other.frames
@@ -45,8 +46,8 @@ def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_f
             rate = (other.frames - frames) / (time.perf_counter() - start)
             unsent = {cid: c.transport.get_write_buffer_size() for cid, c in connections.items()}
             buffers = {
-                cid: len(s.message_buffer.message_from_id)
-                for cid, s in srv.server._websock_server._client_state_from_id.items()
+                cid: len(message_buffer(client.scene).message_from_id)
+                for cid, client in srv.server.get_clients().items()
             }
             # it reads again: what was queued for it arrives, and then new frames
             last = None

@@ -10,6 +10,7 @@ from typing import NamedTuple
 import numpy as np
 import viser
 
+from ..viser_ext import contract
 from ..viser_ext.pose_wire import WAKEUPS
 
 
@@ -37,6 +38,8 @@ class View:
         """This view with its atomic batch's wake-up of viser's loop left to ``later`` (``pose_wire.WAKEUPS``:
         one for several tabs' frames); ``flush`` wakes it at once for this view's frame alone (the others
         noted meanwhile keep their later wake-up, so an input's frame is not sent behind them)."""
+        if not contract.fast():  # viser's own atomic block and flush (the public path)
+            return self
         scene, flush = self.scene, self.flush
 
         def flush_now() -> None:

@@ -22,7 +22,8 @@ from typing import Any, Literal, NamedTuple, Protocol, Union, get_args, get_orig
 
 import msgspec
 import viser
-from viser import _messages as vm
+
+from ..viser_ext.messages import vm
 
 MAX_FRAME_BYTES = 64 * 1024  # a browser's control, camera or drag message is < 1 KiB
 MAX_COORDINATE = 1e6  # m: no camera, ray or pose coordinate of a sane client is beyond this

@@ -16,8 +16,9 @@ check, a stray HTTP client) is the client's business: ``quiet_handshake_failures
 print one line for it (at most one per ``QUIET_EVERY`` s, with the count of the others) instead of
 its 30-line traceback.
 
-Only this module touches viser's private attributes (the connection table, the per-scope
-control registries); tests run it against viser's real server.
+viser's private connection table and control registries are reached through ``viser_ext/gate.py``;
+tests run this against viser's real server. Without viser's contract (``viser_ext/contract.py``) the
+gate installs nothing: viser has no public hook for it.
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ from typing import Any
 
 import msgspec
 import viser
-from viser import _messages as vm
 
+from ..viser_ext import contract, gate
 from .boundary import MAX_FRAME_BYTES, Refusal, check_frame
 from .origin import origin_refusal
 
@@ -88,15 +89,13 @@ class _Targets:
 
     def control(self, uuid: str) -> Any | None:
         for scope in self._scopes():
-            handle = scope.gui._gui_input_handle_from_uuid.get(uuid)
-            if handle is not None and not handle._impl.removed:
+            if (handle := gate.control(scope, uuid)) is not None:
                 return handle
         return None
 
     def gizmo(self, name: str) -> Any | None:
         for scope in self._scopes():
-            handle = scope.scene._handle_from_transform_controls_name.get(name)
-            if handle is not None:
+            if (handle := gate.gizmo(scope, name)) is not None:
                 return handle
         return None
 
@@ -109,11 +108,12 @@ class ClientGate:
         self.refused: list[Refusal] = []  # every refusal, for tests and the log of a session
         self.closed_origins: list[str] = []
         self._last_told: dict[tuple[int, str], float] = {}
-        server._websock_server.on_client_connect(self._admit)
-        server.on_client_disconnect(self._forget)
+        if contract.fast():
+            gate.on_raw_connect(server, self._admit)
+            server.on_client_disconnect(self._forget)
 
     async def _admit(self, conn) -> None:
-        ws = self.server._websock_server._live_connections.get(conn.client_id)
+        ws = gate.connection(self.server, conn.client_id)
         if ws is None:
             return
         headers = ws.request.headers if ws.request is not None else {}
@@ -169,7 +169,7 @@ class ClientGate:
         except Exception:
             return
         if handle is not None:
-            client._websock_connection.queue_message(vm.GuiUpdateMessage(handle._impl.uuid, {"value": handle.value}))
+            gate.show_value(client, handle)
 
     async def _forget(self, client: viser.ClientHandle) -> None:  # on viser's event loop, as _refuse
         for key in [k for k in self._last_told if k[0] == client.client_id]:

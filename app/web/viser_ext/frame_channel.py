@@ -17,6 +17,10 @@ messages are pushed into the buffer behind the rest and go out in viser's order 
 for a node or GUI element removed since it was made is dropped (no ghost node re-made on the page).
 A server-wide view (``--shared``) is never collected: viser replays its broadcast buffer to every tab
 that connects.
+
+Private viser names used here: ``viser.infra._infra._append_aligned_buffers``, ``_owner``,
+``_websock_interface``, ``_viser_server``, ``_websock_server``, ``_live_connections``, ``_record_handles``,
+the message buffer's ``done``, ``atomic_counter``, ``generator_cursors``, ``message_counter``.
 """
 
 from __future__ import annotations
@@ -33,6 +37,18 @@ import zstandard
 from viser.infra._infra import _append_aligned_buffers
 from websockets.protocol import State
 
+from . import contract
+
+PRIVATE = (
+    "viser.infra._infra._append_aligned_buffers",
+    "_owner",
+    "_websock_interface",
+    "_viser_server",
+    "_websock_server",
+    "_live_connections",
+    "_record_handles",
+)
+
 MAX_UNSENT = 1 << 20  # bytes waiting in a tab's socket past which its frames take viser's path (flow control)
 
 
@@ -46,7 +62,10 @@ class Route(NamedTuple):
 
 
 def route(scene_api) -> Route | None:
-    """The route of a client's scene API; None for the server's (a ``--shared`` view)."""
+    """The route of a client's scene API; None for the server's (a ``--shared`` view), or without viser's
+    contract (``contract.fast()``)."""
+    if not contract.fast():
+        return None
     owner = scene_api._owner
     if not isinstance(owner, viser.ClientHandle):
         return None
@@ -82,12 +101,12 @@ def deliver(to: Route, frames: list[list]) -> None:
     nothing waiting for it, else pushed into viser's buffer. Runs on viser's event loop."""
     for frame in frames:
         messages = [message for state, message in frame if not state.removed]
-        if messages and not _write(to, messages):
+        if messages and not write(to, messages):
             for message in messages:
                 to.interface.queue_message(message)
 
 
-def _write(to: Route, messages: list) -> bool:
+def write(to: Route, messages: list) -> bool:
     """Write ``messages`` to the tab's websocket as one window; False if they must take viser's path."""
     buffer, connection = to.buffer, to.server._live_connections.get(to.client_id)
     if connection is None or buffer.done or connection.protocol.state is not State.OPEN:

@@ -13,6 +13,14 @@ updating the stored value as viser's setter would (what ``handle.<attribute>`` r
 stays true). Only this module touches viser's private scene and GUI API (and its message
 buffers' wake-up, ``wake_on_loop_only``), and ``frame_channel`` its wire: a frame drawn in a
 ``LoopWakeups`` block is collected there and written to its tab in one websocket message.
+
+Without viser's contract (``contract.fast()`` False) every function here takes viser's public
+setter instead (``handle.position = …``, ``handle.content = …``), and nothing is deferred.
+
+Private viser names used here: ``viser._messages``, ``_impl`` (``name``, ``api``, ``props``,
+``removed``, ``position``, ``wxyz``, ``uuid``, ``gui_api``), ``_queue_scene_message``, ``_owner_id``,
+``_websock_interface`` (its message buffer: ``message_event``, ``event_loop``, ``atomic_start``,
+``buffer_lock``, ``atomic_counter``), ``_markdown``, ``_content``, the ``message_event.__class__`` swap.
 """
 
 from __future__ import annotations
@@ -24,9 +32,20 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager, nullcontext
 
 import numpy as np
-from viser import _messages as vm
 
-from . import frame_channel
+from . import contract, frame_channel
+from .messages import vm
+
+PRIVATE = (
+    "viser._messages",
+    "_impl",
+    "_queue_scene_message",
+    "_owner_id",
+    "_websock_interface",
+    "_markdown",
+    "_content",
+    "message_event.__class__",
+)
 
 _MESSAGES = {"position": vm.SetPositionMessage, "wxyz": vm.SetOrientationMessage}
 
@@ -55,9 +74,12 @@ _TYPES = {attribute: cls.__name__ for attribute, cls in _MESSAGES.items()}
 
 def send_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     """``handle.<attribute> = value`` for "position" (x, y, z) or "wxyz" (a unit quaternion)."""
+    if not contract.fast():
+        setattr(handle, attribute, value)
+        return
     impl = handle._impl
     getattr(impl, attribute)[:] = value
-    _queue_scene(impl, pose_message(attribute, impl.name, value))
+    queue_scene(impl, pose_message(attribute, impl.name, value))
 
 
 def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
@@ -66,26 +88,33 @@ def show_pose(handle, attribute: str, value: tuple[float, ...]) -> None:
     callbacks, which read it back; a frame from our thread that wrote the handle in between made the
     callback read the LED's old position, and the drag was lost (1 run of the suite in 6, under
     load). Running our writes on the loop instead cost a wake-up of it per tab and frame (a tenth of
-    the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.place_gizmo``)."""
+    the publishing thread at 30 tabs); the caller keeps what it last showed (``scene.place_gizmo``).
+    Without the contract it is viser's setter (the drag may then be lost, as it was)."""
+    if not contract.fast():
+        setattr(handle, attribute, value)
+        return
     impl = handle._impl
     if not impl.removed:
-        _queue_scene(impl, pose_message(attribute, impl.name, value))
+        queue_scene(impl, pose_message(attribute, impl.name, value))
 
 
 def send_prop(handle, attribute: str, value) -> None:
     """``handle.<attribute> = value`` for a scene node's prop, ``value`` already of the prop's type
     (an array of its dtype and shape, a tuple of floats). The stored copy is the node's own: the
     queued array may still be serializing when a later frame replaces it."""
+    if not contract.fast():
+        setattr(handle, attribute, value)
+        return
     impl = handle._impl
     if impl.removed:
         return
     setattr(impl.props, attribute, value.copy() if isinstance(value, np.ndarray) else value)
     message = vm.SceneNodeUpdateMessage(impl.name, {attribute: value})
     message.as_serializable_dict = functools.partial(_prop_dict, message)
-    _queue_scene(impl, message)
+    queue_scene(impl, message)
 
 
-def _queue_scene(impl, message) -> None:
+def queue_scene(impl, message) -> None:
     """``impl.api._queue_scene_message(message)`` (stamped with the scene's owner, as there), into the
     frame being drawn if there is one (``frame_channel``)."""
     api = impl.api
@@ -95,6 +124,11 @@ def _queue_scene(impl, message) -> None:
     else:
         message.owner = api._owner_id
         frame.append((impl, message))
+
+
+def markdown_shown(handle) -> str:
+    """The text a markdown handle's page shows (its prop), whichever way it was set."""
+    return handle._impl.props._markdown
 
 
 def _queue_gui(impl, message) -> None:
@@ -123,6 +157,9 @@ def _prop_dict(message, binary_buffers=None) -> dict:
 
 def send_chart_data(handle, data: tuple[np.ndarray, ...]) -> None:
     """``uplot_handle.data = data``, ``data`` a tuple of contiguous float64 arrays (x, then each series)."""
+    if not contract.fast():
+        handle.data = data
+        return
     impl = handle._impl
     if impl.removed:
         return
@@ -134,6 +171,9 @@ def send_markdown(handle, content: str) -> None:
     """``markdown_handle.content = content`` for a text with no images (the status line, the read-out,
     4 and 1 times a second per tab): viser's setter also rewrites image links (a regex) and casts
     the prop, 3x the message. Unchanged text is not sent again, as there."""
+    if not contract.fast():
+        handle.content = content
+        return
     impl = handle._impl
     if impl.removed:
         return
@@ -160,8 +200,11 @@ def wake_on_loop_only(*apis) -> None:
     be adding one: ``RuntimeError: deque mutated during iteration`` (3 of 15 thirty-tab benches; at 60
     a tab got no session at all), leaving the event set and its sender asleep for good. Every push
     also sets the event on viser's loop (``call_soon_threadsafe``, at once or when its atomic block
-    ends), so the other thread's set is redundant: here it does nothing, and only the loop wakes."""
-    buffers = {id(b): b for b in map(_buffer, apis)}
+    ends), so the other thread's set is redundant: here it does nothing, and only the loop wakes.
+    Without the contract: nothing (viser's own event, its race included)."""
+    if not contract.fast():
+        return
+    buffers = {id(b): b for b in map(message_buffer, apis)}
     for buffer in buffers.values():
         event = buffer.message_event
         if type(event) is asyncio.Event:  # (not yet made loop-only)
@@ -171,10 +214,10 @@ def wake_on_loop_only(*apis) -> None:
 
 def event_loop(api) -> asyncio.AbstractEventLoop:
     """viser's event loop behind ``api`` (a scene or GUI API): where it reads inputs and sends frames."""
-    return _buffer(api).event_loop
+    return message_buffer(api).event_loop
 
 
-def _buffer(api):
+def message_buffer(api):
     """The message buffer behind ``api`` (a scene or GUI API of a client, or of the server)."""
     return api._websock_interface.get_message_buffer()
 
@@ -198,7 +241,7 @@ class LoopWakeups:
     def atomic(self, api, later: Callable[[Callable[[], None]], None]) -> Iterator[None]:
         """``api``'s atomic block (a client's or the server's scene API), its wake-up left to ``later(self.wake)``."""
         to = frame_channel.route(api)
-        buffer = _buffer(api) if to is None else to.buffer
+        buffer = message_buffer(api) if to is None else to.buffer
         own = to is not None and frame_channel.collected_for(api) is None  # (nested: the outer block's frame)
         frame: list = []
         buffer.atomic_start()
@@ -234,7 +277,7 @@ class LoopWakeups:
         """Deliver ``api``'s frames and wake its buffer at once, alone (an input's frame): it goes out
         before the frames noted for the next ``wake``, which would otherwise go first, one after the
         other (at 30 tabs up to ~30 windows on the loop before it)."""
-        buffer = _buffer(api)
+        buffer = message_buffer(api)
         with self._lock:
             self._buffers.pop(id(buffer), None)
             routed = self._frames.pop(id(buffer), None)
