@@ -232,11 +232,16 @@ BAD_CALLS = [
     (lambda: vb.load("fig9", set={"virtual.K": [1.0, 2.0, 3.0]}), vb.PresetError, "virtual.K"),
     (lambda: vb.load("fig9", set={"virtual.r": -0.1}), vb.PresetError, "virtual.r"),
     (lambda: vb.load("fig9", set={"object.motion": "teleport"}), vb.PresetError, "object.motion"),
+    (lambda: vb.load("fig9", set={"virtual": 5}), vb.PresetError, "virtual"),
+    (lambda: vb.load("fig9", set={"virtual.K.x": 1}), vb.PresetError, "virtual.K.x"),
+    (lambda: vb.load("fig9", set={"virtual.K": {1, 2}}), vb.PresetError, "virtual.K"),
     (lambda: vb.load("fig9", set=[("virtual.K", 1)]), vb.UsageError, "set"),
     (lambda: vb.load("fig9", set={3: 1}), vb.UsageError, "set"),
     (lambda: vb.simulate("fig9", case="B_o = 7 N s/m"), vb.CaseError, "B_o = 7 N s/m"),
     (lambda: vb.simulate("fig9", case=3), vb.CaseError, "3"),
     (lambda: vb.simulate("fig9", case=1.5), vb.CaseError, "case"),
+    (lambda: vb.simulate("fig9", case=True), vb.CaseError, "case"),
+    (lambda: vb.simulate("fig9", duration=True), vb.UsageError, "duration"),
     (lambda: vb.simulate("fig9", duration=-1.0), vb.PresetError, "duration"),
     (lambda: vb.simulate("fig9", duration=0), vb.PresetError, "duration"),
     (lambda: vb.simulate("fig9", duration=1e9), vb.PresetError, "duration"),
@@ -280,3 +285,8 @@ def test_to_csv_where_it_cannot_write(tmp_path, fig9):
         fig9[0].to_csv(tmp_path)  # a folder
     assert str(tmp_path) in one_line(caught.value)
     assert list(tmp_path.iterdir()) == []  # nothing half-written
+    with pytest.raises(vb.UsageError, match="to_csv"):
+        fig9.to_csv(42)
+    with pytest.raises(vb.OutputError) as caught:
+        fig9.to_csv(tmp_path / "no_such_folder" / "f.csv")
+    assert "no_such_folder" in one_line(caught.value)

@@ -124,7 +124,7 @@ class Run:
         bytes), replaced whole. Returns the number of data rows; ``OutputError`` if it cannot be written."""
         from ..run.runner import write_csv
 
-        return write_csv(os.fspath(path), [self.result], case_numbers=[self.case])
+        return write_csv(_path(path), [self.result], case_numbers=[self.case])
 
     def to_pandas(self):
         """A ``pandas.DataFrame`` of the columns (pandas is optional: ``pip install pandas``)."""
@@ -200,7 +200,7 @@ class Runs(Sequence):
         and duration, byte for byte (one case: as with ``--case``). Returns the number of data rows."""
         from ..run.runner import write_csv
 
-        return write_csv(os.fspath(path), [r.result for r in self.runs], case_numbers=[r.case for r in self.runs])
+        return write_csv(_path(path), [r.result for r in self.runs], case_numbers=[r.case for r in self.runs])
 
     def to_pandas(self):
         """One ``pandas.DataFrame`` of every run's rows, in order (``case`` and ``label`` tell them apart)."""
@@ -212,6 +212,13 @@ class Runs(Sequence):
         from .figure import figure
 
         return figure(self, analytic=analytic)
+
+
+def _path(path: object) -> str:
+    try:
+        return os.fspath(path)
+    except TypeError:
+        raise UsageError(f"to_csv: expected a file name, got a {type(path).__name__}") from None
 
 
 def _pandas():
