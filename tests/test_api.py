@@ -118,7 +118,7 @@ def test_arrays_are_the_csv_numbers(tmp_path, fig9):
     fig9.to_csv(tmp_path / "f9.csv")
     header, rows = read_csv(tmp_path / "f9.csv")
     for run in fig9:
-        assert list(run.columns) == header
+        assert run.columns == header
         mine = [row for row in rows if row[0] == str(run.case)]
         assert len(run) == len(mine) == round(1.5 / 0.0026) + 1  # one row per control step, t = 0 … 1.5 s
         for i, name in enumerate(header):
@@ -130,7 +130,10 @@ def test_arrays_are_the_csv_numbers(tmp_path, fig9):
             else:
                 assert np.array_equal(run[name], np.array([float(c) for c in cells])), name
     r = fig9[0]
-    assert r.t is r["t"] and r.fo_x is r["fo_x"] and r.y.dtype == float
+    assert np.array_equal(r.t, r["t"]) and np.array_equal(r.fo_x, r["fo_x"]) and r.y.dtype == float
+    mine = r.x
+    mine -= mine[0]  # a column is the caller's to change: the run keeps its own
+    assert r.x[0] != 0.0 and mine[0] == 0.0
     assert r.t[1] - r.t[0] == pytest.approx(0.0026)  # Fig. 9's sampling period
 
 

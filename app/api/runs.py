@@ -71,7 +71,8 @@ class Run:
     """One sweep case's run: ``run["fo_x"]`` (or ``run.fo_x``) is a column as a numpy array.
 
     label: the case's label; case: its number in the preset (the CSV's ``case``); preset: the
-    ``Preset`` it came from; duration: simulated seconds; columns: the CSV's, in its order.
+    ``Preset`` it came from; duration: simulated seconds; columns: the CSV's, in its order (a list).
+    Each column comes as a new array (yours to change; the run keeps its own).
     Units: m (x, y, xo, yo, xv, yv: end-point X, object X_o, ideal X_v of eq. 9 alone), N (fo_*:
     F_o), kg, N s/m, N/m (mo_*, bo_*, ko_*: the diagonal of M_o, B_o, K_o in force, 0 outside),
     rad (q1..qn), s (t); ``inside`` is 0/1.
@@ -81,15 +82,20 @@ class Run:
     case: int
     label: str
     duration: float
-    columns: tuple[str, ...]
+    header: tuple[str, ...] = field(repr=False)  # the CSV writer's header (``columns`` lists it)
     result: RunResult = field(repr=False)
     file: PresetFile = field(repr=False)  # the preset file as run (with the duration asked for)
     _cache: dict = field(default_factory=dict, repr=False)
 
+    @property
+    def columns(self) -> list[str]:
+        """The CSV's columns, in its order: ``case``, ``label``, ``t``, ``x``, ... (``vbic-demo run``'s header)."""
+        return list(self.header)
+
     def __getitem__(self, name: str) -> np.ndarray:
         """Column ``name`` as the CSV holds it: floats; ``case`` ints; text columns (``label``) strings."""
-        if name not in self.columns:
-            raise ColumnError(f"run {self.label!r} has no column {name!r:.60} (columns: {', '.join(self.columns)})")
+        if name not in self.header:
+            raise ColumnError(f"run {self.label!r} has no column {name!r:.60} (columns: {', '.join(self.header)})")
         if name not in self._cache:
             from ..run.runner import csv_cells
 
@@ -100,24 +106,23 @@ class Run:
                 values = np.array(cells, dtype=float)
             else:
                 values = np.array(cells, dtype=str)
-            values.flags.writeable = False
             self._cache[name] = values
-        return self._cache[name]
+        return self._cache[name].copy()
 
     def __getattr__(self, name: str) -> np.ndarray:
-        if name.startswith("_") or name not in self.__dict__.get("columns", ()):
+        if name.startswith("_") or name not in self.__dict__.get("header", ()):
             raise AttributeError(f"'Run' object has no attribute {name!r}")
         return self[name]
 
     def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | {c for c in self.columns if c.isidentifier()})
+        return sorted(set(super().__dir__()) | {c for c in self.header if c.isidentifier()})
 
     def __len__(self) -> int:
         """Rows: one per control step, t = 0 to the duration."""
         return len(self.result.data)
 
     def __repr__(self) -> str:
-        return f"Run({self.preset.name!r}, case {self.case}: {self.label!r}, {len(self)} rows x {len(self.columns)})"
+        return f"Run({self.preset.name!r}, case {self.case}: {self.label!r}, {len(self)} rows x {len(self.header)})"
 
     def to_csv(self, path: str | os.PathLike) -> int:
         """Write this case's CSV: the file ``vbic-demo run PRESET --case N`` writes (same header, same
@@ -129,7 +134,7 @@ class Run:
     def to_pandas(self):
         """A ``pandas.DataFrame`` of the columns (pandas is optional: ``pip install pandas``)."""
         pandas = _pandas()
-        return pandas.DataFrame({name: self[name] for name in self.columns})
+        return pandas.DataFrame({name: self[name] for name in self.header})
 
     def show(self, seconds: float | None = None, fps: float = 30.0):
         """The run's 3-D scene as the app draws it (arm, sphere orange while inside, LED, F_o, trails),
@@ -188,9 +193,9 @@ class Runs(Sequence):
         return [run.label for run in self.runs]
 
     @property
-    def columns(self) -> tuple[str, ...]:
-        """The CSV's columns (every run's)."""
-        return self.runs[0].columns if self.runs else ()
+    def columns(self) -> list[str]:
+        """The CSV's columns (every run's), in its order."""
+        return self.runs[0].columns if self.runs else []
 
     def __repr__(self) -> str:
         return f"Runs({self.preset.name!r}: {', '.join(repr(label) for label in self.labels)})"
