@@ -28,11 +28,13 @@ def _rel(page: Path) -> str:
 
 
 def named_paths(text: str) -> list[str]:
-    """The repository paths a page names (a path with a file extension, or a script under scripts/)."""
+    """The repository paths a page names (a path with a file extension, or a script under scripts/);
+    not a pattern with a placeholder in capitals, such as presets/NAME.toml."""
     found = []
     for match in PATH.finditer(text):
         path = match.group(1)
-        if "." in Path(path).name or path.startswith("scripts/"):
+        placeholder = any(re.fullmatch(r"[A-Z_]{2,}", Path(part).stem) for part in path.split("/")[1:])
+        if ("." in Path(path).name or path.startswith("scripts/")) and not placeholder:
             found.append(path)
     return found
 
@@ -76,5 +78,8 @@ def test_docs_readme_is_short_and_keeps_its_test_command():
 
 
 def test_the_path_search_finds_what_a_page_names():
-    text = "see `app/web/session.py`, tests/reference.py and scripts/test; not presets/*.toml or robots/<name>.urdf"
+    text = (
+        "see `app/web/session.py`, tests/reference.py and scripts/test; "
+        "not presets/*.toml, presets/NAME.toml or robots/<name>.urdf"
+    )
     assert named_paths(text) == ["app/web/session.py", "tests/reference.py", "scripts/test"]
