@@ -233,7 +233,7 @@ def test_every_event_type_has_exactly_one_handler():
     from vbic_demo.web.panel import events
     from vbic_demo.web.session.session import Session
 
-    assert set(Session._HANDLERS) == set(events.EVENT_TYPES)
+    assert set(Session.HANDLERS) == set(events.EVENT_TYPES)
 
     @dataclasses.dataclass(frozen=True)
     class Unheard:
@@ -242,7 +242,7 @@ def test_every_event_type_has_exactly_one_handler():
     with pytest.raises(TypeError, match="missing \\['ValuesEdited'"):
         events.exhaustive({t: None for t in events.EVENT_TYPES[1:]})
     with pytest.raises(TypeError, match="unknown \\['Unheard'\\]"):
-        events.exhaustive({**Session._HANDLERS, Unheard: None})
+        events.exhaustive({**Session.HANDLERS, Unheard: None})
 
 
 def test_an_oversized_frame_is_refused_from_its_header_and_the_server_goes_on(server):

@@ -221,7 +221,7 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
     page.evaluate(CLOSE_TOASTS_JS)
     wait_until(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
     page.get_by_role("button", name="Reproduce figure").click(timeout=60_000)
-    wait_until(lambda: session._figure_job is not None, 20, "the run to start")
+    wait_until(lambda: session.figures.running, 20, "the run to start")
     assert session.gui.reproduce.disabled  # one run per tab: the button is off while it runs
     session.post(ev.ReproducePressed())  # a click that still got through is refused
     wait_until(lambda: session.figure is not None, 120, "the figure")

@@ -154,3 +154,11 @@ def test_web_and_bench_have_no_import_cycle():
     part = {m: [d for d in internal(m) if d in rooms] for m in rooms}
     cycle = cycle_from(part)
     assert cycle is None, "an import cycle: " + " → ".join(cycle)
+
+
+MAX_LINES = 400  # one concept per module: past this, a module holds two
+
+
+def test_no_module_in_app_is_over_400_lines():
+    long = {str(p.relative_to(APP)): n for p in MODULES.values() if (n := len(p.read_text().splitlines())) > MAX_LINES}
+    assert not long, f"modules over {MAX_LINES} lines (split them by concept): {long}"

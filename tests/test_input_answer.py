@@ -43,7 +43,7 @@ def _session(link) -> SimpleNamespace:
     hurried, applied = [], []
     scheduler = SimpleNamespace(hurry=lambda session, answer=False: hurried.append(answer), later=lambda job: job())
     return SimpleNamespace(
-        link=link, _fresh=0, scheduler=scheduler, _apply=applied.append, hurried=hurried, drawn=applied
+        link=link, fresh=0, scheduler=scheduler, apply_snapshot=applied.append, hurried=hurried, drawn=applied
     )
 
 
@@ -52,32 +52,32 @@ def test_an_answer_arriving_while_the_snapshot_before_it_is_taken_is_drawn_by_th
     assert link.request() == 1  # a regular frame request in flight
     link.deliver(1, "before the input")
     session = _session(link)
-    session._fresh = link.request(fresh=True)  # the input's request: 2
-    assert session._fresh == 2
+    session.fresh = link.request(fresh=True)  # the input's request: 2
+    assert session.fresh == 2
 
-    answered = Session._receive(session)
+    answered = Session.receive(session)
     assert session.drawn == ["before the input"]
     assert not answered  # that frame does not show the input: it is not the one flushed as its answer
     assert session.hurried == [True]  # the answer has come meanwhile: tick again at once
-    assert session._fresh == 2
+    assert session.fresh == 2
 
-    answered = Session._receive(session)  # the hurried tick
+    answered = Session.receive(session)  # the hurried tick
     assert answered and session.drawn[-1] == "showing the input"
-    assert session._fresh == 0
+    assert session.fresh == 0
 
 
 def test_the_answer_taken_in_the_tick_is_reported_answered_at_once():
     link = Link(_Pool(), 0, 1)
     session = _session(link)
-    session._fresh = link.request(fresh=True)
-    assert not Session._receive(session)  # not arrived: wait for it
+    session.fresh = link.request(fresh=True)
+    assert not Session.receive(session)  # not arrived: wait for it
     assert session.hurried == []
-    link.deliver(session._fresh, "showing the input")  # the receiver thread: it hurries the session
+    link.deliver(session.fresh, "showing the input")  # the receiver thread: it hurries the session
     assert session.hurried == [True]
-    assert Session._receive(session) and session.drawn == [None, "showing the input"]
+    assert Session.receive(session) and session.drawn == [None, "showing the input"]
 
 
-def test_requests_that_are_not_fresh_go_to_each_worker_in_one_message_and_a_fresh_one_at_once():
+def test_requests_that_are_notfresh_go_to_each_worker_in_one_message_and_afresh_one_at_once():
     """Three sessions on two workers ask for their next frames: nothing is written until the deferred
     job runs (once, however many asked), then one message per worker with each session's number; an
     input's fresh request is written at once, alone."""

@@ -47,7 +47,7 @@ def test_an_unreadable_stat_tells_nothing(tmp_path, text):
 
 
 def windows(load: Load, process_busy: float, n: int = 1) -> None:
-    now = load._start
+    now = load.window_start
     for _ in range(n):
         now += LOAD_WINDOW
         load.add(process_busy * LOAD_WINDOW, now)
@@ -107,7 +107,7 @@ def test_frames_settle_where_the_model_machine_is_between_low_and_high():
     c, fixed, cores = 0.03, 1.1, 2
     machine = FedMachine(None)
     load = Load(machine=machine, cores=cores)
-    now = load._start
+    now = load.window_start
     for _ in range(60):
         machine.busy = (fixed + c * load.frame_hz) / cores
         now += LOAD_WINDOW

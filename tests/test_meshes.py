@@ -51,7 +51,7 @@ def test_package_paths_resolve_and_missing_ones_say_so(panda_urdf, tmp_path):
 
 def test_decimated_parts_keep_the_shape(panda_urdf, parts):
     urdf, dirs = panda_urdf
-    full = meshes._link_parts(link_visuals(urdf, dirs)["panda_link4"], budget=10**9)  # welded, not decimated
+    full = meshes.link_parts(link_visuals(urdf, dirs)["panda_link4"], budget=10**9)  # welded, not decimated
     small = parts["panda_link4"]
     assert sum(len(p.faces) for p in full) > 2 * sum(len(p.faces) for p in small)  # it was decimated
     for big, little in zip(full, small):

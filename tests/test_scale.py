@@ -131,7 +131,8 @@ def test_a_frame_sends_only_what_changed_since_the_last(monkeypatch):
     visibility flags); a dragged LED sets the LED alone; a moving one the LED and its handle, once;
     the handle again, to the same place, once the user has dragged it away on the page."""
     from vbic_demo.physics.robot import Robot
-    from vbic_demo.web.scene.scene import SceneFrame, SceneHandles, draw, gizmo_dragged
+    from vbic_demo.web.scene.draw import draw, gizmo_dragged
+    from vbic_demo.web.scene.scene import SceneFrame, SceneHandles
     from vbic_demo.web.viser_ext import contract
 
     monkeypatch.setattr(contract, "FAST", False)  # viser's public setters: each a logged assignment here

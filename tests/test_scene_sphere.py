@@ -10,7 +10,8 @@ import viser
 
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.physics.robot import Robot
-from vbic_demo.web.scene.scene import SPHERE_IN_RGB, SPHERE_OUT_RGB, SceneFrame, build_scene, draw
+from vbic_demo.web.scene.draw import draw
+from vbic_demo.web.scene.scene import SPHERE_IN_RGB, SPHERE_OUT_RGB, SceneFrame, build_scene
 
 
 @pytest.mark.parametrize("name", ["planar4", "panda"])

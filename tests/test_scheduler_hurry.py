@@ -105,7 +105,7 @@ def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
     from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
-    now = load._start
+    now = load.window_start
     for _ in range(12):
         for _ in range(10):
             now += LOAD_WINDOW / 10
@@ -125,7 +125,7 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
     from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
-    now = load._start
+    now = load.window_start
     for _ in range(12):
         for _ in range(10):
             now += LOAD_WINDOW / 10
@@ -144,7 +144,7 @@ def _windows(load, count: int, lag: float) -> None:
     """``count`` load windows of an idle, on-time process whose snapshots carry worker lag ``lag``."""
     from vbic_demo.web.live.scheduler import LOAD_WINDOW
 
-    now = load._start
+    now = load.window_start
     for _ in range(count):
         for _ in range(10):
             now += LOAD_WINDOW / 10

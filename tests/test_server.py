@@ -235,7 +235,7 @@ def test_an_exception_in_a_tick_pauses_the_session_and_says_so(server):
         def broken(now):
             raise RuntimeError("something else")
 
-        session._publish = broken
+        session.publish = broken
         assert await until(lambda: not session.pacing.playing)
         await close(tab)
         return session.error
@@ -261,14 +261,14 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
         seen = []
         end = time.perf_counter() + 0.5
         while time.perf_counter() < end:
-            seen.append(time.perf_counter() - session._snapshot.t)
+            seen.append(time.perf_counter() - session.snapshot.t)
             await asyncio.sleep(0.005)
         return min(seen)
 
     async def scenario():
         tab = await open_tab(server)
         session = await only_session(server)
-        settled = lambda: session._snapshot is not None and session._snapshot.lag < PHYSICS_LAG_S  # noqa: E731
+        settled = lambda: session.snapshot is not None and session.snapshot.lag < PHYSICS_LAG_S  # noqa: E731
         assert await until(settled, 15.0), "the worker never ran on time"
         before = await offset(session)
         pid = pool().pids()[session.link.worker]
@@ -278,7 +278,7 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
         finally:
             os.kill(pid, signal.SIGCONT)
         seen = []
-        assert await until(lambda: seen.append(session._snapshot.lag) or max(seen) > PHYSICS_LAG_S, 5.0), seen[-5:]
+        assert await until(lambda: seen.append(session.snapshot.lag) or max(seen) > PHYSICS_LAG_S, 5.0), seen[-5:]
         assert await until(settled, 10.0), "the worker's lag did not decay"
         after = await offset(session)
         await close(tab)

@@ -8,6 +8,7 @@ every tab pinned to that worker."""
 from __future__ import annotations
 
 import asyncio
+from pathlib import Path
 
 from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.web.live import physics_link
@@ -47,7 +48,16 @@ def test_switching_between_planar_and_3d_arms_while_dragging_leaves_every_worker
             return tab.frames - before
 
     frames = asyncio.run(main())
-    assert all(process.is_alive() for process in physics_link.pool()._procs), "a physics worker died"
+    assert all(_running(pid) for pid in physics_link.pool().pids()), "a physics worker died"
     assert frames >= 5, f"the tab got {frames} frames in 1 s after the switches"
     err = capfd.readouterr().err
     assert "physics worker" not in err, err[-2000:]
+
+
+def _running(pid: int) -> bool:
+    """Process ``pid`` exists and has not exited (a dead child is a zombie until reaped: state Z)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rpartition(")")[2].split()[0] not in ("Z", "X")

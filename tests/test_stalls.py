@@ -49,9 +49,9 @@ def test_stop_ends_the_probe_on_the_loop():
     with _probed() as (loop, stalls):
         time.sleep(0.1)
         stalls.stop()
-        count = len(stalls._lags)
+        count = len(stalls.lags)
         time.sleep(0.1)
-        assert len(stalls._lags) <= count + 1 and gc.callbacks.count(stalls._note_gc) == 0
+        assert len(stalls.lags) <= count + 1 and gc.callbacks.count(stalls.note_gc) == 0
 
         async def probes() -> int:
             return sum(1 for t in asyncio.all_tasks() if t.get_coro().__qualname__ == "Stalls._probe")

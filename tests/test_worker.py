@@ -28,8 +28,7 @@ def test_a_wake_up_advances_every_session_due_within_the_slack_and_no_later_one(
 def test_lateness_is_a_time_weighted_average_with_time_constant_lag_tau():
     """Late by L on every advance for many time constants: the average is L; then on time for one
     LAG_TAU of wall time in small steps: e^-1 of it is left, however many advances that took."""
-    lateness, t = Lateness(), 0.0
-    lateness._last = t
+    lateness, t = Lateness(start=0.0), 0.0
     for _ in range(2000):
         t += 0.005
         lateness.add(0.04, t)

@@ -40,7 +40,7 @@ class StallReport:
 
 class Stalls:
     def __init__(self) -> None:
-        self._lags: list[float] = []
+        self.lags: list[float] = []  # each probe's wake-up delay past its sleep (s)
         self._gc: list[tuple[int, float]] = []
         self._gc_start = 0.0
         self._running = False
@@ -48,24 +48,24 @@ class Stalls:
 
     def start(self, loop: asyncio.AbstractEventLoop) -> None:
         self._running = True
-        gc.callbacks.append(self._note_gc)
+        gc.callbacks.append(self.note_gc)
         self._future = asyncio.run_coroutine_threadsafe(self._probe(), loop)
 
     def stop(self) -> StallReport:
         self._running = False
-        if self._note_gc in gc.callbacks:
-            gc.callbacks.remove(self._note_gc)
+        if self.note_gc in gc.callbacks:
+            gc.callbacks.remove(self.note_gc)
         if self._future is not None:
             self._future.result(5.0)
-        return _report(list(self._lags), list(self._gc))
+        return _report(list(self.lags), list(self._gc))
 
     async def _probe(self) -> None:
         while self._running:
             start = time.perf_counter()
             await asyncio.sleep(SLEEP_S)
-            self._lags.append(max(0.0, time.perf_counter() - start - SLEEP_S))
+            self.lags.append(max(0.0, time.perf_counter() - start - SLEEP_S))
 
-    def _note_gc(self, phase: str, info: dict) -> None:
+    def note_gc(self, phase: str, info: dict) -> None:
         if phase == "start":
             self._gc_start = time.perf_counter()
         else:

@@ -103,7 +103,7 @@ class Load:
         self._lag = 0.0  # the largest worker lag of this window's snapshots (s)
         self._busy_s = self._late_s = 0.0
         self._ticks = 0
-        self._start = time.perf_counter()
+        self.window_start = time.perf_counter()
 
     @property
     def frame_hz(self) -> float:
@@ -162,8 +162,8 @@ class Load:
         self._busy_s += busy_seconds
         self._late_s += late
         self._ticks += 1
-        wall = now - self._start
-        if wall < LOAD_WINDOW:
+        wall = now - self.window_start
+        if wall < LOAD_WINDOW - 1e-9:  # (ten ticks of LOAD_WINDOW / 10 sum to a hair under it in floats)
             return
         self.busy = self._busy_s / wall
         self.behind = self._late_s / self._ticks / self.period
@@ -187,7 +187,7 @@ class Load:
             if self.machine is None or self.machine + added <= MACHINE_TARGET:
                 self.period = shrunk
         self._busy_s = self._late_s = 0.0
-        self._ticks, self._start = 0, now
+        self._ticks, self.window_start = 0, now
 
 
 class Scheduler:

@@ -59,9 +59,9 @@ class Lateness:
     runs them late, and past ``pacing.MAX_CATCH_UP`` its simulations drop time (RTF < 1). Sent
     in every snapshot (``lag``): the viser process thins its frames on it, physics first."""
 
-    def __init__(self) -> None:
+    def __init__(self, start: float | None = None) -> None:
         self.value = 0.0
-        self._last = time.perf_counter()
+        self._last = time.perf_counter() if start is None else start  # when the last advance began (s)
 
     def add(self, late: float, now: float) -> None:
         weight = 1.0 - math.exp(-max(0.0, now - self._last) / LAG_TAU)

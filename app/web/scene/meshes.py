@@ -101,7 +101,7 @@ def decimate(vertices: np.ndarray, faces: np.ndarray, budget: int) -> tuple[np.n
     return np.asarray(v, float), np.asarray(f)
 
 
-def _link_parts(visuals: list[Visual], budget: int) -> tuple[MeshPart, ...]:
+def link_parts(visuals: list[Visual], budget: int) -> tuple[MeshPart, ...]:
     by_colour: dict[tuple[int, int, int], list] = {}
     for visual in visuals:
         if visual.shape == "mesh":
@@ -137,5 +137,5 @@ def link_meshes(
     with _LOCK:
         if key not in _CACHE:
             visuals = link_visuals(key[0], key[1])
-            _CACHE[key] = {link: _link_parts(v, budget) for link, v in visuals.items()}
+            _CACHE[key] = {link: link_parts(v, budget) for link, v in visuals.items()}
         return _CACHE[key]

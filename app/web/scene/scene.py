@@ -1,6 +1,6 @@
 """The 3-D scene of one view: arm (from its URDF), X_d, virtual sphere, LED, F_o, trails.
 
-``build_scene`` creates the nodes once and returns their handles; ``draw`` sets
+``build_scene`` creates the nodes once and returns their handles; ``draw.draw`` sets
 their poses from a ``SceneFrame`` (the loop calls it inside one atomic batch
 per rendered frame, never per 1 ms step). Callbacks here only forward the
 user's drag or click to the session through the callables it passes in.
@@ -13,8 +13,6 @@ and a handle free in x, y and z; every point is drawn where it is.
 
 from __future__ import annotations
 
-import functools
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -23,8 +21,7 @@ import viser
 
 from ...physics.robot import LinkPose, Robot
 from ...run.figure_data import PALETTE
-from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
-from .arm_nodes import add_arm, relative_pose
+from .arm_nodes import add_arm
 
 SPHERE_OUT_RGB = (70, 130, 230)
 SPHERE_IN_RGB = (245, 140, 40)
@@ -79,58 +76,12 @@ class SceneHandles:
     inside: tuple = ()  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
 
 
-def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
-    """``node.attribute = make() if make else key``, unless ``key`` equals what was last given: a frame
-    sends only what changed (and does not build what did not: a trail's segments, the spring). Poses
-    and props go through ``pose_wire`` (viser's setter costs 5x the message), so a value is of the
-    prop's own type: float32 segments, a 3-tuple scale."""
-    slot = (id(node), attribute)
-    if handles.sent.get(slot) != key:
-        handles.sent[slot] = key
-        if attribute in ("position", "wxyz"):
-            send_pose(node, attribute, key)
-        else:
-            send_prop(node, attribute, key if make is None else make())
-
-
-def place_gizmo(handles: SceneHandles, point: tuple[float, float, float]) -> None:
-    """Put the LED's drag handle at ``point`` on the page (the LED moved; the session placed it), unless
-    it already shows there. Only the page's copy moves (``pose_wire.show_pose``): what the handle
-    stores is the user's last drag, which viser's loop writes and the drag's callback reads."""
-    if handles.sent.get(_GIZMO_SHOWN) != point:
-        handles.sent[_GIZMO_SHOWN] = point
-        show_pose(handles.gizmo, "position", point)
-
-
-def gizmo_dragged(handles: SceneHandles) -> None:
-    """The user moved the handle on the page: where it shows is no longer where we last put it."""
-    handles.sent.pop(_GIZMO_SHOWN, None)
-
-
-_GIZMO_SHOWN = ("gizmo", "shown")  # the ``sent`` slot of where the page shows the LED's handle
-
-
-class _Same:
-    """A ``_put`` key that equals another only if both hold the very same object: a trail window is a
-    new array exactly when a sample arrived (``History.trails``), so it is sent again then only
-    (comparing the arrays themselves, or their ends, cost more than the rest of a frame's trail)."""
-
-    __slots__ = ("obj",)
-    __hash__ = None
-
-    def __init__(self, obj) -> None:
-        self.obj = obj
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, _Same) and other.obj is self.obj
-
-
 def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
     """A scene point: a planar (x, y) lifted to z; a 3-D point where it is."""
     return (float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else z)
 
 
-def _segments(points: np.ndarray, z: float) -> np.ndarray:
+def segments(points: np.ndarray, z: float) -> np.ndarray:
     """(N, 2) polyline lifted to z, or (N, 3) → (N−1, 2, 3) segments for add_line_segments (at least one)."""
     points = np.asarray(points, float)
     dim = points.shape[1] if points.ndim == 2 and points.shape[1] in (2, 3) else 2
@@ -143,9 +94,9 @@ def _segments(points: np.ndarray, z: float) -> np.ndarray:
 
 def _polyline(scene, name: str, rgb, z: float, width: float, points=None, **options):
     """Line segments along ``points`` (N, 2; None: none yet) at height ``z``, ``width`` screen pixels wide."""
-    segments = _segments(np.zeros((0, 2)) if points is None else points, z)
+    lines = segments(np.zeros((0, 2)) if points is None else points, z)
     colors = np.array(rgb, np.uint8)
-    return scene.add_line_segments(name, segments, colors=colors, thickness=width, thickness_units="screen", **options)
+    return scene.add_line_segments(name, lines, colors=colors, thickness=width, thickness_units="screen", **options)
 
 
 def build_scene(
@@ -263,7 +214,7 @@ def _virtual_sphere(scene: viser.SceneApi, name: str, rgb, flatness: float, thre
     angle = np.linspace(0.0, 2.0 * np.pi, RING_POINTS)
     ring = scene.add_line_segments(  # (a planar arm's sphere outline; a 3-D sphere shows its own)
         name + "_ring",
-        _segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
+        segments(np.column_stack([np.cos(angle), np.sin(angle)]), 0.0),
         colors=np.array(rgb, np.uint8),
         thickness=3.0,
         thickness_units="screen",
@@ -309,10 +260,10 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
     length = 0.5 if reach > 1.0 else 0.2
     x0, y0, z = 0.0, -0.18 * reach, 0.002
     ticks = [(x0 + k * 0.1, y0) for k in range(int(round(length / 0.1)) + 1)]
-    segments = [[(x0, y0, z), (x0 + length, y0, z)]] + [[(x, y - 0.015, z), (x, y + 0.015, z)] for x, y in ticks]
+    bars = [[(x0, y0, z), (x0 + length, y0, z)]] + [[(x, y - 0.015, z), (x, y + 0.015, z)] for x, y in ticks]
     scene.add_line_segments(
         "/scale_bar",
-        np.array(segments, np.float32),
+        np.array(bars, np.float32),
         colors=np.array((20, 20, 20), np.uint8),
         thickness=2.5,
         thickness_units="screen",
@@ -320,90 +271,6 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
     scene.add_label(
         "/scale_bar/label", f"{length:g} m (ticks 0.1 m)", font_screen_scale=1.4, position=(x0 + length + 0.03, y0, z)
     )
-
-
-def spring_points(x_ee, x_obj, r: float, coils: int = 7, width: float = 0.012) -> np.ndarray:
-    """A zigzag from the sphere's surface point X + r a to the LED (dX_o = X_r − r a, eq. 7), (N, dim);
-    in 3-D it zigzags in the vertical plane through a (or the x-z plane when a is vertical)."""
-    x_ee, x_obj = tuple(map(float, x_ee)), tuple(map(float, x_obj))
-    x_r = tuple(o - e for o, e in zip(x_obj, x_ee))
-    dist = math.sqrt(sum(c * c for c in x_r))
-    a = tuple(c / dist for c in x_r) if dist > 0 else (1.0,) + (0.0,) * (len(x_ee) - 1)
-    if len(a) == 2:
-        side_dir = (-a[1], a[0])
-    else:
-        across = np.cross(a, (0.0, 0.0, 1.0))
-        across = across if np.linalg.norm(across) > 1e-6 else np.cross(a, (1.0, 0.0, 0.0))
-        side_dir = tuple(np.cross(across, a) / np.linalg.norm(across))
-    start = np.array([e + r * c for e, c in zip(x_ee, a)])
-    along, side = _zigzag(coils, width)
-    return start + np.outer(along, np.subtract(x_obj, start)) + np.outer(side, side_dir)
-
-
-@functools.cache
-def _zigzag(coils: int, width: float) -> tuple[np.ndarray, np.ndarray]:
-    """The spring's template: each vertex's fraction of the way (0 … 1) and its offset across, m (a
-    straight lead at each end)."""
-    along = np.linspace(0.0, 1.0, 2 * coils + 3)
-    side = np.zeros_like(along)
-    side[2:-2:2], side[3:-2:2] = width, -width
-    along.flags.writeable = side.flags.writeable = False
-    return along, side
-
-
-def draw(handles: SceneHandles, frame: SceneFrame) -> None:
-    """Move every node to the frame's state (call inside one ``atomic()`` block); what did not change
-    since the last frame is not sent again (each link's pose relative to its parent: a joint's fixed
-    offset once, its rotation per frame)."""
-    world = {pose.name: pose for pose in frame.bodies}
-    for pose in frame.bodies:
-        body = handles.bodies.get(pose.name)
-        if body is not None:
-            position, wxyz = relative_pose(world.get(handles.body_parent.get(pose.name)), pose)
-            _put(handles, body, "position", position)
-            _put(handles, body, "wxyz", wxyz)
-    _put(handles, handles.desired, "position", scene_point(frame.x_desired, 0.012))
-    r = float(frame.r)
-    for sphere, ring in ((handles.sphere, handles.ring), handles.inside):
-        _put(handles, sphere, "scale", (r, r, r * float(handles.flatness)))
-        _put(handles, ring, "scale", (r, r, r))
-    if frame.inside != handles.last_inside[0]:
-        _show_inside(handles, frame.inside)
-        handles.last_inside[0] = frame.inside
-    _put(handles, handles.led, "position", scene_point(frame.x_obj))
-    if handles.ghost is not None:
-        if frame.x_obj_seen is not None:
-            _put(handles, handles.ghost, "position", scene_point(frame.x_obj_seen, 0.01))
-        if handles.ghost.visible != (frame.x_obj_seen is not None):
-            handles.ghost.visible = frame.x_obj_seen is not None
-    if frame.gizmo_follows:
-        place_gizmo(handles, scene_point(frame.x_obj))
-    force = tuple(float(f) for f in frame.f_virtual)
-    _show(handles.force, frame.inside and math.sqrt(sum(f * f for f in force)) > 1e-6)
-    if handles.force.visible:
-        start = scene_point(frame.x_ee, 0.06)
-        end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
-        _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
-    _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: _segments(frame.trail_ee, 0.005))
-    _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: _segments(frame.trail_obj, 0.005))
-    _show(handles.spring, frame.inside)
-    if frame.inside:
-        spring = lambda: _segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
-        _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
-
-
-def _show(node, visible: bool) -> None:
-    """``node.visible = visible`` only if it changes (viser's setter casts and compares: 3 a frame)."""
-    if node.visible != visible:
-        node.visible = visible
-
-
-def _show_inside(handles: SceneHandles, inside: bool) -> None:
-    """The sphere orange with the object inside, blue without (its outline too, for a planar arm)."""
-    outline = handles.flatness != 1.0  # (a planar arm's; a 3-D sphere shows its own)
-    for (sphere, ring), shown in (((handles.sphere, handles.ring), not inside), (handles.inside, inside)):
-        sphere.visible = shown
-        ring.visible = shown and outline
 
 
 def _rgb(hex_colour: str) -> tuple[int, int, int]:
@@ -421,7 +288,7 @@ def show_paths(scene: viser.SceneApi, old: list, paths) -> list:
         handles.append(
             scene.add_line_segments(
                 f"/figure_path/{i}",
-                _segments(np.asarray(path), 0.004),
+                segments(np.asarray(path), 0.004),
                 colors=colour,
                 thickness=3.0,
                 thickness_units="screen",

@@ -96,6 +96,9 @@ class DemoServer:
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.sessions: dict[int, Session] = {}
         self._closed = 0  # tabs closed since the last full collection run for them (``_disconnect``)
+        self.host, self.port = host, port
+        self._lock = threading.Lock()
+        self.gate: ClientGate | None = None  # (set up in _set_up)
         try:
             self._set_up(host, port, preset, shared, allowed)
         except BaseException:  # a busy port, or a stop signal (KeyboardInterrupt) during start-up
@@ -112,8 +115,6 @@ class DemoServer:
             control_width="large", dark_mode=False, show_logo=False, show_share_button=False
         )
         self.server.gui.main_panel.dock_right()
-        self.host, self.port = host, port
-        self._lock = threading.Lock()
         wake_on_loop_only(self.server.scene, self.server.gui)  # we push from our threads (see pose_wire)
         if shared:
             self.sessions[-1] = Session(View.of_server(self.server), preset, self.names, self.titles)

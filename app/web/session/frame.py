@@ -1,0 +1,140 @@
+"""The frame a session publishes: the scene, the plots, the status line and the eq. 14 read-out.
+
+One frame is one ``atomic()`` batch with only what changed since the last (a paused, untouched
+session sends nothing but its status); plots, status, read-out and trails refresh at their own
+rates, each thinning with the frames when the scheduler thins them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...physics.robot import LinkPose
+from ...physics.whole_arm import chain_positions, clearance
+from ..panel import whole_arm_panel
+from ..panel.contact_panel import contact_status
+from ..panel.motion_modes import DRAG
+from ..panel.readout_text import analysis_markdown, status_markdown
+from ..scene.contact_view import draw_contact
+from ..scene.draw import draw
+from ..scene.scene import SceneFrame
+from ..viser_ext.pose_wire import send_markdown
+from .guard import frame_problem
+
+PLOT_HZ = 5.0  # live plots refreshed per second, at most: viser re-sends a chart whole on each update
+# (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
+STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes, at least (the read-out
+# solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
+HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
+TRAIL_SECONDS = 3.0
+TRAIL_HZ = 10.0  # trail redraws per second, at most (each sends its two polylines whole; the samples come at 25 Hz)
+# ... and, while the frames are thinned, each at most once per this many frames (at 20 frames/s: plots at
+# 2.5 Hz, status 2 Hz, trails 5 Hz; at 4: every 2, 2.5 and 1 s). A fixed halving had kept 60 tabs at
+# 4 frames/s refreshing their plots at 2.5 Hz: the viser process spent 61-66 % of a core, now 53-58 %
+PLOT_FRAMES, STATUS_FRAMES, READOUT_FRAMES, TRAIL_FRAMES = 8.0, 10.0, 20.0, 4.0
+
+
+class Publishing:
+    """The publishing half of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""
+
+    def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trails, redrawn at TRAIL_HZ, once per TRAIL_FRAMES frames at most (at once after the history
+        restarts)."""
+        cleared = (id(self.history), self.history.cleared)
+        period = self.scheduler.load.every(1.0 / TRAIL_HZ, TRAIL_FRAMES)
+        if self._trail is None or self._trail[0] != cleared or self._gates.due("trails", now, period):
+            self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
+        return self._trail[1]
+
+    def _frame(self, now: float) -> SceneFrame:
+        sim, s, snap = self.sim, self.last_sample, self._snapshot
+        if snap is None:
+            bodies = sim.robot.body_poses(sim.joints.q)
+        else:  # the worker's forward kinematics
+            bodies = [LinkPose(name, p, yaw, q) for name, p, yaw, q in snap.bodies]  # (floats: relative_pose's)
+        tip = next(b.position for b in bodies if b.name == sim.robot.tip_frame_name)
+        obj = self._object_position()
+        f_virtual, inside = (s.f_virtual, s.inside) if s is not None else ((0.0,) * self.dim, False)
+        trail_ee, trail_obj = self._trails(now)
+        return SceneFrame(
+            bodies,
+            tuple(float(c) for c in tip[: self.dim]),
+            obj,
+            sim.x_desired_world,
+            f_virtual,
+            inside,
+            sim.params.virtual.r,
+            trail_ee,
+            trail_obj,
+            gizmo_follows=self.motion_mode != DRAG,
+            x_obj_seen=None if s is None or s.x_obj_seen_world == s.x_obj_world else s.x_obj_seen_world,
+        )
+
+    def publish(self, now: float) -> None:
+        """One frame in one batch; only what changed (a paused, untouched session sends nothing but
+        its status); plots at PLOT_HZ, status and read-out at theirs, each thinning with the frames."""
+        if self._stop.is_set():  # the tab is closing: its handles are gone
+            return
+        gates, load = self._gates, self.scheduler.load
+        changed, self._changed = self._changed, False
+        self._plots_stale |= changed
+        status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES))
+        if not changed and not status_due and not self._plots_stale:
+            return
+        scene_frame = self._frame(now)
+        if (problem := frame_problem(scene_frame)) is not None:
+            self._withhold(problem)
+            changed = False  # nothing of this frame is drawn
+        plot_period = load.every(1.0 / PLOT_HZ, PLOT_FRAMES)
+        with self.view.atomic():
+            if changed:
+                draw(self.scene, scene_frame)
+                links = self.last_sample.links if self.last_sample is not None else None
+                whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
+                f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)
+                draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)  # (planar only)
+            if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
+                self._plots_stale = False  # (the last change too, though nothing else changed since)
+                self.gui.plots.publish(self.history, self.sim.x_desired_world)
+            if status_due:
+                self._update_status(scene_frame)
+            entered_or_left = scene_frame.inside != self._readout_inside
+            due = scene_frame.inside and gates.due("readout", now, load.every(READOUT_PERIOD, READOUT_FRAMES))
+            if problem is None and (entered_or_left or due):
+                self._update_readout()
+                self._readout_inside = scene_frame.inside
+
+    def _withhold(self, problem: str) -> None:
+        """A frame that is not finite is never drawn: pause, say what, until Reset (or new values)."""
+        self._set_playing(False)
+        self.history.clear()
+        self.last_sample = None
+        self.error = f"not drawn: {problem}"
+        if self._withheld != problem:  # said once, not every frame (until Reset)
+            self._withheld = problem
+            self.view.notify("Simulation paused", f"{self.error}. Change the parameters, or press 'Reset to preset'.")
+
+    def _update_status(self, f: SceneFrame) -> None:
+        p = self.pacing
+        near_singular = self.last_sample is not None and self.last_sample.near_singular
+        text = status_markdown(
+            self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
+        ) + self._clearance_line(f)
+        f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)  # (planar only)
+        contact = contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
+        send_markdown(self.gui.status, text + "  \n" + contact)
+
+    def _clearance_line(self, f: SceneFrame) -> str:
+        """The LED's clearance to links 1..n−1 (and any link carrying a sphere), as the CSV's ``clearance``."""
+        gap = clearance(chain_positions(self.robot, self.sim.joints.q), self._clearance_links, f.x_obj)
+        return f"  \nclearance LED ↔ links: {100.0 * gap:.1f} cm"
+
+    def _update_readout(self) -> None:
+        sim = self.sim
+        obj = np.array(self._object_position())
+        x_ee = np.array(self.last_sample.x_ee_world if self.last_sample else sim.x0_world)
+        depth = max(0.0, sim.params.virtual.r - float(np.linalg.norm(obj - x_ee)))
+        inside = self.last_sample is not None and self.last_sample.inside
+        to_obj = obj - np.array(sim.x_desired_world)
+        text = analysis_markdown(sim.params, sim.dt, depth, to_obj, obj - x_ee, held_inside=inside)
+        send_markdown(self.gui.readout, text)

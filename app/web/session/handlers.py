@@ -1,0 +1,163 @@
+"""A session's event handlers: what each posted event does (on the scheduler's thread, in a tick).
+
+The panel's and the scene's callbacks only post frozen events (``panel/events.py``); ``Handlers._drain``
+takes them off the queue and hands each to its handler in ``HANDLERS``, which every event class
+has one of (``events.exhaustive``). The state they change is the session's (``session.py``).
+"""
+
+from __future__ import annotations
+
+import queue
+
+import viser
+
+from ..panel import events as ev
+from ..panel.motion_modes import DRAG
+from ..panel.reproduce import show_figure
+from ..scene.draw import gizmo_dragged, place_gizmo
+from ..scene.scene import scene_point
+from ..scene.view import is_top_down
+
+
+class Handlers:
+    """The handlers of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""
+
+    def _drain(self) -> None:
+        handled = False
+        while True:
+            try:
+                event = self.events.get_nowait()
+            except queue.Empty:
+                break
+            self._handle(event)
+            handled = True
+        if handled:  # the frame after an input shows its effect: ask for a snapshot after the commands
+            self.fresh = self.link.request(fresh=True)
+
+    def _handle(self, event: ev.Event) -> None:
+        self._changed |= not isinstance(event, ev.CameraMoved)  # (a camera move draws nothing)
+        self.HANDLERS[type(event)](self, event)
+
+    def _on_values(self, e: ev.ValuesEdited) -> None:
+        if e.key == "contact":  # the Contact folder
+            self._apply_contact()
+        else:
+            self._apply_values()
+
+    def _on_preset(self, e: ev.PresetChosen) -> None:
+        self._load_preset(self.names[self.titles.index(e.title)])
+
+    def _on_case(self, e: ev.CaseChosen) -> None:
+        labels = [c.label for c in self.preset_file.cases]
+        if e.label in labels:  # (choosing the case again after editing sliders reloads it)
+            self._load_preset(self.preset_file.name, case_index=labels.index(e.label))
+
+    def _on_motion(self, e: ev.MotionEdited) -> None:
+        if e.mode is not None:
+            self.motion_mode = e.mode
+            self.gui.motion.show_entry(e.mode)
+        self._rebuild_motion()
+
+    def _on_sensor(self, _: ev.SensorEdited) -> None:
+        g = self.gui
+        g.sensor.show_entry(g.sensor.dropdown.value)
+        self._rebuild_sensor(g.sensor.dropdown.value)
+
+    def _to_drag_mode(self) -> None:
+        if self.motion_mode != DRAG:
+            self.motion_mode = DRAG
+            self._rebuild_motion()
+            with self._quiet():
+                self.gui.motion.dropdown.value = DRAG
+                self.gui.motion.show_entry(DRAG)
+
+    def _on_drag(self, e: ev.LedDragged) -> None:
+        if len(e.position) != self.dim:  # from the scene before a switch to an arm of another dimension: stale
+            return
+        gizmo_dragged(self.scene)
+        self._to_drag_mode()
+        self.sim.drag(e.position)
+
+    def _on_click(self, e: ev.FloorClicked) -> None:
+        if len(e.position) != self.dim:  # (as a drag: stale)
+            return
+        self._to_drag_mode()
+        self.sim.place(e.position)
+        place_gizmo(self.scene, scene_point(e.position))
+
+    def _on_play(self, _: ev.PlayPressed | None = None) -> None:
+        g = self.gui
+        playing = not self.pacing.playing
+        self.sim.control("play", playing)
+        if not playing:  # the samples the worker took before pausing are shown before we say paused
+            self._sync()
+        self.pacing.playing = playing
+        g.play.label = "Pause" if self.pacing.playing else "Play"
+        g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
+
+    def _on_single_step(self, _: ev.SingleStepPressed) -> None:
+        self._set_playing(False)
+        self.sim.control("step", 1)
+
+    def _on_reset(self, _: ev.ResetPressed) -> None:
+        """The case as the preset defines it: its sliders, its object motion (a click or a drag had put
+        the LED in *drag*), its sensor; the case dropdown on it (not "edited")."""
+        self._load_preset(
+            self.preset_file.name, case_index=[c.label for c in self.preset_file.cases].index(self.case.label)
+        )
+        self._set_playing(True)
+
+    def _on_speed(self, _: ev.SpeedEdited) -> None:
+        self.pacing.speed = float(self.gui.speed.value)
+        self.sim.control("speed", self.pacing.speed)
+
+    def _on_view_reset(self, e: ev.ViewReset) -> None:
+        if e.client is not None:
+            self.aim(e.client)
+
+    def _on_reproduce(self, e: ev.ReproducePressed) -> None:
+        self._start_figure(mine=e.mine)
+
+    def _on_download(self, e: ev.DownloadPressed) -> None:
+        """The shown figure's CSV or PNG, saved at once (one click: not a toast with a link)."""
+        if self.figure is not None:
+            run = self.figure
+            name, data = (
+                (f"{run.preset}.png", run.png_bytes) if e.what == "png" else (f"{run.preset}.csv", run.csv_bytes)
+            )
+            for client in [e.client] if e.client is not None else self.view.clients():
+                client.send_file_download(name, data, save_immediately=True)
+
+    def _on_figure_style(self, _: ev.FigureStyleEdited) -> None:
+        if self.figure is not None:
+            with self.view.atomic():
+                show_figure(self.gui.figure.plots, self.figure, self.gui.figure.analytic.value)
+
+    def _on_camera(self, e: ev.CameraMoved) -> None:
+        if self.dim == 2 and not self.gui.orbit.value and not is_top_down(e.client):
+            self.aim(e.client)  # locked: a tilt (or a browser's own first view) goes back to the arm, top-down
+
+    HANDLERS = ev.exhaustive(
+        {
+            ev.ValuesEdited: _on_values,
+            ev.PresetChosen: _on_preset,
+            ev.CaseChosen: _on_case,
+            ev.MotionEdited: _on_motion,
+            ev.SensorEdited: _on_sensor,
+            ev.LedDragged: _on_drag,
+            ev.FloorClicked: _on_click,
+            ev.PlayPressed: _on_play,
+            ev.SingleStepPressed: _on_single_step,
+            ev.ResetPressed: _on_reset,
+            ev.SpeedEdited: _on_speed,
+            ev.ViewReset: _on_view_reset,
+            ev.ReproducePressed: _on_reproduce,
+            ev.DownloadPressed: _on_download,
+            ev.FigureStyleEdited: _on_figure_style,
+            ev.CameraMoved: _on_camera,
+        }
+    )
+
+    def _set_playing(self, playing: bool) -> None:
+        if self.pacing.playing != playing:
+            self._on_play()
