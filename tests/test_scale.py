@@ -107,7 +107,7 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
-    now = load._start
+    now = load.window_start
     rates = []
     for _ in range(12):
         now += LOAD_WINDOW
@@ -117,9 +117,9 @@ def test_an_overloaded_scheduler_thins_the_frames_first_then_says_so():
     assert rates[-1] == pytest.approx(MIN_FRAME_HZ) and load.overloaded
     assert load.notice().startswith("server overloaded")
     load = Load(machine=unknown_machine)
-    load.add(0.95 * LOAD_WINDOW, load._start + LOAD_WINDOW)
+    load.add(0.95 * LOAD_WINDOW, load.window_start + LOAD_WINDOW)
     assert not load.overloaded and load.notice().startswith("server busy") and "keep real time" in load.notice()
-    now = load._start
+    now = load.window_start
     for _ in range(20):
         now += LOAD_WINDOW
         load.add(0.1 * LOAD_WINDOW, now)
@@ -214,7 +214,7 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
 
     c = ms_per_second_of_frames / 1000.0
     load = Load(machine=unknown_machine)
-    now = load._start
+    now = load.window_start
     for window in range(60):
         now += LOAD_WINDOW
         load.add((1.0 if window < 6 else min(1.0, c * load.frame_hz)) * LOAD_WINDOW, now)
