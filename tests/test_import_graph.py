@@ -149,9 +149,11 @@ def test_cycle_search_finds_a_cycle():
     assert cycle_from({"a": ["b"], "b": [], "c": ["a", "b"]}) is None
 
 
-def test_web_and_bench_have_no_import_cycle():
-    rooms = [m for m in MODULES if unit(m, 1) in ("web", "bench")]
-    part = {m: [d for d in internal(m) if d in rooms] for m in rooms}
+def test_the_layers_below_the_faces_have_no_import_cycle():
+    """bench, web, run, physics, scenario and the base: no cycle, not even through a lazy import (e.g.
+    ``run/compiled_step`` reads a ``Simulation`` it is handed and imports nothing of ``run/simulation``)."""
+    below = [m for m in MODULES if unit(m, 1) and layer_rank(m) > 0]
+    part = {m: [d for d in internal(m) if d in below] for m in below}
     cycle = cycle_from(part)
     assert cycle is None, "an import cycle: " + " → ".join(cycle)
 
