@@ -122,7 +122,7 @@ class VisionSensor:
 
     def reset(self) -> None:
         self._rng = np.random.default_rng(self.spec.seed)
-        self._queue: deque[list] = deque()  # frames in flight: [arrival, exposure, p, v, a]
+        self._in_flight: deque[list] = deque()  # frames in flight: [arrival, exposure, p, v, a]
         self._k = 0  # index of the next frame (rate set)
         self._frame: list | None = None  # the newest received frame
         self._derivs: tuple[Vec2, Vec2] | None = None  # estimator output for it
@@ -141,7 +141,7 @@ class VisionSensor:
             self._expose(true_state, t, x_ee, xdot_ee)
             if rate is not None:
                 self._k = math.floor(t * rate + 1e-6) + 1
-        queue = self._queue
+        queue = self._in_flight
         while queue and t >= queue[0][0] - self._eps:
             self._receive(queue.popleft())
         if self._frame is None:  # nothing has arrived yet: the first frame, as it was at t = 0
@@ -156,13 +156,13 @@ class VisionSensor:
         if noise:
             ex, ey = self._rng.uniform(-noise, noise, 2).tolist()
             px, py = px + ex, py + ey
-        lost = self.spec.dropout and self._rng.random() < self.spec.dropout and (self._queue or self._frame)
+        lost = self.spec.dropout and self._rng.random() < self.spec.dropout and (self._in_flight or self._frame)
         if lost:
             return
         frame = [t + self.spec.latency, t, (px, py), (vx, vy), true_state.acceleration]
         if self._relative and self._estimator is None:
             self._pending = (frame, xdot_ee)
-        self._queue.append(frame)
+        self._in_flight.append(frame)
 
     def _receive(self, frame: list) -> None:
         self._frame = frame

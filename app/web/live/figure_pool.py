@@ -28,7 +28,7 @@ from ...scenario.preset import PresetFile
 
 NICE = 10  # the pool process's niceness added to the server's (lower priority than the live tabs)
 CANCEL_SLOTS = 4096  # cancel flags shared with the pool, one per token modulo this
-_progress_queue = None  # in the pool process: where progress goes
+_progress_to = None  # in the pool process: where progress goes
 _cancelled = None  # in the pool process: the shared cancel flags
 
 
@@ -36,11 +36,11 @@ class FigureCancelled(Exception):
     """The tab that asked for a figure closed (or left it): the pool stops the run at its next progress report."""
 
 
-def _init(progress_queue, cancelled, nice: int) -> None:
+def _init(progress_to, cancelled, nice: int) -> None:
     """The pool process's set-up. It ignores a terminal's Ctrl-C: the server shuts the pool down."""
-    global _progress_queue, _cancelled
+    global _progress_to, _cancelled
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _progress_queue, _cancelled = progress_queue, cancelled
+    _progress_to, _cancelled = progress_to, cancelled
     try:
         os.nice(nice)
     except OSError:
@@ -61,7 +61,7 @@ def _run(presets: PresetFile, token: int):
     def progress(fraction: float) -> None:
         if _cancelled[token % CANCEL_SLOTS]:
             raise FigureCancelled(f"figure {token} cancelled")
-        _progress_queue.put((token, fraction))
+        _progress_to.put((token, fraction))
 
     return run_figure(presets, progress)
 
@@ -73,7 +73,7 @@ class FigurePool:
         self.workers = workers
         self._lock = threading.Lock()
         self._executor: ProcessPoolExecutor | None = None
-        self._queue = None
+        self._reports = None
         self._cancelled = None
         self._progress: dict[int, float] = {}
         self._tokens = 0
@@ -81,10 +81,10 @@ class FigurePool:
     def _start(self) -> ProcessPoolExecutor:
         if self._executor is None:
             context = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
-            self._queue = context.Queue()
+            self._reports = context.Queue()
             self._cancelled = context.RawArray("b", CANCEL_SLOTS)
             self._executor = ProcessPoolExecutor(
-                self.workers, mp_context=context, initializer=_init, initargs=(self._queue, self._cancelled, NICE)
+                self.workers, mp_context=context, initializer=_init, initargs=(self._reports, self._cancelled, NICE)
             )
         return self._executor
 
@@ -110,9 +110,9 @@ class FigurePool:
     def progress(self, token: int) -> float:
         """Fraction done of figure ``token`` (0 while queued)."""
         with self._lock:
-            while self._queue is not None:
+            while self._reports is not None:
                 try:
-                    t, fraction = self._queue.get_nowait()
+                    t, fraction = self._reports.get_nowait()
                 except queue.Empty:
                     break
                 if t in self._progress:
