@@ -71,6 +71,43 @@ SCENE_JS = """([withPoints, withStatus]) => {
 }"""
 
 
+# At each of the page's animation frames for ``seconds``, once it is drawn: the orange and the blue
+# sphere's and the spring's visibility in its scene tree, and the status text in its panel.
+SPHERE_AND_STATUS_JS = """seconds => new Promise(done => {
+    const out = [], end = performance.now() + 1000 * seconds;
+    const statusText = () => {
+        for (const el of document.querySelectorAll("p")) {
+            const text = el.innerText || "";
+            if (/^t = /.test(text.trim())) return text;
+        }
+        return null;
+    };
+    const frame = () => {
+        const tree = window.__viserSceneTree ? window.__viserSceneTree.getState() : {};
+        let orange = null, blue = null, spring = null;
+        for (const [name, node] of Object.entries(tree)) {
+            // (their parents are always shown: the node's own visibility, which the page draws by)
+            if (name.endsWith("/virtual/sphere_in")) orange = node.visibility !== false;
+            else if (name.endsWith("/virtual/sphere")) blue = node.visibility !== false;
+            else if (name === "/spring") spring = node.visibility !== false;
+        }
+        const status = statusText();
+        if (status !== null && orange !== null) out.push([orange, blue, status, spring]);
+        if (performance.now() < end) requestAnimationFrame(drawn); else done(out);
+    };
+    // read once the frame is drawn: after every callback of the animation frame (the page applies its
+    // messages in one of them) and the panel's render that follows them, as the browser paints them
+    const drawn = () => setTimeout(frame, 0);
+    requestAnimationFrame(drawn);
+})"""
+
+
+def sphere_and_status(page, seconds: float) -> list[tuple[bool, bool, str, bool]]:
+    """(orange sphere shown, blue sphere shown, status text, spring shown) at each frame the page drew for
+    ``seconds``."""
+    return [tuple(r) for r in page.evaluate(SPHERE_AND_STATUS_JS, seconds)]
+
+
 def read_scene(page, points: bool = False, status: bool = False) -> tuple[dict[str, dict], str | None]:
     """The page's scene nodes by name (``points``: with line segments' world points) and, with ``status``,
     the status text shown at the same moment."""

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS
-from page_scene import scene_nodes
+from page_scene import scene_nodes, sphere_and_status
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
@@ -92,3 +92,51 @@ def test_reset_restores_the_presets_motion_and_case(page, session, tmp_path):
     assert np.all(np.abs(offset - 0.45) <= 0.3 + 1e-6), f"the LED beyond 0.45 +- 0.3 m: {offset.min():.3f}"
     assert np.ptp(offset) > 0.15, f"the LED hardly moved after Reset: {np.ptp(offset):.3f} m"
     page.screenshot(path=str(tmp_path / "reset.png"))
+
+
+def _sphere_state(nodes: dict) -> tuple[bool, bool, bool]:
+    """(orange sphere shown, blue sphere shown, spring shown) as the page holds its scene."""
+    orange = next(n for name, n in nodes.items() if name.endswith("/virtual/sphere_in"))
+    blue = next(n for name, n in nodes.items() if name.endswith("/virtual/sphere"))
+    return orange["visible"], blue["visible"], nodes["/spring"]["visible"]
+
+
+def test_the_status_says_what_the_scene_shows(page, session):
+    """Fig. 4 oscillating: the LED enters and leaves the sphere each period (2 s). At every frame the page
+    draws, the status line says "inside" exactly while the sphere the page shows is orange (a frame caught
+    between the scene's update and the panel's render is followed by one that agrees)."""
+    choose_preset(session, "fig4")
+    frames, end = [], time.monotonic() + 180.0  # (a loaded machine's page draws a frame every few seconds)
+    while time.monotonic() < end:
+        frames += sphere_and_status(page, 5.0)
+        says = [("object inside" in text) for _, _, text, _ in frames]
+        if len(frames) >= 12 and set(says) == {True, False}:
+            break
+    assert set(says) == {True, False}, f"in {len(frames)} frames the LED never entered (or never left) the sphere"
+    assert all(orange != blue for orange, blue, *_ in frames), "the sphere shown orange and blue at once (or neither)"
+    wrong = [i for i, ((orange, *_), inside) in enumerate(zip(frames, says)) if orange != inside]
+    lasting = [i for i in wrong if i + 1 in wrong]
+    assert not lasting, (
+        f"{len(wrong)} of {len(frames)} frames disagree, {len(lasting)} twice in a row: {frames[lasting[0]]!r}"
+    )
+
+
+def test_a_zero_virtual_impedance_draws_no_orange_sphere_nor_spring(app, page, session, tmp_path):
+    """The contact preset's plain-impedance case (M_o = B_o = K_o = 0): the ball passes through the sphere
+    and bumps the arm twice per pass (67 N, then 31 N). While the status says the LED is inside, the sphere
+    the page draws stays blue and no spring is drawn; the status keeps the run's peak beside the last touch's."""
+    choose_preset(session, "contact")
+    assert session.case.label.startswith("plain impedance")
+    frames, end = [], time.monotonic() + 240.0
+    while time.monotonic() < end:
+        frames += sphere_and_status(page, 5.0)
+        inside = [f for f in frames if "object inside" in f[2]]
+        if len(inside) >= 3 and session.sim.contact_run_peak > session.sim.contact_peak > 0.0:
+            break
+    assert inside, f"in {len(frames)} frames the ball never entered the sphere"
+    assert all("virtual impedance zero" in text for _, _, text, _ in inside)
+    assert not any(orange or spring for orange, _, _, spring in frames), "orange sphere or spring drawn"
+    assert session.sim.contact_run_peak > session.sim.contact_peak > 0.0, "the run had no softer later touch"
+    run_peak = f"peak of the run {session.sim.contact_run_peak:.1f} N"
+    wait_until(lambda: any(run_peak in f[2] for f in sphere_and_status(page, 1.0)), SLOW_S, f"'{run_peak}' shown")
+    page.screenshot(path=str(tmp_path / "contact_plain.png"))

@@ -86,6 +86,7 @@ class Simulation:
         self.ideal = TaskState(self.x0_world, (0.0,) * self.robot.task_dim)
         self.near_singular_steps = 0
         self.contact_peak = 0.0  # largest |F_c| of the current (or last) contact, N, over substeps
+        self.contact_run_peak = 0.0  # largest |F_c| since the reset, N (the first bump of several may be the largest)
         self._touching = False
         self.f_ext = self._no_force
         self.sensor.reset()
@@ -156,11 +157,13 @@ class Simulation:
         return f_ext, ContactLoad(self.robot, self.motion, self.t, cp), substeps
 
     def _track_peak(self, peak: float) -> None:
-        """``contact_peak``: the largest |F_c| since the balls last came into touch."""
+        """``contact_peak``: the largest |F_c| since the balls last came into touch; ``contact_run_peak``:
+        since the reset."""
         if peak > 0.0 and not self._touching:
             self.contact_peak = 0.0
         self._touching = peak > 0.0
         self.contact_peak = max(self.contact_peak, peak)
+        self.contact_run_peak = max(self.contact_run_peak, peak)
 
     def _link_spheres(self, q: np.ndarray, v: np.ndarray, obj_seen) -> LinkSpheres:
         """The link spheres' forces and τ (points located once per ``whole_arm.points``)."""

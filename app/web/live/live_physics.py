@@ -41,6 +41,7 @@ class Snapshot(NamedTuple):
     playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
     error, error_count: the last divergence or failure, and how many there were
     contact_peak: the largest |F_c| of the current or last touch, N (over plant substeps)
+    contact_run_peak: the largest |F_c| since the reset, N
     lag:       how late its worker has lately run its sessions, s (``worker.Lateness``; 0 in-process)
     """
 
@@ -59,6 +60,7 @@ class Snapshot(NamedTuple):
     error_count: int
     contact_peak: float = 0.0
     lag: float = 0.0
+    contact_run_peak: float = 0.0
 
 
 class LivePhysics:
@@ -164,6 +166,7 @@ class LivePhysics:
             self.error_count,
             sim.contact_peak,
             lag,
+            sim.contact_run_peak,
         )
 
 

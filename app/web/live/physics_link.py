@@ -21,7 +21,7 @@ from .live_physics import Snapshot
 from .worker import worker_main
 
 # the worker's state, copied into the session's Simulation per snapshot
-MIRRORED = ("t", "steps", "joints", "contact_peak")
+MIRRORED = ("t", "steps", "joints", "contact_peak", "contact_run_peak")
 
 
 class Link:

@@ -41,10 +41,12 @@ def write_contact(controls: ContactControls, params: ContactParams) -> None:
     show(controls, params)
 
 
-def contact_status(params: ContactParams, f_contact, peak: float) -> str:
-    """One read-out line: touching or not, |F_c| now and the peak |F_c| of the last touch (over substeps)."""
+def contact_status(params: ContactParams, f_contact, peak: float, run_peak: float | None = None) -> str:
+    """One read-out line: touching or not, |F_c| now, the peak |F_c| of the last touch and of the run
+    (since the reset; over substeps: a later, softer bump must not hide the first)."""
     if not params.enabled:
         return "contact off"
     now = math.hypot(*f_contact)
     state = f"**touching**, |F_c| = {now:.1f} N" if now > 0.0 else "apart"
-    return f"contact: {state} · peak of the last touch {peak:.1f} N"
+    run = "" if run_peak is None else f" · peak of the run {max(run_peak, peak):.1f} N"
+    return f"contact: {state} · peak of the last touch {peak:.1f} N{run}"

@@ -65,13 +65,16 @@ def status_markdown(
     error: str | None,
     near_singular: bool = False,
     server_notice: str | None = None,
+    engaged: bool | None = None,
 ) -> str:
+    """The status line; ``engaged`` False with ``inside``: the LED is inside a sphere whose virtual
+    impedance is zero (drawn blue, no spring), None: as ``inside``."""
     state = f"playing at {speed:.1f}x" if playing else "paused"
     clock = f"{t:6.2f}" if playing else f"{t:.3f}"  # to the ms when paused (a single step is 1-3 ms)
     reading = f"{rtf:.2f}" if rtf > 0.0 else f"– (first reading after {RTF_WINDOW:.0f} s)"  # (0: none yet)
     lines = [
         f"t = {clock} s · {state} · RTF {reading}",
-        "object **inside** the sphere" if inside else "object outside the sphere",
+        _where(inside, inside if engaged is None else engaged),
     ]
     if near_singular:
         lines.append("⚠ near a singular posture: damped inverse in use, eq. 9 only approximate")
@@ -80,3 +83,11 @@ def status_markdown(
     if server_notice:
         lines.append(f"⚠ {server_notice}")
     return "  \n".join(lines)
+
+
+def _where(inside: bool, engaged: bool) -> str:
+    if not inside:
+        return "object outside the sphere"
+    if engaged:
+        return "object **inside** the sphere"
+    return "object inside the sphere · virtual impedance zero (M_o = B_o = K_o = 0): no F_o"

@@ -109,9 +109,9 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
     for sphere, ring in ((handles.sphere, handles.ring), handles.inside):
         _put(handles, sphere, "scale", (r, r, r * float(handles.flatness)))
         _put(handles, ring, "scale", (r, r, r))
-    if frame.inside != handles.last_inside[0]:
-        _show_inside(handles, frame.inside)
-        handles.last_inside[0] = frame.inside
+    if frame.acting != handles.last_inside[0]:
+        _show_inside(handles, frame.acting)
+        handles.last_inside[0] = frame.acting
     _put(handles, handles.led, "position", scene_point(frame.x_obj))
     if handles.ghost is not None:
         if frame.x_obj_seen is not None:
@@ -128,8 +128,8 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
     _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: segments(frame.trail_ee, 0.005))
     _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: segments(frame.trail_obj, 0.005))
-    _show(handles.spring, frame.inside)
-    if frame.inside:
+    _show(handles.spring, frame.acting)
+    if frame.acting:
         spring = lambda: segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
         _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
 

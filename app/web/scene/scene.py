@@ -52,6 +52,12 @@ class SceneFrame:
     trail_obj: np.ndarray  # (N, dim)
     gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
     x_obj_seen: tuple[float, ...] | None = None  # the vision sensor's measurement (None: the true LED)
+    engaged: bool | None = None  # inside with a virtual impedance that acts (``frame_claims``; None: ``inside``)
+
+    @property
+    def acting(self) -> bool:
+        """The sphere is orange and the spring drawn: the LED inside, the virtual impedance not zero."""
+        return self.inside if self.engaged is None else self.engaged
 
 
 @dataclass

@@ -19,6 +19,7 @@ from ..scene.contact_view import draw_contact
 from ..scene.draw import draw
 from ..scene.scene import SceneFrame
 from ..viser_ext.pose_wire import send_markdown
+from .frame_claims import Claims, claims_of
 from .guard import frame_problem
 
 PLOT_HZ = 5.0  # live plots refreshed per second, at most: viser re-sends a chart whole on each update
@@ -46,7 +47,15 @@ class Publishing:
             self._trail = (cleared, self.history.trails(TRAIL_SECONDS, self.dim))
         return self._trail[1]
 
-    def _frame(self, now: float) -> SceneFrame:
+    def _claims(self) -> Claims:
+        """What the frame of the newest snapshot shows and its status says (``frame_claims``)."""
+        s, sim = self.last_sample, self.sim
+        if s is None:
+            return Claims(peak=sim.contact_peak, run_peak=sim.contact_run_peak)
+        f_contact = s.f_contact[:2] if sim.contact.enabled else (0.0, 0.0)  # (planar only)
+        return claims_of(s.inside, sim.params.virtual, f_contact, sim.contact_peak, sim.contact_run_peak)
+
+    def _frame(self, now: float, claims: Claims) -> SceneFrame:
         sim, s, snap = self.sim, self.last_sample, self._snapshot
         if snap is None:
             bodies = sim.robot.body_poses(sim.joints.q)
@@ -68,6 +77,7 @@ class Publishing:
             trail_obj,
             gizmo_follows=self.motion_mode != DRAG,
             x_obj_seen=None if s is None or s.x_obj_seen_world == s.x_obj_world else s.x_obj_seen_world,
+            engaged=claims.engaged,
         )
 
     def publish(self, now: float) -> None:
@@ -81,7 +91,9 @@ class Publishing:
         status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES))
         if not changed and not status_due and not self._plots_stale:
             return
-        scene_frame = self._frame(now)
+        claims = self._claims()
+        status_due |= claims.stated() != self._stated  # the scene changes what the status says: in this frame
+        scene_frame = self._frame(now, claims)
         if (problem := frame_problem(scene_frame)) is not None:
             self._withhold(problem)
             changed = False  # nothing of this frame is drawn
@@ -97,7 +109,7 @@ class Publishing:
                 self._plots_stale = False  # (the last change too, though nothing else changed since)
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)
             if status_due:
-                self._update_status(scene_frame)
+                self._update_status(scene_frame, claims)
             entered_or_left = scene_frame.inside != self._readout_inside
             due = scene_frame.inside and gates.due("readout", now, load.every(READOUT_PERIOD, READOUT_FRAMES))
             if problem is None and (entered_or_left or due):
@@ -114,15 +126,25 @@ class Publishing:
             self._withheld = problem
             self.view.notify("Simulation paused", f"{self.error}. Change the parameters, or press 'Reset to preset'.")
 
-    def _update_status(self, f: SceneFrame) -> None:
+    def _update_status(self, f: SceneFrame, claims: Claims) -> None:
+        """The status line, from the claims the frame ``f`` is drawn with (sent in the same batch)."""
         p = self.pacing
         near_singular = self.last_sample is not None and self.last_sample.near_singular
         text = status_markdown(
-            self.sim.t, p.playing, p.speed, p.rtf, f.inside, self.error, near_singular, self.scheduler.load.notice()
+            self.sim.t,
+            p.playing,
+            p.speed,
+            p.rtf,
+            claims.inside,
+            self.error,
+            near_singular,
+            self.scheduler.load.notice(),
+            engaged=claims.engaged,
         ) + self._clearance_line(f)
-        f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)  # (planar only)
-        contact = contact_status(self.sim.contact, f_contact, self.sim.contact_peak)
+        f_contact = (claims.f_contact, 0.0)
+        contact = contact_status(self.sim.contact, f_contact, claims.peak, claims.run_peak)
         send_markdown(self.gui.status, text + "  \n" + contact)
+        self._stated = claims.stated()
 
     def _clearance_line(self, f: SceneFrame) -> str:
         """The LED's clearance to links 1..n−1 (and any link carrying a sphere), as the CSV's ``clearance``."""

@@ -73,6 +73,7 @@ class Session(Handlers, Publishing):
         self._plots_stale = True  # the plots have not shown the history's last change yet
         self._cameras: set[int] = set()  # clients whose camera moves we follow (the top-down lock)
         self._readout_inside = False  # the object was inside when the eq. 14 read-out was last written
+        self._stated: tuple | None = None  # what the status line last said of the scene (``Claims.stated``)
         self._writer: threading.Thread | None = None
         self.pacing = Pacing()
         self.history = History(int(HISTORY_SECONDS * HISTORY_HZ))
