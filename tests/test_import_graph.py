@@ -3,7 +3,7 @@
 Read from the source with ``ast`` (every ``import`` and ``from … import``, at module level or inside a
 function), so a lazy import counts as much as a top-level one. The direction (an arrow is "imports"):
 
-    cli, api → bench → web → run → physics → scenario → exceptions, mat2, matn
+    cli, api → record → bench → web → run → physics → scenario → exceptions, mat2, matn
     web: server → session → panel → scene → live → viser_ext
 
 ``panel``, ``scene`` and ``live`` are siblings under ``session``; the order among them fixes the only way
@@ -23,6 +23,7 @@ ROOT = "vbic_demo"
 # top to bottom: a module may import its own layer or one below it
 LAYERS = (
     ("cli", "__main__", "api"),
+    ("record",),
     ("bench",),
     ("web",),
     ("run",),
