@@ -26,11 +26,14 @@ from ..exceptions import ParameterError
 from ..physics.robot import Robot
 from ..scenario import preset as preset_io
 from ..scenario.cases import case_index
+from ..scenario.params import VirtualImpedance
 from ..scenario.preset import Preset, PresetFile
 from ..scenario.whole_arm import check_robot
 from ..web.panel import whole_arm_panel
 from ..web.scene.contact_view import add_contact_nodes, draw_contact
-from ..web.scene.scene import SceneFrame, build_scene, draw
+from ..web.scene.draw import draw
+from ..web.scene.scene import SceneFrame, build_scene
+from ..web.session.frame_claims import impedance_acts
 from ..web.viser_ext.player_page import iframe, player_html
 from .capture import Capture, capture
 from .plot_layout import PlotLayout, lay_out
@@ -129,7 +132,7 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
         if rows is not None:
             trails = _trails(frames, rows)
         with server.atomic():
-            draw(handles, scene_frame(robot, sample, x_d, case.params.virtual.r, trails))
+            draw(handles, scene_frame(robot, sample, x_d, case.params.virtual, trails))
             whole_arm_panel.draw_spheres(spheres, sample.links, case.params.whole_arm.r)
             draw_contact(contact, case.table("contact"), sample.x_ee_world[:2], sample.f_contact[:2])
             grow(plot, f)
@@ -137,8 +140,9 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
     return serializer.serialize()
 
 
-def scene_frame(robot: Robot, sample, x_d: tuple[float, ...], r: float, trails) -> SceneFrame:
-    """What the app's scene shows for a step sample (the session's frame, from a recorded state)."""
+def scene_frame(robot: Robot, sample, x_d: tuple[float, ...], virtual: VirtualImpedance, trails) -> SceneFrame:
+    """What the app's scene shows for a step sample (the session's frame, from a recorded state): the
+    sphere orange while the LED is inside and the virtual impedance acts (``frame_claims``)."""
     seen = sample.x_obj_seen_world
     return SceneFrame(
         robot.body_poses(np.asarray(sample.q)),
@@ -147,11 +151,12 @@ def scene_frame(robot: Robot, sample, x_d: tuple[float, ...], r: float, trails) 
         x_d,
         tuple(float(c) for c in sample.f_virtual),
         bool(sample.inside),
-        r,
+        virtual.r,
         trails[0],
         trails[1],
         gizmo_follows=False,
         x_obj_seen=None if tuple(seen) == tuple(sample.x_obj_world) else tuple(float(c) for c in seen),
+        engaged=bool(sample.inside) and impedance_acts(virtual),
     )
 
 
