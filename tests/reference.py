@@ -311,3 +311,35 @@ def oscillation_3d(center, amplitude: float, period: float, phase_deg: float, di
         return c + amplitude * s * u, amplitude * w * math.cos(w * t + phase) * u, -amplitude * w * w * s * u
 
     return obj
+
+
+def apf_static_balance(k_e, eta: float, rho0: float, obj, guess=None, iterations: int = 60) -> np.ndarray:
+    """dX at rest under Khatib's potential, positions from X_d: K_e dX = F(dX) with
+    F = η (1/ρ − 1/ρ₀) ρ⁻² · (dX − X_o)/ρ, ρ = |dX − X_o| (the gradient of ½η(1/ρ − 1/ρ₀)², written
+    out again here). Newton's method on G(dX) = K_e dX − F(dX), its Jacobian by central differences;
+    the guess: on the line from X_o through X_d, (|X_o − X_d| + ρ₀)/2 from the object."""
+    k_e, obj = np.asarray(k_e, dtype=float), np.asarray(obj, dtype=float)
+
+    def force(dx):
+        p = dx - obj
+        rho = math.sqrt(float(p @ p))
+        return np.zeros_like(p) if rho >= rho0 else eta * (1.0 / rho - 1.0 / rho0) / rho**2 * p / rho
+
+    def g(dx):
+        return k_e @ dx - force(dx)
+
+    if guess is None:
+        away = -obj / np.linalg.norm(obj)
+        guess = obj + away * 0.5 * (np.linalg.norm(obj) + rho0)
+    x = np.array(guess, dtype=float)
+    for _ in range(iterations):
+        jac = np.empty((len(x), len(x)))
+        for j in range(len(x)):
+            e = np.zeros(len(x))
+            e[j] = 1e-7
+            jac[:, j] = (g(x + e) - g(x - e)) / 2e-7
+        step = np.linalg.solve(jac, -g(x))
+        x = x + step
+        if np.max(np.abs(step)) < 1e-14:
+            break
+    return x

@@ -14,6 +14,7 @@ import pytest
 from vbic_demo import cli
 from vbic_demo.run import runner
 from vbic_demo.scenario import keys, preset
+from vbic_demo.scenario.law import Law
 from vbic_demo.scenario.motions import MOTIONS
 from vbic_demo.scenario.params import NullSpace
 from vbic_demo.scenario.sensor import SENSORS
@@ -34,7 +35,7 @@ def declared_tables() -> list[tuple[str, type]]:
     """(table, class) for every table whose keys are declared with ``keys.key``."""
     tables = [("object", cls) for cls in MOTIONS.entries.values()]
     tables += [("sensor", cls) for cls in SENSORS.entries.values()]
-    tables += [("nullspace", NullSpace), ("whole_arm", WholeArm), *preset.SECTIONS.items()]
+    tables += [("nullspace", NullSpace), ("whole_arm", WholeArm), ("law", Law), *preset.SECTIONS.items()]
     return tables
 
 

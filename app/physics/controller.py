@@ -5,7 +5,7 @@ J̄ = M⁻¹ Jᵀ Λ (eq. 5's generalized inverse), the torque
 
     τ = Jᵀ [ Λ (Ẍ* − J̇θ̇) − F_ext ] + (J̄ J)ᵀ h + g + τ_null             (3-5, 10)
 
-with Ẍ* from eqs. 8-9 (``task_law``) makes the arm's end-point obey eq. 9.
+with Ẍ* from eqs. 8-9 (``task_law``; ``[law]`` apf or cbf: ``laws.other_law``) makes the arm's end-point obey eq. 9.
 τ_null = (I − Jᵀ J̄ᵀ) τ₀, τ₀ = −D_n θ̇ − K_n (θ − θ₀), adds posture damping
 without touching the task dynamics. Collecting terms (J̄ᵀ = Λ J M⁻¹):
 
@@ -28,6 +28,7 @@ import numpy as np
 from ..mat2 import Mat2, Vec2, inv
 from ..scenario.params import ControlParams
 from ..scenario.sensor import Seen
+from .laws import other_law
 from .robot import TaskDynamics
 from .task_law import TaskAcceleration, general_acceleration, task_acceleration
 
@@ -89,7 +90,9 @@ def control_torque(
     (I − Jᵀ J̄ᵀ)) when ``links_in_nullspace``, else added to τ as it is.
     """
     lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
-    if params.plain or params.virtual.injection == "eq9":
+    if params.law.kind != "vbic":  # APF or CBF beside the paper's law: their own Ẍ* (``laws``)
+        task = other_law(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
+    elif params.plain or params.virtual.injection == "eq9":
         task = task_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     else:  # eq. 10 literal: τ_o = Jᵀ F_o
         task = general_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext, lam)

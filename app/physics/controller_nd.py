@@ -20,6 +20,7 @@ from ..matn import inverse_and_det
 from ..scenario.params import ControlParams
 from ..scenario.sensor import Seen
 from .controller import SINGULAR_RATIO, ControlOutput, posture_torque
+from .laws import other_law
 from .robot import TaskDynamics
 from .task_law_nd import task_acceleration_nd
 
@@ -54,7 +55,8 @@ def control_torque_nd(
     if tau_links is not None:
         raise ParameterError("whole_arm.enabled", f"the link spheres are planar only (this task has d = {params.dim})")
     lam, m_inv_jt, near_singular = operational_inertia_nd(dyn.jac, dyn.m_inv)
-    task = task_acceleration_nd(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
+    law = task_acceleration_nd if params.law.kind == "vbic" else other_law  # [law]: apf, cbf beside eq. 9
+    task = law(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     tau0 = posture_torque(params, q, v, q_rest)
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt)  # J M⁻¹ (h − τ₀)
     f_cmd = np.dot(lam, np.asarray(task.xddot) - np.asarray(dyn.jdot_qdot) + bias) - np.asarray(f_ext, dtype=float)

@@ -1,7 +1,7 @@
 """The ideal trajectory X_v (Fig. 9b): eq. 9 with eq. 8 integrated on its own in task space.
 
 No arm, no joints: a point of inertia M_e under B_e, K_e and the same virtual
-force rule. e = X − X_v measures how exactly the arm realizes the designed
+force rule (or the same ``[law]``: apf, cbf). e = X − X_v measures how exactly the arm realizes the designed
 impedance. Same integrator as the plant (semi-implicit Euler, same substeps).
 """
 
@@ -14,6 +14,7 @@ import numpy as np
 from ..mat2 import ZERO2, Vec2
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
+from .laws import other_law
 from .task_law import task_acceleration
 from .task_law_nd import task_acceleration_nd
 
@@ -38,8 +39,9 @@ def ideal_step(
     as the controller sees them."""
     (x0, x1), (v0, v1) = state
     h_sub = dt / substeps
+    law = task_acceleration if params.law.kind == "vbic" else other_law
     for _ in range(substeps):
-        a0, a1 = task_acceleration((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xddot
+        a0, a1 = law((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xddot
         v0, v1 = v0 + a0 * h_sub, v1 + a1 * h_sub
         x0, x1 = x0 + v0 * h_sub, x1 + v1 * h_sub
     return TaskState((x0, x1), (v0, v1))
@@ -57,7 +59,8 @@ def ideal_step_nd(
     """``ideal_step`` for a task of any dimension d (``task_law_nd``; X_v, Ẋ_v tuples of d floats)."""
     x, v = np.array(state.x, dtype=float), np.array(state.xdot, dtype=float)
     h_sub = dt / substeps
+    law = task_acceleration_nd if params.law.kind == "vbic" else other_law
     for _ in range(substeps):
-        v = v + np.asarray(task_acceleration_nd(x, v, x_desired, obj, params, f_ext).xddot) * h_sub
+        v = v + np.asarray(law(x, v, x_desired, obj, params, f_ext).xddot) * h_sub
         x = x + v * h_sub
     return TaskState(tuple(x.tolist()), tuple(v.tolist()))

@@ -168,7 +168,8 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
     """Eq. 14's step response for an object fixed at X_d + ``x_obj_rel`` from t = 0, when it applies.
 
     It applies (a stays constant) for the constant, unrotated, diagonal impedance and an object on a
-    principal axis inside the sphere: then along that axis i, M x'' + B x' + K x = K_o (d − r sgn d).
+    principal axis inside the sphere, under the paper's law (``[law] kind = "vbic"``): then along that
+    axis i, M x'' + B x' + K x = K_o (d − r sgn d).
     Returns (i, dX_i(t)) or None.
     """
     virtual = params.virtual
@@ -178,6 +179,8 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
     )
     d = len(x_obj_rel)
     on_axis = [i for i in range(d) if x_obj_rel[i] != 0.0 and np.count_nonzero(x_obj_rel) == 1]
+    if params.law.kind != "vbic":  # eq. 14 is the paper's loop
+        return None
     if virtual.adaptive is not None or virtual.phi_deg != 0.0 or not diagonal or not on_axis:
         return None
     i, d = on_axis[0], float(x_obj_rel[on_axis[0]])

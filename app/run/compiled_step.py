@@ -47,6 +47,7 @@ class CompiledStep:
         self._for = (params, sim.sensor, sim.contact, sim.dt)
         self._fits = (
             params.plain
+            and params.law.kind == "vbic"  # apf, cbf: not compiled, the pure path (``physics.laws``)
             and params.virtual.adaptive is None
             and not params.whole_arm.enabled
             and sim.sensor.__class__ is PerfectSensor

@@ -8,6 +8,7 @@ law cannot use, naming the key.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -17,6 +18,7 @@ from ..exceptions import ParameterError
 from ..mat2 import FrozenArrays, Mat2, flat, frozen, inv
 from ..matn import Z_AXIS, min_sym_eig, rotation
 from . import keys
+from .law import VBIC, Law
 from .whole_arm import WholeArm
 
 KINEMATICS = ("constant_a", "exact")
@@ -111,6 +113,7 @@ class ControlParams:
     virtual: VirtualImpedance
     nullspace: NullSpace = NullSpace()
     whole_arm: WholeArm = WholeArm()  # link spheres (ref. [15]); off by default
+    law: Law = VBIC  # the avoidance law ([law]): the paper's by default; apf/cbf beside it
     # Cached for the 1 ms loop (``mat2`` float tuples): R(φ), R(φ)M_o, R(φ)B_o, R(φ)K_o,
     # M_e, B_e, K_e, M_e⁻¹ and (M_e + R(φ)M_o)⁻¹.
     rot: Mat2 = field(init=False, repr=False, compare=False)
@@ -131,6 +134,8 @@ class ControlParams:
 
     def __post_init__(self) -> None:
         check(self.endpoint, self.virtual, self.nullspace)
+        if self.law.rho0 is None:  # [law] rho0 absent: the potential reaches as far as the sphere
+            object.__setattr__(self, "law", dataclasses.replace(self.law, rho0=self.virtual.r))
         dim = self.endpoint.M.shape[0]
         object.__setattr__(self, "dim", dim)
         object.__setattr__(self, "plain", self.virtual.kinematics == "constant_a" and self.virtual.injection == "eq9")

@@ -22,6 +22,7 @@ from . import toml_file
 from .contact import ContactParams
 from .figure_layout import DEFAULT as DEFAULT_PANELS
 from .figure_layout import PanelSpec, read_panels
+from .law import Law
 from .motions import MOTIONS
 from .opening import Opening, read_opening
 from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
@@ -182,6 +183,8 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     if obj.motion == "oscillate" and obj.period < 2.0 * dt:  # sampled every dt, a faster one aliases
         top.fail("object.period", f"{obj.period:g} s is shorter than two control periods (2 dt = {2 * dt:g} s)")
     sensor = SENSORS.read(top)
+    if params.law.kind != "vbic" and getattr(sensor, "measures", "object") == "relative":
+        top.fail("law.kind", f"'{params.law.kind}' needs the object's X_o: a camera with measures = 'object'")
     tables = tuple((name, Section(name, cls).read(top)) for name, cls in SECTIONS.items())
     top.finish()
     if top.dim != 2:
@@ -215,8 +218,9 @@ def _control(top: Table, source: str) -> ControlParams:
     )
     vt.finish()
     nullspace = Section("nullspace", NullSpace).read(top)
+    law = Section("law", Law).read(top)
     try:
-        return ControlParams(endpoint, virtual, nullspace)
+        return ControlParams(endpoint, virtual, nullspace, law=law)
     except ParameterError as err:
         raise PresetError(source, err.key, err.problem) from None
 

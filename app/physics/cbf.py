@@ -1,0 +1,82 @@
+"""A control-barrier safety filter on the end-point impedance, beside the paper's law: ``[law] kind = "cbf"``.
+
+The safe set is the outside of a ball of radius r_min about the object. With p = X − X_o:
+
+    h  = |p|² − r_min²                  (h ≥ 0: safe)
+    ḣ  = 2 pᵀ ṗ,   ḧ = 2 |ṗ|² + 2 pᵀ (Ẍ − Ẍ_o)          (ṗ = Ẋ − Ẋ_o, the object's Ẋ_o, Ẍ_o)
+
+h has relative degree 2 in Ẍ, so the condition is second order (an exponential CBF):
+
+    ḧ + (α₁ + α₂) ḣ + α₁ α₂ h ≥ 0,   i.e.   gᵀ Ẍ ≥ c   with   g = 2p,
+    c = 2 pᵀ Ẍ_o − 2 |ṗ|² − (α₁ + α₂) ḣ − α₁ α₂ h
+
+which keeps h ≥ 0 for all t if h(0) ≥ 0 and ḣ(0) + α₁ h(0) ≥ 0 (the roots −α₁, −α₂ of
+s² + (α₁+α₂) s + α₁α₂ are the slowest rates at which h may approach 0).
+
+The end-point impedance (eq. 2, no virtual force) commands Ẍ_imp = M_e⁻¹ (F_ext − B_e dẊ − K_e dX).
+The filter changes it as little as possible (least squares in Ẍ) subject to the one constraint; with
+one half-space the QP min |Ẍ − Ẍ_imp|² s.t. gᵀ Ẍ ≥ c has the closed form
+
+    Ẍ = Ẍ_imp + max(0, c − gᵀ Ẍ_imp) / |g|² · g
+
+so inactive (gᵀ Ẍ_imp ≥ c) it returns Ẍ_imp untouched. The force the filter adds, in the
+impedance's terms, is F = M_e (Ẍ − Ẍ_imp) (the CSV's fo_*). At p = 0 (g = 0) no acceleration
+can help and Ẍ_imp is returned.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mat2 import ZERO22
+from ..scenario.params import ControlParams
+from .impedance import VirtualContact
+from .task_law import TaskAcceleration
+from .task_law_nd import square
+
+__all__ = ["barrier", "cbf_acceleration", "filter_acceleration"]
+
+
+def barrier(x, x_obj, r_min: float) -> float:
+    """h = |X − X_o|² − r_min², m²."""
+    p = np.subtract(x, x_obj)
+    return float(p @ p) - r_min * r_min
+
+
+def filter_acceleration(
+    a_imp: np.ndarray, p: np.ndarray, pdot: np.ndarray, obj_acc: np.ndarray, r_min: float, a1: float, a2: float
+) -> tuple[np.ndarray, bool]:
+    """(Ẍ, active): the least change of ``a_imp`` with gᵀ Ẍ ≥ c (module docstring); active: it changed."""
+    h = float(p @ p) - r_min * r_min
+    hdot = 2.0 * float(p @ pdot)
+    g = 2.0 * p
+    c = 2.0 * float(p @ obj_acc) - 2.0 * float(pdot @ pdot) - (a1 + a2) * hdot - a1 * a2 * h
+    shortfall = c - float(g @ a_imp)
+    norm2 = float(g @ g)
+    if shortfall <= 0.0 or norm2 == 0.0:
+        return a_imp, False
+    return a_imp + (shortfall / norm2) * g, True
+
+
+def cbf_acceleration(x, xdot, x_desired, obj, params: ControlParams, f_ext=None) -> TaskAcceleration:
+    """Ẍ of the filtered impedance and F = M_e (Ẍ − Ẍ_imp), for an end-point state and the object as seen
+    (an ``ObjectState``, world frame). ``contact.inside``: the filter is active; ``dx_o``: from the
+    r_min ball's surface (X + r_min a) to the object; no virtual impedance (M, B, K zero)."""
+    law, d = params.law, len(x)
+    x, xdot = np.asarray(x, float), np.asarray(xdot, float)
+    rest = -square(params, "be") @ xdot - square(params, "ke") @ (x - np.asarray(x_desired, float))
+    if f_ext is not None:
+        rest += f_ext
+    a_imp = square(params, "me_inv") @ rest
+    p = x - np.asarray(obj.position, float)
+    pdot = xdot - np.asarray(obj.velocity, float)
+    xddot, active = filter_acceleration(
+        a_imp, p, pdot, np.asarray(obj.acceleration, float), law.r_min, law.alpha1, law.alpha2
+    )
+    force = square(params, "me") @ (xddot - a_imp) if active else np.zeros(d)
+    rho = float(np.linalg.norm(p))
+    x_r = -p
+    dx_o = x_r * (1.0 - law.r_min / rho) if active and rho > 0.0 else x_r
+    zero = ZERO22 if d == 2 else np.zeros((d, d))
+    contact = VirtualContact(active, tuple(dx_o.tolist()), max(law.r_min - rho, 0.0), zero, zero, zero)
+    return TaskAcceleration(tuple(xddot.tolist()), tuple(force.tolist()), contact)
