@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 import traceback
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -233,21 +234,40 @@ def figure_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="FILE.png", required=True, help="the PNG, replaced whole at the end")
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], help="as for 'run' (repeatable)")
     p.add_argument("--no-analytic", action="store_true", help="leave out eq. 14's analytic curves")
+    p.add_argument(
+        "--size",
+        metavar="WxH",
+        type=pixels,
+        help="the PNG's size in pixels, e.g. 1280x800 (default: the layout's own shape)",
+    )
+
+
+def pixels(text: str) -> tuple[int, int]:
+    """An argparse ``type``: ``WxH``, each a whole number of pixels in [320, 4096]."""
+    w, sep, h = text.lower().partition("x")
+    if not (sep and w.strip().isdigit() and h.strip().isdigit()):
+        raise argparse.ArgumentTypeError(f"'{text[:40]}' is not WxH, e.g. 1280x800")
+    size = int(w), int(h)
+    if not all(320 <= v <= 4096 for v in size):
+        raise argparse.ArgumentTypeError(f"each of W and H must be in [320, 4096] pixels, got {text[:40]}")
+    return size
 
 
 def command_figure(args: argparse.Namespace) -> int:
     from .run.atomic_file import atomic_output
     from .run.figure import render_png
-    from .run.figure_data import run_figure
+    from .run.figure_data import MAX_CASES, run_figure
     from .scenario import preset
 
     if not args.out.lower().endswith(".png"):
         raise UsageError(f"--out: '{args.out[:60]}' is not a .png file name")
-    loaded = preset.load(args.preset, parse_overrides(args.set))
+    loaded = preset.load(args.preset, parse_overrides(args.set), max_cases=MAX_CASES)  # refused before reading cases
     try:
         with _sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
-            run = run_figure(loaded)
-            out.write(render_png(run, analytic=not args.no_analytic))
+            with warnings.catch_warnings():  # numpy's overflow notes, matplotlib's layout advice: not the user's
+                warnings.simplefilter("ignore")  # business; a failure is one line (DivergenceError, ...) or none
+                run = run_figure(loaded)
+                out.write(render_png(run, analytic=not args.no_analytic, size=args.size))
     except OutputError as err:
         raise UsageError(f"--out: {err}") from None
     print(f"{args.out}: {len(run.labels)} case(s), {len(run.panels)} panel(s)")

@@ -17,6 +17,9 @@ class PresetError(VbicError):
         where = f"{source}: {key}" if key else source
         super().__init__(f"{where}: {problem}")
 
+    def __reduce__(self):  # picklable (a figure's error crosses the process pool), message intact
+        return PresetError, (self.source, self.key, self.problem)
+
 
 class ParameterError(VbicError):
     """A parameter combination the control law cannot use (e.g. M_e + M_o singular)."""
@@ -24,6 +27,9 @@ class ParameterError(VbicError):
     def __init__(self, key: str, problem: str) -> None:
         self.key, self.problem = key, problem
         super().__init__(f"{key}: {problem}")
+
+    def __reduce__(self):
+        return ParameterError, (self.key, self.problem)
 
 
 class RobotError(VbicError):
@@ -41,6 +47,9 @@ class DivergenceError(VbicError):
         self.t, self.cause = t, cause
         super().__init__(f"simulation diverged at t = {t:.3f} s: {cause}")
 
+    def __reduce__(self):
+        return DivergenceError, (self.t, self.cause)
+
 
 class SingularInertiaError(VbicError):
     """The closed loop's effective inertia (e.g. M_e + M_o Q of the exact eq. 8) is singular here."""
@@ -57,12 +66,18 @@ class OutputError(VbicError):
         self.path, self.problem = path, problem
         super().__init__(f"'{path}' {problem}")
 
+    def __reduce__(self):
+        return OutputError, (self.path, self.problem)
+
 
 class CaseError(PresetError, LookupError):
     """No such sweep case: a label the preset does not have, or a number out of range (``--case``, ``case=``)."""
 
     def __init__(self, source: str, problem: str) -> None:
         super().__init__(source, "case", problem)
+
+    def __reduce__(self):
+        return CaseError, (self.source, self.problem)
 
 
 class ColumnError(VbicError, KeyError):

@@ -18,10 +18,12 @@ import numpy as np
 from ..physics.robot import Robot
 from ..scenario.figure_layout import LAYOUTS, QUANTITY_LABELS, PanelSpec
 from ..scenario.preset import PresetFile
+from ..scenario.preset import check_case_count as _check_cases
 from .analysis import predicted_step
 from .runner import RunResult, run_case, write_csv
 
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#7b4173")
+MAX_CASES = len(PALETTE)  # a figure draws at most this many cases: one colour each, a legend that fits
 OBJECT_COLOUR = "#555555"
 PATH_POINTS = 400  # points per case kept for the floor drawing
 
@@ -72,7 +74,9 @@ class FigureRun:
 
 
 def run_figure(presets: PresetFile, progress: Callable[[float], None] = lambda f: None) -> FigureRun:
-    """Simulate every case of ``presets`` and lay out its panels (DivergenceError if a case blows up)."""
+    """Simulate every case of ``presets`` and lay out its panels (DivergenceError if a case blows up;
+    PresetError, before anything runs, for more than ``MAX_CASES`` cases)."""
+    check_case_count(presets)
     results: list[RunResult] = []
     robot = None
     n = len(presets.cases)
@@ -85,7 +89,8 @@ def run_figure(presets: PresetFile, progress: Callable[[float], None] = lambda f
 
 def figure_from_runs(presets: PresetFile, results: list[RunResult]) -> FigureRun:
     """The layout of ``presets`` applied to its cases' runs (one per case, in order; a preset without
-    a sweep names its one curve "end-point")."""
+    a sweep names its one curve "end-point"; PresetError for more than ``MAX_CASES`` cases)."""
+    check_case_count(presets)
     if len(results) == 1 and presets.cases[0].label == presets.cases[0].title:
         results = [replace(results[0], label="end-point")]
     letters = len(presets.panels) > 1
@@ -99,6 +104,11 @@ def figure_from_runs(presets: PresetFile, results: list[RunResult]) -> FigureRun
     return FigureRun(
         presets.name, presets.base.title, tuple(r.label for r in results), panels, paths, buffer.getvalue().encode()
     )
+
+
+def check_case_count(presets: PresetFile) -> None:
+    """PresetError naming the file if it has more cases than a figure draws (``MAX_CASES``)."""
+    _check_cases(presets.source, len(presets.cases), MAX_CASES)
 
 
 def _titled(panel: PanelData, spec: PanelSpec, prefix: str) -> PanelData:

@@ -78,11 +78,12 @@ class PresetFile:
     opening: Opening = Opening()  # the case the app shows first, the "try this" line ([app])
 
 
-def load(name_or_path: str, overrides: dict[str, Any] | None = None) -> PresetFile:
-    """Read a preset by name (``presets/NAME.toml``) or path, apply ``overrides``, validate all."""
+def load(name_or_path: str, overrides: dict[str, Any] | None = None, max_cases: int | None = None) -> PresetFile:
+    """Read a preset by name (``presets/NAME.toml``) or path, apply ``overrides``, validate all
+    (``max_cases``: refuse more ``[[sweep]]`` cases than that before any case is read)."""
     path = resolve(name_or_path)
     raw = toml_file.read(path, lambda problem: PresetError(path.name, "", problem))
-    return from_dict(raw, path.name, path.stem, overrides)
+    return from_dict(raw, path.name, path.stem, overrides, max_cases)
 
 
 def resolve(name_or_path: str) -> Path:
@@ -100,7 +101,14 @@ def resolve(name_or_path: str) -> Path:
     return candidate
 
 
-def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] | None = None) -> PresetFile:
+def from_dict(
+    raw: dict, source: str, name: str = "", overrides: dict[str, Any] | None = None, max_cases: int | None = None
+) -> PresetFile:
+    sweep = raw.get("sweep", [])
+    if not isinstance(sweep, list) or not all(isinstance(e, dict) for e in sweep):
+        raise PresetError(source, "sweep", "expected [[sweep]] tables")
+    if max_cases is not None:
+        check_case_count(source, len(sweep), max_cases)
     raw = copy.deepcopy(raw)
     for key, value in (overrides or {}).items():
         set_dotted(raw, key, value, source)
@@ -128,6 +136,13 @@ def from_dict(raw: dict, source: str, name: str = "", overrides: dict[str, Any] 
     _check_budget(cases, source)
     opening = read_opening(app, source, [c.label for c in cases])
     return PresetFile(name or source, source, base, cases, panels, opening)
+
+
+def check_case_count(source: str, n: int, max_cases: int) -> None:
+    """PresetError naming ``source`` if it has ``n`` > ``max_cases`` cases (what a figure draws)."""
+    if n > max_cases:
+        problem = f"{n} cases; a figure draws at most {max_cases} (vbic-demo run writes every case's CSV)"
+        raise PresetError(source, "sweep", problem)
 
 
 def _check_panel_axes(panels: tuple[PanelSpec, ...], base: Preset, source: str) -> None:

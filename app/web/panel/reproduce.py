@@ -14,7 +14,18 @@ import viser
 from ...run.figure_data import OBJECT_COLOUR, PALETTE, FigureRun, PanelData
 
 MAX_PANELS = 4  # uPlot handles kept for a figure's time panels
-SWATCHES = ("blue", "orange", "green", "red", "purple", "brown", "pink")  # PALETTE's colours, for the caption
+SWATCHES = (
+    "blue",
+    "orange",
+    "green",
+    "red",
+    "purple",
+    "brown",
+    "pink",
+    "olive",
+    "cyan",
+    "plum",
+)  # PALETTE's colours, for the caption
 EMPTY_TITLE = "Figure (run 'Reproduce figure')"
 
 
