@@ -92,8 +92,9 @@ def _name_of(cls: type, fields: dict, targets: Targets) -> str:
         handle = targets.control(fields["uuid"])
         if handle is not None:
             return handle.label
-    if cls is vm.TransformControlsUpdateMessage:
-        return f"drag of {str(fields.get('name'))[:60]}"
+    if cls is vm.TransformControlsUpdateMessage:  # (a name the tab has, never one the client made up)
+        name = fields.get("name")
+        return f"drag of {name}" if isinstance(name, str) and targets.gizmo(name) is not None else "drag"
     if cls in (vm.ScenePointerMessage, vm.SceneNodeClickMessage):
         return "click"
     return cls.__name__

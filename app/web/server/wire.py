@@ -8,8 +8,8 @@ before viser reads the connection's first message. It
 2. wraps that connection's ``recv`` so each incoming frame is checked by ``boundary.check_frame``
    first: a refused frame never reaches viser's handlers, viser's handle state or a session;
    the sending tab gets one notification naming the control (at most one per control per
-   ``NOTIFY_EVERY`` s: a malformed drag arrives at 60 Hz), and its control is set back to the
-   server's value.
+   ``NOTIFY_EVERY`` s, and a bounded number per tab: ``notices``), and its control is set back to
+   the server's value.
 
 A connection that fails its opening handshake (a port scanner's bare connect and close, a health
 check, a stray HTTP client) is the client's business: ``quiet_handshake_failures`` makes websockets
@@ -34,10 +34,10 @@ import viser
 
 from ..viser_ext import contract, gate
 from .boundary import MAX_FRAME_BYTES, Refusal, check_frame
+from .notices import Notices
 from .origin import origin_refusal
 
 POLICY_VIOLATION = 1008  # websocket close code
-NOTIFY_EVERY = 1.0  # s between two notifications about the same control in one tab
 QUIET_EVERY = 60.0  # s between two lines about connections that failed their opening handshake
 
 
@@ -107,7 +107,7 @@ class ClientGate:
         self.server, self.allowed = server, allowed_origins
         self.refused: list[Refusal] = []  # every refusal, for tests and the log of a session
         self.closed_origins: list[str] = []
-        self._last_told: dict[tuple[int, str], float] = {}
+        self.notices = Notices()  # which refusals a tab is told of (per tab, bounded)
         if contract.fast():
             gate.on_raw_connect(server, self._admit)
             server.on_client_disconnect(self._forget)
@@ -153,9 +153,7 @@ class ClientGate:
         if client is None:
             return
         self._restore(client, raw, targets)
-        key, now = (client_id, refusal.control), time.monotonic()
-        if now - self._last_told.get(key, -NOTIFY_EVERY) >= NOTIFY_EVERY:
-            self._last_told[key] = now
+        if self.notices.tell(client_id, refusal.control):
             client.add_notification(
                 "Input refused", f"{refusal}. Nothing was changed.", auto_close_seconds=6.0, color="yellow"
             )
@@ -172,5 +170,4 @@ class ClientGate:
             gate.show_value(client, handle)
 
     async def _forget(self, client: viser.ClientHandle) -> None:  # on viser's event loop, as _refuse
-        for key in [k for k in self._last_told if k[0] == client.client_id]:
-            self._last_told.pop(key, None)
+        self.notices.forget(client.client_id)
