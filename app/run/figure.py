@@ -151,6 +151,8 @@ def _draw(ax, panel: PanelData, analytic: bool) -> tuple[dict[int, object], list
             target.plot(line.x, line.y, color="black", lw=0.8, ls=(0, (3, 3)), zorder=4, label="_")
         elif line.role == "object":
             handles += target.plot(line.x, line.y, color=colour, lw=1.0, ls=(0, (2, 2)), label=line.label)
+        elif line.role == "level":
+            handles += target.plot(line.x, line.y, color=colour, lw=1.0, ls="-.", label=line.label)
         elif line.role == "marker":
             handles += target.plot(line.x, line.y, "o", color="#d62728", ms=6, label=line.label)
     if analytic and any(line.role == "analytic" for line in panel.lines):

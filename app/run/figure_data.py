@@ -31,7 +31,8 @@ PATH_POINTS = 400  # points per case kept for the floor drawing
 @dataclass(frozen=True)
 class Line:
     """One curve: ``role`` "case" (solid, ``case``'s colour), "analytic" (eq. 14: dashed, thinner,
-    the case's colour), "object" (grey, dashed) or "marker" (a point, the fixed object);
+    the case's colour), "object" (grey, dashed), "level" (a constant marked, grey dash-dotted) or
+    "marker" (a point, the fixed object);
     ``right``: on the panel's right-hand axis."""
 
     label: str
@@ -238,6 +239,40 @@ def _contact(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> 
     return PanelData("contact", "contact force |F_c|", "t (s)", LAYOUTS["contact"].y_label, lines)
 
 
+def _distance(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    """|X − X_o| in mm per case, and the radii of the cases' laws as levels: r (vbic), ρ₀ (apf), r_min (cbf)."""
+    lines = []
+    for i, r in enumerate(results):
+        gap = np.column_stack([r.column(a) - r.column(a + "o") for a in _axes(r)])
+        lines.append(Line(r.label, r.column("t"), 1e3 * np.linalg.norm(gap, axis=1), "case", i))
+    t = results[0].column("t")
+    for label, radius in _radii(presets):
+        lines.append(Line(f"{label} = {radius:g} m", t[[0, -1]], np.full(2, 1e3 * radius), "level"))
+    return PanelData("distance", "distance to the object |X - X_o|", "t (s)", LAYOUTS["distance"].y_label, tuple(lines))
+
+
+def _radii(presets: PresetFile) -> list[tuple[str, float]]:
+    """(name, m) of every distinct radius the cases' laws act at, in case order."""
+    radii: dict[float, list[str]] = {}  # one level per radius, its names joined ("r = rho0 = 0.3 m")
+    for case in presets.cases:
+        law = case.params.law
+        name, radius = {"vbic": ("r", case.params.virtual.r), "apf": ("rho0", law.rho0)}.get(
+            law.kind, ("r_min", law.r_min)
+        )
+        names = radii.setdefault(radius, [])
+        if name not in names:
+            names.append(name)
+    return [(" = ".join(names), radius) for radius, names in radii.items()]
+
+
+def _force(presets: PresetFile, results: list[RunResult], spec: PanelSpec) -> PanelData:
+    lines = []
+    for i, r in enumerate(results):
+        f = np.column_stack([r.column(f"fo_{a}") for a in _axes(r)])
+        lines.append(Line(r.label, r.column("t"), np.linalg.norm(f, axis=1), "case", i))
+    return PanelData("force", "the law's force |F| on the end-point", "t (s)", LAYOUTS["force"].y_label, tuple(lines))
+
+
 PANEL_DATA: dict[str, Callable[[PresetFile, list[RunResult], PanelSpec], PanelData]] = {
     "time": _time,
     "error": _error,
@@ -245,6 +280,8 @@ PANEL_DATA: dict[str, Callable[[PresetFile, list[RunResult], PanelSpec], PanelDa
     "impedance": _impedance,
     "clearance": _clearance,
     "deviation": _deviation,
+    "distance": _distance,
+    "force": _force,
     "contact": _contact,
 }
 assert set(PANEL_DATA) == set(LAYOUTS), "every figure layout kind needs its PANEL_DATA function"

@@ -17,6 +17,9 @@ the figure computation ``run/figure_data.py``, the app's panel and the PNG expor
   dashed (Figs. 5, 10). Also drawn on the scene's floor, one colour per case.
 - ``impedance``: M_o, B_o or K_o along the axis over t (Fig. 7).
 - ``contact``: |F_c|(t), N, per case (CSV ``f_contact``): the bump that the virtual sphere avoids.
+- ``distance``: |X − X_o|(t), mm, per case, with the sphere's r, the potential's ρ₀ and the barrier's
+  r_min of the cases marked (dash-dotted): how close each ``[law]`` lets the object come.
+- ``force``: |F|(t), N, per case (CSV ``fo_*``): F_o (vbic), −∇U (apf), M_e (Ẍ − Ẍ_imp) (cbf).
 - ``clearance``: the LED's clearance to the links (CSV ``clearance``), mm; ``deviation``: |X − X_d|, mm
   (the whole-arm story: the links get out of the way while the hand holds still).
 
@@ -79,6 +82,14 @@ LAYOUTS: dict[str, LayoutKind] = {
             "clearance (mm)",
             "the LED's clearance to the arm's links over t (the CSV's clearance, whole arm)",
         ),
+        LayoutKind(
+            "distance",
+            {"title": _TITLE},
+            False,
+            "|X - X_o| (mm)",
+            "the end-point's distance to the object over t, r, rho0 and r_min marked",
+        ),
+        LayoutKind("force", {"title": _TITLE}, False, "|F| (N)", "the law's force on the end-point over t"),
         LayoutKind("deviation", {"title": _TITLE}, False, "|X - X_d| (mm)", "how far the end-point is from X_d over t"),
         LayoutKind(
             "contact",
