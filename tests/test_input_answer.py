@@ -5,6 +5,7 @@ requests of several sessions go in one message."""
 
 from types import SimpleNamespace
 
+from vbic_demo.web.live.commands import FrameRequest, FrameRequests
 from vbic_demo.web.live.physics_link import Link, Requests
 from vbic_demo.web.session.session import Session
 
@@ -24,8 +25,11 @@ class _Pool:
 class _AnswerJustAfterTaking(Link):
     """A link whose receiver thread delivers the answer to request 2 right after a snapshot is taken."""
 
+    delivered = False
+
     def _deliver_answer(self) -> None:
-        if self._latest_n < 2:
+        if not self.delivered:
+            self.delivered = True
             self.deliver(2, "showing the input")
 
     def take(self, *args, **kwargs):
@@ -90,9 +94,9 @@ def test_requests_that_are_notfresh_go_to_each_worker_in_one_message_and_afresh_
     assert links[0].request(later=deferred.append) == 1  # (one in flight: not asked again)
     assert set(deferred) == {pool.requests.send_all}
     deferred[0]()
-    assert sorted(sent) == [(0, ("frames?", ((1, 1), (3, 1)))), (1, ("frames?", ((2, 1),)))]
+    assert sorted(sent) == [(0, FrameRequests(((1, 1), (3, 1)))), (1, FrameRequests(((2, 1),)))]
     deferred[-1]()
     assert len(sent) == 2  # nothing filed since: nothing written
     sent.clear()
     assert links[1].request(fresh=True, later=deferred.append) == 2
-    assert sent == [(1, ("frame", 2, 2, True))]
+    assert sent == [(1, FrameRequest(2, 2, True))]

@@ -7,7 +7,8 @@ import heapq
 import math
 import time
 
-from vbic_demo.web.live.worker import LAG_TAU, POLL_EVERY, QUANTUM, SLACK, Lateness, _Worker, due
+from vbic_demo.web.live.commands import Close, Do, Drag, FrameRequest, FrameRequests, Open, Place, Speed
+from vbic_demo.web.live.worker import LAG_TAU, POLL_EVERY, QUANTUM, SLACK, Lateness, Worker, due
 
 
 def test_a_wake_up_advances_every_session_due_within_the_slack_and_no_later_one():
@@ -64,7 +65,7 @@ def _open(worker, sessions: int) -> None:
     cases = load("fig4").cases
     for sid in range(1, sessions + 1):
         state = {k: v for k, v in vars(build_simulation(cases[sid % len(cases)])).items() if k != "robot"}
-        worker._dispatch(("open", sid, ("planar4", state), 0, True, 1.0))
+        worker.dispatch(Open(sid, "planar4", state, 0, True, 1.0))
 
 
 def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_one_at_once():
@@ -72,21 +73,21 @@ def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_
     message, not three pipe writes and three wake-ups); a fresh request (the frame showing an input)
     is answered at once and shows the command sent before it."""
     pipe = _Pipe()
-    worker = _Worker(pipe)
+    worker = Worker(pipe)
     _open(worker, 3)
     for sid in (1, 2, 3):
-        worker._dispatch(("frame", sid, 1, False))
+        worker.dispatch(FrameRequest(sid, 1, False))
     assert pipe.sent == []
     time.sleep(QUANTUM + SLACK)
     worker.advance_due()
-    assert len(pipe.sent) == 1 and pipe.sent[0][0] == "frames"
-    assert sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 1), (2, 1), (3, 1)]
-    assert all(snap.t > 0.0 for _, _, snap in pipe.sent[0][1])  # advanced to the moment it answered
+    assert len(pipe.sent) == 1 and pipe.sent[0].answers
+    assert sorted((sid, n) for sid, n, _ in pipe.sent[0].answers) == [(1, 1), (2, 1), (3, 1)]
+    assert all(snap.t > 0.0 for _, _, snap in pipe.sent[0].answers)  # advanced to the moment it answered
 
-    worker._dispatch(("do", 2, "speed", 0.5))
-    worker._dispatch(("frame", 2, 2, True))
+    worker.dispatch(Do(2, Speed(0.5)))
+    worker.dispatch(FrameRequest(2, 2, True))
     assert len(pipe.sent) == 2
-    ((sid, n, snap),) = pipe.sent[1][1]
+    ((sid, n, snap),) = pipe.sent[1].answers
     assert (sid, n, snap.speed) == (2, 2, 0.5)
     time.sleep(QUANTUM + SLACK)
     worker.advance_due()
@@ -94,18 +95,18 @@ def test_frame_requests_wait_for_their_quantum_and_go_in_one_answer_but_a_fresh_
 
 
 def test_several_sessions_requests_in_one_message_are_answered_as_each_alone_would_be():
-    """A "frames?" message (the viser process's requests that are not fresh, one write for several
-    sessions) files each request as a "frame" message would: answered together at the quanta, with
+    """A FrameRequests message (the viser process's requests that are not fresh, one write for several
+    sessions) files each request as a FrameRequest would: answered together at the quanta, with
     the numbers asked; a closed session's request is dropped."""
     pipe = _Pipe()
-    worker = _Worker(pipe)
+    worker = Worker(pipe)
     _open(worker, 3)
-    worker._dispatch(("close", 3))
-    worker._dispatch(("frames?", ((1, 4), (2, 7), (3, 1))))
+    worker.dispatch(Close(3))
+    worker.dispatch(FrameRequests(((1, 4), (2, 7), (3, 1))))
     assert pipe.sent == []
     time.sleep(QUANTUM + SLACK)
     worker.advance_due()
-    assert len(pipe.sent) == 1 and sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 4), (2, 7)]
+    assert len(pipe.sent) == 1 and sorted((sid, n) for sid, n, _ in pipe.sent[0].answers) == [(1, 4), (2, 7)]
 
 
 def test_an_input_arriving_during_a_long_wake_up_is_answered_before_the_wake_up_ends():
@@ -114,20 +115,20 @@ def test_an_input_arriving_during_a_long_wake_up_is_answered_before_the_wake_up_
     all 30: the answer goes out first, showing the command, and the batch of the other requests after
     it; every session is advanced by the time it owed."""
     pipe = _Pipe()
-    worker = _Worker(pipe)
+    worker = Worker(pipe)
     _open(worker, 30)
     for sid in (1, 2, 30):
-        worker._dispatch(("frame", sid, 1, False))
+        worker.dispatch(FrameRequest(sid, 1, False))
     time.sleep(0.06)
     began = time.perf_counter()
-    pipe.arriving = [(began, ("do", 30, "speed", 0.5)), (began, ("frame", 30, 2, True))]
-    assert worker.advance_due() is not False  # (False: "quit")
+    pipe.arriving = [(began, Do(30, Speed(0.5))), (began, FrameRequest(30, 2, True))]
+    worker.advance_due()
     took = time.perf_counter() - began
     assert took > 3 * POLL_EVERY, f"the wake-up took {1e3 * took:.1f} ms: too short to tell"
     assert not pipe.arriving and len(pipe.sent) == 2
-    ((sid, n, early),) = pipe.sent[0][1]
+    ((sid, n, early),) = pipe.sent[0].answers
     assert (sid, n, early.speed) == (30, 2, 0.5)
-    batch = {sid: (n, snap) for sid, n, snap in pipe.sent[1][1]}
+    batch = {sid: (n, snap) for sid, n, snap in pipe.sent[1].answers}
     assert sorted(batch) == [1, 2] and batch[1][0] == batch[2][0] == 1
     steps = {sid: live.sim.steps for sid, live in worker.physics.items()}
     assert all(steps[sid] >= 55 for sid in range(1, 30)) and steps[30] >= 27, steps  # (60 ms owed since
@@ -139,12 +140,11 @@ def test_a_session_reopened_for_another_preset_keeps_one_place_in_the_schedule()
     (an entry per opening had it advanced k + 1 times per quantum after k switches)."""
     from vbic_demo.run.factory import build_simulation
     from vbic_demo.scenario.preset import load
-    from vbic_demo.web.live.worker import _Worker
 
-    worker = _Worker(_Pipe())
+    worker = Worker(_Pipe())
     for case in load("fig4").cases * 3:
         state = {k: v for k, v in vars(build_simulation(case)).items() if k != "robot"}
-        worker._dispatch(("open", 7, ("planar4", state), 0, True, 1.0))
+        worker.dispatch(Open(7, "planar4", state, 0, True, 1.0))
     assert [entry[2] for entry in worker.heap] == [7]
 
 
@@ -166,21 +166,22 @@ def test_a_session_that_fails_in_a_wake_up_is_dropped_and_the_others_are_answere
     """An exception out of one session's advance or snapshot (a bug) ends that session only: the worker
     answers the others' requests in the same wake-up, says which one it dropped, and goes on."""
     pipe = _Pipe()
-    worker = _Worker(pipe)
+    worker = Worker(pipe)
     _open(worker, 3)
 
     def broken(lag=0.0):
         raise ValueError("operands could not be broadcast together")
 
     worker.physics[2].snapshot = broken
-    worker._dispatch(("frames?", ((1, 1), (2, 1), (3, 1))))
+    worker.dispatch(FrameRequests(((1, 1), (2, 1), (3, 1))))
     time.sleep(QUANTUM + SLACK)
-    assert worker.advance_due()
-    assert sorted((sid, n) for sid, n, _ in pipe.sent[0][1]) == [(1, 1), (3, 1)]
+    worker.advance_due()
+    assert sorted((sid, n) for sid, n, _ in pipe.sent[0].answers) == [(1, 1), (3, 1)]
     assert 2 not in worker.physics and "session 2 dropped: ValueError" in capsys.readouterr().err
-    worker._dispatch(("frames?", ((1, 2), (3, 2))))
+    worker.dispatch(FrameRequests(((1, 2), (3, 2))))
     time.sleep(QUANTUM + SLACK)
-    assert worker.advance_due() and sorted((sid, n) for sid, n, _ in pipe.sent[1][1]) == [(1, 2), (3, 2)]
+    worker.advance_due()
+    assert sorted((sid, n) for sid, n, _ in pipe.sent[1].answers) == [(1, 2), (3, 2)]
 
 
 def test_a_drag_of_another_dimension_is_refused_and_leaves_the_object_alone():
@@ -197,9 +198,9 @@ def test_a_drag_of_another_dimension_is_refused_and_leaves_the_object_alone():
     sim.motion = DraggedObject((0.3, 0.2))
     live = LivePhysics(sim)
     with pytest.raises(ValueError, match="3-D drag for a 2-D object"):
-        live.apply("drag", (0.3, 0.1, 0.05))
+        live.apply(Drag((0.3, 0.1, 0.05)))
     with pytest.raises(ValueError, match="3-D place"):
-        live.apply("place", (0.3, 0.1, 0.05))
+        live.apply(Place((0.3, 0.1, 0.05)))
     assert tuple(sim.motion.target) == (0.3, 0.2)
-    live.apply("drag", (0.4, 0.1))
+    live.apply(Drag((0.4, 0.1)))
     assert tuple(sim.motion.target) == (0.4, 0.1)

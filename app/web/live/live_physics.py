@@ -4,8 +4,8 @@
 steps that wall time × speed owes since the last call (at most ``pacing.MAX_CATCH_UP``
 of simulated time at once), keeps the samples the live plots need (HISTORY_HZ), and
 ``snapshot()`` returns what one rendered frame shows, as a small picklable ``Snapshot``.
-Commands (``apply``) are the only way in: new parameters, motion or sensor, a drag,
-play/pause, speed, a single step, a reset.
+Commands (``apply``, the typed ``commands.PhysicsCommand``) are the only way in: new parameters,
+motion, sensor or contact, a drag, play/pause, speed, a single step, a reset.
 
 Pacing here and not in the viser process is what puts physics first: a worker keeps
 every simulation at real time whether or not the frames of its tabs are published.
@@ -14,53 +14,20 @@ every simulation at real time whether or not the frames of its tabs are publishe
 from __future__ import annotations
 
 import time
-from typing import NamedTuple
 
 from ...exceptions import DivergenceError
 from ...physics.plant import JointState
 from ...physics.robot import Robot
 from ...run.simulation import Simulation, StepSample
 from ...scenario.objects import DraggedObject
+from .commands import Drag, PhysicsCommand, Place, Play, Reset, SetContact, SetMotion, SetParams, SetSensor, Speed, Step
 from .pacing import Pacing
+from .snapshot import Snapshot
+
+__all__ = ["HISTORY_HZ", "MAX_PENDING", "LivePhysics", "restore"]
 
 HISTORY_HZ = 25.0  # samples per second kept for the live plots and trails
 MAX_PENDING = 250  # samples held for a view that does not ask for frames (10 s at 25 Hz)
-
-
-class Snapshot(NamedTuple):
-    """One frame's state of a live simulation.
-
-    epoch:     the number of resets applied (a view ignores snapshots from before its last reset)
-    t, steps:  simulated time, s, and control steps since the reset
-    joints:    θ, θ̇ at t
-    bodies:    (link name, (x, y, z), yaw, (w, x, y, z) or None) of every body, world frame, for
-               drawing (the quaternion is the full rotation of a 3-D arm's link; a planar one's is its yaw)
-    x_obj:     the object's true position at t, m (d floats)
-    samples:   samples for the live plots since the previous snapshot (HISTORY_HZ)
-    last:      the last step's sample (None before the first step or after a divergence)
-    playing, speed, rtf: pacing (RTF = simulated s / wall s over the last window)
-    error, error_count: the last divergence or failure, and how many there were
-    contact_peak: the largest |F_c| of the current or last touch, N (over plant substeps)
-    contact_run_peak: the largest |F_c| since the reset, N
-    lag:       how late its worker has lately run its sessions, s (``worker.Lateness``; 0 in-process)
-    """
-
-    epoch: int
-    t: float
-    steps: int
-    joints: JointState
-    bodies: tuple[tuple[str, tuple[float, float, float], float, tuple[float, ...] | None], ...]
-    x_obj: tuple[float, ...]
-    samples: tuple[StepSample, ...]
-    last: StepSample | None
-    playing: bool
-    speed: float
-    rtf: float
-    error: str | None
-    error_count: int
-    contact_peak: float = 0.0
-    lag: float = 0.0
-    contact_run_peak: float = 0.0
 
 
 class LivePhysics:
@@ -78,33 +45,44 @@ class LivePhysics:
         self._last_advance = time.perf_counter()
 
     # ----- commands -----
-    def apply(self, kind: str, value: object) -> None:
+    def apply(self, command: PhysicsCommand) -> None:
+        """Apply one command (``commands.py``) between two steps; a ``TypeError`` if it is none of them."""
         sim = self.sim
-        if kind == "set":  # (attribute, value): new parameters, motion, sensor … as the session set them
-            setattr(sim, *value)
-        elif kind in ("drag", "place") and isinstance(sim.motion, DraggedObject):
-            if len(value) != len(sim.motion.target):  # (the session drops these: a point of another arm's space)
-                raise ValueError(f"a {len(value)}-D {kind} for a {len(sim.motion.target)}-D object")
-            if kind == "drag":
-                sim.motion.target = value
-            else:
-                sim.motion.place(value)
-        elif kind == "play":
-            self.pacing.playing = bool(value)
-            self._last_advance = time.perf_counter()
-        elif kind == "speed":
-            self.pacing.speed = float(value)
-        elif kind == "step":
-            self.pacing.playing = False
-            self._run(int(value))
-        elif kind == "reset":
-            sim.reset()
-            self.epoch = int(value)
-            self.pending.clear()
-            self.last, self.error = None, None
-            self.pacing.budget = 0.0
-        else:
-            raise ValueError(f"unknown physics command {kind!r}")
+        match command:
+            case SetParams(params):
+                sim.params = params
+            case SetMotion(motion):
+                sim.motion = motion
+            case SetSensor(sensor):
+                sim.sensor = sensor
+            case SetContact(contact):
+                sim.contact = contact
+            case Drag(point) | Place(point):
+                what = type(command).__name__.lower()
+                if not isinstance(sim.motion, DraggedObject):
+                    raise ValueError(f"a {what} of an object that is not dragged ({type(sim.motion).__name__})")
+                if len(point) != len(sim.motion.target):  # (the session drops these: a point of another arm's space)
+                    raise ValueError(f"a {len(point)}-D {what} for a {len(sim.motion.target)}-D object")
+                if isinstance(command, Drag):
+                    sim.motion.target = point
+                else:
+                    sim.motion.place(point)
+            case Play(playing):
+                self.pacing.playing = bool(playing)
+                self._last_advance = time.perf_counter()
+            case Speed(speed):
+                self.pacing.speed = float(speed)
+            case Step(steps):
+                self.pacing.playing = False
+                self._run(int(steps))
+            case Reset(epoch):
+                sim.reset()
+                self.epoch = int(epoch)
+                self.pending.clear()
+                self.last, self.error = None, None
+                self.pacing.budget = 0.0
+            case _:
+                raise TypeError(f"not a physics command: {command!r}")
 
     # ----- time -----
     def advance(self, now: float) -> None:

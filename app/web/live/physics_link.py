@@ -2,10 +2,9 @@
 
 ``WorkerPool`` starts one worker process per core (``worker.worker_main``) and a
 receiver thread per worker that files each incoming ``Snapshot`` with its session's
-``Link``. A session talks to its simulation only through ``LinkedSimulation``: it reads
-like the ``Simulation`` it wraps (parameters, dt, X(0), X_d, and t, steps, joints as of
-the last snapshot), and what the session writes to it (``params``, ``motion``, ``sensor``
-…, ``reset()``, a drag) is applied here and sent to the worker, which owns the real one.
+``Link``. A link carries the typed messages of ``commands.py`` out, in order, and
+files the snapshots that come back; a session's simulation talks through it
+(``linked_simulation.LinkedSimulation``).
 """
 
 from __future__ import annotations
@@ -15,13 +14,11 @@ import multiprocessing
 import os
 import threading
 
-from ...run.simulation import Simulation
-from ...scenario.objects import DraggedObject
-from .live_physics import Snapshot
+from .commands import Close, Do, FrameRequest, FrameRequests, PhysicsCommand, ToWorker
+from .snapshot import Snapshot
 from .worker import worker_main
 
-# the worker's state, copied into the session's Simulation per snapshot
-MIRRORED = ("t", "steps", "joints", "contact_peak", "contact_run_peak")
+__all__ = ["Link", "Requests", "WorkerPool", "pool"]
 
 
 class Link:
@@ -37,12 +34,13 @@ class Link:
         self._waiter: tuple[int, object] | None = None  # (request number, callable) for ``on_answer``
         self.closed = False
 
-    def send(self, *message) -> None:
+    def send(self, message: ToWorker) -> None:
         if not self.closed:
             self.pool.send(self.worker, message)
 
-    def do(self, kind: str, value: object = None) -> None:
-        self.send("do", self.sid, kind, value)
+    def do(self, command: PhysicsCommand) -> None:
+        """``command`` for our session's physics, after every message sent before it."""
+        self.send(Do(self.sid, command))
 
     def request(self, fresh: bool = False, later=None) -> int:
         """Ask for a snapshot (one in flight, unless ``fresh``: then one that shows every command sent
@@ -55,7 +53,7 @@ class Link:
             self._sent_n += 1
             n = self._sent_n
         if fresh or later is None:  # (one thread, the scheduler's, requests: numbers go out in order)
-            self.send("frame", self.sid, n, fresh)
+            self.send(FrameRequest(self.sid, n, fresh))
         else:
             self.pool.requests.add(self.worker, self.sid, n, later)
         return n
@@ -104,58 +102,9 @@ class Link:
 
     def close(self) -> None:
         if not self.closed:
-            self.send("close", self.sid)
+            self.send(Close(self.sid))
             self.closed = True
             self.pool.forget(self)
-
-
-class LinkedSimulation:
-    """A ``Simulation`` stepped by a worker: writes go there too; t, steps, joints mirror its snapshots."""
-
-    def __init__(self, sim: Simulation, link: Link, epoch: int, playing: bool, speed: float) -> None:
-        object.__setattr__(self, "_sim", sim)
-        object.__setattr__(self, "_link", link)
-        object.__setattr__(self, "epoch", epoch)
-        state = {k: v for k, v in vars(sim).items() if k != "robot"}  # the worker has its own Robot
-        link.send("open", link.sid, (sim.robot.name, state), epoch, playing, speed)
-
-    def __getattr__(self, name: str):
-        return getattr(self._sim, name)
-
-    def __setattr__(self, name: str, value) -> None:
-        setattr(self._sim, name, value)
-        self._link.do("set", (name, value))
-
-    def reopen(self, sim: Simulation, playing: bool, speed: float) -> LinkedSimulation:
-        """The same link for a new simulation (another preset or case); older snapshots are ignored."""
-        return LinkedSimulation(sim, self._link, self.epoch + 1, playing, speed)
-
-    def reset(self) -> None:
-        """Back to t = 0 here and in the worker; snapshots from before are ignored (their epoch)."""
-        self._sim.reset()
-        object.__setattr__(self, "epoch", self.epoch + 1)
-        self._link.do("reset", self.epoch)
-
-    def step(self):
-        raise RuntimeError("a linked simulation is stepped by its worker")
-
-    def control(self, kind: str, value: object = None) -> None:
-        """A pacing command for the worker: "play" (bool), "speed" (float), "step" (n, pauses)."""
-        self._link.do(kind, value)
-
-    def drag(self, target: tuple[float, float]) -> None:
-        if isinstance(self._sim.motion, DraggedObject):
-            self._sim.motion.target = target
-        self._link.do("drag", target)
-
-    def place(self, point: tuple[float, float]) -> None:
-        if isinstance(self._sim.motion, DraggedObject):
-            self._sim.motion.place(point)
-        self._link.do("place", point)
-
-    def mirror(self, snapshot: Snapshot) -> None:
-        for name in MIRRORED:
-            setattr(self._sim, name, getattr(snapshot, name))
 
 
 class Requests:
@@ -179,7 +128,7 @@ class Requests:
             batches, self._filed = self._filed, [[] for _ in self._filed]
         for worker, batch in enumerate(batches):
             if batch:
-                self._send(worker, ("frames?", tuple(batch)))
+                self._send(worker, FrameRequests(tuple(batch)))
 
 
 class WorkerPool:
@@ -229,14 +178,7 @@ class WorkerPool:
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
 
-    def sessions_per_worker(self) -> list[int]:
-        with self._lock:
-            loads = [0] * len(self._conns)
-            for link in self._links.values():
-                loads[link.worker] += 1
-            return loads
-
-    def send(self, worker: int, message: tuple) -> None:
+    def send(self, worker: int, message: ToWorker) -> None:
         with self._locks[worker]:
             try:
                 self._conns[worker].send(message)
@@ -247,7 +189,7 @@ class WorkerPool:
         conn = self._conns[worker]
         while True:
             try:
-                _, answers = conn.recv()  # ("frames", ((sid, n, snapshot), ...))
+                answers = conn.recv().answers  # (an Answers)
             except (EOFError, OSError):
                 return
             for sid, n, snapshot in answers:

@@ -3,14 +3,13 @@
 One worker per core; each session is pinned to one worker (the least loaded when it
 opens). A worker steps its sessions round-robin in deadline order, every QUANTUM of
 wall time each, so 30 simulations share a core without a thread each; it answers a
-frame request with the session's ``Snapshot``. Messages are pickled tuples on a pipe:
+frame request with the session's ``Snapshot``. Messages are the frozen dataclasses of
+``commands.py``, pickled on a pipe:
 
-    viser → worker   ("open", sid, (robot name, Simulation attributes), epoch, playing, speed)
-                     ("close", sid)
-                     ("do", sid, kind, value)    (a LivePhysics command)
-                     ("frame", sid, n, fresh)    ("quit",)
-                     ("frames?", ((sid, n), ...))  (several sessions' frame requests, not fresh)
-    worker → viser   ("frames", ((sid, n, snapshot), ...))   (the answers to frame requests)
+    viser → worker   Open(sid, robot, state, epoch, playing, speed), Close(sid),
+                     Do(sid, command)             (a PhysicsCommand for the session's LivePhysics)
+                     FrameRequest(sid, n, fresh), FrameRequests(((sid, n), ...))  (several, not fresh)
+    worker → viser   Answers(((sid, n, snapshot), ...))   (the answers to frame requests)
 
 Commands and frame requests of one session travel on one pipe in order, so a frame
 always shows every command sent before it. A ``fresh`` request (the frame showing an
@@ -30,7 +29,10 @@ import sys
 import time
 
 from ...physics.robot import Robot
+from .commands import Answers, Close, Do, FrameRequest, FrameRequests, Open, ToWorker
 from .live_physics import LivePhysics, restore
+
+__all__ = ["Lateness", "Worker", "due", "warm", "worker_main"]
 
 LAG_TAU = 0.1  # s: the time constant of a worker's running average of its lateness (Lateness)
 QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
@@ -41,7 +43,7 @@ POLL_EVERY = 0.001  # s: a wake-up reads the messages that came meanwhile at lea
 # sessions (30 sessions' quanta take 6 ms: an input's fresh request would wait for all of them)
 
 
-def _warm() -> None:
+def warm() -> None:
     """One step of a planar simulation, so the compiled kernel (``run/compiled_step``) is built, or
     loaded from numba's cache, when the worker starts: on a tab's first step it stalled 0.5-2 s."""
     from ...run.factory import build_simulation
@@ -70,22 +72,23 @@ class Lateness:
 
 
 def worker_main(conn, inherited=()) -> None:
-    """The worker process's loop (until "quit" or the viser process goes away: EOF on ``conn``).
+    """The worker process's loop (until the viser process goes away: EOF on ``conn``).
 
     inherited: the viser process's ends of the pipes, copied into this process by fork: closed here.
     A terminal's Ctrl-C reaches the whole process group: the worker ignores it and stops when the
-    viser process, which owns the shutdown, sends "quit" or goes away. SIGTERM ends it at once, as
+    viser process, which owns the shutdown, goes away. SIGTERM ends it at once, as
     multiprocessing's exit handler expects (fork copied the server's handler, which would raise).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _warm()
+    warm()
     for other in inherited:
         other.close()
-    worker = _Worker(conn)
+    worker = Worker(conn)
     try:
-        while worker.wait_and_handle() and worker.advance_due():
-            pass
+        while True:
+            worker.wait_and_handle()
+            worker.advance_due()
     except (EOFError, OSError):
         return  # the viser process is gone
 
@@ -100,7 +103,7 @@ def due(heap: list, now: float) -> list[tuple[int, float]]:
     return taken
 
 
-class _Worker:
+class Worker:
     """One worker's sessions, their schedule and the frame requests waiting for their quantum."""
 
     def __init__(self, conn) -> None:
@@ -112,31 +115,29 @@ class _Worker:
         self.lateness = Lateness()
         self.wanted: dict[int, int] = {}  # session id → the number of its frame request waiting for its quantum
 
-    def wait_and_handle(self) -> bool:
-        """Wait for a message or the next quantum; handle every message there is. False on "quit"."""
+    def wait_and_handle(self) -> None:
+        """Wait for a message or the next quantum; handle every message there is."""
         heap, conn = self.heap, self.conn
         timeout = None if not heap else max(0.0, heap[0][0] - time.perf_counter())
-        return self._handle_waiting() if conn.poll(timeout) else True
+        if conn.poll(timeout):
+            self._handle_waiting()
 
-    def _handle_waiting(self) -> bool:
-        """Handle every message there is (without waiting). False on "quit"."""
+    def _handle_waiting(self) -> None:
+        """Handle every message there is (without waiting)."""
         conn = self.conn
         while conn.poll(0):
-            if not self._handle(conn.recv()):
-                return False
-        return True
+            self._handle(conn.recv())
 
-    def advance_due(self) -> bool:
+    def advance_due(self) -> None:
         """Advance the sessions due now (``due``), answer their waiting frame requests in one message;
         between two sessions, at least every POLL_EVERY, handle the messages that came meanwhile (an
-        input's fresh request is answered then, not after the whole wake-up). False on "quit"."""
+        input's fresh request is answered then, not after the whole wake-up)."""
         now = polled = time.perf_counter()
         answers = []
         for sid, expected in due(self.heap, now):
             if (moment := time.perf_counter()) - polled >= POLL_EVERY:
                 polled = moment
-                if not self._handle_waiting():
-                    return False
+                self._handle_waiting()
             self.lateness.add(max(0.0, now - expected), now)
             live = self.physics.get(sid)
             if live is None:
@@ -154,51 +155,46 @@ class _Worker:
             # the advance (the process preempted, or stopped) counts as lateness too
             heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))
         if answers:
-            self.conn.send(("frames", tuple(answers)))
-        return True
+            self.conn.send(Answers(tuple(answers)))
 
-    def _handle(self, message: tuple) -> bool:
+    def _handle(self, message: ToWorker) -> None:
         try:
-            return self._dispatch(message)
+            self.dispatch(message)
         except (EOFError, OSError):
             raise
         except Exception as err:  # one session's bad command must not stop the worker's other sessions
-            print(f"vbic-demo physics worker: {message[0]} failed: {type(err).__name__}: {err}", file=sys.stderr)
-            return True
+            print(f"vbic-demo physics worker: {message!r} failed: {type(err).__name__}: {err}", file=sys.stderr)
 
-    def _dispatch(self, message: tuple) -> bool:
-        kind, args = message[0], message[1:]
+    def dispatch(self, message: ToWorker) -> None:
+        """Act on one message from the viser process (a ``TypeError`` if it is none of ``ToWorker``)."""
         physics = self.physics
-        if kind == "quit":
-            return False
-        if kind == "open":
-            sid, (robot_name, state), epoch, playing, speed = args
-            robot = self.robots.get(robot_name) or self.robots.setdefault(robot_name, Robot(robot_name))
-            reopened = sid in physics  # (another preset or case: its quanta go on, one heap entry per session)
-            physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
-            if not reopened:
-                at = time.perf_counter() + QUANTUM
-                heapq.heappush(self.heap, (at, next(self.order), sid, at))
-        elif kind == "close":
-            physics.pop(args[0], None)  # its heap entry is dropped when it comes up
-            self.wanted.pop(args[0], None)
-        elif kind == "do":
-            sid, command, value = args
-            if sid in physics:
-                physics[sid].apply(command, value)
-        elif kind == "frames?":
-            for sid, n in args[0]:
+        match message:
+            case Open(sid, robot_name, state, epoch, playing, speed):
+                robot = self.robots.get(robot_name) or self.robots.setdefault(robot_name, Robot(robot_name))
+                reopened = sid in physics  # (another preset or case: its quanta go on, one heap entry per session)
+                physics[sid] = LivePhysics(restore(robot, state), epoch, playing, speed)
+                if not reopened:
+                    at = time.perf_counter() + QUANTUM
+                    heapq.heappush(self.heap, (at, next(self.order), sid, at))
+            case Close(sid):
+                physics.pop(sid, None)  # its heap entry is dropped when it comes up
+                self.wanted.pop(sid, None)
+            case Do(sid, command):
                 if sid in physics:
+                    physics[sid].apply(command)
+            case FrameRequests(requests):
+                for sid, n in requests:
+                    if sid in physics:
+                        self.wanted[sid] = n
+            case FrameRequest(sid, n, fresh):
+                live = physics.get(sid)
+                if live is None:
+                    pass
+                elif fresh:
+                    live.advance(time.perf_counter())
+                    self.wanted.pop(sid, None)  # (answered by this one: numbers only grow)
+                    self.conn.send(Answers(((sid, n, live.snapshot(self.lateness.value)),)))
+                else:
                     self.wanted[sid] = n
-        elif kind == "frame":
-            sid, n, fresh = args
-            live = physics.get(sid)
-            if live is None:
-                pass
-            elif fresh:
-                live.advance(time.perf_counter())
-                self.wanted.pop(sid, None)  # (answered by this one: numbers only grow)
-                self.conn.send(("frames", ((sid, n, live.snapshot(self.lateness.value)),)))
-            else:
-                self.wanted[sid] = n
-        return True
+            case _:
+                raise TypeError(f"not a message to a physics worker: {message!r}")

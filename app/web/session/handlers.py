@@ -11,6 +11,7 @@ import queue
 
 import viser
 
+from ..live.commands import Play, Speed, Step
 from ..panel import events as ev
 from ..panel.motion_modes import DRAG
 from ..panel.reproduce import show_figure
@@ -88,7 +89,7 @@ class Handlers:
     def _on_play(self, _: ev.PlayPressed | None = None) -> None:
         g = self.gui
         playing = not self.pacing.playing
-        self.sim.control("play", playing)
+        self.sim.pace(Play(playing))
         if not playing:  # the samples the worker took before pausing are shown before we say paused
             self._sync()
         self.pacing.playing = playing
@@ -97,7 +98,7 @@ class Handlers:
 
     def _on_single_step(self, _: ev.SingleStepPressed) -> None:
         self._set_playing(False)
-        self.sim.control("step", 1)
+        self.sim.pace(Step(1))
 
     def _on_reset(self, _: ev.ResetPressed) -> None:
         """The case as the preset defines it: its sliders, its object motion (a click or a drag had put
@@ -109,7 +110,7 @@ class Handlers:
 
     def _on_speed(self, _: ev.SpeedEdited) -> None:
         self.pacing.speed = float(self.gui.speed.value)
-        self.sim.control("speed", self.pacing.speed)
+        self.sim.pace(Speed(self.pacing.speed))
 
     def _on_view_reset(self, e: ev.ViewReset) -> None:
         if e.client is not None:

@@ -24,10 +24,11 @@ from ...scenario.objects import DraggedObject
 from ...scenario.preset import Preset, PresetFile
 from ...scenario.whole_arm import check_robot
 from ..live import physics_link
-from ..live.live_physics import Snapshot
+from ..live.linked_simulation import LinkedSimulation
 from ..live.pacing import Pacing
-from ..live.physics_link import LinkedSimulation, WorkerPool
+from ..live.physics_link import WorkerPool
 from ..live.scheduler import SCHEDULER, Gates, Scheduler
+from ..live.snapshot import Snapshot
 from ..panel import events as ev
 from ..panel import gui as gui_mod
 from ..panel import whole_arm_panel
