@@ -1,4 +1,4 @@
-"""The Python API (``import vbic_demo as vb``): one code path with the CLI, eq. 14, every error at the boundary."""
+"""The Python API (``import vbic_demo as vb``): one code path with the CLI, eq. 14 (bad input: test_api_arguments)."""
 
 import csv
 import io
@@ -223,64 +223,6 @@ def one_line(err: BaseException) -> str:
     text = str(err)
     assert text and "\n" not in text and "Traceback" not in text
     return text
-
-
-BAD_CALLS = [
-    (lambda: vb.load("no_such_preset"), vb.PresetError, "no_such_preset"),
-    (lambda: vb.load(42), vb.UsageError, "preset"),
-    (lambda: vb.load("fig9", set={"virtual.Q": 1}), vb.PresetError, "virtual.Q"),
-    (lambda: vb.load("fig9", set={"virtual.K": "abc"}), vb.PresetError, "virtual.K"),
-    (lambda: vb.load("fig9", set={"virtual.K": None}), vb.PresetError, "virtual.K"),
-    (lambda: vb.load("fig9", set={"virtual.K": [math.nan, 1.0]}), vb.PresetError, "virtual.K"),
-    (lambda: vb.load("fig9", set={"virtual.K": [1.0, 2.0, 3.0]}), vb.PresetError, "virtual.K"),
-    (lambda: vb.load("fig9", set={"virtual.r": -0.1}), vb.PresetError, "virtual.r"),
-    (lambda: vb.load("fig9", set={"object.motion": "teleport"}), vb.PresetError, "object.motion"),
-    (lambda: vb.load("fig9", set={"virtual": 5}), vb.PresetError, "virtual"),
-    (lambda: vb.load("fig9", set={"virtual.K.x": 1}), vb.PresetError, "virtual.K.x"),
-    (lambda: vb.load("fig9", set={"virtual.K": {1, 2}}), vb.PresetError, "virtual.K"),
-    (lambda: vb.load("fig9", set=[("virtual.K", 1)]), vb.UsageError, "set"),
-    (lambda: vb.load("fig9", set={3: 1}), vb.UsageError, "set"),
-    (lambda: vb.simulate("fig9", case="B_o = 7 N s/m"), vb.CaseError, "B_o = 7 N s/m"),
-    (lambda: vb.simulate("fig9", case=3), vb.CaseError, "3"),
-    (lambda: vb.simulate("fig9", case=1.5), vb.CaseError, "case"),
-    (lambda: vb.simulate("fig9", case=True), vb.CaseError, "case"),
-    (lambda: vb.simulate("fig9", duration=True), vb.UsageError, "duration"),
-    (lambda: vb.simulate("fig9", duration=-1.0), vb.PresetError, "duration"),
-    (lambda: vb.simulate("fig9", duration=0), vb.PresetError, "duration"),
-    (lambda: vb.simulate("fig9", duration=1e9), vb.PresetError, "duration"),
-    (lambda: vb.simulate("fig9", duration="5"), vb.UsageError, "duration"),
-    (lambda: vb.simulate("fig9", duration=math.inf), vb.PresetError, "duration"),
-    (lambda: vb.analysis("fig9", case="nope"), vb.CaseError, "nope"),
-    (lambda: vb.analysis("fig9", case=-4), vb.CaseError, "-4"),
-    (lambda: vb.figure(42), vb.UsageError, "preset"),
-    (lambda: vb.figure("fig9", set={"virtual.Q": 1}), vb.PresetError, "virtual.Q"),
-    (lambda: vb.serve("no_such_preset", port=0), vb.PresetError, "no_such_preset"),
-    (lambda: vb.serve("fig4", port=-1), vb.UsageError, "port"),
-    (lambda: vb.serve("fig4", port="80"), vb.UsageError, "port"),
-]
-
-
-@pytest.mark.parametrize("call,error,named", BAD_CALLS, ids=[f"{e.__name__}-{n}" for _, e, n in BAD_CALLS])
-def test_bad_input_is_one_vbic_error_naming_it(call, error, named):
-    with pytest.raises(error) as caught:
-        call()
-    assert isinstance(caught.value, vb.VbicError)
-    assert named in one_line(caught.value)
-
-
-def test_bad_column_and_run(fig9):
-    with pytest.raises(vb.ColumnError) as caught:
-        fig9[0]["fo_q"]
-    assert "fo_q" in one_line(caught.value) and "fo_x" in str(caught.value)  # names it, lists the columns
-    assert isinstance(caught.value, KeyError)
-    with pytest.raises(AttributeError):
-        fig9[0].fo_q  # noqa: B018
-    for key in ("B_o = 7 N s/m", 3):
-        with pytest.raises(vb.CaseError) as caught:
-            fig9[key]
-        assert str(key) in one_line(caught.value)
-    with pytest.raises(vb.UsageError):
-        fig9[1.5]
 
 
 def test_to_csv_where_it_cannot_write(tmp_path, fig9):

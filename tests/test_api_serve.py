@@ -2,6 +2,8 @@
 
 import os
 import socket
+import subprocess
+import sys
 import threading
 import urllib.error
 import urllib.request
@@ -47,3 +49,12 @@ def test_a_busy_port_is_one_usage_error():
         with pytest.raises(vb.UsageError) as caught:
             vb.serve("fig4", port=port)
     assert f"port {port}" in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_server_dropped_without_stop_ends_with_python():
+    # A notebook that loses its `srv` (a cell re-run, `del srv`) still leaves no app behind at exit.
+    code = "import gc, vbic_demo as vb; print(vb.serve('fig4', port=0).process.pid, flush=True); gc.collect()"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    pgid = int(done.stdout.split()[0])
+    assert not group_alive(pgid)  # the app's process group: stopped by the exit hook

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..exceptions import UsageError
+from .arguments import flag
 from .presets import Preset, load
 from .runs import Run, Runs
 
@@ -31,6 +32,7 @@ def figure(
     from ..run.figure import draw
     from ..run.figure_data import figure_from_runs, run_figure
 
+    analytic = flag(analytic, "analytic")
     if isinstance(preset, Run):
         preset = Runs(preset.preset, (preset,), preset.file)
     if isinstance(preset, Runs):

@@ -135,6 +135,8 @@ def _toml_value(value: Any, key: str, depth: int = 0) -> Any:
     if isinstance(value, (bool, str)):
         return value
     if isinstance(value, numbers.Integral):
+        if not -(2**63) <= int(value) < 2**63:  # TOML's integers are 64-bit
+            raise PresetError("set", key, f"an integer of {int(value).bit_length()} bits is out of range (64 at most)")
         return int(value)
     if isinstance(value, numbers.Real):
         value = float(value)

@@ -9,6 +9,8 @@ of the CSV see the same numbers, and ``to_csv`` writes that file byte for byte.
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
@@ -54,14 +56,18 @@ def simulate(
     chosen = load(preset, set)
     file = chosen.file
     if duration is not None:
-        if isinstance(duration, bool) or not isinstance(duration, (int, float, np.integer, np.floating)):
+        if isinstance(duration, bool) or not isinstance(duration, numbers.Real):
             raise UsageError(f"duration: expected a number of seconds, got a {type(duration).__name__}")
-        file = preset_io.load(chosen.source, {**chosen.set, "duration": float(duration)})
-    numbers = list(range(len(file.cases))) if case is None else [case_index(file, case)]
-    results = runner.run_cases([file.cases[i] for i in numbers], lambda line: warnings.warn(line, stacklevel=4))
+        try:
+            seconds = float(duration)
+        except OverflowError:
+            seconds = math.inf  # (an int past float's range: the preset's own check names the duration)
+        file = preset_io.load(chosen.source, {**chosen.set, "duration": seconds})
+    indices = list(range(len(file.cases))) if case is None else [case_index(file, case)]
+    results = runner.run_cases([file.cases[i] for i in indices], lambda line: warnings.warn(line, stacklevel=4))
     header = runner.csv_header(results)
     runs = tuple(
-        Run(chosen, i, r.label, float(file.cases[i].duration), header, r, file) for i, r in zip(numbers, results)
+        Run(chosen, i, r.label, float(file.cases[i].duration), header, r, file) for i, r in zip(indices, results)
     )
     return Runs(chosen, runs, file)
 
@@ -94,8 +100,11 @@ class Run:
 
     def __getitem__(self, name: str) -> np.ndarray:
         """Column ``name`` as the CSV holds it: floats; ``case`` ints; text columns (``label``) strings."""
-        if name not in self.header:
-            raise ColumnError(f"run {self.label!r} has no column {name!r:.60} (columns: {', '.join(self.header)})")
+        if not isinstance(name, str) or name not in self.header:
+            from .arguments import shown
+
+            asked = f"{name!r:.60}" if isinstance(name, str) else shown(name)
+            raise ColumnError(f"run {self.label!r} has no column {asked} (columns: {', '.join(self.header)})")
         if name not in self._cache:
             from ..run.runner import csv_cells
 
@@ -140,17 +149,16 @@ class Run:
         """The run's 3-D scene as the app draws it (arm, sphere orange while inside, LED, F_o, trails),
         a self-contained player: shown inline in Jupyter, ``.html()`` the page (no server, no network).
 
-        seconds: how much to record (default: the run's duration); fps: frames per simulated second.
+        seconds: how much of the run to replay, from t = 0 (default: all of it, at most its duration);
+        fps: frames per simulated second. The case is recorded as ``vbic-demo record`` records it
+        (the same preset file, overrides and duration as this run).
         """
-        from ..record import record
+        from .arguments import positive_seconds
 
-        return record(
-            self.preset.source,
-            self.case,
-            seconds=self.duration if seconds is None else seconds,
-            fps=fps,
-            set=dict(self.preset.set) or None,
-        )
+        seconds = self.duration if seconds is None else positive_seconds(seconds, "seconds", hi=self.duration)
+        from ..record import record  # (viser: loaded only for a replay)
+
+        return record(self.file, self.case, seconds=seconds, fps=fps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -220,10 +228,9 @@ class Runs(Sequence):
 
 
 def _path(path: object) -> str:
-    try:
-        return os.fspath(path)
-    except TypeError:
-        raise UsageError(f"to_csv: expected a file name, got a {type(path).__name__}") from None
+    from .arguments import output_path
+
+    return output_path(path, "to_csv")
 
 
 def _pandas():

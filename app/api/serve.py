@@ -17,9 +17,10 @@ import sys
 import tempfile
 import time
 import urllib.request
-import weakref
 
 from ..exceptions import UsageError, VbicError
+from .arguments import flag, shown
+from .arguments import host as checked_host
 from .presets import Preset
 
 __all__ = ["Server", "serve"]
@@ -27,7 +28,7 @@ __all__ = ["Server", "serve"]
 START_TIMEOUT_S = 120.0  # the app's start-up (viser, Pinocchio, the physics workers) on a busy machine
 STOP_TIMEOUT_S = 20.0
 _DIRECT = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # never through an http_proxy
-_RUNNING: weakref.WeakSet[Server] = weakref.WeakSet()
+_RUNNING: set[Server] = set()  # strong: a Server dropped unstopped is still stopped at exit
 
 
 class Server:
@@ -98,9 +99,12 @@ def serve(preset: str | Preset = "fig4", port: int = 8080, *, host: str = "127.0
         preset_io.load(name)  # the precise PresetError (no such preset, or a path: the app serves presets/)
         raise UsageError(f"serve: preset '{name[:60]}' is not in presets/ (the app serves those)")
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-        raise UsageError(f"port: expected a TCP port 1-65535 (0: any free one), got {port!r:.40}")
+        raise UsageError(f"port: expected a TCP port 1-65535 (0: any free one), got {shown(port)}")
+    shared = flag(shared, "shared")
+    host = checked_host(host)
+    free = _free_port(host)  # (also: can this machine listen there at all)
     if port == 0:
-        port = _free_port(host)
+        port = free
     log = tempfile.TemporaryFile()
     command = [sys.executable, "-m", "vbic_demo", "serve", "--host", host, "--port", str(port), "--preset", name]
     if shared:
@@ -133,9 +137,13 @@ def _wait_until_up(server: Server) -> None:
 
 
 def _free_port(host: str) -> int:
-    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as probe:
-        probe.bind((host, 0))
-        return probe.getsockname()[1]
+    """A port free on ``host`` now; ``UsageError`` naming the host if nothing can listen there."""
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as probe:
+            probe.bind((host, 0))
+            return probe.getsockname()[1]
+    except OSError as err:  # (socket.gaierror too: a name that does not resolve)
+        raise UsageError(f"host: cannot listen on {host!r} ({err.strerror or err})") from None
 
 
 @atexit.register
