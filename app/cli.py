@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import os
 import signal
 import sys
@@ -21,8 +20,8 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
+from .cli_values import Parser, number, parse_overrides, pixels, preset_name
 from .exceptions import OutputError, UsageError, VbicError
 
 PROG = "vbic-demo"
@@ -30,28 +29,6 @@ DESCRIPTION = (
     "Vision-based impedance control (Tsuji, Akamatsu, Hatagi, Kaneko), interactive. "
     "With no command, 'vbic-demo [--port N] ...' is 'vbic-demo serve [--port N] ...'."
 )
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse that raises UsageError (one line, naming the flag) instead of printing usage and exiting."""
-
-    def error(self, message: str):
-        raise UsageError(f"{message.removeprefix('argument ')} (see {self.prog} --help)")
-
-
-def number(lo: float, hi: float, unit: str = "", lo_open: bool = False, whole: bool = False) -> Callable[[str], Any]:
-    """An argparse ``type``: a finite int/float in [lo, hi] (``lo_open``: (lo, hi]), else a one-line error."""
-
-    def convert(text: str) -> float | int:
-        try:
-            value = int(text) if whole else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"'{text}' is not a {'whole ' if whole else ''}number") from None
-        if not (math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi):
-            raise argparse.ArgumentTypeError(f"must be in {'(' if lo_open else '['}{lo:g}, {hi:g}]{unit}, got {text}")
-        return value
-
-    return convert
 
 
 @dataclass(frozen=True)
@@ -78,16 +55,6 @@ def serve_flags(p: argparse.ArgumentParser) -> None:
         help="also accept pages from ORIGIN, e.g. https://demo.example.org behind a proxy (repeatable; "
         "by default only the app's own page, at whatever address it was reached, may connect)",
     )
-
-
-def preset_name(text: str) -> str:
-    from .scenario.resources import preset_names
-
-    names = preset_names()
-    if text not in names:
-        hint = "; a .toml path works with 'vbic-demo run'" if text.endswith(".toml") else ""
-        raise argparse.ArgumentTypeError(f"no preset '{text}' (have: {', '.join(names)}){hint}")
-    return text
 
 
 def command_serve(args: argparse.Namespace) -> int:
@@ -126,20 +93,6 @@ def run_flags(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--every", metavar="N", type=number(1, 10**9, whole=True), default=1, help="keep every N-th row")
     p.add_argument("--case", metavar="LABEL|N", help="only this sweep case (its label, or its number from 0)")
-
-
-def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` with VALUE a TOML value (``virtual.K=[70,70]``); a bare word is a string."""
-    from .scenario import toml_file
-
-    overrides = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip():
-            raise UsageError(f"--set '{item[:60]}': expected KEY=VALUE, e.g. --set virtual.K=[70,70]")
-        key = key.strip()
-        overrides[key] = toml_file.parse_value(text, lambda problem, key=key: UsageError(f"--set {key}: {problem}"))
-    return overrides
 
 
 def command_run(args: argparse.Namespace) -> int:
@@ -240,17 +193,6 @@ def figure_flags(p: argparse.ArgumentParser) -> None:
         type=pixels,
         help="the PNG's size in pixels, e.g. 1280x800 (default: the layout's own shape)",
     )
-
-
-def pixels(text: str) -> tuple[int, int]:
-    """An argparse ``type``: ``WxH``, each a whole number of pixels in [320, 4096]."""
-    w, sep, h = text.lower().partition("x")
-    if not (sep and w.strip().isdigit() and h.strip().isdigit()):
-        raise argparse.ArgumentTypeError(f"'{text[:40]}' is not WxH, e.g. 1280x800")
-    size = int(w), int(h)
-    if not all(320 <= v <= 4096 for v in size):
-        raise argparse.ArgumentTypeError(f"each of W and H must be in [320, 4096] pixels, got {text[:40]}")
-    return size
 
 
 def command_figure(args: argparse.Namespace) -> int:

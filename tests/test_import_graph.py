@@ -3,7 +3,7 @@
 Read from the source with ``ast`` (every ``import`` and ``from … import``, at module level or inside a
 function), so a lazy import counts as much as a top-level one. The direction (an arrow is "imports"):
 
-    cli, api → record → bench → web → run → physics → scenario → exceptions, mat2, matn
+    cli (and cli_values), api → record → bench → web → run → physics → scenario → exceptions, mat2, matn
     web: server → session → panel → scene → live → viser_ext
 
 ``panel``, ``scene`` and ``live`` are siblings under ``session``; the order among them fixes the only way
@@ -22,7 +22,7 @@ ROOT = "vbic_demo"
 
 # top to bottom: a module may import its own layer or one below it
 LAYERS = (
-    ("cli", "__main__", "api"),
+    ("cli", "cli_values", "__main__", "api"),
     ("record",),
     ("bench",),
     ("web",),
