@@ -40,13 +40,12 @@ async def panel_of(port: int, **kwargs) -> set[str]:
     [
         ("http://localhost:{port}", "localhost"),  # the teacher's own browser
         ("http://127.0.0.1:{port}", None),
-        ("http://classroom-pc.local:{port}", "classroom-pc.local"),  # a student by the machine's LAN name
-        ("http://192.168.1.20:{port}", "192.168.1.20"),  # ... or by its LAN address
         ("https://demo.example.org", None),  # listed with --allow-origin (a proxy in front)
         (None, None),  # no Origin: a script, not a page in a browser
     ],
 )
 def test_same_origin_and_listed_origins_get_the_panel(server, origin, host_name):
+    """(A student by the machine's LAN name or address: tests/test_host_header.py, with --host 0.0.0.0.)"""
     origin = origin and origin.format(port=server.port)
     labels = asyncio.run(panel_of(server.port, origin=origin, host_name=host_name))
     assert PANEL <= labels

@@ -14,10 +14,12 @@ from urllib.parse import urlsplit
 
 from ...exceptions import UsageError
 
+__all__ = ["DEFAULT_PORTS", "host_port", "normalize_origin", "origin_refusal", "parse_allowed"]
+
 DEFAULT_PORTS = {"http": 80, "https": 443, "ws": 80, "wss": 443}
 
 
-def _host_port(netloc: str, default_port: int) -> tuple[str, int] | None:
+def host_port(netloc: str, default_port: int) -> tuple[str, int] | None:
     """('host', port) of 'host[:port]' / '[v6][:port]', lower-cased; None if unreadable."""
     try:
         parts = urlsplit(f"//{netloc}")
@@ -38,8 +40,8 @@ def normalize_origin(origin: str) -> tuple[str, str, int] | None:
     scheme = parts.scheme.lower()
     if scheme not in DEFAULT_PORTS or parts.path not in ("", "/") or parts.query or parts.username:
         return None
-    host_port = _host_port(parts.netloc, DEFAULT_PORTS[scheme])
-    return (scheme, *host_port) if host_port else None
+    where = host_port(parts.netloc, DEFAULT_PORTS[scheme])
+    return (scheme, *where) if where else None
 
 
 def parse_allowed(entries: tuple[str, ...] | list[str]) -> frozenset[tuple[str, str, int]]:
@@ -63,7 +65,7 @@ def origin_refusal(origin: str | None, host: str | None, allowed: frozenset = fr
     if parsed in allowed:
         return None
     scheme, o_host, o_port = parsed
-    own = _host_port(host or "", DEFAULT_PORTS["https" if scheme in ("https", "wss") else "http"])
+    own = host_port(host or "", DEFAULT_PORTS["https" if scheme in ("https", "wss") else "http"])
     if own is not None and (o_host, o_port) == own:
         return None
     return f"origin {origin[:60]} refused: not this server's page (see --allow-origin)"

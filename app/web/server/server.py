@@ -23,6 +23,7 @@ from ..scene.view import View
 from ..session.session import Session
 from ..viser_ext import contract
 from ..viser_ext.pose_wire import wake_on_loop_only
+from .hosts import ServerNames
 from .origin import parse_allowed
 from .wire import ClientGate, quiet_handshake_failures
 
@@ -108,7 +109,8 @@ class DemoServer:
     def _set_up(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
         """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         contract.settle(self.server)  # viser's internals as tested, or its public API only (one line says so)
-        self.gate = ClientGate(self.server, allowed)  # foreign origins closed, every client message checked
+        # foreign Hosts refused, foreign origins closed, every client message checked
+        self.gate = ClientGate(self.server, allowed, ServerNames(host, allowed))
         if self.server.get_port() != port:
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
         self.server.gui.configure_theme(

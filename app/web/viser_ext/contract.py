@@ -175,6 +175,15 @@ def _live_connections(p: Probe) -> None:
     _need("_live_connections", isinstance(getattr(p.server._websock_server, "_live_connections", None), dict), "dict")
 
 
+def _websockets_server(p: Probe) -> None:
+    from . import gate
+
+    name = "websockets.asyncio.server.Server"
+    found = gate.http_server(p.server)
+    _need(name, found is not None, "no websockets Server closes over the viser server's _websock_server")
+    _need(name, callable(getattr(found, "process_request", None)), "its process_request is not viser's file server")
+
+
 def _gui_input_handle_from_uuid(p: Probe) -> None:
     name = "_gui_input_handle_from_uuid"
     table = _attr(name, p.server.gui, name)
@@ -216,6 +225,7 @@ CLAUSES = (
     Clause("_websock_connection", _client_handle("_websock_connection")),
     Clause("_websock_server", _websock_server),
     Clause("_live_connections", _live_connections),
+    Clause("websockets.asyncio.server.Server", _websockets_server),
     Clause("_gui_input_handle_from_uuid", _gui_input_handle_from_uuid),
     Clause("_handle_from_transform_controls_name", _handle_from_transform_controls_name),
     Clause("_markdown", _markdown),
