@@ -39,6 +39,23 @@ r.show()  # the run in 3-D, inline
 Pinocchio or numba until a run or the app needs them). Every error raised for bad input is a
 `vb.VbicError`, one line naming the thing (a preset key, a case, a column, an argument).
 
+## Speed
+
+Measured by hand on the project's 2-core machine while other jobs kept its load average at 14
+(`time.process_time()` and the wall clock around the call; five calls after a first, in one process):
+
+| call | CPU | wall |
+|---|---|---|
+| `import vbic_demo` (the error classes only) | | 8-11 ms |
+| `vb.simulate("fig4")` with the compiled step (`[fast]`) | 0.37 s (≈ 20 µs a step) | 0.75-0.81 s |
+| the same, first call in a fresh interpreter | 1.0 s | 2.3 s |
+| the same without numba (pure Python) | 0.88 s | 1.3 s |
+
+`vb.simulate("fig4")` is 3 cases × 6 s at dt = 1 ms, 18,003 steps; a first call also imports
+Pinocchio and loads the compiled kernel from its cache.
+`tests/test_api.py` checks in a subprocess which modules `import vbic_demo` loads (none of those),
+not how long it takes.
+
 This page is written from the docstrings by `scripts/api_reference.py`.
 """
 
