@@ -7,6 +7,12 @@ simulations come first and a busy machine makes the figure slower, not the class
 One figure runs at a time; further ones queue. The pool process is forked from a
 small fork server (not from the threaded viser process) and lives as long as the app.
 
+It never outlives the app, even one killed with SIGKILL: the fork server stays while any process
+it forked holds its "alive" pipe, and the resource tracker while any holds its pipe, so the pool
+process is the one to go. Each pool process blocks, on a thread of its own, on a pipe whose only
+writer is the viser process; the pipe's end-of-file (the writer's death, however it died) makes
+it exit at once, and then the fork server and the resource tracker see theirs and exit too.
+
 ``run_figure`` (what the pool process runs) is ``run/figure_data.run_figure`` plus the PNG
 (``run/figure.py``), so the app's *Download PNG* is the same picture as ``vbic-demo figure``:
 a pure function returning a frozen ``FigureRun``; its progress reaches the session through a
@@ -36,15 +42,27 @@ class FigureCancelled(Exception):
     """The tab that asked for a figure closed (or left it): the pool stops the run at its next progress report."""
 
 
-def _init(progress_to, cancelled, nice: int) -> None:
-    """The pool process's set-up. It ignores a terminal's Ctrl-C: the server shuts the pool down."""
+def _init(progress_to, cancelled, nice: int, server_alive=None) -> None:
+    """The pool process's set-up. It ignores a terminal's Ctrl-C: the server shuts the pool down;
+    ``server_alive``: the reading end of the pipe only the server writes to (see the module's text)."""
     global _progress_to, _cancelled
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _progress_to, _cancelled = progress_to, cancelled
+    if server_alive is not None:
+        threading.Thread(target=_exit_with_server, args=(server_alive,), name="vbic-pool-watch", daemon=True).start()
     try:
         os.nice(nice)
     except OSError:
         pass
+
+
+def _exit_with_server(server_alive) -> None:
+    """Block until the server's end of the pipe closes (it never writes), then end this process."""
+    try:
+        server_alive.recv_bytes()
+    except (EOFError, OSError):
+        pass
+    os._exit(0)
 
 
 def run_figure(presets: PresetFile, progress: Callable[[float], None]):
@@ -75,6 +93,7 @@ class FigurePool:
         self._executor: ProcessPoolExecutor | None = None
         self._reports = None
         self._cancelled = None
+        self._alive = None  # (reader, writer): the pool processes read, only this process writes (never does)
         self._progress: dict[int, float] = {}
         self._tokens = 0
 
@@ -83,8 +102,13 @@ class FigurePool:
             context = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
             self._reports = context.Queue()
             self._cancelled = context.RawArray("b", CANCEL_SLOTS)
+            if self._alive is None:
+                self._alive = context.Pipe(duplex=False)
             self._executor = ProcessPoolExecutor(
-                self.workers, mp_context=context, initializer=_init, initargs=(self._reports, self._cancelled, NICE)
+                self.workers,
+                mp_context=context,
+                initializer=_init,
+                initargs=(self._reports, self._cancelled, NICE, self._alive[0]),
             )
         return self._executor
 
