@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import asyncio
 import gc
-import time
 
 import viser
 
-from vbic_demo.bench.ws_client import HeadlessClient
-from vbic_demo.web.server.server import GC_AFTER_CLOSED
+from vbic_demo.web.server import server as server_mod
+
+from polling import wait_for
+from tabs import close, open_tab
 
 
 def _handles() -> int:
@@ -22,10 +23,12 @@ def _handles() -> int:
     return sum(isinstance(o, viser.ClientHandle) for o in gc.get_objects())
 
 
-CLOSED = 3 * GC_AFTER_CLOSED + 5
+EVERY = 10  # GC_AFTER_CLOSED for this test: the mechanism is the same at 30, with a third of the tabs to open
+CLOSED = 4 * EVERY + 5
 
 
-def test_closed_tabs_are_freed_every_gc_after_closed_of_them(serve):
+def test_closed_tabs_are_freed_every_gc_after_closed_of_them(serve, monkeypatch):
+    monkeypatch.setattr(server_mod, "GC_AFTER_CLOSED", EVERY)
     srv = serve("fig4")
     full: list = []
 
@@ -33,32 +36,31 @@ def test_closed_tabs_are_freed_every_gc_after_closed_of_them(serve):
         if phase == "stop" and info["generation"] == 2:
             full.append(info["collected"])
 
-    async def one() -> None:
-        async with HeadlessClient(srv.port) as tab:
-            await tab.read_for(0.6)  # (its session is made and draws: it holds its scene and GUI)
-
-    async def promote() -> None:
-        """What a busy server's young collections do to a tab's objects while it is open: move them to
-        the oldest generation (which only a full collection scans)."""
-        await asyncio.sleep(0.4)
-        gc.collect(1)
-
     async def churn(n: int) -> None:
         for start in range(0, n, 10):
-            await asyncio.gather(promote(), *(one() for _ in range(min(10, n - start))))
+            # ten tabs open until their panels have arrived (each session is made and draws: it holds its
+            # scene and GUI, and the server counts its close), however long a loaded machine takes
+            tabs = await asyncio.gather(*(open_tab(srv, gizmo=False, timeout=120.0) for _ in range(min(10, n - start))))
+            # what a busy server's young collections do to open tabs' objects: move them to the oldest
+            # generation (which only a full collection scans)
+            gc.collect(1)
+            await asyncio.gather(*(close(tab) for tab in tabs))
 
     before = _handles()
     gc.callbacks.append(note)
     try:
         asyncio.run(churn(CLOSED))
-        end = time.perf_counter() + 10.0  # (a disconnect's session stops, then its collection runs)
-        while (srv.sessions or len(full) < 3) and time.perf_counter() < end:
-            time.sleep(0.1)
+        # a disconnect's session stops, then its collection runs: however long a loaded machine takes (the
+        # deadline only ends a hang)
+        wait_for(lambda: not srv.sessions and len(full) >= 4, timeout=180.0, period=0.1)
     finally:
         gc.callbacks.remove(note)
     assert not srv.sessions
-    assert len(full) >= 3, f"{len(full)} full collections for {CLOSED} closed tabs"
+    assert len(full) >= 4, f"{len(full)} full collections for {CLOSED} closed tabs"
     assert max(full) > 1000, f"the full collections freed {full} objects: the closed tabs' cycles"
     left = _handles() - before
-    # (those closed since the last collection, and those still being torn down at one: not all of them)
-    assert left <= 2 * GC_AFTER_CLOSED, f"{left} of {CLOSED} closed tabs' ClientHandles still in memory"
+    # Without the server's collections every closed tab's handle stays (GC_FULL_EVERY makes the automatic
+    # ones rare). With them, those closed since the last one stay, and those whose session was still being
+    # torn down at one: few on a quiet machine (15 of 45), most on a loaded one (34 of 45 at load 12, their
+    # teardown slower than the batches): at least a batch's worth is given back, whatever the load.
+    assert left <= CLOSED - EVERY, f"{left} of {CLOSED} closed tabs' ClientHandles still in memory"

@@ -13,6 +13,10 @@ from pathlib import Path
 from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.web.live import physics_link
 
+from tabs import read_until
+
+FRAMES = 5  # frames the tab must get after the switches
+
 
 def test_switching_between_planar_and_3d_arms_while_dragging_leaves_every_worker_alive(serve, capfd):
     srv = serve("fig4")
@@ -43,13 +47,15 @@ def test_switching_between_planar_and_3d_arms_while_dragging_leaves_every_worker
                         }
                     )
                 await tab.read_for(0.5)
+            # the tab goes on: its frames keep coming (however slowly a loaded machine sends them; a tab
+            # whose worker died gets none, and the deadline only ends a hang)
             before = tab.frames
-            await tab.read_for(1.0)
+            await read_until(tab, lambda: tab.frames >= before + FRAMES, timeout=120.0)
             return tab.frames - before
 
     frames = asyncio.run(main())
     assert all(_running(pid) for pid in physics_link.pool().pids()), "a physics worker died"
-    assert frames >= 5, f"the tab got {frames} frames in 1 s after the switches"
+    assert frames >= FRAMES, f"the tab got {frames} frames after the switches, then none for 120 s"
     err = capfd.readouterr().err
     assert "physics worker" not in err, err[-2000:]
 
