@@ -36,7 +36,7 @@ def _overloaded(n: int = 20):
     for s in sessions:
         scheduler.add(s)
     try:
-        wait_until(lambda: len(log) > 3 * n, 30, "the scheduler to run its sessions")
+        wait_until(lambda: len(log) > 3 * n, 120, "the scheduler to run its sessions")
         yield scheduler, sessions, log
     finally:
         for s in sessions:
@@ -51,10 +51,10 @@ def _hurried(scheduler, session: Busy, log: list, answer_after: float | None = N
     scheduler.hurry(session)
     if answer_after is not None:
         time.sleep(answer_after)
-        wait_until(lambda: any(n == session.name for n, _ in log[start:]), 10, "the input's tick")
+        wait_until(lambda: any(n == session.name for n, _ in log[start:]), 60, "the input's tick")
         start = len(log)  # (a loaded machine's sleep can be long: count from the answer, as it comes)
         scheduler.hurry(session, answer=True)
-    wait_until(lambda: any(n == session.name for n, _ in log[start:]), 10, "the hurried tick")
+    wait_until(lambda: any(n == session.name for n, _ in log[start:]), 60, "the hurried tick")
     return [name for name, _ in log[start:]]
 
 
@@ -76,6 +76,10 @@ def test_the_answer_to_an_input_jumps_the_queue_right_after_the_input_did():
 
 
 def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
+    """Flooded until every other session has ticked ROUNDS times (however long a loaded machine takes):
+    the flooder's ticks are its fair share plus at most HURRY_HZ jumps per second of that wall time (a
+    bound the load only loosens), and the flood starves no one."""
+    rounds = 10
     with _overloaded() as (scheduler, sessions, log):
         stop = threading.Event()
 
@@ -87,34 +91,46 @@ def test_a_flood_of_inputs_jumps_the_queue_at_most_hurry_hz_times_a_second():
         flooder = threading.Thread(target=flood, daemon=True)
         start, t0 = len(log), time.perf_counter()
         flooder.start()
-        time.sleep(1.0)
-        stop.set()
-        flooder.join(5)
+        others = lambda: [[n for n, _ in log[start:]].count(i) for i in range(len(sessions)) if i != 3]  # noqa: E731
+        try:
+            wait_until(lambda: min(others()) >= rounds, 120, f"every other session's {rounds} ticks in the flood")
+        finally:
+            stop.set()
+            flooder.join(5)
         wall = time.perf_counter() - t0
         ticks = [name for name, _ in log[start:]]
-        others = [ticks.count(i) for i in range(len(sessions)) if i != 3]
+        counts = others()
         # its fair share (as many ticks as any other) plus at most HURRY_HZ jumps a second
-        assert ticks.count(3) <= max(others) + HURRY_HZ * wall + 2, (ticks.count(3), max(others))
-        assert min(others) > 0, "a flood starved the other sessions"
+        assert ticks.count(3) <= max(counts) + HURRY_HZ * wall + 2, (ticks.count(3), max(counts), wall)
+
+
+def _window(load, start: float, busy: float, late: float = 0.0, lag: float | None = None) -> float:
+    """One load window of 10 ticks from ``start`` (the window's clock, driven by the test): each tick
+    ``busy`` of its share of CPU, ``late`` s late, its snapshots carrying worker lag ``lag``. The last
+    tick lands on start + LOAD_WINDOW exactly (a sum of tenths would fall short of it by a rounding,
+    depending on the clock's magnitude, and leave the window open)."""
+    from vbic_demo.web.live.scheduler import LOAD_WINDOW
+
+    for k in range(1, 11):
+        if lag is not None:
+            load.physics_late(lag)
+        load.add(busy * LOAD_WINDOW / 10, start + LOAD_WINDOW if k == 10 else start + LOAD_WINDOW * k / 10, late=late)
+    return start + LOAD_WINDOW
 
 
 def test_ticks_running_late_thin_the_frames_even_when_the_process_is_not_busy():
     """A process that gets little CPU (the machine is full) is not busy but its ticks start late:
     more than a period late on average stretches the frame period to MIN_FRAME_HZ and says so;
     on time again, back to FRAME_HZ."""
-    from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, MIN_FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, MIN_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     now = load.window_start
     for _ in range(12):
-        for _ in range(10):
-            now += LOAD_WINDOW / 10
-            load.add(0.01 * LOAD_WINDOW / 10, now, late=2.0 * load.period)
+        now = _window(load, now, 0.01, late=2.0 * load.period)
     assert load.busy < 0.05 and load.frame_hz == MIN_FRAME_HZ and load.overloaded
     for _ in range(30):
-        for _ in range(10):
-            now += LOAD_WINDOW / 10
-            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+        now = _window(load, now, 0.01)
     assert load.frame_hz == FRAME_HZ and load.notice() is None
 
 
@@ -122,34 +138,23 @@ def test_a_late_physics_worker_thins_the_frames_though_this_process_is_idle():
     """Physics first: snapshots saying their worker runs its quanta late (it does not get the CPU) stretch
     the frame period, with this process idle and on time, past MIN_FRAME_HZ down to STARVED_FRAME_HZ;
     once the workers keep up, it shrinks back."""
-    from vbic_demo.web.live.scheduler import FRAME_HZ, LOAD_WINDOW, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
+    from vbic_demo.web.live.scheduler import FRAME_HZ, PHYSICS_LAG_S, STARVED_FRAME_HZ, Load
 
     load = Load(machine=unknown_machine)
     now = load.window_start
     for _ in range(12):
-        for _ in range(10):
-            now += LOAD_WINDOW / 10
-            load.physics_late(2.0 * PHYSICS_LAG_S)
-            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+        now = _window(load, now, 0.01, lag=2.0 * PHYSICS_LAG_S)
     assert load.busy < 0.05 and load.frame_hz == STARVED_FRAME_HZ and load.overloaded
     for _ in range(30):
-        for _ in range(10):
-            now += LOAD_WINDOW / 10
-            load.physics_late(0.5 * PHYSICS_LAG_S)  # on time again
-            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+        now = _window(load, now, 0.01, lag=0.5 * PHYSICS_LAG_S)  # on time again
     assert load.frame_hz == FRAME_HZ and load.notice() is None
 
 
 def _windows(load, count: int, lag: float) -> None:
     """``count`` load windows of an idle, on-time process whose snapshots carry worker lag ``lag``."""
-    from vbic_demo.web.live.scheduler import LOAD_WINDOW
-
     now = load.window_start
     for _ in range(count):
-        for _ in range(10):
-            now += LOAD_WINDOW / 10
-            load.physics_late(lag)
-            load.add(0.01 * LOAD_WINDOW / 10, now, late=0.0)
+        now = _window(load, now, 0.01, lag=lag)
 
 
 def test_workers_nearly_late_hold_the_frames_where_they_are():
