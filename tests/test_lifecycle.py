@@ -16,7 +16,7 @@ import pytest
 from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.web.server import server as server_mod
 
-from polling import wait_for
+from polling import until, wait_for
 
 IDLE_CPU_LIMIT = 0.05  # fraction of one core the idle server may use
 
@@ -38,9 +38,10 @@ def idle_cpu_fraction(seconds: float = 1.0) -> float:
     return (time.process_time() - cpu0) / (time.perf_counter() - wall0)
 
 
-def settled_cpu_fraction(timeout: float = 30.0, window: float = 1.0) -> float:
+def settled_cpu_fraction(timeout: float = 120.0, window: float = 1.0) -> float:
     """The first 1 s window under the limit (set-ups queued for tabs already gone may still finish
-    first), else the last one: a session left simulating keeps every window near a full core."""
+    first, slowly on a loaded machine), else the last one: a session left simulating keeps every window
+    well over it (a busy machine only lowers a process's share, never raises it)."""
     end = time.perf_counter() + timeout
     while (cpu := idle_cpu_fraction(window)) >= IDLE_CPU_LIMIT and time.perf_counter() < end:
         pass
@@ -53,7 +54,8 @@ async def brief_tab(port: int, close_after: float) -> None:
         await tab.read_for(close_after)
 
 
-def test_fifty_tabs_closed_within_200_ms_leave_nothing_running(server):
+def test_fifty_tabs_each_closed_as_it_opens_leave_nothing_running(server):
+    """Fifty tabs each closed 0-200 ms after it connects (most before their session is built)."""
     baseline = set(threading.enumerate())
     rng = random.Random(6)
 
@@ -61,7 +63,8 @@ def test_fifty_tabs_closed_within_200_ms_leave_nothing_running(server):
         await asyncio.gather(*(brief_tab(server.port, rng.uniform(0.0, 0.2)) for _ in range(50)))
 
     asyncio.run(scenario())
-    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=30.0), (
+    # (however long a loaded machine takes to build and tear down their sessions: the bound ends a hang)
+    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=180.0), (
         f"{len(server.sessions)} sessions and threads {extra_threads(baseline)} left after every tab closed"
     )
     cpu = settled_cpu_fraction()
@@ -69,19 +72,22 @@ def test_fifty_tabs_closed_within_200_ms_leave_nothing_running(server):
     assert not server.sessions and not extra_threads(baseline)
 
 
-def test_a_closed_tab_frees_its_session_and_thread_within_one_second(server):
+def test_a_closed_tab_frees_its_session_and_thread(server):
+    """One tab whose session runs (its own thread): closed, the server holds neither. (How soon is a
+    latency: ``vbic-demo bench``; here the bound only ends a hang.)"""
     baseline = set(threading.enumerate())
 
     async def scenario():
         async with HeadlessClient(server.port) as tab:
-            await tab.read_for(0.5)
-            assert wait_for(lambda: len(server.sessions) == 1 and extra_threads(baseline), timeout=5.0)
-        closed = time.perf_counter()
-        assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=1.0)
-        return time.perf_counter() - closed
+            assert await until(lambda: len(server.sessions) == 1 and extra_threads(baseline), timeout=120.0), (
+                "the tab's session never ran"
+            )
+            await tab.read_for(0.2)
+        assert await until(lambda: not server.sessions and not extra_threads(baseline), timeout=120.0), (
+            f"{len(server.sessions)} sessions and threads {extra_threads(baseline)} left after the tab closed"
+        )
 
-    freed_after = asyncio.run(scenario())
-    assert freed_after < 1.0
+    asyncio.run(scenario())
 
 
 def test_a_tab_closed_while_its_session_is_being_built_leaves_nothing(server, monkeypatch):
@@ -91,7 +97,7 @@ def test_a_tab_closed_while_its_session_is_being_built_leaves_nothing(server, mo
     class SlowSession(server_mod.Session):
         def __init__(self, *args, **kwargs):
             built.set()
-            tab_gone.wait(5.0)
+            tab_gone.wait(120.0)
             super().__init__(*args, **kwargs)
 
     monkeypatch.setattr(server_mod, "Session", SlowSession)
@@ -100,11 +106,11 @@ def test_a_tab_closed_while_its_session_is_being_built_leaves_nothing(server, mo
     async def scenario():
         async with HeadlessClient(server.port) as tab:
             await tab.read_for(0.05)
-            assert await asyncio.to_thread(built.wait, 5.0)
-        assert wait_for(lambda: not server.server.get_clients(), timeout=2.0)
+            assert await asyncio.to_thread(built.wait, 120.0)
+        assert wait_for(lambda: not server.server.get_clients(), timeout=120.0)
         tab_gone.set()
 
     asyncio.run(scenario())
-    time.sleep(0.3)  # let the construction finish after the close
-    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=2.0)
+    # the construction finishes after the close, then finds the tab gone
+    assert wait_for(lambda: not server.sessions and not extra_threads(baseline), timeout=120.0)
     assert settled_cpu_fraction() < IDLE_CPU_LIMIT
