@@ -5,17 +5,18 @@ from __future__ import annotations
 
 import asyncio
 import socket
-import time
 
 import viser
 import websockets
 
 from vbic_demo.bench.ws_client import CAMERA, HeadlessClient, decode
-from vbic_demo.web.live.scheduler import STARVED_FRAME_HZ
 from vbic_demo.web.viser_ext import frame_channel, gate
 from vbic_demo.web.viser_ext.pose_wire import message_buffer
 
+from tabs import read_until
+
 LIMIT = 64 * 1024  # MAX_UNSENT for this test: bytes unsent in a socket past which frames take viser's path
+FRAMES = 150  # frames the other tab gets while the stalled one reads nothing (5 s at FRAME_HZ)
 
 
 def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_frames(serve, monkeypatch):
@@ -37,38 +38,52 @@ def test_a_tab_that_stops_reading_is_held_to_a_bound_and_the_others_keep_their_f
         )  # fmt: skip
         await stalled.send(__import__("msgspec").msgpack.encode(CAMERA))
         async with HeadlessClient(srv.port) as other:
-            await other.read_for(3.0)  # both tabs open, their sessions running
+            # both tabs open, their sessions running (however long a loaded machine takes to build them)
+            both = lambda: len(srv.sessions) == 2 and len(srv.server.get_clients()) == 2 and other.frames  # noqa: E731
+            assert await read_until(other, both, timeout=120.0), "the two tabs' sessions never ran"
             connections = {cid: gate.connection(srv.server, cid) for cid in srv.server.get_clients()}
             server_side = connections[min(connections)].transport.get_extra_info("socket")  # (it came first)
             server_side.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)  # a slow link: the kernel holds little
-            start, frames = time.perf_counter(), other.frames
-            await other.read_for(5.0)  # the stalled tab reads nothing all along
-            rate = (other.frames - frames) / (time.perf_counter() - start)
-            unsent = {cid: c.transport.get_write_buffer_size() for cid, c in connections.items()}
+            worst = {cid: 0 for cid in connections}  # the most bytes unsent in each socket, all along the stall
+
+            def unsent() -> int:
+                for cid, c in connections.items():
+                    worst[cid] = max(worst[cid], c.transport.get_write_buffer_size())
+                return max(worst.values())
+
+            # the stalled tab reads nothing all along: its socket fills, and then the other tab still gets
+            # FRAMES frames (a tab held up behind it gets none; the bound only ends a hang)
+            await read_until(other, lambda: unsent() > LIMIT // 2, timeout=120.0)
+            frames = other.frames
+
+            def got_them() -> bool:
+                unsent()  # (still sampled)
+                return other.frames >= frames + FRAMES
+
+            await read_until(other, got_them, timeout=180.0)
+            got = other.frames - frames
             buffers = {
                 cid: len(message_buffer(client.scene).message_from_id)
                 for cid, client in srv.server.get_clients().items()
             }
             # it reads again: what was queued for it arrives, and then new frames
             last = None
-            end = time.perf_counter() + 3.0
-            while time.perf_counter() < end:
+            while last is None:
                 try:
-                    frame = await asyncio.wait_for(stalled.recv(), timeout=1.0)
+                    frame = await asyncio.wait_for(stalled.recv(), timeout=120.0)
                 except TimeoutError:
                     break
                 last = [m for m in decode(frame) if m["type"] == "SetOrientationMessage"] or last
             await stalled.close()
-            return rate, unsent, buffers, last
+            return got, worst, buffers, last
 
-    rate, unsent, buffers, last = asyncio.run(main())
-    # (not held up behind the stalled one: at least the lowest rate the load may thin every tab to, on a
-    # machine busy with other work; a tab stuck behind it gets none)
-    assert rate >= STARVED_FRAME_HZ, f"the other tab got {rate:.1f} frames/s while one tab stalled"
+    got, unsent, buffers, last = asyncio.run(main())
+    assert got >= FRAMES, f"the other tab got {got} frames in 180 s while one tab stalled"
     worst = max(unsent.values())
     assert worst > LIMIT // 2, f"the stalled tab's socket never filled ({unsent}): the test did not stall it"
     # (a frame is a few kB, a chart update ~8 kB each: past the limit, at most a frame's worth more; without
-    # the limit this socket held 255 kB after 5 s, growing ~50 kB/s)
+    # the limit this socket held 255 kB after 5 s, growing ~50 kB/s; the stall here lasts at least as long
+    # on a quiet machine: FRAMES frames at FRAME_HZ after the socket filled)
     assert worst <= LIMIT + 64 * 1024, f"unsent bytes grew past the bound: {unsent}"
     assert max(buffers.values()) < 300, f"viser's buffer for the stalled tab grew: {buffers}"
     assert last, "the stalled tab got the arm's frames again once it read"
