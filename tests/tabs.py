@@ -5,11 +5,19 @@ from __future__ import annotations
 import time
 
 from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.scenario.objects import DraggedObject
 from vbic_demo.web.server.server import DemoServer
 
 from polling import until
 
 PANEL = ("K_n (N m/rad)",)  # a control near the end of the panel: once it is there, the panel is
+
+
+def led_target(session) -> tuple[float, ...] | None:
+    """Where the session's dragged LED is headed (its copy of the object's motion), or None when the LED
+    is not in *drag* (it follows a motion of its own)."""
+    motion = session.sim.motion
+    return tuple(motion.target) if isinstance(motion, DraggedObject) else None
 
 
 async def open_tab(srv: DemoServer, labels=PANEL, gizmo: bool = True, timeout: float = 20.0) -> HeadlessClient:

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from polling import until
-from tabs import close, read_until, tab_and_session
+from tabs import close, led_target, read_until, tab_and_session
 
 LABELS = ("K_o z (N/m)", "R(phi) axis", "Eq. 8 kinematics", "K_n (N m/rad)")
 
@@ -60,15 +60,15 @@ def test_a_drag_moves_the_led_in_3d_within_the_handles_box(server):
         x0 = np.array(session.sim.x0_world)
         goal = x0 + (0.05, -0.1, 0.25)
         await tab.drag("/led_gizmo", *goal)
-        await until(lambda: hasattr(session, "dragged"), 30)
-        await until(lambda: np.allclose(session.dragged.target, goal), 30)
+        await until(lambda: led_target(session) is not None, 30)
+        await until(lambda: np.allclose(led_target(session), goal), 30)
         (_, _, (lo, hi)) = session.scene.gizmo.translation_limits
         await tab.drag("/led_gizmo", goal[0], goal[1], hi + 1.0)  # above the box
         await read_until(tab, lambda: tab.notifications, 30)
         await tab.read_for(1.1)  # (one notification per control per second)
         await tab.drag("/led_gizmo", goal[0], goal[1], math.nan)
         await read_until(tab, lambda: len(tab.notifications) > 1, 30)
-        return goal, session.dragged.target, list(tab.notifications), session.robot.reach, (lo, hi)
+        return goal, led_target(session), list(tab.notifications), session.robot.reach, (lo, hi)
 
     goal, target, notes, reach, (lo, hi) = _scenario(server, steps)
     assert np.allclose(target, goal)  # the refused drags left it where the good one put it

@@ -14,7 +14,7 @@ import pytest
 from vbic_demo.web.server.boundary import check_frame, conformance
 
 from polling import wait_for
-from tabs import close, tab_and_session
+from tabs import close, led_target, tab_and_session
 
 NAN, INF = float("nan"), float("inf")
 CONTROLS = ("Reset to preset", "Speed (x real time)", "K_n (N m/rad)")  # the panel has come when these have
@@ -98,7 +98,7 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
             gizmo,
             session.alive,
             session.error,
-            session.dragged.target,
+            led_target(session),
             session.pacing.playing,
             x_d,
         )
@@ -116,11 +116,11 @@ def test_a_drag_beyond_the_floor_is_refused_naming_the_limit(server):
     async def scenario():
         tab, session = await tab_and_session(server, CONTROLS)
         await tab.set_control("Motion", "drag")  # (fig4 opens oscillating)
-        await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag" and hasattr(session, "dragged"))
-        before = session.dragged.target
+        await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag" and led_target(session) is not None)
+        before = led_target(session)
         await tab.drag("/led_gizmo", 1e6, 0.0)
         await tab.read_for(0.5)
-        state = list(tab.notifications), before, session.dragged.target
+        state = list(tab.notifications), before, led_target(session)
         await close(tab)
         return state
 

@@ -25,6 +25,7 @@ from vbic_demo.web.scene.scene import GIZMO_SCALE, SPHERE_IN_RGB
 
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until
+from tabs import led_target
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
 
@@ -148,13 +149,13 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     expected = led0 - (DRAG_M, 0.0)
 
     def dragged():
-        target = np.array(session.dragged.target)
-        return abs(target[0] - expected[0]) < 0.08 and abs(target[1] - expected[1]) < 0.03
+        target = led_target(session)  # (None: not in drag yet)
+        return target is not None and abs(target[0] - expected[0]) < 0.08 and abs(target[1] - expected[1]) < 0.03
 
     try:
         wait_until(dragged, SLOW_S, "the drag to reach the server")
     except pytest.fail.Exception:
-        pytest.fail(f"the mouse drag moved the LED's target to {session.dragged.target}, expected about {expected}")
+        pytest.fail(f"the mouse drag moved the LED's target to {led_target(session)}, expected about {expected}")
 
     def pushed():
         sample = session.last_sample

@@ -22,6 +22,7 @@ from vbic_demo.web.scene.scene import GIZMO_SCALE
 
 from browser_util import BOX_JS, CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until as wait_for
+from tabs import led_target
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
 
@@ -46,7 +47,7 @@ def _drag_and_see(app, page, screenshot_path) -> None:
     x0 = np.array(session.sim.x0_world)
     led0 = x0 + START
     session.post(ev.FloorClicked(tuple(led0)))  # a step input: the LED parked above the hand (drag mode)
-    parked = lambda: hasattr(session, "dragged") and np.allclose(session.dragged.target, led0, atol=1e-6)
+    parked = lambda: led_target(session) is not None and np.allclose(led_target(session), led0, atol=1e-6)
     wait_for(parked, SLOW_S, "the LED parked above the hand")
     aim = np.array(session.camera_target.position)
     wait_for(lambda: cam.image_width > 0 and np.allclose(cam.position, aim, atol=1e-3), SLOW_S, "the 3-D camera")
@@ -82,14 +83,16 @@ def _drag_and_see(app, page, screenshot_path) -> None:
     page.mouse.move(5, VIEWPORT["height"] - 5)
 
     def dragged():
-        target = np.array(session.dragged.target)
+        target = led_target(session)  # (None: not in drag yet)
+        if target is None:
+            return None
         along_z = np.allclose(target[:2], led0[:2], atol=0.01)
         return tuple(target) if along_z and abs(target[2] - (led0[2] - DRAG_M)) < 0.08 else None
 
     try:
         target = np.array(wait_for(dragged, SLOW_S, "the drag along z to reach the server"))
     except pytest.fail.Exception:
-        pytest.fail(f"the drag moved the LED's target to {session.dragged.target}, expected z = {led0[2] - DRAG_M}")
+        pytest.fail(f"the drag moved the LED's target to {led_target(session)}, expected z = {led0[2] - DRAG_M}")
     # eq. 9 at rest with isotropic K_e, K_o: the hand backs away from the LED along a0 = (X_o − X_d)/d
     # until K_e |dX| = K_o (r − |X_r|), |X_r| = d + |dX|: dX = −a0 K_o (r − d) / (K_e + K_o)
     virtual, endpoint = session.sim.params.virtual, session.sim.params.endpoint

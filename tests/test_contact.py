@@ -144,14 +144,14 @@ def _closed_loop_bounce(robot, damping):
     x_d = sim.x_desired_world
     energies, forces = [], []
     for _ in range(400):
-        sim.step()
+        sample = sim.step()
         dyn = robot.task_dynamics(*sim.joints)
         (x, y), (vx, vy) = dyn.x_ee_world, dyn.xdot_ee_world
         depth = max(0.0, RHO - math.hypot(x - ball[0], y - ball[1]))
         energies.append(
             0.5 * (vx * vx + vy * vy) + 50.0 * ((x - x_d[0]) ** 2 + (y - x_d[1]) ** 2) + 0.5 * K_C * depth**2
         )
-        forces.append(sim.f_ext != (0.0, 0.0))
+        forces.append(tuple(sample.f_contact) != (0.0, 0.0))  # F_ext the force sensor measured
     on = np.nonzero(forces)[0]
     gaps = np.nonzero(np.diff(on) > 1)[0]
     end = on[gaps[0]] if len(gaps) else on[-1]  # last step of the first bounce

@@ -64,7 +64,6 @@ class Simulation:
         self.q0 = robot.q0.copy() if q0 is None else np.array(q0, dtype=float)
         self.x0_world: Vec2 = robot.tip_position(self.q0)
         self.contact = contact  # the object's body; may be swapped between steps
-        self.f_ext: Vec2 = ZERO2  # F_ext, N: the contact force measured at the last step
         self._x_d_for: ControlParams | None = None
         self._points_for: tuple[str, ...] | None = None  # whole_arm.points the located points are for
         self.compiled = compiled_step.for_robot(robot)  # the default reading's compiled step (None: pure)
@@ -88,7 +87,6 @@ class Simulation:
         self.contact_peak = 0.0  # largest |F_c| of the current (or last) contact, N, over substeps
         self.contact_run_peak = 0.0  # largest |F_c| since the reset, N (the first bump of several may be the largest)
         self._touching = False
-        self.f_ext = self._no_force
         self.sensor.reset()
 
     def step(self) -> StepSample:
@@ -104,7 +102,6 @@ class Simulation:
         f_ext, load, substeps = self._no_force, None, self.substeps
         if self.contact.enabled:
             f_ext, load, substeps = self._contact(dyn, obj_true)
-        self.f_ext = f_ext
         try:
             links = self._link_spheres(q, v, obj_seen) if params.whole_arm.enabled else None
             tau_links = None if links is None else links.tau

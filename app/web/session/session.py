@@ -20,7 +20,6 @@ from ...run.factory import build_simulation
 from ...run.my_settings import with_my_settings
 from ...run.simulation import Simulation, StepSample
 from ...scenario import preset as preset_io
-from ...scenario.objects import DraggedObject
 from ...scenario.preset import Preset, PresetFile
 from ...scenario.whole_arm import check_robot
 from ..live import physics_link
@@ -91,7 +90,6 @@ class Session(Handlers, Publishing):
         self.case: Preset | None = None
         self.dim = 2  # the task space's dimension: 2, a planar arm seen top-down; 3, the Panda
         self.motion_mode = ""  # the object's motion (a MOTIONS name, or DRAG)
-        self.dragged: DraggedObject | None = None  # our copy of a dragged LED (the worker moves its own)
         self.camera_target: CameraAim | None = None
         self._clearance_links: tuple[int, ...] = ()  # the links (1-based) the LED's clearance is measured to
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
@@ -229,8 +227,6 @@ class Session(Handlers, Publishing):
         at = None if current is None else tuple(float(c - x) for c, x in zip(current, self.sim.x0_world))
         spec = self.case.obj if mode == DRAG else self.gui.motion.build(mode, self.case.obj, at)
         self.sim.motion = make_motion(mode, spec, self.sim.x0_world, self.sim.t, current)
-        if isinstance(self.sim.motion, DraggedObject):
-            self.dragged = self.sim.motion  # our copy; the worker moves its own (LinkedSimulation.drag)
 
     def _rebuild_sensor(self, model: str) -> None:
         """The sensor of ``model`` as the Sensor folder shows it (a fresh one: its history restarts)."""
