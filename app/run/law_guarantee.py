@@ -77,7 +77,9 @@ def guarantee(params: ControlParams, obj_from_xd=None, x_r=None, xdot_r=None) ->
         )
         if obj_from_xd is not None:
             balance = apf_static_balance(params, obj_from_xd)
-            if balance is not None:
+            if balance is not None and not np.any(balance):
+                line += "; the object held here is rho0 or more from X_d: no force at rest"
+            elif balance is not None:
                 shown = ", ".join(f"{1e3 * v:+.1f}" for v in balance)
                 line += f"; at rest for the object held here dX = ({shown}) mm"
         return line

@@ -59,6 +59,12 @@ class Law:
     def __post_init__(self) -> None:
         check_law(self)
 
+    def radius(self, sphere_r: float) -> float:
+        """The radius the law acts at, m (what the scene draws): r (vbic), ρ₀ (apf), r_min (cbf)."""
+        if self.kind == "apf":
+            return sphere_r if self.rho0 is None else self.rho0
+        return self.r_min if self.kind == "cbf" else sphere_r
+
 
 def check_law(law: Law) -> None:
     """The keys' own ranges for values that do not come from a preset (the GUI, code): ParameterError

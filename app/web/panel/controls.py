@@ -73,6 +73,7 @@ def values_from_params(params: ControlParams) -> dict:
     )
     values["anisotropic"] = any(len(set(values[s.key])) > 1 for s in PAIRED)
     values["whole_arm"] = keys.gui_values(params.whole_arm)  # the Whole arm folder, from its declared keys
+    values["law"] = keys.gui_values(params.law)  # the Law folder ([law])
     return values
 
 
@@ -109,7 +110,8 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
     )
     ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
     nullspace = NullSpace(**ns)
-    return ControlParams(endpoint, virtual, nullspace, _whole_arm(values, base.whole_arm))
+    law = keys.with_gui_values(base.law, values["law"]) if "law" in values else base.law
+    return ControlParams(endpoint, virtual, nullspace, _whole_arm(values, base.whole_arm), law)
 
 
 def _whole_arm(values: dict, base: WholeArm) -> WholeArm:

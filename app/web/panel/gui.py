@@ -17,7 +17,7 @@ from ...scenario.params import INJECTIONS, KINEMATICS
 from ...scenario.preset import Preset
 from ...scenario.sensor import SENSORS
 from . import events as ev
-from . import motion_modes, whole_arm_panel
+from . import law_panel, motion_modes, whole_arm_panel
 from .contact_panel import ContactControls, build_contact_folder
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .events import Post
@@ -31,7 +31,7 @@ SCENE_KEY = "  \n".join(
         "**Scene key** (grid: 0.1 m cells)",
         "black dot: end-point X · green disc: X_d, where the end-point rests",
         "red: the LED (object); its thin see-through arrows are its drag handle, not the world axes",
-        "blue disc: the virtual sphere of radius r, orange while the LED is inside",
+        "blue disc: the virtual sphere of radius r (Law apf: rho0; cbf: r_min), orange while the LED is inside",
         "green zigzag: the virtual spring-damper dX_o, from the sphere's surface (r a) to the LED",
         "magenta arrow: the virtual force F_o (1 cm per N) · trails: end-point (black), LED (red), last 3 s",
         "after *Reproduce* on Figs. 5, 10: the cases' end-point paths, one colour each",
@@ -82,6 +82,7 @@ class GuiHandles:
     kinematics: viser.GuiDropdownHandle  # [virtual] kinematics (eq. 8 reading)
     injection: viser.GuiDropdownHandle  # [virtual] injection (eq. 10 reading)
     whole_arm: whole_arm_panel.WholeArmGui | None = None
+    law: law_panel.LawGui | None = None  # the Law folder ([law]: vbic, apf, cbf)
     contact: ContactControls | None = None  # the Contact folder
     axis: viser.GuiVector3Handle | None = None  # R(phi)'s axis, a 3-D task only
     dim: int = 2  # the shown preset's task dimension: 3 shows the z sliders and the axis
@@ -200,6 +201,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     kinematics.on_update(lambda _: post(ev.ValuesEdited("kinematics")))
     injection.on_update(lambda _: post(ev.ValuesEdited("injection")))
 
+    law = law_panel.build_folder(gui, post)
     with gui.add_folder("Analysis (eq. 14)"):
         readout = gui.add_markdown("")
 
@@ -275,6 +277,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         whole_arm,
         contact=contact,
         axis=axis,
+        law=law,
     )
 
 
@@ -351,6 +354,7 @@ def read_values(h: GuiHandles) -> dict:
     if h.dim == 3:
         values["axis"] = tuple(float(v) for v in h.axis.value)
     values.update(whole_arm_panel.read(h.whole_arm))
+    values.update(law_panel.read(h.law))
     return values
 
 
@@ -368,11 +372,13 @@ def write_values(h: GuiHandles, values: dict) -> None:
     h.injection.value = values["injection"]
     h.axis.value = values["axis"]
     whole_arm_panel.write(h.whole_arm, values)
+    law_panel.write(h.law, values)
     show_layout(h)
 
 
 def show_layout(h: GuiHandles) -> None:
     """y (and z, in 3-D) sliders only when anisotropic; constant or adaptive sliders by the mode."""
+    law_panel.show_kind(h.law)
     adaptive = h.adaptive.value
     for key, (x, *others) in h.pairs.items():
         in_mode = key in ("zeta", "omega_n", "m_max") if adaptive else key not in ("zeta", "omega_n", "m_max")

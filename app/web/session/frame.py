@@ -7,6 +7,8 @@ rates, each thinning with the frames when the scheduler thins them.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ...physics.robot import LinkPose
@@ -53,7 +55,10 @@ class Publishing:
         if s is None:
             return Claims(peak=sim.contact_peak, run_peak=sim.contact_run_peak)
         f_contact = s.f_contact[:2] if sim.contact.enabled else (0.0, 0.0)  # (planar only)
-        return claims_of(s.inside, sim.params.virtual, f_contact, sim.contact_peak, sim.contact_run_peak)
+        claims = claims_of(s.inside, sim.params.virtual, f_contact, sim.contact_peak, sim.contact_run_peak)
+        if sim.params.law.kind != "vbic":  # apf within rho0, cbf's filter active: its force acts
+            claims = dataclasses.replace(claims, engaged=claims.inside)
+        return claims
 
     def _frame(self, now: float, claims: Claims) -> SceneFrame:
         sim, s, snap = self.sim, self.last_sample, self._snapshot
@@ -72,7 +77,7 @@ class Publishing:
             sim.x_desired_world,
             f_virtual,
             inside,
-            sim.params.virtual.r,
+            sim.params.law.radius(sim.params.virtual.r),  # the sphere, or apf's rho0, cbf's r_min circle
             trail_ee,
             trail_obj,
             gizmo_follows=self.motion_mode != DRAG,
@@ -140,6 +145,7 @@ class Publishing:
             near_singular,
             self.scheduler.load.notice(),
             engaged=claims.engaged,
+            law=self.sim.params.law.kind,
         ) + self._clearance_line(f)
         f_contact = (claims.f_contact, 0.0)
         contact = contact_status(self.sim.contact, f_contact, claims.peak, claims.run_peak)
