@@ -8,7 +8,7 @@ from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.scenario.objects import DraggedObject
 from vbic_demo.web.server.server import DemoServer
 
-from polling import until
+from polling import deadline, until
 
 PANEL = ("K_n (N m/rad)",)  # a control near the end of the panel: once it is there, the panel is
 
@@ -22,12 +22,13 @@ def led_target(session) -> tuple[float, ...] | None:
 
 async def open_tab(srv: DemoServer, labels=PANEL, gizmo: bool = True, timeout: float = 20.0) -> HeadlessClient:
     """A connected tab that has the controls labelled ``labels`` and (``gizmo``) the LED's drag gizmo,
-    read for up to ``timeout`` s (a loaded machine is slow to build a session); close it with ``close``."""
+    read for up to ``timeout`` s (at least ``polling.HANG_S``: a loaded machine is slow to build a
+    session); close it with ``close``."""
     tab = HeadlessClient(srv.port)
     await tab.__aenter__()
     gizmos: set[str] = set()
     tab.on_message.append(lambda m: m["type"] == "TransformControlsMessage" and gizmos.add(m["name"]))
-    end = time.perf_counter() + timeout
+    end = deadline(timeout)
     while not (set(labels) <= set(tab.controls) and (not gizmo or "/led_gizmo" in gizmos)):
         if time.perf_counter() > end:
             break
@@ -46,8 +47,9 @@ async def tab_and_session(srv: DemoServer, labels=PANEL, timeout: float = 20.0):
 
 
 async def read_until(tab: HeadlessClient, predicate, timeout: float = 10.0) -> bool:
-    """Read the tab's frames until ``predicate()`` holds, for at most ``timeout`` s; its last answer."""
-    end = time.perf_counter() + timeout
+    """Read the tab's frames until ``predicate()`` holds, for at most ``timeout`` s (at least
+    ``polling.HANG_S``); its last answer."""
+    end = deadline(timeout)
     while not predicate():
         if time.perf_counter() > end:
             return bool(predicate())
