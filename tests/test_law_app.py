@@ -45,3 +45,16 @@ def test_the_status_line_names_the_laws_region():
     line = lambda law, inside: status_markdown(1.0, True, 1.0, 1.0, inside, None, law=law)  # noqa: E731
     assert "inside" in line("vbic", True) and "barrier **active**" in line("cbf", True)
     assert "within rho0" in line("apf", True) and "beyond rho0" in line("apf", False)
+
+
+@pytest.mark.parametrize("case, radius", [(0, 0.3), (1, 0.25), (2, 0.2)])
+def test_a_recording_draws_the_circle_of_the_cases_law(case, radius):
+    from vbic_demo.record.recorder import scene_frame
+    from vbic_demo.run.factory import build_simulation
+
+    chosen = preset.load("compare-fig4", {"law.rho0": 0.25}).cases[case]
+    sim = build_simulation(chosen)
+    sample = sim.step()
+    trails = (np.zeros((0, 2)), np.zeros((0, 2)))
+    frame = scene_frame(sim.robot, sample, sim.x_desired_world, chosen.params.virtual, trails, chosen.params.law)
+    assert frame.r == radius  # r (vbic), rho0 (apf), r_min (cbf)

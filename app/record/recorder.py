@@ -132,7 +132,7 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
         if rows is not None:
             trails = _trails(frames, rows)
         with server.atomic():
-            draw(handles, scene_frame(robot, sample, x_d, case.params.virtual, trails))
+            draw(handles, scene_frame(robot, sample, x_d, case.params.virtual, trails, case.params.law))
             whole_arm_panel.draw_spheres(spheres, sample.links, case.params.whole_arm.r)
             draw_contact(contact, case.table("contact"), sample.x_ee_world[:2], sample.f_contact[:2])
             grow(plot, f)
@@ -140,9 +140,13 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
     return serializer.serialize()
 
 
-def scene_frame(robot: Robot, sample, x_d: tuple[float, ...], virtual: VirtualImpedance, trails) -> SceneFrame:
+def scene_frame(
+    robot: Robot, sample, x_d: tuple[float, ...], virtual: VirtualImpedance, trails, law=None
+) -> SceneFrame:
     """What the app's scene shows for a step sample (the session's frame, from a recorded state): the
-    sphere orange while the LED is inside and the virtual impedance acts (``frame_claims``)."""
+    sphere orange while the LED is inside and the virtual impedance acts (``frame_claims``); under a
+    ``[law]`` apf or cbf, its circle (ρ₀, r_min) orange while that law acts."""
+    other = law is not None and law.kind != "vbic"
     seen = sample.x_obj_seen_world
     return SceneFrame(
         robot.body_poses(np.asarray(sample.q)),
@@ -151,12 +155,12 @@ def scene_frame(robot: Robot, sample, x_d: tuple[float, ...], virtual: VirtualIm
         x_d,
         tuple(float(c) for c in sample.f_virtual),
         bool(sample.inside),
-        virtual.r,
+        law.radius(virtual.r) if law is not None else virtual.r,
         trails[0],
         trails[1],
         gizmo_follows=False,
         x_obj_seen=None if tuple(seen) == tuple(sample.x_obj_world) else tuple(float(c) for c in seen),
-        engaged=bool(sample.inside) and impedance_acts(virtual),
+        engaged=bool(sample.inside) and (other or impedance_acts(virtual)),
     )
 
 
