@@ -19,9 +19,10 @@ import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from viser import transforms as tf
 
+from vbic_demo.colours import SPHERE_IN
 from vbic_demo.web.panel import events as ev
 from vbic_demo.web.panel.events import ValuesEdited
-from vbic_demo.web.scene.scene import GIZMO_SCALE, SPHERE_IN_RGB
+from vbic_demo.web.scene.scene import GIZMO_SCALE
 
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
 from polling import wait_until
@@ -175,7 +176,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     def orange_shot():
         png = page.screenshot(full_page=True)
         scene = pixels(png)[int(box["y"]) : int(box["y"] + box["height"]), int(box["x"]) : int(box["x"] + box["width"])]
-        return png if _near(scene, SPHERE_IN_RGB, 30).sum() > 200 else None
+        return png if _near(scene, SPHERE_IN, 30).sum() > 200 else None
 
     shot = wait_until(orange_shot, SLOW_S, "the sphere to be drawn orange (object inside)", period=0.2)
     screenshot_path.write_bytes(shot)

@@ -3,7 +3,7 @@
 Read from the source with ``ast`` (every ``import`` and ``from … import``, at module level or inside a
 function), so a lazy import counts as much as a top-level one. The direction (an arrow is "imports"):
 
-    cli (and cli_values), api → record → bench → web → run → physics → scenario → exceptions, mat2, matn
+    cli (and cli_values), api → record → bench → web → run → physics → scenario → exceptions, mat2, matn, colours
     web: server → session → panel → scene → live → viser_ext
 
 ``panel``, ``scene`` and ``live`` are siblings under ``session``; the order among them fixes the only way
@@ -29,7 +29,7 @@ LAYERS = (
     ("run",),
     ("physics",),
     ("scenario",),
-    ("exceptions", "mat2", "matn"),
+    ("exceptions", "mat2", "matn", "colours"),
 )
 ROOMS = ("server", "session", "panel", "scene", "live", "viser_ext")
 

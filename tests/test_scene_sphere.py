@@ -9,9 +9,10 @@ import pytest
 import viser
 
 from vbic_demo.bench.sessions import free_port
+from vbic_demo.colours import SPHERE_IN, SPHERE_OUT
 from vbic_demo.physics.robot import Robot
 from vbic_demo.web.scene.draw import draw
-from vbic_demo.web.scene.scene import SPHERE_IN_RGB, SPHERE_OUT_RGB, SceneFrame, build_scene
+from vbic_demo.web.scene.scene import SceneFrame, build_scene
 
 
 @pytest.mark.parametrize("name", ["planar4", "panda"])
@@ -22,7 +23,7 @@ def test_the_orange_sphere_shows_exactly_while_the_object_is_inside(name):
         three_d = robot.task_dim == 3
         handles = build_scene(server.scene, robot, robot.q0, lambda p: None, lambda p: None, three_d=three_d)
         blue, orange = (handles.sphere, handles.ring), handles.inside
-        assert tuple(blue[0].color) == SPHERE_OUT_RGB and tuple(orange[0].color) == SPHERE_IN_RGB
+        assert tuple(blue[0].color) == SPHERE_OUT and tuple(orange[0].color) == SPHERE_IN
         x = tuple(float(c) for c in robot.tip_position(robot.q0))
         trail = np.zeros((0, robot.task_dim))
 

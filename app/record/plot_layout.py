@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..run.figure_data import OBJECT_COLOUR, PALETTE, PanelData
+from ..colours import OBJECT_LINE, PALETTE, rgb_of
+from ..run.figure_data import PanelData
 
 WIDTH_REACHES, HEIGHT_REACHES = 1.0, 0.55  # the plot's size in arm reaches
 
@@ -50,10 +51,6 @@ class PlotLayout:
     y_ticks: tuple[tuple[str, float], ...]
     right_ticks: tuple[tuple[str, float], ...]
     curves: tuple[Curve, ...]
-
-
-def rgb_of(hex_colour: str) -> tuple[int, int, int]:
-    return tuple(int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
 
 
 def nice_step(span: float, most: int = 6) -> float:
@@ -110,7 +107,7 @@ def lay_out(panel: PanelData, rows: np.ndarray, colour_index: int, reach: float,
     for line, (x, y, grows) in zip(panel.lines, [shown(line) for line in panel.lines]):
         lo, hi = (r_lo, r_hi) if line.right else (y_lo, y_hi)
         points = np.column_stack([width * (x - x_lo) / (x_hi - x_lo), height * (y - lo) / (hi - lo)])
-        colour = OBJECT_COLOUR if line.role in ("object", "marker") else PALETTE[colour_index % len(PALETTE)]
+        colour = OBJECT_LINE if line.role in ("object", "marker") else PALETTE[colour_index % len(PALETTE)]
         dashed = line.role in ("object", "analytic")
         curves.append(Curve(line.label, points, rgb_of(colour), dashed, grows, line.role == "marker"))
     return PlotLayout(

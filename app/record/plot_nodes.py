@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import viser
 
+from ..colours import PLOT_AXES
 from .plot_layout import Curve, PlotLayout
 
 PIECE_FRAMES = 15
-AXIS_RGB = (60, 60, 60)
 TICK = 0.012  # m: a tick's length
 CURVE_PX, DASH_PX = 2.5, 1.8  # line widths, screen pixels
 LABEL_SCALE = 1.34  # 16 px text: the smallest of viser's 32 px glyph atlas
@@ -97,7 +97,7 @@ def add_plot(scene: viser.SceneApi, layout: PlotLayout, at: Placement, name: str
     ticks = [((a, 0), (a, -TICK)) for _, a in layout.x_ticks] + [((0, b), (-TICK, b)) for _, b in layout.y_ticks]
     ticks += [((w, b), (w + TICK, b)) for _, b in layout.right_ticks]
     frame = np.array([[at.world(p)[0], at.world(q)[0]] for p, q in box + ticks], np.float32)
-    _lines(scene, f"{name}/axes", frame, AXIS_RGB, 1.5)
+    _lines(scene, f"{name}/axes", frame, PLOT_AXES, 1.5)
     for k, (text, a) in enumerate(layout.x_ticks):
         _label(scene, f"{name}/x_tick{k}", text, at.world((a, -2 * TICK))[0], "top-center")
     for k, (text, b) in enumerate(layout.y_ticks):

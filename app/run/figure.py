@@ -15,7 +15,8 @@ import textwrap
 
 import numpy as np
 
-from .figure_data import OBJECT_COLOUR, PALETTE, FigureRun, PanelData
+from ..colours import ANALYTIC_LINE, OBJECT_LINE, PALETTE, RED
+from .figure_data import FigureRun, PanelData
 
 DPI = 150
 
@@ -143,20 +144,20 @@ def _draw(ax, panel: PanelData, analytic: bool) -> tuple[dict[int, object], list
     right = ax.twinx() if any(line.right for line in panel.lines) else None
     cases, handles = {}, []
     for line in panel.lines:
-        colour = PALETTE[line.case % len(PALETTE)] if line.case >= 0 else OBJECT_COLOUR
+        colour = PALETTE[line.case % len(PALETTE)] if line.case >= 0 else OBJECT_LINE
         target = right if line.right else ax
         if line.role == "case":
             cases.setdefault(line.case, target.plot(line.x, line.y, color=colour, lw=1.6, label=line.label)[0])
         elif line.role == "analytic" and analytic:  # on top, in black: it lies on its case's curve
-            target.plot(line.x, line.y, color="black", lw=0.8, ls=(0, (3, 3)), zorder=4, label="_")
+            target.plot(line.x, line.y, color=ANALYTIC_LINE, lw=0.8, ls=(0, (3, 3)), zorder=4, label="_")
         elif line.role == "object":
             handles += target.plot(line.x, line.y, color=colour, lw=1.0, ls=(0, (2, 2)), label=line.label)
         elif line.role == "level":
             handles += target.plot(line.x, line.y, color=colour, lw=1.0, ls="-.", label=line.label)
         elif line.role == "marker":
-            handles += target.plot(line.x, line.y, "o", color="#d62728", ms=6, label=line.label)
+            handles += target.plot(line.x, line.y, "o", color=RED, ms=6, label=line.label)
     if analytic and any(line.role == "analytic" for line in panel.lines):
-        handles += ax.plot([], [], color="black", lw=0.8, ls=(0, (3, 3)), label="eq. 14 (analytic)")
+        handles += ax.plot([], [], color=ANALYTIC_LINE, lw=0.8, ls=(0, (3, 3)), label="eq. 14 (analytic)")
     ax.set_title(panel.title, fontsize=10, loc="left")
     ax.set_xlabel(panel.x_label)
     ax.set_ylabel(panel.y_label)
@@ -164,6 +165,6 @@ def _draw(ax, panel: PanelData, analytic: bool) -> tuple[dict[int, object], list
     if panel.xy:
         ax.set_aspect("equal", adjustable="datalim")  # equal scales; the box fills its slot
     if right is not None:
-        right.set_ylabel(panel.right_label, color=OBJECT_COLOUR)
-        right.tick_params(axis="y", colors=OBJECT_COLOUR)
+        right.set_ylabel(panel.right_label, color=OBJECT_LINE)
+        right.tick_params(axis="y", colors=OBJECT_LINE)
     return cases, handles

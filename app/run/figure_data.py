@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..colours import PALETTE
 from ..physics.robot import Robot
 from ..scenario.figure_layout import LAYOUTS, QUANTITY_LABELS, PanelSpec
 from ..scenario.preset import PresetFile
@@ -22,9 +23,7 @@ from ..scenario.preset import check_case_count as _check_cases
 from .analysis import predicted_step
 from .runner import RunResult, run_case, write_csv
 
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#7b4173")
 MAX_CASES = len(PALETTE)  # a figure draws at most this many cases: one colour each, a legend that fits
-OBJECT_COLOUR = "#555555"
 PATH_POINTS = 400  # points per case kept for the floor drawing
 
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from ... import colours
 from ...run.simulation import StepSample
 from ..viser_ext.pose_wire import send_chart_data
 
@@ -138,7 +139,7 @@ def _displacement(axis: str, view: str = "") -> Panel:
     return Panel(
         f"{axis} - {axis}_d, mm{view}; object on the right axis, m",
         ((axis, axis, 1e3), (f"{axis}o", axis, 1.0)),
-        (_series(f"d{axis} (mm)", "#1f77b4"), _series(f"{axis}_o - {axis}_d (m)", "#d62728", "obj", dash=[6, 4])),
+        (_series(f"d{axis} (mm)", colours.BLUE), _series(f"{axis}_o - {axis}_d (m)", colours.RED, "obj", dash=[6, 4])),
         {"y": {"range": soft_range(-5.0, 5.0)}, "obj": {"range": soft_range(-0.3, 0.3)}},
         ({}, {"label": "mm"}, _obj_axis("object, m")),
         spatial=axis == "z",
@@ -153,9 +154,9 @@ PANELS = (
         "virtual impedance along x (Fig. 7 view)",
         (("mo", None, 1.0), ("bo", None, 1.0), ("ko", None, 1.0)),
         (
-            _series("M_o kg", "#2ca02c", "kg"),
-            _series("B_o N s/m", "#9467bd", "imp"),
-            _series("K_o N/m", "#ff7f0e", "imp"),
+            _series("M_o kg", colours.GREEN, "kg"),
+            _series("B_o N s/m", colours.PURPLE, "imp"),
+            _series("K_o N/m", colours.ORANGE, "imp"),
         ),
         {"kg": {"range": soft_range(0.0, 1.0)}, "imp": {"range": soft_range(0.0, 10.0)}},
         (
@@ -167,21 +168,21 @@ PANELS = (
     Panel(
         "|F_o|, N",
         (("fo", None, 1.0),),
-        (_series("|F_o| (N)", "#c020c0"),),
+        (_series("|F_o| (N)", colours.F_VIRTUAL_LINE),),
         {"y": {"range": soft_range(0.0, 1.0)}},
         ({}, {"label": "N"}),
     ),
     Panel(
         "e = X - X_v, mm (Fig. 9b view)",
         (("ex", None, 1.0), ("ey", None, 1.0)),
-        (_series("e_x (mm)", "#1f77b4"), _series("e_y (mm)", "#ff7f0e")),
+        (_series("e_x (mm)", colours.BLUE), _series("e_y (mm)", colours.ORANGE)),
         {"y": {"range": soft_range(-0.01, 0.01)}},
         ({}, {"label": "mm"}),
     ),
     Panel(
         "x_o true vs measured, m from x_d (Vision sensor)",
         (("xo", "x", 1.0), ("xo_meas", "x", 1.0)),
-        (_series("x_o true (m)", "#d62728"), _series("x_o measured (m)", "#e0a000", dash=[4, 3])),
+        (_series("x_o true (m)", colours.RED), _series("x_o measured (m)", colours.MEASURED_LINE, dash=[4, 3])),
         {"y": {"range": soft_range(-0.05, 0.05)}},
         ({}, {"label": "m"}),
     ),

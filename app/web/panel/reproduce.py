@@ -11,21 +11,10 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from ...run.figure_data import OBJECT_COLOUR, PALETTE, FigureRun, PanelData
+from ...colours import ANALYTIC_LINE, OBJECT_LINE, PALETTE, PALETTE_NAMES
+from ...run.figure_data import FigureRun, PanelData
 
 MAX_PANELS = 4  # uPlot handles kept for a figure's time panels
-SWATCHES = (
-    "blue",
-    "orange",
-    "green",
-    "red",
-    "purple",
-    "brown",
-    "pink",
-    "olive",
-    "cyan",
-    "plum",
-)  # PALETTE's colours, for the caption
 EMPTY_TITLE = "Figure (run 'Reproduce figure')"
 
 
@@ -39,9 +28,9 @@ def _series(panel: PanelData, analytic: bool) -> tuple[list[dict], list[np.ndarr
         if line.role == "case":
             style.update(stroke=PALETTE[line.case % len(PALETTE)], width=2)
         elif line.role == "analytic":
-            style.update(stroke="#000000", width=1, dash=[4, 3])
+            style.update(stroke=ANALYTIC_LINE, width=1, dash=[4, 3])
         else:
-            style.update(stroke=OBJECT_COLOUR, width=1, dash=[3, 3])
+            style.update(stroke=OBJECT_LINE, width=1, dash=[3, 3])
         series.append(style)
         y = line.y if len(line.x) == len(t) and np.array_equal(line.x, t) else np.interp(t, line.x, line.y)
         data.append(np.ascontiguousarray(y, dtype=float))
@@ -80,6 +69,6 @@ def legend_markdown(run: FigureRun | None, preset_title: str, running: bool = Fa
         return f"{EMPTY_TITLE}: *{preset_title}*"
     lines = [f"**{run.title}** ({len(run.labels)} case(s))"]
     if any(p.xy for p in run.panels):
-        key = ", ".join(f"{label} ({SWATCHES[i % len(SWATCHES)]})" for i, label in enumerate(run.labels))
+        key = ", ".join(f"{label} ({PALETTE_NAMES[i % len(PALETTE_NAMES)]})" for i, label in enumerate(run.labels))
         lines.append(f"End-point paths drawn on the floor: {key}")
     return "  \n".join(lines)

@@ -15,14 +15,12 @@ from typing import Any
 import numpy as np
 import viser
 
+from ...colours import F_VIRTUAL, LINK_SPHERE_OUT, SPHERE_IN
 from ...physics.whole_arm import LinkSpheres
 from ...scenario.whole_arm import WholeArm, note, redundancy
 from . import table_controls
 from .events import Post, ValuesEdited
 
-SPHERE_OUT_RGB = (120, 120, 200)
-SPHERE_IN_RGB = (245, 140, 40)  # as the end-point's sphere with the object inside
-FORCE_RGB = (200, 30, 200)  # as F_o's arrow
 FORCE_SCALE = 0.005  # m of arrow per N of F_k
 FLATNESS = 0.05
 RING_POINTS = 64
@@ -85,12 +83,12 @@ def build_spheres(scene: viser.SceneApi, count: int, old: SphereNodes | None = N
     frames, discs, rings = [], [], []
     for k in range(count):
         frames.append(scene.add_frame(f"/link_spheres/{k}", show_axes=False, visible=False))
-        discs.append(scene.add_icosphere(f"/link_spheres/{k}/disc", radius=1.0, color=SPHERE_OUT_RGB, opacity=0.12,
+        discs.append(scene.add_icosphere(f"/link_spheres/{k}/disc", radius=1.0, color=LINK_SPHERE_OUT, opacity=0.12,
                                          position=(0.0, 0.0, -0.02)))  # fmt: skip
         rings.append(scene.add_line_segments(f"/link_spheres/{k}/ring", ring_segments,
-                                             colors=np.array(SPHERE_OUT_RGB, np.uint8), thickness=2.0,
+                                             colors=np.array(LINK_SPHERE_OUT, np.uint8), thickness=2.0,
                                              thickness_units="screen"))  # fmt: skip
-    arrows = scene.add_arrows("/link_forces", np.zeros((1, 2, 3), np.float32), colors=FORCE_RGB, shaft_radius=0.005,
+    arrows = scene.add_arrows("/link_forces", np.zeros((1, 2, 3), np.float32), colors=F_VIRTUAL, shaft_radius=0.005,
                               head_radius=0.012, head_length=0.025, visible=False)  # fmt: skip
     return SphereNodes(frames, discs, rings, arrows, [False] * count, [False] * count)
 
@@ -109,7 +107,7 @@ def draw_spheres(nodes: SphereNodes, links: LinkSpheres | None, r: float) -> Non
         nodes.discs[k].scale = (r, r, r * FLATNESS)
         nodes.rings[k].scale = r
         if inside != nodes.inside[k]:
-            rgb = SPHERE_IN_RGB if inside else SPHERE_OUT_RGB
+            rgb = SPHERE_IN if inside else LINK_SPHERE_OUT
             nodes.discs[k].color = rgb
             nodes.rings[k].colors = np.array(rgb, np.uint8)
             nodes.inside[k] = inside

@@ -15,12 +15,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import viser
 
+from ... import colours
 from ...scenario.contact import ContactParams
 
-CONTACT_RGB = (0, 120, 140)  # the contact force's own colour, dark cyan (F_o is magenta, the LED red)
-BODY_RGB = (150, 150, 160)
-RIM_RGB = (70, 70, 80)
-LED_DOT_RGB = (255, 40, 30)
 BODY_Z = 0.046  # above the LED's glow (radius 0.045), so the body is seen as a solid ball, its LED on top
 END_POINT_RADIUS = 0.018  # m: scene.py's end-point marker, the end-effector's drawn ball
 CONTACT_FORCE_SCALE = 0.005  # m of arrow per N of F_c
@@ -44,17 +41,17 @@ def body_radius(params: ContactParams) -> float:
 def add_contact_nodes(scene: viser.SceneApi) -> ContactHandles:
     """The body (a child of the LED's frame ``/led``, so it moves with it) and the F_c arrow, hidden."""
     body = scene.add_cylinder(
-        "/led/body", radius=1.0, height=0.004, color=BODY_RGB, position=(0.0, 0.0, BODY_Z), visible=False
+        "/led/body", radius=1.0, height=0.004, color=colours.CONTACT_BODY, position=(0.0, 0.0, BODY_Z), visible=False
     )
     led_dot = scene.add_icosphere(
-        "/led/body_led", radius=0.012, color=LED_DOT_RGB, position=(0.0, 0.0, BODY_Z + 0.004), visible=False
+        "/led/body_led", radius=0.012, color=colours.LED, position=(0.0, 0.0, BODY_Z + 0.004), visible=False
     )
     angle = np.linspace(0.0, 2.0 * np.pi, RIM_POINTS)
     circle = np.column_stack([np.cos(angle), np.sin(angle), np.zeros(RIM_POINTS)]).astype(np.float32)
     rim = scene.add_line_segments(
         "/led/rim",
         np.stack([circle[:-1], circle[1:]], axis=1),
-        colors=np.array(RIM_RGB, np.uint8),
+        colors=np.array(colours.CONTACT_RIM, np.uint8),
         thickness=3.0,
         thickness_units="screen",
         position=(0.0, 0.0, BODY_Z + 0.003),
@@ -63,7 +60,7 @@ def add_contact_nodes(scene: viser.SceneApi) -> ContactHandles:
     force = scene.add_arrows(
         "/contact_force",
         np.zeros((1, 2, 3), np.float32),
-        colors=CONTACT_RGB,
+        colors=colours.F_CONTACT,
         shaft_radius=0.007,
         head_radius=0.017,
         head_length=0.035,

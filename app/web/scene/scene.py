@@ -19,19 +19,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import viser
 
+from ... import colours
 from ...physics.robot import LinkPose, Robot
-from ...run.figure_data import PALETTE
 from .arm_nodes import add_arm
 
-SPHERE_OUT_RGB = (70, 130, 230)
-SPHERE_IN_RGB = (245, 140, 40)
-LED_RGB = (255, 40, 30)
 FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
 # transparency sorting (far first) never hides the LED or X_d behind it
 RING_POINTS = 96
 GIZMO_SCALE = 0.15  # m: the drag handle's arrows
-SPRING_RGB = (30, 140, 60)
 FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
 SPHERE_OPACITY_3D = 0.22  # the 3-D sphere: see-through, the hand and the LED inside it stay visible
 
@@ -79,7 +75,7 @@ class SceneHandles:
     flatness: float = SPHERE_FLATNESS  # the sphere's z scale over r: flat for a planar arm, 1 in 3-D
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
     body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
-    inside: tuple = ()  # (sphere, ring) in SPHERE_IN_RGB, shown instead of ``sphere``, ``ring`` (inside)
+    inside: tuple = ()  # (sphere, ring) in colours.SPHERE_IN, shown instead of ``sphere``, ``ring`` (inside)
 
 
 def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
@@ -132,10 +128,10 @@ def build_scene(
     # tip's z axis, which is the world's for a planar arm): no message of their own per frame.
     tip = bodies[robot.tip_frame_name].name
     end_point = scene.add_icosphere(
-        f"{tip}/end_point", radius=0.018, color=(30, 30, 30), position=(0.0, 0.0, 0.0 if three_d else 0.02)
+        f"{tip}/end_point", radius=0.018, color=colours.END_POINT, position=(0.0, 0.0, 0.0 if three_d else 0.02)
     )
     desired = scene.add_cylinder(
-        "/desired", radius=0.025, height=0.004, color=(40, 170, 80), position=scene_point(x_ee, 0.012)
+        "/desired", radius=0.025, height=0.004, color=colours.DESIRED, position=scene_point(x_ee, 0.012)
     )
     scene.add_label(  # above X_d (its text over the anchor, at any zoom): the presets push the end-point
         # left or down (Fig. 9: 50 mm down, onto a label hanging below X_d)
@@ -148,11 +144,11 @@ def build_scene(
     _scale_bar(scene, robot.reach)
     virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
-    sphere, ring = _virtual_sphere(scene, f"{virtual.name}/sphere", SPHERE_OUT_RGB, flatness, three_d, shown=True)
-    inside = _virtual_sphere(scene, f"{virtual.name}/sphere_in", SPHERE_IN_RGB, flatness, three_d, shown=False)
+    sphere, ring = _virtual_sphere(scene, f"{virtual.name}/sphere", colours.SPHERE_OUT, flatness, three_d, shown=True)
+    inside = _virtual_sphere(scene, f"{virtual.name}/sphere_in", colours.SPHERE_IN, flatness, three_d, shown=False)
     led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
-    scene.add_icosphere("/led/core", radius=0.02, color=LED_RGB)
-    scene.add_icosphere("/led/glow", radius=0.045, color=(255, 120, 80), opacity=0.35)
+    scene.add_icosphere("/led/core", radius=0.02, color=colours.LED)
+    scene.add_icosphere("/led/glow", radius=0.045, color=colours.LED_GLOW, opacity=0.35)
     gizmo = _led_handle(scene, x_ee, floor, three_d, on_drag)
     click_z = float(x_ee[2]) if three_d else 0.0  # the horizontal plane a click lands in
 
@@ -167,17 +163,17 @@ def build_scene(
     force = scene.add_arrows(
         "/force",
         np.zeros((1, 2, 3), np.float32),
-        colors=(200, 30, 200),
+        colors=colours.F_VIRTUAL,
         shaft_radius=0.006,
         head_radius=0.015,
         head_length=0.03,
         visible=False,
     )
-    trail_ee = _polyline(scene, "/trail_ee", (40, 40, 40), 0.005, 2.0)
-    trail_obj = _polyline(scene, "/trail_obj", LED_RGB, 0.005, 2.0)
-    spring = _polyline(scene, "/spring", SPRING_RGB, 0.03, 3.0, np.zeros((2, 2)), visible=False)
+    trail_ee = _polyline(scene, "/trail_ee", colours.TRAIL_EE, 0.005, 2.0)
+    trail_obj = _polyline(scene, "/trail_obj", colours.LED, 0.005, 2.0)
+    spring = _polyline(scene, "/spring", colours.SPRING, 0.03, 3.0, np.zeros((2, 2)), visible=False)
     # The LED as the controller saw it: a pale ghost, shown only when it differs from the true one.
-    ghost = scene.add_icosphere("/led_seen", radius=0.03, color=(255, 200, 60), opacity=0.55, visible=False)
+    ghost = scene.add_icosphere("/led_seen", radius=0.03, color=colours.LED_SEEN, opacity=0.55, visible=False)
     scene.add_label("/led_seen/label", "measured", font_screen_scale=0.7, position=(0.03, -0.03, 0.0))
     return SceneHandles(
         bodies,
@@ -270,7 +266,7 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
     scene.add_line_segments(
         "/scale_bar",
         np.array(bars, np.float32),
-        colors=np.array((20, 20, 20), np.uint8),
+        colors=np.array(colours.SCALE_BAR, np.uint8),
         thickness=2.5,
         thickness_units="screen",
     )
@@ -279,18 +275,14 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
     )
 
 
-def _rgb(hex_colour: str) -> tuple[int, int, int]:
-    return tuple(int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
-
-
 def show_paths(scene: viser.SceneApi, old: list, paths) -> list:
-    """The reproduced figure's end-point paths on the floor, one colour per case (PALETTE);
+    """The reproduced figure's end-point paths on the floor, one colour per case (colours.PALETTE);
     removes the ``old`` ones. Returns the new handles."""
     for handle in old:
         handle.remove()
     handles = []
     for i, path in enumerate(paths):
-        colour = np.array(_rgb(PALETTE[i % len(PALETTE)]), np.uint8)
+        colour = np.array(colours.rgb_of(colours.PALETTE[i % len(colours.PALETTE)]), np.uint8)
         handles.append(
             scene.add_line_segments(
                 f"/figure_path/{i}",

@@ -12,9 +12,8 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+from ... import colours
 from ...exceptions import RobotError
-
-GREY = (150, 150, 150)
 
 
 @dataclass(frozen=True)
@@ -71,7 +70,7 @@ def _visual(visual: ET.Element, materials: dict, urdf_path: Path, package_dirs: 
     xyz = _floats(origin.get("xyz") if origin is not None else None, "0 0 0")
     rpy = _floats(origin.get("rpy") if origin is not None else None, "0 0 0")
     material = visual.find("material")
-    rgb = materials.get(material.get("name"), GREY) if material is not None else GREY
+    rgb = materials.get(material.get("name"), colours.LINK_GREY) if material is not None else colours.LINK_GREY
     geometry = visual.find("geometry")
     shape = geometry[0] if geometry is not None and len(geometry) else None
     if shape is not None and shape.tag == "box":

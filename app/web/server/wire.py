@@ -35,6 +35,7 @@ from typing import Any
 import msgspec
 import viser
 
+from ...colours import NOTICE_WARNING
 from ..viser_ext import contract, gate
 from .boundary import MAX_FRAME_BYTES, Refusal, check_frame
 from .hosts import ServerNames
@@ -173,7 +174,7 @@ class ClientGate:
         self._restore(client, raw, targets)
         if self.notices.tell(client_id, refusal.control):
             client.add_notification(
-                "Input refused", f"{refusal}. Nothing was changed.", auto_close_seconds=6.0, color="yellow"
+                "Input refused", f"{refusal}. Nothing was changed.", auto_close_seconds=6.0, color=NOTICE_WARNING
             )
 
     @staticmethod

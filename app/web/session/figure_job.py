@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from concurrent.futures import Future
 
+from ...colours import NOTICE_WARNING
 from ...exceptions import VbicError
 from ...scenario.preset import PresetFile
 from ..live.figure_pool import POOL
@@ -37,7 +38,7 @@ class FigureJob:
     def start(self, presets: PresetFile) -> None:
         """Run ``presets``' figure in the pool process (one per session at a time)."""
         if self._job is not None:
-            self.view.notify("Reproduce figure", "already running for this tab", color="yellow")
+            self.view.notify("Reproduce figure", "already running for this tab", color=NOTICE_WARNING)
             return
         self._job = POOL.submit(presets)
         g = self.gui
