@@ -58,3 +58,16 @@ def test_a_recording_draws_the_circle_of_the_cases_law(case, radius):
     trails = (np.zeros((0, 2)), np.zeros((0, 2)))
     frame = scene_frame(sim.robot, sample, sim.x_desired_world, chosen.params.virtual, trails, chosen.params.law)
     assert frame.r == radius  # r (vbic), rho0 (apf), r_min (cbf)
+
+
+def test_the_api_analysis_reads_each_law():
+    import vbic_demo as vb
+
+    vbic, apf, cbf = (vb.analysis("compare-fig9", case) for case in range(3))
+    assert vbic.zeta[1] == pytest.approx(220 / (2 * np.sqrt(800 * 29)))  # eq. 14's totals
+    assert apf.K[1] == cbf.K[1] == 400.0 and apf.zeta[1] == pytest.approx(1.0)  # M_e, B_e, K_e alone
+    # the potential's balance and the barrier's rest point, both 50 mm from X_d (the preset's choice)
+    assert apf.static_displacement == pytest.approx([0.0, -0.05], abs=1e-6)
+    assert cbf.static_displacement == pytest.approx([0.0, -(0.25 - 0.2)], abs=1e-12)
+    assert "eq. 14" in vbic.guarantee and "K_e dX = F" in apf.guarantee and "r_min^2 >= 0" in cbf.guarantee
+    assert np.isnan(apf.overshoot).all()

@@ -30,6 +30,12 @@ class Analysis(FrozenArrays):
     sphere; None for a moving object. overshoot (per axis, a fraction of the static displacement):
     ``exp(−π ζ / √(1 − ζ²))`` for ζ < 1, else 0 (the step response of M ẍ + B ẋ + K x = K x_ss from
     rest). warnings: what makes the loop unstable or the step too coarse (a total ≤ 0, ω_n·dt > 0.2).
+
+    Under ``[law] kind = "apf"`` or ``"cbf"`` there is no virtual impedance: the totals are M_e, B_e,
+    K_e alone, overshoot is nan (no linear loop to read it from), static_displacement is the
+    potential's balance ``K_e dX = F`` (apf) or the rest point on the barrier ``|dX − d| = r_min``
+    (cbf; None unless M_e⁻¹ K_e is a multiple of I). guarantee: what the case's law guarantees
+    (the app's read-out line).
     """
 
     label: str
@@ -42,6 +48,7 @@ class Analysis(FrozenArrays):
     static_displacement: np.ndarray | None
     overshoot: np.ndarray
     warnings: tuple[str, ...] = ()
+    guarantee: str = ""
 
     def __repr__(self) -> str:
         show = lambda a: "[" + ", ".join(f"{v:.4g}" for v in a) + "]"
@@ -64,6 +71,7 @@ def analysis(
     there is none), a rotated one (Fig. 5) by the diagonal of R(φ)·(M_o, B_o, K_o).
     """
     from ..run import analysis as eq14
+    from ..run.law_guarantee import guarantee
     from ..scenario.cases import case_index
 
     file = load(preset, set).file
@@ -71,13 +79,17 @@ def analysis(
     params = chosen.params
     static = None
     depth = 0.0
+    relative = None
     if chosen.obj.motion == "step":
         relative = np.asarray(chosen.obj.position, dtype=float) - params.endpoint.x_desired_offset
-        static = eq14.static_displacement(params, relative)
-        distance = float(np.linalg.norm(relative - static))
+        static = _static(params, relative, eq14)
+        distance = float(np.linalg.norm(relative - static)) if static is not None else 0.0
         depth = max(params.virtual.r - distance, 0.0) if distance > 0.0 else 0.0
     readout = eq14.readout(params, chosen.dt, depth)
     axes = readout.axes
+    if params.law.kind != "vbic":  # no virtual impedance: the end-point's own M_e, B_e, K_e
+        ep = params.endpoint
+        axes = [eq14.axis_readout(float(ep.M[i, i]), float(ep.B[i, i]), float(ep.K[i, i])) for i in range(params.dim)]
     field = lambda name: np.array([getattr(axis, name) for axis in axes], dtype=float)
     zeta = field("zeta")
     return Analysis(
@@ -89,9 +101,28 @@ def analysis(
         field("omega_n"),
         zeta,
         static,
-        np.array([_overshoot(z) for z in zeta]),
-        readout.warnings,
+        np.array([_overshoot(z) if params.law.kind == "vbic" else math.nan for z in zeta]),
+        readout.warnings if params.law.kind == "vbic" else (),
+        guarantee(params, relative),
     )
+
+
+def _static(params, relative: np.ndarray, eq14) -> np.ndarray | None:
+    """dX at rest for a fixed object at X_d + ``relative`` under the case's law (class docstring)."""
+    from ..run.law_guarantee import apf_static_balance
+
+    law = params.law
+    if law.kind == "vbic":
+        return eq14.static_displacement(params, relative)
+    if law.kind == "apf":
+        return apf_static_balance(params, relative)
+    distance = float(np.linalg.norm(relative))
+    if distance >= law.r_min:
+        return np.zeros(len(relative))
+    ratio = np.linalg.solve(params.endpoint.M, params.endpoint.K)
+    if distance == 0.0 or not np.allclose(ratio, ratio[0, 0] * np.eye(len(ratio))):
+        return None
+    return relative * (1.0 - law.r_min / distance) + 0.0  # on the barrier, on the line from the object to X_d
 
 
 def _overshoot(zeta: float) -> float:

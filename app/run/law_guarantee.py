@@ -69,7 +69,7 @@ def guarantee(params: ControlParams, obj_from_xd=None, x_r=None, xdot_r=None) ->
     ``obj_from_xd``, X_r = X_o − X and Ẋ_r = Ẋ_o − Ẋ now, each optional)."""
     law = params.law
     if law.kind == "vbic":
-        return "Guarantee (vbic, eq. 14): inside the sphere a 2nd-order loop with the ζ, ω_n above; no distance bound"
+        return "Guarantee (vbic, eq. 14): inside the sphere a 2nd-order loop with eq. 14's ζ, ω_n; no distance bound"
     if law.kind == "apf":
         line = (
             f"Guarantee (apf): only the static balance K_e dX = F (eta = {law.eta:g} N m^3, rho0 = {law.rho0:g} m); "
