@@ -138,10 +138,17 @@ def test_bad_input_to_runs_and_their_columns(runs, tmp_path):
             vb.figure(target, set={"virtual.r": 0.2})
     with pytest.raises(vb.UsageError, match="no runs"):
         vb.figure(runs[0:0])
-    for seconds in (0, -1.0, math.nan, math.inf, 2 * SHORT, "1", True):
+    for seconds in (0, -1.0, math.nan, math.inf, 2 * SHORT, "1", True):  # (2 SHORT: more than the run)
         with pytest.raises(vb.UsageError) as caught:
             r.show(seconds=seconds)
         assert "seconds" in one_line(caught.value)
+    with pytest.raises(vb.UsageError, match="seconds: 0.02 s is less than two frames"):
+        r.show(seconds=SHORT, fps=30.0)  # one frame (every 13 dt = 33.8 ms, dt = 2.6 ms): nothing to play
+    assert r.show(seconds=SHORT, fps=100.0).frames == 3  # a frame every 4 dt of 8 steps: steps 0, 4, 8
+    for fps in (0, -30.0, math.nan, "30", None, 1e6):
+        with pytest.raises(vb.VbicError) as caught:
+            r.show(fps=fps)
+        assert "fps" in one_line(caught.value)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -192,6 +199,7 @@ def ARGUMENTS(runs):
         ("Run.to_csv", lambda v: r.to_csv(v), ("to_csv", "cannot", "empty", "file")),
         ("Runs.to_csv", lambda v: runs.to_csv(v), ("to_csv", "cannot", "empty", "file")),
         ("Run.show.seconds", lambda v: r.show(seconds=v) if v is not None else None, ("seconds",)),
+        ("Run.show.fps", lambda v: r.show(seconds=SHORT, fps=v), ("fps",)),
         ("Runs.figure.analytic", lambda v: runs.figure(analytic=v), ("analytic",)),
     ]
 

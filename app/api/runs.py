@@ -9,6 +9,8 @@ of the CSV see the same numbers, and ``to_csv`` writes that file byte for byte.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import numbers
 import os
@@ -156,9 +158,15 @@ class Run:
         from .arguments import positive_seconds
 
         seconds = self.duration if seconds is None else positive_seconds(seconds, "seconds", hi=self.duration)
+        fps = positive_seconds(fps, "fps", "frames per second")  # (its upper bound: the recorder's)
         from ..record import record  # (viser: loaded only for a replay)
+        from ..record.capture import frame_period
 
-        return record(self.file, self.case, seconds=seconds, fps=fps)
+        dt = self.file.cases[self.case].dt
+        if round(seconds / dt) < round(frame_period(fps, dt) / dt):  # a replay plays from one frame to the next
+            raise UsageError(f"seconds: {seconds:g} s is less than two frames at fps = {fps:g}")
+        with _quiet_viser():
+            return record(self.file, self.case, seconds=seconds, fps=fps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -225,6 +233,21 @@ class Runs(Sequence):
         from .figure import figure
 
         return figure(self, analytic=analytic)
+
+
+@contextlib.contextmanager
+def _quiet_viser():
+    """The recorder's viser server prints its banner and "Server stopped" through rich, which in
+    Jupyter displays them as cell outputs: while recording, rich's console writes to nowhere."""
+    import rich
+
+    console = rich.get_console()
+    file, jupyter = console.file, console.is_jupyter
+    console.file, console.is_jupyter = io.StringIO(), False
+    try:
+        yield
+    finally:
+        console.file, console.is_jupyter = file, jupyter
 
 
 def _path(path: object) -> str:
