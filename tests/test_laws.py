@@ -214,3 +214,11 @@ def test_the_readout_states_each_laws_guarantee():
     assert "h = |X - X_o|^2 - r_min^2 >= 0" in line
     assert f"h = {0.2**2 - 0.25**2:+.4f}" in line and f"hdot = {2 * 0.2 * -0.1:+.3f}" in line
     assert "eq. 14" in guarantee(preset.load("fig9").cases[0].params)
+
+
+def test_the_panda_realizes_the_potential_field_in_3d(simulate):
+    result = simulate("panda_z", {"law.kind": "apf", "law.eta": 0.2}, duration=2.0)
+    gap = np.column_stack([result.column(a) - result.column(a + "v") for a in "xyz"])
+    assert np.max(np.linalg.norm(gap, axis=1)) < 5e-4  # the 3-D law (controller_nd) realizes X_v's Ẍ*
+    z = result.column("z") - result.column("z")[0]
+    assert np.max(z) > 0.05 and np.min(z) > -1e-6  # the LED rises from below: the hand lifts away, up only
