@@ -109,9 +109,9 @@ class Link:
 
 class Requests:
     """Frame requests that are not fresh, filed per worker until the job given to ``later`` sends them:
-    one pipe write, and one wake-up of the worker, for several sessions' requests (at 30 tabs a write
-    per frame took 11 % of the publishing thread's profile samples, now 8.5 %). Such an answer is not needed before the
-    tab's next frame, a period later; a fresh one (an input's) is sent at once."""
+    one pipe write, and one wake-up of the worker, for several sessions' requests (a write per frame
+    costs the publishing thread: docs/performance.md). Such an answer is not needed before the tab's
+    next frame, a period later; a fresh one (an input's) is sent at once."""
 
     def __init__(self, workers: int, send) -> None:
         self._send = send  # (worker, message)

@@ -21,11 +21,9 @@ core, the workers and other programs with it): past ``MACHINE_HIGH`` busy the pe
 would give back the cores it lacks, and it shrinks only while that leaves the machine at most
 ``MACHINE_TARGET`` busy, so that viser's event loop finds a core for a tab's input. Each step aims at
 the period that would make the process ``TARGET_LOAD`` busy (busy is about proportional to the frame
-rate), so the frames settle as high as the CPU allows rather than where a fixed step left them (30 tabs
-stayed at 18-22 frames/s at 70 % busy with a 0.6 floor). At the longest period the server reports itself
-overloaded (the panel says so).
-(This thread's wall time was the measure before: it counted waits for the GIL, which the event
-loop holds while it sends, as work, and thinned 30 tabs to 10 frames/s at 40 % of a core.)
+rate), so the frames settle as high as the CPU allows rather than where a fixed step left them. At the
+longest period the server reports itself overloaded (the panel says so). CPU time is the measure, not
+this thread's wall time, which counts its waits for the GIL as work (docs/performance.md).
 
 A tick may defer a job (``later``) by up to LATER_S: the wake-up of viser's event loop that sends its
 frame, so that one wake-up sends the frames of every tab ticked meanwhile.
@@ -48,32 +46,22 @@ from typing import Protocol
 
 from .machine_load import MachineLoad
 
-FRAME_HZ = 30.0  # frames per second per tab when the server keeps up
-MIN_FRAME_HZ = 10.0  # frames per second per tab the load may bring it down to
-STARVED_FRAME_HZ = 4.0  # ... and a starved physics worker (PHYSICS_LAG_S) further: 60 tabs on 2 cores, whose
-# physics alone needs 1.1-1.2 cores, still lost time (rtf 0.946) at 10 frames/s
-LATER_S = 0.004  # s a deferred job (``Scheduler.later``: the wake-up of viser's loop for a frame) may wait
-HURRY_HZ = 60.0  # times a second one session's input may put its tick before every other's
-CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time (one costs ~0.1 ms with its
-# threads busy: read per tick it was 13 % of the publishing thread's time at 30 tabs)
-LOAD_WINDOW = 0.5  # s of wall time per load measurement
-TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for (CPU left for bursts: inputs, a new tab;
-# at 0.75, 30 tabs got 20-22 frames/s against 22-24 at 0.85, at the same RTF)
-HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it
+# Tuning constants: each line says what it trades; the measurements that chose the values are in
+# docs/performance.md ("The tuning constants").
+FRAME_HZ = 30.0  # frames/s per tab when the server keeps up: smooth motion, no more than a screen shows
+MIN_FRAME_HZ = 10.0  # frames/s per tab the load may bring it down to: below, a drag stops looking continuous
+STARVED_FRAME_HZ = 4.0  # ... and a starved worker (PHYSICS_LAG_S) lower still: the physics keeps real time first
+LATER_S = 0.004  # s a deferred job (``later``: viser's loop's wake-up) may wait, so one wake-up sends many frames
+HURRY_HZ = 60.0  # inputs/s one session may jump the queue with: a flooding client cannot starve the class
+CPU_SAMPLE = 0.05  # s between two readings of the process's CPU time: each reading costs ~0.1 ms
+LOAD_WINDOW = 0.5  # s of wall time per load measurement: long enough to average ticks, short enough to react
+TARGET_LOAD = 0.85  # the busy fraction the frame period is sized for: CPU left for bursts (inputs, a new tab)
+HIGH_LOAD, LOW_LOAD = 0.92, 0.8  # above: stretch the period; below (and on time): shrink it (a band, no saw)
 PHYSICS_LAG_S = 0.03  # a worker this late on its own quanta (worker.Lateness) is starved: stretch the period
-# (measured: 30 tabs median 1.4 ms, p99 8; 60 tabs median 5, p90 23, p99 114, max 323 ms)
-LAG_HOLD = 0.6  # ... and one more than this fraction of it late is nearly so: the period holds (no shrinking).
-# The window's largest lag grows with the frame rate on a full machine (30 tabs: 3-12 ms at 8-13 frames/s,
-# 15-25 at 14-17, 25-48 at 19-21): with no band the frames climbed back into starving, fell 1.5x twice and
-# climbed again (a saw between 8 and 21 frames/s, 11-13 on average); with it they settle below the stall
-MACHINE_HIGH, MACHINE_TARGET = 0.85, 0.78  # the whole machine's busy fraction (all cores, ``machine_load``): above
-# HIGH, stretch the period so that the process's share would bring it to TARGET; shrink only while the process's
-# CPU that the shrink adds would leave it at most TARGET (a fixed lower bound froze frames that a burst had thinned
-# with the machine just above it). At 60 tabs on 2 cores (the physics a core) the machine had been 85-95 % busy and
-# viser's loop waited for a core: worst drag 50-102 ms in 3 benches, against 16-21 ms at ~76 % (11-14 frames/s)
-FRAMES_NICE = 1  # the publishing thread's niceness above the process's: on a full machine the OS gives
-# the physics workers the CPU first (Linux sets niceness per thread). At 3 the thread waited up to 100-185
-# ms for a core at 60 tabs (drag latency median 84 ms, against 41 at 1; every RTF 0.999 at both)
+LAG_HOLD = 0.6  # a worker more than this fraction of PHYSICS_LAG_S late is nearly starved: the period holds
+MACHINE_HIGH, MACHINE_TARGET = 0.85, 0.78  # the whole machine's busy fraction (``machine_load``): above HIGH
+# stretch the period so the process's share would bring it to TARGET; shrink only while that stays at most TARGET
+FRAMES_NICE = 1  # the publishing thread's niceness above the process's: a full machine gives the physics the CPU
 
 
 def lower_priority(step: int = FRAMES_NICE) -> None:

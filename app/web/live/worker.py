@@ -14,9 +14,9 @@ frame request with the session's ``Snapshot``. Messages are the frozen dataclass
 Commands and frame requests of one session travel on one pipe in order, so a frame
 always shows every command sent before it. A ``fresh`` request (the frame showing an
 input) is answered at once; any other when its session's quantum next comes up, with
-the other answers of that wake-up in one message (at 20 frames/s, 15 tabs' requests had
-woken the worker 300 times a second, each answer a pipe write and a wake-up of the
-viser process's receiving thread; the answer is ready long before the tab's next frame).
+the other answers of that wake-up in one message (one pipe write and one wake-up of the
+viser process's receiving thread, not one per tab; the answer is ready long before the
+tab's next frame).
 """
 
 from __future__ import annotations
@@ -34,13 +34,11 @@ from .live_physics import LivePhysics, restore
 
 __all__ = ["Lateness", "Worker", "due", "warm", "worker_main"]
 
-LAG_TAU = 0.1  # s: the time constant of a worker's running average of its lateness (Lateness)
-QUANTUM = 0.01  # s of wall time between two advances of one session (10 control steps at 1 ms): each
-# advance costs a pipe poll and bookkeeping (~15 µs); a frame request advances its session to that moment anyway
-SLACK = 0.005  # s: a wake-up also advances the sessions due within this, so that their quanta fall together
-# (one wake-up per QUANTUM, not one per session: a sleep and a wake-up cost a VM more than 10 steps)
-POLL_EVERY = 0.001  # s: a wake-up reads the messages that came meanwhile at least this often, between two
-# sessions (30 sessions' quanta take 6 ms: an input's fresh request would wait for all of them)
+# Tuning constants (what chose each value: docs/performance.md, "The tuning constants").
+LAG_TAU = 0.1  # s: the time constant of a worker's lateness average: a 0.5 s stall shows, one late quantum not
+QUANTUM = 0.01  # s between two advances of one session (10 steps at 1 ms): each advance has a fixed cost
+SLACK = 0.005  # s: a wake-up also advances the sessions due within this: one wake-up per QUANTUM, not per session
+POLL_EVERY = 0.001  # s: a long wake-up reads its pipe this often between sessions, so an input is not kept waiting
 
 
 def warm() -> None:

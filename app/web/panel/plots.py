@@ -39,7 +39,7 @@ from ..viser_ext.pose_wire import send_chart_data
 COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas", "z", "zo")  # world, SI; e in mm
 _XY, _XYZ = [COLUMNS.index(c) for c in ("x", "y")], [COLUMNS.index(c) for c in ("x", "y", "z")]
 _XY_OBJ, _XYZ_OBJ = [COLUMNS.index(c) for c in ("xo", "yo")], [COLUMNS.index(c) for c in ("xo", "yo", "zo")]
-LIVE_SPAN_S = 10.0
+LIVE_SPAN_S = 10.0  # s the live plots' time axis spans (the session keeps as much history: HISTORY_SECONDS)
 
 
 class History:

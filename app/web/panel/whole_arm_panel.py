@@ -22,8 +22,8 @@ from . import table_controls
 from .events import Post, ValuesEdited
 
 FORCE_SCALE = 0.005  # m of arrow per N of F_k
-FLATNESS = 0.05
-RING_POINTS = 64
+FLATNESS = 0.05  # a link's sphere squashed into the plane below the LED, as the end-point's (SPHERE_FLATNESS)
+RING_POINTS = 64  # points on a link sphere's outline: round at any zoom, a small message
 
 
 @dataclass

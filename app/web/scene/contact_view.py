@@ -21,7 +21,7 @@ from ...scenario.contact import ContactParams
 BODY_Z = 0.046  # above the LED's glow (radius 0.045), so the body is seen as a solid ball, its LED on top
 END_POINT_RADIUS = 0.018  # m: scene.py's end-point marker, the end-effector's drawn ball
 CONTACT_FORCE_SCALE = 0.005  # m of arrow per N of F_c
-RIM_POINTS = 64
+RIM_POINTS = 64  # points on the contact body's rim: round at any zoom, a small message
 
 
 @dataclass

@@ -26,7 +26,7 @@ from .arm_nodes import add_arm
 FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
 # transparency sorting (far first) never hides the LED or X_d behind it
-RING_POINTS = 96
+RING_POINTS = 96  # points on the virtual sphere's outline: round at the close zoom a drag is made at
 GIZMO_SCALE = 0.15  # m: the drag handle's arrows
 FLOOR_REACHES = 2.0  # the floor (grid, drag and click range) spans ± this many arm reaches
 SPHERE_OPACITY_3D = 0.22  # the 3-D sphere: see-through, the hand and the LED inside it stay visible

@@ -54,11 +54,11 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
     return names, titles
 
 
-GIL_SWITCH_S = 0.0005  # s: the interpreter's switch interval in a serving process (see DemoServer)
-GC_FULL_EVERY = 1000  # young-generation (gen-1) collections between two full ones in a serving process
-# (CPython's default: 10; see DemoServer)
-GC_AFTER_CLOSED = 30  # closed tabs between two full collections run for them (see DemoServer._disconnect)
-GC_DELAY_S = 1.0  # s from the closing that asks for one to the collection
+# Tuning constants (what chose each value: docs/performance.md, "The tuning constants").
+GIL_SWITCH_S = 0.0005  # s: the interpreter's switch interval: the serving threads hand the GIL on often
+GC_FULL_EVERY = 1000  # gen-1 collections between two full ones (CPython: 10): a full one stops every thread
+GC_AFTER_CLOSED = 30  # closed tabs between two full collections run for them: their handles sit in cycles
+GC_DELAY_S = 1.0  # s from the closing that asks for one to the collection: the tabs closing with it are gone by then
 
 
 class DemoServer:
@@ -74,13 +74,10 @@ class DemoServer:
     ) -> None:
         # The viser process's threads (the scheduler, viser's event loop that serializes and sends,
         # the snapshot receivers) pass the GIL to one another all the time: a thread waiting for it
-        # gets it within 0.5 ms rather than CPython's 5 ms. Measured with 30 tabs on 2 cores, quiet:
-        # 15-16 frames/s per tab at 5 ms, 20-21 at 0.5-1 ms, at the same CPU.
+        # gets it within 0.5 ms rather than CPython's 5 ms (more frames at the same CPU).
         sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_S))
-        # A full garbage collection stops every thread of the process while it scans all its objects.
-        # In a 30-tab bench there were 3 once its tabs were open, pausing it 43-109 ms, and they freed nothing
-        # (nor did the 340 gen-0 and 31 gen-1 passes): the frames are freed by reference counting.
-        # So a full one runs every GC_FULL_EVERY gen-1 passes (~13 min at 30 tabs), not every 10.
+        # A full garbage collection stops every thread of the process while it scans all its objects, and
+        # frees nothing here (frames are freed by reference counting): one every GC_FULL_EVERY gen-1 passes.
         young, middle, full = gc.get_threshold()
         gc.set_threshold(young, middle, max(full, GC_FULL_EVERY))
         allowed = parse_allowed(allow_origin)
@@ -172,11 +169,9 @@ class DemoServer:
         if collect:
             # A closed tab's ClientHandle sits in reference cycles with its scene and GUI APIs (viser's
             # structure), and the session that drew it (if it had one) with them: only a full collection
-            # frees them, and in a serving process those are rare (GC_FULL_EVERY). Without this, tried as
-            # a hostile client: ~200 kB per tab that ever opened, never given back (117 MB -> 1.2 GB over
-            # 5,000 tabs), then one collection stopping every thread for 2.6 s. One per GC_AFTER_CLOSED
-            # tabs keeps both small (~20 ms each). It runs GC_DELAY_S later: the tabs closing with this
-            # one are still being torn down now (at once, a third of the 30 closed just before survived).
+            # frees them, and in a serving process those are rare (GC_FULL_EVERY): one per GC_AFTER_CLOSED
+            # tabs keeps the memory and the pause small; GC_DELAY_S later, as the tabs closing with this
+            # one are still being torn down now.
             timer = threading.Timer(GC_DELAY_S, gc.collect)
             timer.daemon = True
             timer.start()

@@ -24,16 +24,13 @@ from ..viser_ext.pose_wire import send_markdown
 from .frame_claims import Claims, claims_of
 from .guard import frame_problem
 
-PLOT_HZ = 5.0  # live plots refreshed per second, at most: viser re-sends a chart whole on each update
-# (uPlot data cannot be appended to through viser 1.1), ~36 KB for the six
-STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes, at least (the read-out
-# solves the static balance, ~1 ms: 30 tabs at 2 Hz took ~7 % of the publishing thread)
-HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0
-TRAIL_SECONDS = 3.0
-TRAIL_HZ = 10.0  # trail redraws per second, at most (each sends its two polylines whole; the samples come at 25 Hz)
-# ... and, while the frames are thinned, each at most once per this many frames (at 20 frames/s: plots at
-# 2.5 Hz, status 2 Hz, trails 5 Hz; at 4: every 2, 2.5 and 1 s). A fixed halving had kept 60 tabs at
-# 4 frames/s refreshing their plots at 2.5 Hz: the viser process spent 61-66 % of a core, now 53-58 %
+# Tuning constants (what chose each value: docs/performance.md, "The tuning constants").
+PLOT_HZ = 5.0  # live plot refreshes/s, at most: viser re-sends a chart whole (~36 KB for the six) on each
+STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes (the read-out costs ~1 ms)
+HISTORY_SECONDS, HISTORY_HZ = 10.0, 25.0  # the live plots' window, s, and its samples/s (the worker samples at 25 Hz)
+TRAIL_SECONDS = 3.0  # s of path the trails show: the recent motion, not the whole run's scribble
+TRAIL_HZ = 10.0  # trail redraws/s, at most: each sends its two polylines whole
+# ... and, while the frames are thinned, each at most once per this many frames: they thin with the frames
 PLOT_FRAMES, STATUS_FRAMES, READOUT_FRAMES, TRAIL_FRAMES = 8.0, 10.0, 20.0, 4.0
 
 
