@@ -241,6 +241,7 @@ def test_show_records_this_run_and_ten_seconds_fit_in_4_mb():
     run = vb.simulate("fig4", duration=10.0, case="K_o = 100 N/m")[0]
     replay = run.show()  # (tests/test_api_show.py opens one in Chromium)
     assert replay.label == run.label and replay.seconds == pytest.approx(run.duration, abs=0.05)
+    assert len(repr(replay)) < 200  # (Jupyter keeps the repr as the cell's text beside the player)
     page = replay.html()
     assert len(page.encode()) <= 4e6  # the budget for 10 s
     assert "<iframe" in replay._repr_html_()

@@ -153,7 +153,8 @@ class Run:
 
         seconds: how much of the run to replay, from t = 0 (default: all of it, at most its duration);
         fps: frames per simulated second. The case is recorded as ``vbic-demo record`` records it
-        (the same preset file, overrides and duration as this run).
+        (the same preset file, overrides and duration as this run); the ``Replay`` returned has
+        ``html()`` (the page), ``viser_bytes()`` (the recording), ``seconds`` and ``frames``.
         """
         from .arguments import positive_seconds
 
@@ -165,8 +166,10 @@ class Run:
         dt = self.file.cases[self.case].dt
         if round(seconds / dt) < round(frame_period(fps, dt) / dt):  # a replay plays from one frame to the next
             raise UsageError(f"seconds: {seconds:g} s is less than two frames at fps = {fps:g}")
+        from .replay import Replay
+
         with _quiet_viser():
-            return record(self.file, self.case, seconds=seconds, fps=fps)
+            return Replay.of(record(self.file, self.case, seconds=seconds, fps=fps))
 
 
 @dataclass(frozen=True, eq=False)
