@@ -25,6 +25,8 @@ from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.scenario import preset
 
+from polling import HANG_S, deadline
+
 NGINX = shutil.which("nginx") or "/usr/sbin/nginx"
 if not os.environ.get("CI") and not os.path.exists(NGINX):
     pytest.skip("nginx is not installed (the nginx test runs in CI)", allow_module_level=True)
@@ -58,7 +60,8 @@ def main_config(prefix: Path, site: Path) -> str:
 
 
 def wait_page(port: int, timeout: float = 90.0) -> None:
-    end = time.perf_counter() + timeout
+    """Until ``port`` serves the page (for at least ``polling.HANG_S``: a loaded machine starts slowly)."""
+    end = deadline(timeout)
     while time.perf_counter() < end:
         try:
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
@@ -66,20 +69,21 @@ def wait_page(port: int, timeout: float = 90.0) -> None:
                     return
         except OSError:
             time.sleep(0.05)
-    raise AssertionError(f"nothing served on port {port} within {timeout} s")
+    raise AssertionError(f"nothing served on port {port} after {max(timeout, HANG_S):.0f} s")
 
 
 @pytest.fixture
 def behind_nginx(tmp_path):
     """Two vbic-demo processes and nginx in front; yields (nginx port, {title: preset})."""
     backends = [free_port(), free_port()]
+    logs = [tmp_path / f"server-{port}.log" for port in backends]  # (shown when the test fails)
     servers = [
         subprocess.Popen(
             [sys.executable, "-m", "vbic_demo", "--port", str(port), "--preset", preset],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
+            stdout=log.open("w"),
+            stderr=subprocess.STDOUT,
         )
-        for port, preset in zip(backends, PRESETS)
+        for port, preset, log in zip(backends, PRESETS, logs)
     ]
     listen = free_port()
     site, conf = tmp_path / "vbic-demo.conf", tmp_path / "nginx.conf"
@@ -100,13 +104,19 @@ def behind_nginx(tmp_path):
         for process in ([nginx] if nginx else []) + servers:
             process.terminate()
         for process in ([nginx] if nginx else []) + servers:
-            process.wait(10)
+            try:
+                process.wait(HANG_S)  # (a loaded machine stops a server slowly)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        for log in logs:
+            print(f"--- {log.name}\n{log.read_text()[-4000:]}")
 
 
 async def landed_on(port: int, client_address: str) -> str:
     """Open a tab through nginx from ``client_address``; the preset title its server shows."""
     async with HeadlessClient(port, local_host=client_address) as tab:
-        end = time.perf_counter() + 30.0  # a loaded machine builds a panel slowly
+        end = deadline(30.0)  # a loaded machine builds a panel slowly
         while time.perf_counter() < end:
             await tab.read_for(0.2)
             # The panel is built; the preset's own title follows it (the dropdown first shows its
