@@ -27,7 +27,8 @@ class Analysis(FrozenArrays):
     static_displacement (m, per axis): where the end-point comes to rest, dX = X − X_d, for a fixed
     object (``motion = "step"``) at X_d + d: the balance ``K_e dX = K_o dX_o`` (eq. 9 at rest), along a
     principal axis ``dX = K_o (d − r sgn d) / (K_e + K_o)``; zeros when the object is outside the
-    sphere; None for a moving object. overshoot (per axis, a fraction of the static displacement):
+    sphere; None for a moving object, and with K_e = 0 (no spring to X_d: no static position, a
+    warning says so). overshoot (per axis, a fraction of the static displacement):
     ``exp(−π ζ / √(1 − ζ²))`` for ζ < 1, else 0 (the step response of M ẍ + B ẋ + K x = K x_ss from
     rest). warnings: what makes the loop unstable or the step too coarse (a total ≤ 0, ω_n·dt > 0.2).
 
@@ -86,6 +87,8 @@ def analysis(
         distance = float(np.linalg.norm(relative - static)) if static is not None else 0.0
         depth = max(params.virtual.r - distance, 0.0) if distance > 0.0 else 0.0
     readout = eq14.readout(params, chosen.dt, depth)
+    undefined = eq14.no_static_position(params)
+    warnings = readout.warnings + ((f"no static position: {undefined}",) if undefined else ())
     axes = readout.axes
     if params.law.kind != "vbic":  # no virtual impedance: the end-point's own M_e, B_e, K_e
         ep = params.endpoint
@@ -102,7 +105,7 @@ def analysis(
         zeta,
         static,
         np.array([_overshoot(z) if params.law.kind == "vbic" else math.nan for z in zeta]),
-        readout.warnings if params.law.kind == "vbic" else (),
+        warnings if params.law.kind == "vbic" else (),
         guarantee(params, relative),
     )
 
@@ -112,8 +115,8 @@ def _static(params, relative: np.ndarray, eq14) -> np.ndarray | None:
     from ..run.law_guarantee import apf_static_balance
 
     law = params.law
-    if law.kind == "vbic":
-        return eq14.static_displacement(params, relative)
+    if law.kind == "vbic":  # (none with K_e = 0: no spring to X_d, the warnings say so)
+        return None if eq14.no_static_position(params) else eq14.static_displacement(params, relative)
     if law.kind == "apf":
         return apf_static_balance(params, relative)
     distance = float(np.linalg.norm(relative))

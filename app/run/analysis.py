@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..physics.impedance import adaptive_impedance
 from ..physics.task_law_nd import adaptive_impedance_nd
 from ..scenario.params import ControlParams
@@ -125,12 +126,31 @@ def static_displacement_axis(k_e: float, k_o: float, d: float, r: float) -> floa
     return k_o * (d - math.copysign(r, d)) / (k_e + k_o)
 
 
+def no_static_position(params: ControlParams) -> str | None:
+    """Why eq. 9 at rest, K_e dX = R(φ) K_o dX_o, fixes no dX; None when it does (K_e invertible).
+
+    With K_e singular (the slider's minimum, K_e = 0) no spring pulls the end-point back to X_d: a
+    fixed object pushes it until the sphere's surface reaches the object (dX_o = 0, no force), and
+    every such place, as every place with the object outside, is a rest. The law itself is fine."""
+    k_e = np.asarray(params.endpoint.K, dtype=float)
+    sizes = np.linalg.svd(k_e, compute_uv=False)
+    if np.all(np.isfinite(sizes)) and sizes.min() > 1e-9 * max(float(sizes.max()), 1.0):
+        return None
+    names = "xyz"[: len(k_e)]
+    zero = [names[i] for i in range(len(k_e)) if np.all(np.abs(k_e[i]) <= 1e-9 * max(float(sizes.max()), 1.0))]
+    which = f"K_e = 0 on {', '.join(zero)}" if zero else "K_e is singular"
+    return f"{which}: no spring pulls the end-point back to X_d, it rests wherever the sphere lets go of the object"
+
+
 def static_displacement(params: ControlParams, x_obj_rel: np.ndarray, iterations: int = 60) -> np.ndarray:
     """Equilibrium dX = X − X_d of eq. 9 for a fixed object at X_d + ``x_obj_rel`` (any direction, any φ).
 
     Solves K_e dX = R(φ) K_o dX_o(dX) by damped fixed-point iteration; dX_o = X_r − r a.
-    Returns zeros when the object does not reach the sphere at X_d.
+    Returns zeros when the object does not reach the sphere at X_d. ParameterError (on ``endpoint.K``)
+    when there is no static position (``no_static_position``: K_e singular).
     """
+    if (undefined := no_static_position(params)) is not None:
+        raise ParameterError("endpoint.K", f"no static position: {undefined}")
     k_e = params.endpoint.K
     k_e_inv = np.linalg.inv(k_e)
     dx = np.zeros(params.dim)
@@ -187,5 +207,7 @@ def predicted_step(params: ControlParams, x_obj_rel: np.ndarray, t: np.ndarray) 
     if abs(d) >= virtual.r:
         return None
     m, b, k = totals(params)
+    if float(k[i, i]) == 0.0:  # K_e + K_o = 0: nothing pulls it anywhere, no step to predict
+        return None
     final = static_displacement_axis(float(params.endpoint.K[i, i]), float(virtual.K[i, i]), d, virtual.r)
     return i, step_response(t, axis_readout(float(m[i, i]), float(b[i, i]), float(k[i, i])), final)

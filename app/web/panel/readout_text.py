@@ -7,7 +7,7 @@ import numpy as np
 
 from ...physics.impedance import adaptive_impedance
 from ...physics.task_law import effective_inertia
-from ...run.analysis import axis_readout, readout, static_displacement
+from ...run.analysis import axis_readout, no_static_position, readout, static_displacement
 from ...run.law_guarantee import guarantee
 from ...scenario.params import ControlParams
 from ..live.pacing import RTF_WINDOW
@@ -31,7 +31,9 @@ def analysis_markdown(
     rows = ["| axis | M kg | B N s/m | K N/m | ζ | ω_n rad/s |", "|---|---|---|---|---|---|"]
     for name, a in (("x", info.x), ("y", info.y)):
         rows.append(f"| {name} | {a.M:.3g} | {a.B:.3g} | {a.K:.3g} | {a.zeta:.3g} | {a.omega_n:.3g} |")
-    if held_inside:
+    if (undefined := no_static_position(params)) is not None:  # K_e = 0, the slider's minimum
+        rows.append(f"\nStatic dX for the object held here: undefined ({undefined})")
+    elif held_inside:
         static = static_displacement(params, obj_from_xd)
         rows.append(f"\nStatic dX for the object held here: ({1e3 * static[0]:+.1f}, {1e3 * static[1]:+.1f}) mm")
     else:
