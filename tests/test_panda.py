@@ -131,8 +131,9 @@ def test_a_3d_run_writes_the_z_columns_after_their_y_siblings(panda):
     assert abs(last["zo"] - expected) < 1e-8 and last["zo_meas"] == last["zo"]
 
 
-def test_without_example_robot_data_a_panda_preset_is_one_line_saying_what_to_install(monkeypatch):
+def test_without_example_robot_data_a_panda_preset_is_one_line_saying_what_to_install(monkeypatch, tmp_path):
     import importlib.metadata
+    import shutil
 
     from vbic_demo.exceptions import RobotError
     from vbic_demo.scenario import resources
@@ -145,12 +146,11 @@ def test_without_example_robot_data_a_panda_preset_is_one_line_saying_what_to_in
         return real(name)
 
     monkeypatch.setattr(importlib.metadata, "distribution", missing)
-    resources._robot.cache_clear()
-    try:
-        with pytest.raises(RobotError) as err:
-            preset.load("panda_side")
-    finally:
-        resources._robot.cache_clear()
+    for path in resources.robots_dir().glob("panda.*"):  # a robots folder of its own: read afresh, not from
+        shutil.copy(path, tmp_path)  # the cache the other tests filled
+    monkeypatch.setattr(resources, "robots_dir", lambda: tmp_path)
+    with pytest.raises(RobotError) as err:
+        preset.load("panda_side")
     assert str(err.value) == "robot 'panda' needs the example-robot-data package: pip install 'vbic-demo[panda]'"
 
 

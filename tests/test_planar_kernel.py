@@ -113,7 +113,7 @@ def test_a_worker_compiles_the_kernel_before_its_first_tab():
     a worker's start-up builds it (numba records the signature it compiled). In a fresh interpreter."""
     script = (
         "from vbic_demo.physics import planar_kernel as pk; from vbic_demo.web.live import worker; "
-        "before = pk._compiled; worker.warm(); print(before is None, len(pk._compiled.signatures))"
+        "before = len(pk.kernel().signatures); worker.warm(); print(before, len(pk.kernel().signatures))"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True)
-    assert out.stdout.split() == ["True", "1"]
+    assert out.stdout.split() == ["0", "1"]  # (numba compiles a dispatcher on its first call)

@@ -46,14 +46,17 @@ def test_a_blocked_loop_and_a_full_collection_show_in_the_report():
 
 
 def test_stop_ends_the_probe_on_the_loop():
+    """After ``stop`` the loop runs one task fewer than while probed (an idle server's own tasks stay), no
+    probe is recorded any more and the collector's callback is gone."""
+
+    async def tasks() -> int:
+        return len(asyncio.all_tasks()) - 1  # (but this one)
+
     with _probed() as (loop, stalls):
         time.sleep(0.1)
+        probed = asyncio.run_coroutine_threadsafe(tasks(), loop).result(5.0)
         stalls.stop()
         count = len(stalls.lags)
         time.sleep(0.1)
         assert len(stalls.lags) <= count + 1 and gc.callbacks.count(stalls.note_gc) == 0
-
-        async def probes() -> int:
-            return sum(1 for t in asyncio.all_tasks() if t.get_coro().__qualname__ == "Stalls._probe")
-
-        assert asyncio.run_coroutine_threadsafe(probes(), loop).result(5.0) == 0
+        assert asyncio.run_coroutine_threadsafe(tasks(), loop).result(5.0) == probed - 1
