@@ -14,13 +14,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
 
 from polling import wait_for
+from tabs import read_until
 
 
 def _stat(pid: int) -> tuple[int, int, str] | None:
@@ -64,9 +64,7 @@ def alive(key: tuple[int, int]) -> bool:
 async def _reproduce(port: int) -> None:
     """A tab presses *Reproduce figure* (the server starts its figure pool) and closes."""
     async with HeadlessClient(port) as tab:
-        end = time.perf_counter() + 60.0
-        while "Reproduce figure" not in tab.controls and time.perf_counter() < end:
-            await tab.read_for(0.1)
+        await read_until(tab, lambda: "Reproduce figure" in tab.controls, 60.0)
         await tab.set_control("Reproduce figure", True)
         await tab.read_for(0.5)
 
@@ -90,12 +88,18 @@ def test_sigkill_of_the_server_leaves_no_child_behind():
         start_new_session=True,
     )
     try:
-        deadline = time.monotonic() + 180.0
-        while not wait_for(lambda: _pool_started(server.pid), 5.0, 0.5) and time.monotonic() < deadline:
-            try:  # (a loaded machine is slow to serve the page and to start the pool)
-                asyncio.run(_reproduce(port))
-            except OSError:
-                time.sleep(0.5)  # not serving yet
+
+        def started() -> bool:
+            """The pool runs; else a tab presses *Reproduce figure* (again: a loaded machine is slow to
+            serve the page and to start the pool)."""
+            if not _pool_started(server.pid):
+                try:
+                    asyncio.run(_reproduce(port))
+                except OSError:
+                    pass  # not serving yet
+            return _pool_started(server.pid)
+
+        wait_for(started, 180.0, 0.5)
         children = descendants(server.pid)
         assert _pool_started(server.pid), f"no figure pool: {sorted(children.values())}"
     finally:

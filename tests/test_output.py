@@ -17,6 +17,8 @@ from terminal import ctrl_c_reaches_it
 from vbic_demo.cli import main
 from vbic_demo.run import atomic_file, runner
 
+from polling import HANG_S, wait_for
+
 OLD = "the previous run's CSV\n"
 
 
@@ -104,11 +106,10 @@ def test_a_write_that_fails_half_way_leaves_the_old_file(tmp_path):
 def test_ctrl_c_mid_run_leaves_the_old_file(tmp_path):
     (tmp_path / "X.csv").write_text(OLD)
     proc = vbic(tmp_path, "run", "fig4", "--duration", "600", "--out", "X.csv", preexec_fn=ctrl_c_reaches_it)
-    deadline = time.monotonic() + 60
-    while not any(name.startswith(".X.csv.") for name in os.listdir(tmp_path)):  # --out checked: the run starts
-        assert proc.poll() is None and time.monotonic() < deadline
-        time.sleep(0.05)
-    time.sleep(0.5)
+    # --out checked: the run starts (however long a loaded machine takes to start it)
+    started = lambda: proc.poll() is not None or any(name.startswith(".X.csv.") for name in os.listdir(tmp_path))  # noqa: E731
+    assert wait_for(started, HANG_S, 0.05) and proc.poll() is None, "the run never started (or ended early)"
+    time.sleep(0.5)  # (mid-run: a 600 s run)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130

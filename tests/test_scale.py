@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 import os
-import time
 
 import numpy as np
 import pytest
@@ -15,6 +14,7 @@ from vbic_demo.web.live.figure_pool import POOL
 
 from machines import unknown_machine
 from polling import wait_for
+from tabs import read_until
 
 
 @pytest.fixture
@@ -28,14 +28,11 @@ def test_reproduce_runs_in_the_pool_process_and_gives_eq_14s_static_displacement
 
     async def scenario():
         async with HeadlessClient(server.port) as tab:
-            end = time.perf_counter() + 20.0
-            while not server.sessions and time.perf_counter() < end:  # the tab's session is being built
-                await tab.read_for(0.1)
+            assert await read_until(tab, lambda: server.sessions), "no session for the tab"
             session = next(iter(server.sessions.values()))
             await tab.set_control("Reproduce figure", True)
-            end = time.perf_counter() + 240.0  # the pool runs at a lower priority: slow on a loaded machine
-            while session.figure is None and time.perf_counter() < end:
-                await tab.read_for(0.2)
+            # (the pool runs at a lower priority: slow on a loaded machine; the bound only ends a hang)
+            await read_until(tab, lambda: session.figure is not None, 240.0)
             return session.figure, session.alive
 
     figure, alive = asyncio.run(scenario())

@@ -19,6 +19,7 @@ from terminal import ctrl_c_reaches_it
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
 
+from polling import HANG_S, deadline, wait_for
 from tabs import read_until
 
 
@@ -54,15 +55,15 @@ def _until_served(port: int, timeout: float = 30.0) -> None:
     """Poll until the server on ``port`` serves its page (as the bench's launch measurement does)."""
     import urllib.request
 
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
+    end = deadline(timeout)  # (at least HANG_S: a loaded machine starts a server slowly)
+    while time.perf_counter() < end:
         try:
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1) as response:
                 if response.status == 200:
                     return
         except OSError:
             time.sleep(0.01)
-    raise AssertionError(f"nothing served on port {port} within {timeout} s")
+    raise AssertionError(f"nothing served on port {port} after {max(timeout, HANG_S):.0f} s")
 
 
 @pytest.mark.parametrize(
@@ -80,16 +81,14 @@ def test_a_stop_signal_stops_server_and_workers_without_a_traceback(signum, to_g
             os.killpg(process.pid, signum)
         else:  # `kill PID`: only the server is told, its workers and pools must be closed by it
             os.kill(process.pid, signum)
-        output, _ = process.communicate(timeout=20)
+        output, _ = process.communicate(timeout=HANG_S)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
     assert process.returncode == 0, output
     assert "Traceback" not in output and "KeyboardInterrupt" not in output, output
-    deadline = time.monotonic() + 5.0
-    while _group_alive(process.pid) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not _group_alive(process.pid), "a worker outlived the server"
+    # (its workers exit as the server closes them: however long a loaded machine takes)
+    assert wait_for(lambda: not _group_alive(process.pid), HANG_S, 0.05), "a worker outlived the server"
 
 
 def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
@@ -101,16 +100,14 @@ def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
     try:
         _until_served(port)
         os.kill(process.pid, signal.SIGTERM)
-        _, errors = process.communicate(timeout=20)
+        _, errors = process.communicate(timeout=HANG_S)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
     assert process.returncode == 0, errors
     assert errors.strip() == "", errors
-    deadline = time.monotonic() + 5.0
-    while _group_alive(process.pid) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not _group_alive(process.pid), "a worker outlived the server"
+    # (its workers exit as the server closes them: however long a loaded machine takes)
+    assert wait_for(lambda: not _group_alive(process.pid), HANG_S, 0.05), "a worker outlived the server"
 
 
 def test_the_server_stops_when_its_stop_event_is_set_though_no_interrupt_reaches_it():
@@ -127,7 +124,7 @@ def test_the_server_stops_when_its_stop_event_is_set_though_no_interrupt_reaches
     thread.start()
     _until_served(port)
     stop.set()
-    thread.join(10)
+    thread.join(HANG_S)
     assert not thread.is_alive() and result == [0]
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", port))  # the server's port is free: it closed
