@@ -3,7 +3,7 @@
     python scripts/api_reference.py          # rewrite docs/api.md
     python scripts/api_reference.py --check  # exit 1 if docs/api.md is not what the docstrings say
 
-tests/test_api_docs.py runs the check, so a changed docstring comes with its regenerated page.
+tests/test_docs_api.py runs the check, so a changed docstring comes with its regenerated page.
 """
 
 from __future__ import annotations
