@@ -192,7 +192,7 @@ def place_plot(frames: Capture, layout: PlotLayout) -> Placement:
     lo, hi = _extent(frames)
     reach = frames.robot.reach
     if frames.dim == 2:
-        top = min(lo[1], -0.18 * reach) - 0.16 * reach  # (the scale bar sits at y = -0.18 reach)
+        top = min(lo[1], -0.18 * reach) - 0.3 * reach  # (the scale bar at y = -0.18 reach, its label below it)
         left = 0.5 * (lo[0] + hi[0]) - 0.5 * layout.width
         return Placement((left, top - layout.height, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
     right = np.cross(-VIEW_3D, (0.0, 0.0, 1.0))
@@ -212,7 +212,7 @@ def _aim(server: viser.ViserServer, frames: Capture, layout: PlotLayout, at: Pla
     centre = 0.5 * (lo + hi)
     if frames.dim == 2:
         half_w, half_h = 0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1])
-        distance = 1.05 * max(half_h, half_w / ASPECT) / math.tan(0.5 * FOV)
+        distance = 1.2 * max(half_h, half_w / ASPECT) / math.tan(0.5 * FOV)
         position = (centre[0], centre[1] - 0.02 * distance, distance)  # (a hair off vertical: +y stays up)
         look = (centre[0], centre[1], 0.0)
     else:
