@@ -1,4 +1,4 @@
-"""``vbic-demo`` command line: serve (the default, no command word), run, figure, record, presets, bench.
+"""``vbic-demo`` command line: serve (the default, no command word), run, figure, record, site, presets, bench.
 
 One argparse parser; each command is one ``Command`` entry (its flags and its handler), so a new
 command is a function plus an entry, and a new flag one line in its command's ``flags``.
@@ -21,6 +21,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .cli_kit import command_record, command_site, record_flags, site_flags
 from .cli_values import Parser, number, parse_overrides, pixels, preset_name
 from .exceptions import OutputError, UsageError, VbicError
 
@@ -216,57 +217,6 @@ def command_figure(args: argparse.Namespace) -> int:
     return 0
 
 
-# --- record -----------------------------------------------------------------------------------
-
-
-def record_flags(p: argparse.ArgumentParser) -> None:
-    from .record.capture import MAX_FPS, MAX_SECONDS
-
-    p.add_argument("preset", metavar="PRESET", help="a name from 'vbic-demo presets' or a .toml path")
-    p.add_argument("--out", metavar="FILE.html|FILE.viser", required=True, help="the player page or the bare recording")
-    p.add_argument("--case", metavar="LABEL|N", help="the sweep case (label or index; default: the one the app opens)")
-    p.add_argument(
-        "--seconds",
-        metavar="S",
-        type=number(0, MAX_SECONDS, " s", lo_open=True),
-        help="simulated seconds recorded (default: the preset's duration)",
-    )
-    p.add_argument(
-        "--fps",
-        metavar="F",
-        type=number(0, MAX_FPS, " frames/s", lo_open=True),
-        default=30.0,
-        help="frames per simulated second (default 30)",
-    )
-    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], help="as for 'run' (repeatable)")
-
-
-def command_record(args: argparse.Namespace) -> int:
-    from .exceptions import CaseError
-    from .record.recorder import record
-    from .run.atomic_file import atomic_output
-    from .scenario import preset
-    from .scenario.cases import case_index
-
-    suffix = Path(args.out).suffix.lower()
-    if suffix not in (".html", ".viser"):
-        raise UsageError(f"--out: '{args.out[:60]}' is neither a .html nor a .viser file name")
-    loaded = preset.load(args.preset, parse_overrides(args.set))
-    try:
-        case = loaded.opening.case_index if args.case is None else case_index(loaded, args.case)
-    except CaseError as err:
-        raise UsageError(f"--case: {err.problem}") from None
-    try:
-        with _sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
-            recording = record(loaded, case, seconds=args.seconds, fps=args.fps)
-            out.write(recording.html().encode() if suffix == ".html" else recording.viser_bytes())
-    except OutputError as err:
-        raise UsageError(f"--out: {err}") from None
-    size = Path(args.out).stat().st_size
-    print(f"{args.out}: {recording.label}, {recording.seconds:g} s, {recording.frames} frames, {size / 1e6:.2f} MB")
-    return 0
-
-
 def command_bench(args: argparse.Namespace) -> int:
     if args.sessions:
         from .bench.sessions import bench_sessions
@@ -287,6 +237,7 @@ COMMANDS = (
     Command("run", "simulate a preset headless and write its CSV", run_flags, command_run),
     Command("figure", "reproduce a preset's figure as a PNG in the paper's layout", figure_flags, command_figure),
     Command("record", "record a preset case's 3-D scene as a page that plays offline", record_flags, command_record),
+    Command("site", "a static course site: each preset's replay, figure, data, parameters", site_flags, command_site),
     Command("presets", "list the presets with their titles", lambda p: None, command_presets),
     Command("bench", "physics / server benchmark", bench_flags, command_bench),
 )

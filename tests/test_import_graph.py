@@ -22,7 +22,7 @@ ROOT = "vbic_demo"
 
 # top to bottom: a module may import its own layer or one below it
 LAYERS = (
-    ("cli", "cli_values", "__main__", "api"),
+    ("cli", "cli_values", "cli_kit", "__main__", "api"),
     ("record",),
     ("bench",),
     ("web",),
