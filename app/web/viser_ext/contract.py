@@ -23,7 +23,7 @@ import viser
 
 __all__ = ["CLAUSES", "Clause", "ContractBroken", "Probe", "broken", "fast", "probe", "settle"]
 
-TESTED = "1.1.1"  # the viser release the clauses were written and run against (docs/architecture.md, "viser")
+TESTED = "1.1.1"  # the viser release the clauses were written against (also run on 1.1.0: docs/architecture.md)
 
 
 class ContractBroken(AssertionError):
