@@ -67,12 +67,13 @@ class Biased:
 
 
 @pytest.fixture
-def registered():
+def registered(monkeypatch):
+    """Circle and Biased registered for one test: the registries' tables are copies, restored after it."""
+    for registry in (MOTIONS, SENSORS):
+        for table in ("entries", "examples", "placed"):
+            monkeypatch.setattr(registry, table, dict(getattr(registry, table)))
     MOTIONS.register("circle", Circle)
     SENSORS.register("biased", Biased)
-    yield
-    MOTIONS.unregister("circle")
-    SENSORS.unregister("biased")
 
 
 FIG5 = {  # Fig. 5's set-up at phi = 0

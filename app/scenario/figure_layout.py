@@ -121,10 +121,6 @@ class PanelSpec:
     def get(self, key: str):
         return dict(self.options)[key]
 
-    @property
-    def layout(self) -> LayoutKind:
-        return LAYOUTS[self.kind]
-
 
 DEFAULT = (PanelSpec("time", (("axis", "auto"), ("analytic", True), ("title", ""))),)
 

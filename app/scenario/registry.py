@@ -54,11 +54,6 @@ class Registry:
             self.placed[name] = placed_by
         return cls
 
-    def unregister(self, name: str) -> None:
-        self.entries.pop(name)
-        self.examples.pop(name, None)
-        self.placed.pop(name, None)
-
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(self.entries)
