@@ -1,1 +1,1 @@
-"""The live simulation: worker processes, the physics link, the frame scheduler and pacing (no viser)."""
+"""The live simulation: physics workers, their typed link, the frame scheduler, pacing and load (no viser)."""

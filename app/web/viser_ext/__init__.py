@@ -1,1 +1,1 @@
-"""Every use of viser's private names: the frame channel and the pose wire, behind one wall."""
+"""viser past its public API, behind one wall: the contract, the fast publishing path, the input gate, the player."""
