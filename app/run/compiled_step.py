@@ -77,7 +77,7 @@ class CompiledStep:
             self.prm, out, q_new, v_new,
         )  # fmt: skip
         x0, x1, u0, u1, f0, f1, inside, m0, m1, b0, b1, k0, k1, near, i0, i1, j0, j1 = out.tolist()  # pk.OUT_*
-        sim._check((u0, u1), v)
+        sim.check_speeds((u0, u1), v)
         near = near > 0.0
         position = obj.position
         sample = StepSample(

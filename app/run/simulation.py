@@ -97,7 +97,7 @@ class Simulation:
         obj_true = self.motion.state(self.t)
         q, v = self.joints
         dyn = self.robot.task_dynamics(q, v)
-        self._check(dyn.xdot_ee_world, v)
+        self.check_speeds(dyn.xdot_ee_world, v)
         obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
         f_ext, load, substeps = self._no_force, None, self.substeps
         if self.contact.enabled:
@@ -170,7 +170,7 @@ class Simulation:
             self._points_for = whole_arm.points
         return link_spheres(self.robot, self._located, q, v, obj_seen, whole_arm)
 
-    def _check(self, xdot_ee: Vec2, v: np.ndarray) -> None:
+    def check_speeds(self, xdot_ee: Vec2, v: np.ndarray) -> None:
         """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.
 
         Checked every step on floats already at hand (end-point and X_v speeds; NaN fails
@@ -190,7 +190,7 @@ class Simulation:
     def check_finite(self, sample: StepSample) -> None:
         """DivergenceError (and reset) if the state after the last step, or its force, is not finite.
 
-        Once per rendered frame (not per step): ``_check`` finds NaN only at the next step, and a
+        Once per rendered frame (not per step): ``check_speeds`` finds NaN only at the next step, and a
         paused session (single steps) would draw the state before that.
         """
         q, v = self.joints

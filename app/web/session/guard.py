@@ -1,6 +1,6 @@
 """Nothing non-finite is published: the last check on a frame before it is drawn.
 
-The simulation already stops a diverging run (``Simulation._check`` every step,
+The simulation already stops a diverging run (``Simulation.check_speeds`` every step,
 ``check_finite`` every frame); this catches anything else that would reach the browser
 (an object motion, a trail, a parameter shown as a radius) and names it.
 """
