@@ -26,7 +26,7 @@ from ..scenario.objects import OscillateMotion
 from ..scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
 from ..scenario.resources import preset_names
 
-REPEATS = 7
+REPEATS = 7  # repeats per timed function, interleaved; the median is printed (the host's speed swings)
 
 
 def _cpu_us(fn, n: int) -> float:

@@ -40,7 +40,7 @@ from .stalls import Stalls, percentile
 from .ws_client import HeadlessClient
 
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
-LATENCY_PROBES = 5
+LATENCY_PROBES = 5  # tabs that time drags (in a process of their own), the others only load the server
 DRAGS, DRAG_M, SETTLE_S = 3, 0.05, 1.2  # drags per probe, each 5 cm, the LED left to settle 1.2 s before
 # each: its filter (ω = 25 rad/s) then holds it within 1e-12 m of its target, and at 4 frames/s the last
 # frame read shows that (0.5 s had left a frame of the LED still moving, 3 mm from where it was: the next
