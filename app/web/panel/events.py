@@ -78,9 +78,11 @@ class SensorEdited:
 
 @event
 class LedDragged:
-    """The LED's gizmo was dragged to ``position`` (world x, y, and z for a 3-D arm, in m; inside its box)."""
+    """The LED's gizmo was dragged to ``position`` (world x, y, and z for a 3-D arm, in m; inside its box) in
+    the ``grab``-th gesture on it (``scene.Grabs``; None: not from the page's handle)."""
 
     position: tuple[float, ...]
+    grab: int | None = None
 
 
 @event

@@ -57,6 +57,15 @@ class SceneFrame:
 
 
 @dataclass
+class Grabs:
+    """The user's gestures on the LED's handle, counted on viser's loop (a session's, across its scenes):
+    ``count`` begun so far, ``held`` one in progress (the mouse still down)."""
+
+    count: int = 0
+    held: bool = False
+
+
+@dataclass
 class SceneHandles:
     bodies: dict[str, viser.FrameHandle]
     end_point: viser.IcosphereHandle
@@ -105,12 +114,14 @@ def build_scene(
     scene: viser.SceneApi,
     robot: Robot,
     q: np.ndarray,
-    on_drag: Callable[[tuple[float, ...]], None],
+    on_drag: Callable[[tuple[float, ...], int], None],
     on_click: Callable[[tuple[float, ...]], None],
     three_d: bool = False,
+    grabs: Grabs | None = None,
 ) -> SceneHandles:
     """Create every node of the view; ``on_drag``/``on_click`` receive task points: (x, y) for a
-    planar arm, (x, y, z) for a 3-D one (a click lands at the height of the arm's X(0))."""
+    planar arm, (x, y, z) for a 3-D one (a click lands at the height of the arm's X(0)); ``on_drag``
+    also the number of the gesture (``grabs``) the drag belongs to."""
     span = robot.reach
     floor = FLOOR_REACHES * span  # half width of the floor: the LED is dragged and clicked within it
     scene.add_grid(
@@ -149,7 +160,7 @@ def build_scene(
     led = scene.add_frame("/led", show_axes=False, position=scene_point(x_ee, 0.0))
     scene.add_icosphere("/led/core", radius=0.02, color=colours.LED)
     scene.add_icosphere("/led/glow", radius=0.045, color=colours.LED_GLOW, opacity=0.35)
-    gizmo = _led_handle(scene, x_ee, floor, three_d, on_drag)
+    gizmo = _led_handle(scene, x_ee, floor, three_d, on_drag, grabs or Grabs())
     click_z = float(x_ee[2]) if three_d else 0.0  # the horizontal plane a click lands in
 
     @scene.on_click()
@@ -226,7 +237,9 @@ def _virtual_sphere(scene: viser.SceneApi, name: str, rgb, flatness: float, thre
     return sphere, ring
 
 
-def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag) -> viser.TransformControlsHandle:
+def _led_handle(
+    scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag, grabs: Grabs
+) -> viser.TransformControlsHandle:
     """The LED's drag handle: small, thin, see-through (a handle on the LED, not world axes). Its
     translation limits are also the boundary's range for a drag (a box in world coordinates): the
     floor's half width in x, y and, in 3-D, z. The page applies them to the offset from where a
@@ -250,9 +263,15 @@ def _led_handle(scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_dra
         plain ``def`` ran on a thread pool, where start/update/end could swap and read the handle
         after a frame had moved it back to the LED (a lost drag). Only an update moves the LED: a
         start or an end carries no position (the handle's is the last accepted update's, or, after a
-        refused one, older still). Only posts an event."""
-        if event.phase == "update":
-            on_drag(tuple(float(v) for v in event.target.position[:dim]))
+        refused one, older still). A start and an end count the gesture (``grabs``): a session
+        drops the rest of one begun before a preset switch. Only posts an event."""
+        if event.phase == "start":
+            grabs.count += 1
+            grabs.held = True
+        elif event.phase == "end":
+            grabs.held = False
+        else:
+            on_drag(tuple(float(v) for v in event.target.position[:dim]), grabs.count)
 
     return gizmo
 

@@ -75,6 +75,8 @@ class Handlers:
     def _on_drag(self, e: ev.LedDragged) -> None:
         if len(e.position) != self.dim:  # from the scene before a switch to an arm of another dimension: stale
             return
+        if e.grab is not None and e.grab <= self._grab_floor:  # a gesture begun before the last preset switch
+            return
         gizmo_dragged(self.scene)
         self._to_drag_mode()
         self.sim.drag(e.position)

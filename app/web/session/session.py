@@ -38,7 +38,7 @@ from ..panel.plots import History
 from ..panel.reproduce import FigureRun, legend_markdown
 from ..scene.contact_view import ContactHandles, add_contact_nodes
 from ..scene.draw import place_gizmo
-from ..scene.scene import build_scene, scene_point
+from ..scene.scene import Grabs, build_scene, scene_point
 from ..scene.view import CameraAim, View, aim_camera, camera_target
 from .figure_job import FigureJob
 from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
@@ -73,6 +73,8 @@ class Session(Handlers, Publishing):
         self._plots_stale = True  # the plots have not shown the history's last change yet
         self._cameras: set[int] = set()  # clients whose camera moves we follow (the top-down lock)
         self._readout_inside = False  # the object was inside when the eq. 14 read-out was last written
+        self.grabs = Grabs()  # the user's gestures on the LED's handle (counted by the scene, on viser's loop)
+        self._grab_floor = 0  # drags of gestures up to this one are stale: begun before the last preset load
         self._stated: tuple | None = None  # what the status line last said of the scene (``Claims.stated``)
         self._writer: threading.Thread | None = None
         self.pacing = Pacing()
@@ -134,6 +136,8 @@ class Session(Handlers, Publishing):
     def _load_preset(self, name: str, case_index: int | None = None) -> None:
         """Show preset ``name`` on ``case_index`` (default: the case its ``[app]`` opens on), in its own
         object motion."""
+        if self.grabs.held:  # the mouse still down on the old preset's LED: the rest of that drag is dropped
+            self._grab_floor = self.grabs.count
         previous = self.preset_file
         self.preset_file = preset_io.load(name)
         if previous is not None and previous.name != name:
@@ -250,9 +254,10 @@ class Session(Handlers, Publishing):
             self.view.scene,
             self.robot,
             self.case.q0,
-            on_drag=lambda p: self.post(ev.LedDragged(p)),
+            on_drag=lambda p, grab: self.post(ev.LedDragged(p, grab)),
             on_click=lambda p: self.post(ev.FloorClicked(p)),
             three_d=self.dim == 3,
+            grabs=self.grabs,
         )
         self.contact_view = add_contact_nodes(self.view.scene)
         with self._quiet():
