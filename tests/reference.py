@@ -343,3 +343,35 @@ def apf_static_balance(k_e, eta: float, rho0: float, obj, guess=None, iterations
         if np.max(np.abs(step)) < 1e-14:
             break
     return x
+
+
+def sampled_loop(n: int, dt: float, seen, m_e, b_e, k_e, r: float, m_o, b_o, k_o, substeps: int = 1):
+    """Eq. 9 with eq. 8 (a constant) as the sampled controller runs it with a camera: X from X_d = X(0),
+    from rest; isotropic impedances (scalars). At step k the camera gives ``seen(k, X, V, A)`` →
+    (X_r, Ẋ_r, Ẍ, closes) from the history X, V, A (n+1, 2) up to k − 1 (and X_k, V_k):
+      closes = False (a relative camera): Ẍ = Ẍ_r, F_o = M_o Ẍ_r + B_o Ẋ_r + K_o dX_o is known;
+      closes = True  (an object camera):  Ẍ = Ẍ_o, Ẍ_r = Ẍ_o − A_k, so (M_e + M_o) A_k = … solves it;
+    dX_o = X_r − r X_r/|X_r| inside |X_r| < r, else F_o = 0. A_k = (F_o − B_e V_k − K_e X_k)/M_e is held
+    over the step (the torque is); the plant advances by semi-implicit Euler in ``substeps`` parts.
+    Returns X (n+1, 2) and F_o (n+1, 2); A[k] is the step's acceleration, (V_{k+1} − V_k)/dt."""
+    xs, vs, accs, fs = (np.zeros((n + 1, 2)) for _ in range(4))
+    for k in range(n + 1):
+        x_r, v_r, acc, closes = seen(k, xs, vs, accs)
+        x_r, v_r, acc = (np.asarray(a, dtype=float) for a in (x_r, v_r, acc))
+        rest = -b_e * vs[k] - k_e * xs[k]
+        rho = math.hypot(*x_r)
+        inside = rho < r
+        known = b_o * v_r + k_o * (x_r - r * x_r / rho) if inside else np.zeros(2)
+        if closes and inside:
+            accs[k] = (m_o * acc + known + rest) / (m_e + m_o)
+            fs[k] = m_o * (acc - accs[k]) + known
+        else:
+            fs[k] = m_o * acc + known if inside else np.zeros(2)
+            accs[k] = (fs[k] + rest) / m_e
+        if k < n:
+            x, v, h = xs[k].copy(), vs[k].copy(), dt / substeps
+            for _ in range(substeps):
+                v = v + accs[k] * h
+                x = x + v * h
+            xs[k + 1], vs[k + 1] = x, v
+    return xs, fs

@@ -100,6 +100,20 @@ def test_difference_estimator_obeys_taylor_bounds():
     assert seen[0].velocity == (0.0, 0.0)  # nothing to difference yet
 
 
+def test_difference_estimator_starts_from_rest_so_its_acceleration_integrates_to_its_velocity():
+    # A fixed LED seen through ±3 mm of noise: before the first frame the object is at rest (v = 0), so
+    # each a_k = (v_k − v_{k−1})/h, the first included, and Σ_{j ≤ k} a_j h = v_k at every frame: M_o Ẍ_o
+    # gives the arm no momentum beyond M_o Ẋ_o's current value (no start-up kick).
+    dt = 0.0026
+    still = lambda t: ObjectState((0.0, 0.2), (0.0, 0.0), (0.0, 0.0))
+    ts, seen = run(SensorSpec(estimator="difference", noise=0.003, seed=4), dt, 400, motion=still)
+    v = np.array([s.velocity for s in seen])
+    a = np.array([s.acceleration for s in seen])
+    assert np.all(v[0] == 0.0) and np.all(a[0] == 0.0)  # one frame: nothing to difference
+    assert np.max(np.abs(v)) > 0.5  # m/s: the noise over h (so the check below is not of zeros)
+    np.testing.assert_allclose(np.cumsum(a, axis=0) * dt, v, rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize("cutoff", [10.0, 30.0])
 def test_filter_estimator_is_its_transfer_function(cutoff):
     # p̂ = H(s) p, H = ω²/(s + ω)²: in steady state v̂ = Re[jW H(jW) A e^{jWt}], â = Re[−W² H(jW) A e^{jWt}]
@@ -136,6 +150,21 @@ def test_relative_camera_sees_x_r_delayed():
         assert seen[n].xdot_r == pytest.approx((obj.velocity[0] - xdot[0], obj.velocity[1] - xdot[1]), abs=1e-15)
         # Ẍ_r = Ẍ_o − Ẍ: the arm's acceleration is zero here
         assert seen[n].xddot_r == pytest.approx(obj.acceleration, abs=1e-9)
+
+
+def test_frames_exposed_before_the_run_show_the_arm_at_rest():
+    # A relative camera 20 steps late: until its first frame (exposed at t = 0) arrives, the controller
+    # sees frames exposed before the run, of the state at rest: X_r = X_o − X(0), Ẋ_r = Ẋ_o, Ẍ_r = Ẍ_o,
+    # not the arm's own first-step acceleration (here c, as the arm leaves rest at t = 0).
+    dt, lag, c = 0.001, 20, (3.0, -2.0)
+    sensor = VisionSensor(SensorSpec(latency=lag * dt, measures="relative"), dt)
+    arm = lambda t: ((0.5 * c[0] * t * t, 0.5 * c[1] * t * t), (c[0] * t, c[1] * t))
+    seen = [sensor.measure(sine(n * dt), n * dt, *arm(n * dt)) for n in range(lag + 1)]
+    obj = sine(0.0)
+    for frame in seen[:lag]:
+        assert frame.x_r == obj.position and frame.xdot_r == obj.velocity and frame.xddot_r == obj.acceleration
+    # the first frame itself, once it arrives: Ẍ_r = Ẍ_o − Ẍ(0), Ẍ(0) the arm's mean over the step after
+    assert seen[lag].xddot_r == pytest.approx((obj.acceleration[0] - c[0], obj.acceleration[1] - c[1]), rel=1e-9)
 
 
 def test_the_arm_answers_the_measured_object_its_path_shifts_by_the_latency(simulate):

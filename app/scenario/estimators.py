@@ -17,8 +17,14 @@ class DifferenceEstimator:
 
         v_k = (p_k − p_{k−1}) / h_k  ≈ Ẋ(t_k − dt_frame/2)      a_k = (v_k − v_{k−1}) / h_k  ≈ Ẍ(t_k − dt_frame)
 
-    Zero until two (resp. three) frames have arrived. Noise of half-width n is
-    amplified to ~n/dt_frame in v and ~n/h² in a: the reason for ``FilterEstimator``.
+    Started consistently: before the first frame the object is at rest (what frames exposed
+    before the run show, ``vision``), so v_0 = 0, a_0 = 0 and the first difference's velocity
+    v_1 comes with its acceleration a_1 = v_1 / h_1. Every acceleration is then the difference of
+    the velocities given, Σ_{j ≤ k} a_j h_j = v_k: M_o Ẍ_o imparts no momentum that B_o Ẋ_o does not
+    account for. (Starting a only at the third frame, a_2 = (v_2 − v_1)/h, left v_1 without its
+    acceleration: a kick of M_o v_1 that the ±3 mm noise makes up to metres per second.)
+    Noise of half-width n is amplified to ~n/dt_frame in v and ~n/h² in a: the reason for
+    ``FilterEstimator``.
     """
 
     def __init__(self) -> None:
@@ -27,7 +33,7 @@ class DifferenceEstimator:
     def reset(self) -> None:
         self._t: float | None = None
         self._p: Vec2 = ZERO2
-        self._v: Vec2 | None = None
+        self._v: Vec2 = ZERO2  # the object at rest before the first frame
 
     def update(self, t: float, p: Vec2) -> tuple[Vec2, Vec2]:
         if self._t is None or t <= self._t:
@@ -35,7 +41,7 @@ class DifferenceEstimator:
             return ZERO2, ZERO2
         dt_frame = t - self._t
         v = ((p[0] - self._p[0]) / dt_frame, (p[1] - self._p[1]) / dt_frame)
-        a = ZERO2 if self._v is None else ((v[0] - self._v[0]) / dt_frame, (v[1] - self._v[1]) / dt_frame)
+        a = ((v[0] - self._v[0]) / dt_frame, (v[1] - self._v[1]) / dt_frame)
         self._t, self._p, self._v = t, p, v
         return v, a
 

@@ -7,8 +7,9 @@ instant and used from the first step at or after its arrival (so a latency
 is a pure delay of whole control periods). Each frame's position carries a
 uniform error in [−noise, noise] per axis (reproducible per ``seed``); a frame
 is lost with probability ``dropout`` (the last one is held; the first is
-never lost). Until the first frame arrives the controller sees the first
-frame (the object as it was at t = 0).
+never lost). Until the first frame arrives the controller sees what a frame
+exposed before the run shows: the state at rest, the arm at X(0) with Ẋ = Ẍ = 0
+and the object as at t = 0 (at the first frame's measured position).
 
 ``estimator`` says how Ẋ_o, Ẍ_o reach the law: "true" — the exact velocity
 and acceleration at the exposure instant (delayed with the position);
@@ -144,8 +145,8 @@ class VisionSensor:
         queue = self._in_flight
         while queue and t >= queue[0][0] - self._eps:
             self._receive(queue.popleft())
-        if self._frame is None:  # nothing has arrived yet: the first frame, as it was at t = 0
-            self._frame, self._derivs = queue[0], None
+        if self._frame is None:  # nothing has arrived yet: a frame exposed before the run
+            self._frame, self._derivs = self._before_the_run(queue[0]), None
         return self._output(true_state, t, x_ee, xdot_ee)
 
     def _expose(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> None:
@@ -163,6 +164,13 @@ class VisionSensor:
         if self._relative and self._estimator is None:
             self._pending = (frame, xdot_ee)
         self._in_flight.append(frame)
+
+    def _before_the_run(self, first: list) -> list:
+        """A frame exposed at t < 0, of the state at rest: the first frame's position and the
+        object's rates at t = 0, with the arm still (a relative camera's Ẍ_r = Ẍ_o, not the arm's
+        own first-step acceleration, which the first frame's Ẍ_r is given one step later)."""
+        _, _, p, v, a = first
+        return [0.0, -self.spec.latency, p, v, tuple(a)]
 
     def _receive(self, frame: list) -> None:
         self._frame = frame
