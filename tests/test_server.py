@@ -267,10 +267,13 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
     from vbic_demo.web.live.physics_link import pool
     from vbic_demo.web.live.scheduler import PHYSICS_LAG_S
 
+    STALL_S = 0.4  # noqa: N806
+
     async def offset(session) -> float:
-        """wall − t of the freshest snapshots over 0.5 s (the least delayed one's)."""
+        """wall − t of the freshest snapshots over 1.5 s (the least delayed one's: a loaded machine
+        delays some snapshots by tens of ms, rarely all of them)."""
         seen = []
-        end = time.perf_counter() + 0.5
+        end = time.perf_counter() + 1.5
         while time.perf_counter() < end:
             seen.append(time.perf_counter() - session.snapshot.t)
             await asyncio.sleep(0.005)
@@ -285,7 +288,7 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
         pid = pool().pids()[session.link.worker]
         os.kill(pid, signal.SIGSTOP)
         try:
-            time.sleep(0.4)
+            time.sleep(STALL_S)
         finally:
             os.kill(pid, signal.SIGCONT)
         seen = []
@@ -297,4 +300,7 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
 
     lag, dropped = asyncio.run(scenario())
     assert lag > 0.1  # a 0.4 s stall, averaged over LAG_TAU = 0.1 s
-    assert abs(dropped) < 0.06, f"{dropped:.3f} s of simulated time lost over a 0.4 s stall"
+    # (time dropped would be the whole stall, 0.4 s. The offsets' own noise: on a quiet machine a few ms; on a
+    # loaded one, whose frames the load thins, the second offset came out 0.11-0.12 s larger, after a 0.2 s
+    # stall as after a 0.4 s one: not the stall's time.)
+    assert abs(dropped) < 0.5 * STALL_S, f"{dropped:.3f} s of simulated time lost over a {STALL_S} s stall"
