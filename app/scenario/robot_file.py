@@ -22,6 +22,7 @@ import numpy as np
 from ..exceptions import PresetError, RobotError
 from . import toml_file
 from .schema import Table
+from .urdf_checks import check_urdf
 
 JOINT_TYPES = ("revolute", "prismatic", "fixed")  # what the simulation integrates: one coordinate a joint
 TASK_DIMS = (2, 3)  # the end-point task: planar (x, y) or in space (x, y, z)
@@ -62,7 +63,7 @@ def read(folder: Path, name: str) -> RobotFile:
     try:
         top = Table(toml_file.read(path, lambda problem: PresetError(source, "", problem)), source)
         urdf, package_dirs, urdf_source = _urdf_location(top, folder, name)
-        joints, frames, links = _urdf_outline(urdf, urdf_source)
+        joints, frames, links = _urdf_outline(urdf, urdf_source, package_dirs)
         description = top.take_str("description", name)
         task_dim = top.take_float("task_dim", 2.0)
         if task_dim not in TASK_DIMS:
@@ -116,12 +117,15 @@ def _urdf_location(top: Table, folder: Path, name: str) -> tuple[Path, tuple[Pat
     return urdf, roots, f"{package}:{urdf.name}"
 
 
-def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str], list[str]]:
+def _urdf_outline(
+    path: Path, source: str, package_dirs: tuple[Path, ...] = ()
+) -> tuple[list[str], list[str], list[str]]:
     """(moving joint names, frame names: links then joints, each moving joint's child link) of a URDF;
     RobotError if unusable.
 
     Checks what urdfdom (Pinocchio's parser) would refuse, or complain about on stderr: names,
-    one tree, limits on moving joints, numbers where numbers go.
+    one tree, limits on moving joints, numbers where numbers go; and ``urdf_checks``: a size,
+    physical inertias, meshes inside the robot's folders.
     """
 
     def fail(problem: str) -> RobotError:
@@ -135,6 +139,7 @@ def _urdf_outline(path: Path, source: str) -> tuple[list[str], list[str], list[s
     if root.tag != "robot" or not root.get("name"):
         raise fail("expected a <robot name=...> element")
     _check_numbers(root, fail)
+    check_urdf(root, path, package_dirs, fail)
     links = _unique_names(root.findall("link"), "link", fail)
     joints = root.findall("joint")
     joint_names = _unique_names(joints, "joint", fail)

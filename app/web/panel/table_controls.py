@@ -18,9 +18,11 @@ from typing import Any
 import numpy as np
 import viser
 
+from ...exceptions import VbicError
 from ...scenario import keys
 from ...scenario import preset as preset_io
 from ...scenario.registry import Registry
+from ...scenario.resources import preset_names
 
 Post = Callable[[Any], None]  # events.Post (an event in, nothing out)
 MakeEvent = Callable[[Any], Any]  # chosen entry name, or None for one of its controls → an event
@@ -118,7 +120,12 @@ def starting(registry: Registry, name: str, current: Any, at: tuple[float, ...] 
     if getattr(current, registry.selector, None) == name:
         return current
     example = registry.examples.get(name)
-    start = _example(registry.table, example) if example else registry.entries[name]()
+    if example:
+        start = _example(registry.table, example, registry.selector, name)
+        if start is None:  # no preset left to start from (their robot file refused): keep the current entry
+            return current
+    else:
+        start = registry.entries[name]()
     key = registry.placed.get(name)
     if key is None or at is None or np.shape(getattr(start, key))[-1] != len(at):
         return start
@@ -127,5 +134,14 @@ def starting(registry: Registry, name: str, current: Any, at: tuple[float, ...] 
 
 
 @cache
-def _example(table: str, preset_name: str) -> Any:
-    return preset_io.load(preset_name).base.table(table)
+def _example(table: str, preset_name: str, selector: str, name: str) -> Any:
+    """The example preset's table; if that preset does not load (e.g. its robot file is refused), the
+    first shipped preset's whose table is entry ``name``; None if none is."""
+    for candidate in (preset_name, *preset_names()):
+        try:
+            found = preset_io.load(candidate).base.table(table)
+        except VbicError:
+            continue
+        if getattr(found, selector, None) == name:
+            return found
+    return None

@@ -126,7 +126,14 @@ def preload(urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> None:
     tab then finds them loaded, or waits on the same load. Nothing to do for a mesh-free URDF."""
     visuals = link_visuals(Path(urdf_path), tuple(package_dirs))
     if any(v.shape == "mesh" for entries in visuals.values() for v in entries):
-        threading.Thread(target=link_meshes, args=(urdf_path, package_dirs), daemon=True).start()
+        threading.Thread(target=_preload, args=(urdf_path, package_dirs), daemon=True).start()
+
+
+def _preload(urdf_path: Path, package_dirs: tuple[Path, ...]) -> None:
+    try:
+        link_meshes(urdf_path, package_dirs)
+    except Exception:  # noqa: BLE001 (nothing cached: the first tab that draws the arm loads again, and says why)
+        pass
 
 
 def link_meshes(

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ... import colours
 from ...exceptions import RobotError
+from ...scenario.urdf_checks import mesh_path
 
 
 @dataclass(frozen=True)
@@ -38,21 +39,9 @@ def _floats(text: str | None, default: str) -> tuple[float, ...]:
 
 
 def mesh_file(filename: str, urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> Path:
-    """The file a URDF ``<mesh filename>`` names: ``package://PKG/rest`` (``PKG/`` inside one of
-    ``package_dirs``, the robot file's ``[urdf] share``, or beside one of the URDF's folders),
-    ``file://``, or relative to the URDF."""
-    if filename.startswith("package://"):
-        package, _, rest = filename[len("package://") :].partition("/")
-        for root in (*package_dirs, *urdf_path.resolve().parents):
-            candidate = Path(root) / package / rest
-            if candidate.is_file():
-                return candidate
-        raise RobotError(f"{urdf_path.name}: mesh {filename} not found (is the package '{package}' installed?)")
-    path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
-    path = path if path.is_absolute() else urdf_path.parent / path
-    if not path.is_file():
-        raise RobotError(f"{urdf_path.name}: mesh {filename} not found")
-    return path
+    """The file a URDF ``<mesh filename>`` names (``scenario/urdf_checks.mesh_path``: ``package://``,
+    ``file://`` or relative, and only inside the robot's own folders)."""
+    return mesh_path(filename, urdf_path, package_dirs)
 
 
 def _materials(root: ET.Element) -> dict[str, tuple[int, int, int]]:

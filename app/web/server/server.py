@@ -50,7 +50,7 @@ def preset_catalogue() -> tuple[list[str], list[str]]:
             titles.append(preset_io.load(name).base.title)
             names.append(name)
         except VbicError as err:
-            print(f"warning: preset left out: {err}")
+            print(f"warning: preset {name} left out: {err}")
     return names, titles
 
 
