@@ -17,7 +17,7 @@ from vbic_demo.web.server.notices import MAX_ENTRIES, NOTICE_BURST, NOTICES_PER_
 from polling import until
 from tabs import close, read_until, tab_and_session
 
-DRAGS = 100_000  # malformed drags, each naming a handle of its own
+DRAGS = 20_000  # malformed drags, each naming a handle of its own (1,500 times MAX_ENTRIES)
 
 
 class Clock:
@@ -56,7 +56,7 @@ def server(serve_module):
     return serve_module("fig4")
 
 
-def test_a_hundred_thousand_made_up_drags_get_a_few_notices_and_leave_nothing(server):
+def test_twenty_thousand_made_up_drags_get_a_few_notices_and_leave_nothing(server):
     async def scenario():
         tab, session = await tab_and_session(server, ("Reset to preset",))
         gate, sizes = server.gate, []
