@@ -12,7 +12,10 @@ before viser reads the connection's first message. It
    first: a refused frame never reaches viser's handlers, viser's handle state or a session;
    the sending tab gets one notification naming the control (at most one per control per
    ``NOTIFY_EVERY`` s, and a bounded number per tab: ``notices``), and its control is set back to
-   the server's value.
+   the server's value;
+3. paces that connection's reading and passes viser at most the newest message of each control
+   once a client sends faster than a browser does (``input_pace``): a tab's inputs take a bounded
+   share of viser's loop, which sends every tab's frames.
 
 A connection that fails its opening handshake (a port scanner's bare connect and close, a health
 check, a stray HTTP client) is the client's business: ``quiet_handshake_failures`` makes websockets
@@ -26,7 +29,10 @@ gate installs nothing: viser has no public hook for it.
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import logging
+import socket
 import sys
 import threading
 import time
@@ -39,10 +45,12 @@ from ...colours import NOTICE_WARNING
 from ..viser_ext import contract, gate
 from .boundary import MAX_FRAME_BYTES, Refusal, check_frame
 from .hosts import ServerNames
+from .input_pace import INPUTS_PER_S, READS_PER_S, Pace, Stash
 from .notices import Notices
 from .origin import origin_refusal
 
 POLICY_VIOLATION = 1008  # websocket close code
+RECEIVE_BUFFER = 64 * 1024  # bytes of a connection's socket receive buffer (the kernel allows twice that)
 QUIET_EVERY = 60.0  # s between two lines about connections that failed their opening handshake
 
 
@@ -145,21 +153,41 @@ class ClientGate:
         # parser refuses a larger one from its length header (close 1009) instead of reading it whole.
         if getattr(ws, "protocol", None) is not None and hasattr(ws.protocol, "max_message_size"):
             ws.protocol.max_message_size = MAX_FRAME_BYTES
+        # What a client sent ahead of its turn waits in the kernel (see input_pace): a small receive buffer
+        # keeps that backlog to what is read in a fraction of a second (a browser's messages are < 1 KiB).
+        sock = ws.transport.get_extra_info("socket") if ws.transport is not None else None
+        if sock is not None:
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER)
         ws.recv = self._checked_recv(ws.recv, conn.client_id)
 
     def _checked_recv(self, recv, client_id: int):
         targets = _Targets(self.server, client_id)
+        reads, inputs, stash = Pace(READS_PER_S), Pace(INPUTS_PER_S), Stash()
 
         async def checked(*args, **kwargs):
             while True:
-                raw = await recv(*args, **kwargs)
+                if stash and inputs.wait() == 0.0:  # a message that waited: its turn (oldest first)
+                    inputs.take()
+                    return stash.pop()
+                try:  # (with messages waiting, only until the next one's turn; recv may be cancelled)
+                    raw = await asyncio.wait_for(recv(*args, **kwargs), inputs.wait() if stash else None)
+                except TimeoutError:
+                    continue
+                reads.take()
+                if (wait := reads.wait()) > 0.0:
+                    await asyncio.sleep(wait)  # (this connection's reading only: the others go on)
                 try:
                     refusal = check_frame(raw, targets)
                 except Exception as err:  # a bug in a check must not close the tab: refuse, say which
                     refusal = Refusal("message", f"could not be checked ({type(err).__name__}: {err})")
-                if refusal is None:
+                if refusal is not None:
+                    self._refuse(client_id, refusal, raw, targets)
+                elif stash or inputs.wait() > 0.0:  # (behind those waiting: the order of the newest)
+                    stash.put(raw)
+                else:
+                    inputs.take()
                     return raw
-                self._refuse(client_id, refusal, raw, targets)
 
         return checked
 

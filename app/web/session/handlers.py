@@ -1,13 +1,12 @@
 """A session's event handlers: what each posted event does (on the scheduler's thread, in a tick).
 
 The panel's and the scene's callbacks only post frozen events (``panel/events.py``); ``Handlers._drain``
-takes them off the queue and hands each to its handler in ``HANDLERS``, which every event class
-has one of (``events.exhaustive``). The state they change is the session's (``session.py``).
+takes them out of the inbox (the newest of each control: ``inbox.py``) and hands each to its handler
+in ``HANDLERS``, which every event class has one of (``events.exhaustive``). The state they change is
+the session's (``session.py``).
 """
 
 from __future__ import annotations
-
-import queue
 
 import viser
 
@@ -24,16 +23,9 @@ class Handlers:
     """The handlers of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""
 
     def _drain(self) -> None:
-        handled = False
-        while True:
-            try:
-                event = self.events.get_nowait()
-            except queue.Empty:
-                break
-            self._handle(event)
-            handled = True
-        if handled:  # the frame after an input shows its effect: ask for a snapshot after the commands
-            self.fresh = self.link.request(fresh=True)
+        """Handle the inputs pending: the newest of each control, a flood's rest later (``inbox.py``)."""
+        if self.events.drain(self._handle):  # the frame after an input shows its effect: ask for a
+            self.fresh = self.link.request(fresh=True)  # snapshot after the commands
 
     def _handle(self, event: ev.Event) -> None:
         self._changed |= not isinstance(event, ev.CameraMoved)  # (a camera move draws nothing)

@@ -1,7 +1,8 @@
 """One live simulation with its panel and scene.
 
-GUI and scene callbacks only ``post`` events to a queue (and ask the scheduler for an
-early tick). The scheduler's one thread ticks every session: a tick drains the queue
+GUI and scene callbacks only ``post`` events to an inbox that keeps the newest of each control
+(``inbox.py``), and ask the scheduler for an early tick. The scheduler's one thread ticks every
+session: a tick drains the inbox
 (parameters, motion, drags … are sent to the worker process that steps this session's
 simulation in real time), mirrors the worker's newest snapshot, and publishes the scene
 in one atomic batch (plots at ~5 Hz). The tick owns all the session's state.
@@ -9,7 +10,6 @@ in one atomic batch (plots at ~5 Hz). The tick owns all the session's state.
 
 from __future__ import annotations
 
-import queue
 import threading
 from contextlib import contextmanager
 
@@ -43,6 +43,7 @@ from ..scene.view import CameraAim, View, aim_camera, camera_target
 from .figure_job import FigureJob
 from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
 from .handlers import Handlers
+from .inbox import Inbox
 
 
 class Session(Handlers, Publishing):
@@ -60,7 +61,7 @@ class Session(Handlers, Publishing):
         self.scheduler = scheduler or SCHEDULER
         self.view = view.waking_later(self.scheduler.later)
         self.names, self.titles = preset_names, titles
-        self.events: queue.SimpleQueue = queue.SimpleQueue()
+        self.events = Inbox()  # the tab's inputs since the last tick, coalesced (see inbox)
         self._stop = threading.Event()
         self.link = (workers or physics_link.pool()).link()  # the worker process that steps our simulation
         self.sim: LinkedSimulation | None = None
