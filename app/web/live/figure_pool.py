@@ -122,6 +122,12 @@ class FigurePool:
             self._cancelled[token % CANCEL_SLOTS] = 0
             return token, executor.submit(_run, presets, token)
 
+    def call(self, fn: Callable, *args) -> Future:
+        """Run ``fn(*args)`` (a module-level function, its arguments picklable) in the pool process, after
+        the figures queued before it; e.g. a tab's *Record* page (``session/tab_recording.py``)."""
+        with self._lock:
+            return self._start().submit(fn, *args)
+
     def cancel(self, token: int, future: Future) -> None:
         """Stop figure ``token``: a queued one never runs, a running one stops at its next progress report
         (every 500 control steps), so a closed tab's figure does not keep the pool busy."""

@@ -27,6 +27,7 @@ __all__ = [
     "PlayPressed",
     "Post",
     "PresetChosen",
+    "RecordPressed",
     "ReproducePressed",
     "ResetPressed",
     "SensorEdited",
@@ -147,6 +148,14 @@ class DownloadPressed:
     what: str = "csv"
 
 
+@event
+class RecordPressed:
+    """Record the next ``seconds`` s (2 to 30) of the scene, downloaded to ``client`` (a viser ClientHandle)."""
+
+    client: Any
+    seconds: float
+
+
 EVENT_TYPES: tuple[type, ...] = (
     ValuesEdited,
     PresetChosen,
@@ -164,6 +173,7 @@ EVENT_TYPES: tuple[type, ...] = (
     DownloadPressed,
     FigureStyleEdited,
     CameraMoved,
+    RecordPressed,
 )
 Event = Union[EVENT_TYPES]  # noqa: UP007 (a Union of the classes above, for annotations)
 Post = Callable[[Event], None]

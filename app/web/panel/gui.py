@@ -23,6 +23,7 @@ from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDER
 from .events import Post
 from .motion_modes import DRAG
 from .plots import LivePlots
+from .record_panel import RecordHandles, build_record_folder
 from .reproduce import EMPTY_TITLE, MAX_PANELS
 from .table_controls import RegistryPanel, set_value
 
@@ -85,6 +86,7 @@ class GuiHandles:
     law: law_panel.LawGui | None = None  # the Law folder ([law]: vbic, apf, cbf)
     contact: ContactControls | None = None  # the Contact folder
     axis: viser.GuiVector3Handle | None = None  # R(phi)'s axis, a 3-D task only
+    record: RecordHandles | None = None  # the Record folder (record_panel.py)
     dim: int = 2  # the shown preset's task dimension: 3 shows the z sliders and the axis
 
     def single_sliders(self) -> dict[str, viser.GuiSliderHandle]:
@@ -242,6 +244,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         kn = _slider(gui, "K_n (N m/rad)", 0.0, 200.0, 1.0, 0.0, post, "null-space stiffness towards q0")
     whole_arm = whole_arm_panel.build_folder(gui, post)
     contact = build_contact_folder(gui, post)
+    record = build_record_folder(gui, post)
     with gui.add_folder("Live plots (last 10 s)"):
         plots = LivePlots.build(gui)
     assert set(pairs) == {s.key for s in PAIRED}
@@ -278,6 +281,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         contact=contact,
         axis=axis,
         law=law,
+        record=record,
     )
 
 

@@ -107,6 +107,8 @@ class Publishing:
                 whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
                 f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)
                 draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)  # (planar only)
+                r_spheres = self.sim.params.whole_arm.r
+                self.recording.keep(now, scene_frame, links, r_spheres, self.sim.contact, f_contact)  # (if recording)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
                 self._plots_stale = False  # (the last change too, though nothing else changed since)
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)

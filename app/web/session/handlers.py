@@ -8,15 +8,20 @@ the session's (``session.py``).
 
 from __future__ import annotations
 
+import math
+import time
+
 import viser
 
 from ..live.commands import Play, Speed, Step
 from ..panel import events as ev
 from ..panel.motion_modes import DRAG
+from ..panel.record_panel import MAX_SECONDS, MIN_SECONDS
 from ..panel.reproduce import show_figure
 from ..scene.draw import gizmo_dragged, place_gizmo
 from ..scene.scene import scene_point
 from ..scene.view import is_top_down
+from .tab_recording import TabScene
 
 
 class Handlers:
@@ -123,6 +128,17 @@ class Handlers:
             for client in [e.client] if e.client is not None else self.view.clients():
                 client.send_file_download(name, data, save_immediately=True)
 
+    def _on_record(self, e: ev.RecordPressed) -> None:
+        """The next N s of this scene (N from 2 to 30, the slider's range), downloaded to the tab that asked."""
+        seconds = min(max(float(e.seconds), MIN_SECONDS), MAX_SECONDS) if math.isfinite(e.seconds) else MIN_SECONDS
+        camera = None
+        if e.client is not None:
+            c = e.client.camera
+            camera = (tuple(c.position), tuple(c.look_at), tuple(c.up_direction), float(c.fov))
+        scene = TabScene(self.robot.name, tuple(self.case.q0), self.dim == 3, camera, f"{self.case.title} (recorded)")
+        name = f"{self.preset_file.name}-recording"
+        self.recording.start(e.client, seconds, scene, name, time.perf_counter())  # (the scheduler's clock)
+
     def _on_figure_style(self, _: ev.FigureStyleEdited) -> None:
         if self.figure is not None:
             with self.view.atomic():
@@ -150,6 +166,7 @@ class Handlers:
             ev.DownloadPressed: _on_download,
             ev.FigureStyleEdited: _on_figure_style,
             ev.CameraMoved: _on_camera,
+            ev.RecordPressed: _on_record,
         }
     )
 

@@ -23,6 +23,7 @@ from ...scenario import preset as preset_io
 from ...scenario.preset import Preset, PresetFile
 from ...scenario.whole_arm import check_robot
 from ..live import physics_link
+from ..live.figure_pool import POOL
 from ..live.linked_simulation import LinkedSimulation
 from ..live.pacing import Pacing
 from ..live.physics_link import WorkerPool
@@ -44,6 +45,7 @@ from .figure_job import FigureJob
 from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
 from .handlers import Handlers
 from .inbox import Inbox
+from .tab_recording import RecordJob
 
 
 class Session(Handlers, Publishing):
@@ -85,6 +87,7 @@ class Session(Handlers, Publishing):
         title = titles[preset_names.index(preset_name)] if preset_name in preset_names else None
         self.gui = gui_mod.build_gui(view.gui, titles, self.post, title)
         self.figures = FigureJob(self.view, self.gui)  # Reproduce figure
+        self.recording = RecordJob(self.view, self.gui.record, POOL)  # Record (the next N s, a page)
         self.robot: Robot | None = None
         self.scene = None
         self.link_spheres: whole_arm_panel.SphereNodes | None = None
@@ -154,6 +157,7 @@ class Session(Handlers, Publishing):
         self.motion_mode = self.case.obj.motion
         self.camera_target = camera_target(self.sim.x0_world, self.robot.reach)
         if robot_changed:
+            self.recording.cancel("the arm's scene was rebuilt for another robot")
             self._build_scene()
         points = check_robot(self.case.robot, self.case.params.whole_arm)
         self.link_spheres = whole_arm_panel.build_spheres(
@@ -285,6 +289,7 @@ class Session(Handlers, Publishing):
         try:
             self._drain()
             self.figures.poll(self.preset_file.name)
+            self.recording.poll(now)
             answered = self.receive()
             self.publish(now)
             if answered:  # the frame showing an input's effect goes out now, not in viser's next window
