@@ -16,6 +16,8 @@ from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.web.viser_ext import frame_channel
 from vbic_demo.web.viser_ext.pose_wire import LoopWakeups, send_pose, send_prop
 
+from tabs import read_until
+
 
 @pytest.fixture
 def served():
@@ -52,14 +54,16 @@ def test_a_frame_is_one_websocket_message_with_its_messages_in_order(served):
     async def scenario(tab, client, seen):
         link = client.scene.add_frame("/link", show_axes=False)
         line = client.scene.add_line_segments("/line", np.zeros((1, 2, 3), np.float32), colors=(0, 0, 0))
-        await tab.read_for(0.3)
+        await read_until(tab, lambda: any(name == "/line" for _, name, _ in seen))  # (both made on the page)
+        await tab.read_for(0.1)
         before, seen[:] = tab.frames, []
         segments = np.arange(12, dtype=np.float32).reshape(2, 2, 3)
         with LoopWakeups().atomic(client.scene, later=lambda wake: wake()):
             send_pose(link, "wxyz", (0.6, 0.0, 0.0, 0.8))
             send_prop(line, "points", segments)
             send_pose(link, "position", (0.1, 0.2, 0.0))
-        await tab.read_for(0.3)
+        await read_until(tab, lambda: len(seen) >= 3)  # (however late a loaded machine sends it)
+        await tab.read_for(0.1)
         assert tab.frames == before + 1, "the frame came in one websocket message"
         assert [(kind, name) for kind, name, _ in seen] == [
             ("SetOrientationMessage", "/link"),
@@ -83,7 +87,7 @@ def test_a_frame_goes_behind_what_viser_still_holds_for_the_tab(served):
         with LoopWakeups().atomic(client.scene, later=lambda wake: wake()):
             node = client.scene.add_icosphere("/late", radius=0.1)
             send_pose(node, "position", (0.3, 0.0, 0.0))
-        await tab.read_for(0.5)
+        await read_until(tab, lambda: ("SetPositionMessage", "/late") in [(kind, name) for kind, name, _ in seen])
         order = [kind for kind, name, _ in seen if name == "/late"]
         assert order[-1] == "SetPositionMessage" and order.index("SetPositionMessage") > 0, order
         assert seen[[n for _, n, _ in seen].index("/late")][0] != "SetPositionMessage"
@@ -96,7 +100,8 @@ def test_a_frame_s_message_for_a_node_removed_before_it_is_sent_is_dropped(serve
 
     async def scenario(tab, client, seen):
         node = client.scene.add_icosphere("/gone", radius=0.1)
-        await tab.read_for(0.3)
+        await read_until(tab, lambda: any(name == "/gone" for _, name, _ in seen))
+        await tab.read_for(0.1)
         seen[:] = []
         deferred: list = []
         wakeups = LoopWakeups()
@@ -104,7 +109,8 @@ def test_a_frame_s_message_for_a_node_removed_before_it_is_sent_is_dropped(serve
             send_pose(node, "position", (0.3, 0.0, 0.0))
         node.remove()
         deferred[0]()  # (the wake-up comes after the removal)
-        await tab.read_for(0.5)
+        await read_until(tab, lambda: any(name == "/gone" for _, name, _ in seen))  # (the removal)
+        await tab.read_for(0.3)  # (and anything after it)
         assert [kind for kind, name, _ in seen if name == "/gone"] == ["RemoveSceneNodeMessage"]
 
     _run(server, connected, clients, scenario)
@@ -121,13 +127,15 @@ def test_a_tab_with_a_full_socket_gets_its_frames_through_viser(served, monkeypa
 
     async def scenario(tab, client, seen):
         link = client.scene.add_frame("/link", show_axes=False)
-        await tab.read_for(0.3)
+        await read_until(tab, lambda: any(name == "/link" for _, name, _ in seen))
+        await tab.read_for(0.1)
         seen[:] = []
         for k in range(3):
             with LoopWakeups().atomic(client.scene, later=lambda wake: wake()):
                 send_pose(link, "position", (0.1 * k, 0.0, 0.0))
             await tab.read_for(0.1)
-        await tab.read_for(0.3)
+        positions = lambda: [m["position"][0] for kind, name, m in seen if kind == "SetPositionMessage"]  # noqa: E731
+        await read_until(tab, lambda: len(positions()) >= 3)  # (paced by viser's flow control: slow when loaded)
         positions = [m["position"][0] for kind, name, m in seen if kind == "SetPositionMessage"]
         assert positions == pytest.approx([0.0, 0.1, 0.2])
         assert written and not any(written), "every frame took viser's path"

@@ -17,6 +17,8 @@ from vbic_demo.web.viser_ext.pose_wire import (
     send_prop,
 )
 
+from tabs import read_until
+
 
 def test_props_and_chart_data_read_back_and_a_removed_handle_takes_nothing():
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -203,9 +205,7 @@ def test_a_drag_is_read_back_as_dragged_while_frames_keep_moving_the_handle_on_t
                 for x, y, z in targets:
                     await tab.drag("/gizmo", x, y, z)
                     await tab.read_for(0.02)
-                end = asyncio.get_running_loop().time() + 5.0
-                while len(read) < 2 * len(targets) and asyncio.get_running_loop().time() < end:
-                    await tab.read_for(0.05)  # (an update and an end per drag)
+                await read_until(tab, lambda: len(read) >= 2 * len(targets))  # (an update and an end per drag)
                 assert tab.positions.get("/gizmo", ((None,),))[0] in ((9.0, 9.0, 0.0), (8.0, 8.0, 0.0))
                 stop.set()
                 return targets
@@ -272,7 +272,7 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
                     assert calls == [] and deferred == [WAKEUPS.wake, WAKEUPS.wake]
                     deferred[0]()
                     assert len(calls) == 1  # one wake-up of the loop for both tabs
-                    await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
+                    await asyncio.gather(*(read_until(t, lambda t=t: "/frame" in t.positions) for t in (a, b)))
                     assert a.positions["/frame"][0] == b.positions["/frame"][0] == (1.0, 2.0, 3.0)
                 finally:
                     loop.call_soon_threadsafe = real
@@ -282,13 +282,15 @@ def test_frames_of_two_tabs_wait_for_one_wake_up_of_viser_s_loop_and_a_flush_sen
                 with views[1].atomic():
                     views[1].scene.add_icosphere("/other", radius=0.1, position=(7.0, 8.0, 9.0))
                 views[0].flush()
-                await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
+                sent = lambda: any("/input" in t.positions for t in (a, b))  # noqa: E731
+                await asyncio.gather(read_until(a, sent), read_until(b, sent))
+                await asyncio.gather(a.read_for(0.3), b.read_for(0.3))  # (the other tab's frame: not sent)
                 shown = [tab.positions.get("/input", (None,))[0] for tab in (a, b)]
                 assert (4.0, 5.0, 6.0) in shown  # sent at once, alone:
                 assert "/other" not in a.positions and "/other" not in b.positions
                 deferred[-1]()  # the deferred wake-up sends the other tab's frame
-                await asyncio.gather(a.read_for(0.5), b.read_for(0.5))
                 other = (a, b)[1 - shown.index((4.0, 5.0, 6.0))]
+                await asyncio.gather(*(read_until(t, lambda: "/other" in other.positions) for t in (a, b)))
                 assert other.positions["/other"][0] == (7.0, 8.0, 9.0)
 
         asyncio.run(scenario())
