@@ -12,7 +12,8 @@ lowest real-time factor (simulated s / wall s, speed 1, over 2-s windows, as its
 worker measures it) during the measured period, the same as the tab's frames show it
 (Δ simulated t of the frames / Δ wall), and the frames its tab received per second; the time from launch to page
 served; the event → physics → frame latency (a drag sent by a tab until the first frame with
-the LED moved towards it reaches it: DRAGS per probe tab); the same sessions while one tab runs *Reproduce figure*,
+the LED moved towards it reaches it: DRAGS per probe tab); how soon a closed tab's session and thread are
+freed (``closing``); the same sessions while one tab runs *Reproduce figure*,
 and while one records 10 s (*Record*, against the 10 s just before); and
 a summary with the server's CPU and the machine's load average (other
 programs on the machine pollute every figure: rerun it on a quiet machine).
@@ -37,6 +38,7 @@ from ..web.live import physics_link
 from ..web.live.scheduler import SCHEDULER
 from ..web.server.server import DemoServer
 from ..web.viser_ext.pose_wire import event_loop
+from .closing import close_to_freed_seconds, closing_line
 from .record_load import record_under_load
 from .stalls import Stalls, percentile
 from .ws_client import HeadlessClient
@@ -288,6 +290,7 @@ def bench_sessions(n: int, seconds: float) -> int:
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
         latencies = [1e3 * v for v in tabs.ask("latency")]
         print(latency_line(latencies))
+        print(closing_line(close_to_freed_seconds(server)))
         _reproduce_under_load(server, tabs)
         record_under_load(server, tabs)
         rtfs = [r for r, _ in rows]
