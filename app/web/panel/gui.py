@@ -24,7 +24,7 @@ from .events import Post
 from .motion_modes import DRAG
 from .plots import LivePlots
 from .record_panel import RecordHandles, build_record_folder
-from .reproduce import EMPTY_TITLE, MAX_PANELS
+from .reproduce import EMPTY_TITLE, MAX_PANELS, TIME_ASPECT
 from .table_controls import RegistryPanel, set_value
 
 SCENE_KEY = "  \n".join(
@@ -136,14 +136,14 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
             icon=viser.Icon.USER,
             hint="The preset's cases plus one more: the sliders as they are now",
         )
-        progress = gui.add_progress_bar(0.0, visible=False)
+        progress = gui.add_progress_bar(0.0, visible=False, animated=True, color="blue")  # (labelled below)
         caption = gui.add_markdown("")
         plots = [
             gui.add_uplot(
                 (np.zeros(2), np.zeros(2)),
                 ({"label": "t (s)"}, {"label": "-"}),
                 title=EMPTY_TITLE,
-                aspect=1.6,
+                aspect=TIME_ASPECT,
                 scales={"x": {"time": False, "range": (0.0, 1.0)}},
                 visible=False,
             )

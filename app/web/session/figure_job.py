@@ -1,7 +1,8 @@
 """A session's *Reproduce figure*: one run at a time in the pool process, its progress, the figure shown.
 
 The run is ``live/figure_pool.py``'s (a pure function of the preset file, in another process); this
-job submits it, moves the panel's progress bar while it runs (polled each tick), and shows the result:
+job submits it, moves the panel's progress bar and its label (the case being run, the percentage)
+while it runs (polled each tick), and shows the result:
 the time panels in uPlot, the x-y panels on the scene's floor, the CSV and PNG downloads. A figure
 belongs to its preset: choosing another clears it and cancels a run for it.
 """
@@ -15,7 +16,7 @@ from ...exceptions import VbicError
 from ...scenario.preset import PresetFile
 from ..live.figure_pool import POOL
 from ..panel.gui import GuiHandles
-from ..panel.reproduce import FigureRun, clear_figure, legend_markdown, show_figure
+from ..panel.reproduce import FigureRun, clear_figure, legend_markdown, progress_markdown, show_figure
 from ..scene.scene import show_paths
 from ..scene.view import View
 
@@ -30,6 +31,7 @@ class FigureJob:
         self.figure: FigureRun | None = None  # the shown figure (always of the shown preset)
         self.scene_paths: list = []  # the figure's paths on the floor
         self._job: tuple[int, Future] | None = None  # (token, future) of a run in the pool
+        self._running: tuple[str, list[str]] = ("", [])  # the running figure's title and case labels
 
     @property
     def running(self) -> bool:
@@ -45,7 +47,8 @@ class FigureJob:
         g.reproduce.disabled = g.figure.reproduce_mine.disabled = True
         g.progress.value = 0.0
         g.progress.visible = True
-        g.figure.caption.content = legend_markdown(None, presets.base.title, running=True)
+        self._running = (presets.base.title, [c.label for c in presets.cases])
+        g.figure.caption.content = progress_markdown(*self._running, 0.0)
 
     def poll(self, preset_name: str) -> None:
         """The run's progress; the figure shown when done, if it is still of ``preset_name`` (each tick)."""
@@ -54,9 +57,11 @@ class FigureJob:
         token, future = self._job
         g = self.gui
         if not future.done():
-            value = round(100.0 * POOL.progress(token))
-            if value != g.progress.value:
+            fraction = POOL.progress(token)
+            value = round(100.0 * fraction)
+            if value != g.progress.value:  # the bar and, under it, the case being run
                 g.progress.value = value
+                g.figure.caption.content = progress_markdown(*self._running, fraction)
             return
         self._job = None
         POOL.forget(token)
