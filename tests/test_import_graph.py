@@ -165,3 +165,35 @@ MAX_LINES = 400  # one concept per module: past this, a module holds two
 def test_no_module_in_app_is_over_400_lines():
     long = {str(p.relative_to(APP)): n for p in MODULES.values() if (n := len(p.read_text().splitlines())) > MAX_LINES}
     assert not long, f"modules over {MAX_LINES} lines (split them by concept): {long}"
+
+
+def _top_level_names(tree: ast.Module) -> set[str]:
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and node in tree.body:
+            names.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.add(node.id)
+    return names
+
+
+def test_every_web_and_bench_module_says_what_it_exports():
+    """Each module of web/ and bench/ has an ``__all__`` (its public names, for a reader and a type checker),
+    and every name in it is one the module defines or imports."""
+    wrong = []
+    for name, path in MODULES.items():
+        if unit(name, 1) not in ("web", "bench") or path.name == "__init__.py":
+            continue
+        tree = ast.parse(path.read_text(), str(path))
+        exported = [
+            ast.literal_eval(node.value)
+            for node in tree.body
+            if isinstance(node, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in node.targets)
+        ]
+        if not exported:
+            wrong.append(f"{name}: no __all__")
+        elif unknown := set(exported[0]) - _top_level_names(tree):
+            wrong.append(f"{name}: __all__ names what it does not have: {sorted(unknown)}")
+    assert not wrong, "\n".join(wrong)

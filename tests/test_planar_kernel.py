@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbic_demo.bench.physics import _bench_simulation
+from vbic_demo.bench.physics import bench_simulation
 from vbic_demo.physics.ideal import TaskState
 from vbic_demo.physics.plant import JointState
 from vbic_demo.physics.robot import Robot
@@ -27,7 +27,7 @@ else:
 
 def _pair(robot: Robot, nullspace: NullSpace | None = None):
     """Two simulations of the bench's scene (the object oscillates through the sphere): compiled, pure."""
-    sims = [_bench_simulation(robot), _bench_simulation(robot)]
+    sims = [bench_simulation(robot), bench_simulation(robot)]
     sims[1].compiled = None
     if nullspace is not None:
         for sim in sims:

@@ -26,6 +26,8 @@ from ..scenario.objects import OscillateMotion
 from ..scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
 from ..scenario.resources import preset_names
 
+__all__ = ["REPEATS", "bench_physics", "bench_simulation"]
+
 REPEATS = 7  # repeats per timed function, interleaved; the median is printed (the host's speed swings)
 
 
@@ -48,7 +50,7 @@ def _medians_us(fns: dict, n: int) -> dict:
     return {name: statistics.median(values) for name, values in samples.items()}
 
 
-def _bench_simulation(robot: Robot) -> Simulation:
+def bench_simulation(robot: Robot) -> Simulation:
     """The object oscillates through the sphere, so both branches of eq. 8 are timed (a 3-D robot: in 3-D)."""
     d = robot.task_dim
     diag = lambda a, b: np.diag([a, b] + [b] * (d - 2))
@@ -77,8 +79,8 @@ def _bench_robot(name: str, steps: int) -> tuple[float, float | None, float, flo
     robot = Robot(name)
     q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
     model, data = robot.model, robot.data
-    compiled = _bench_simulation(robot)
-    pure = _bench_simulation(robot)
+    compiled = bench_simulation(robot)
+    pure = bench_simulation(robot)
     pure.compiled = None
     fns = {"aba": lambda: pin.aba(model, data, q, v, tau), "pure": _stepper(pure)}
     if compiled.compiled is not None:

@@ -43,6 +43,10 @@ from .record_load import record_under_load
 from .stalls import Stalls, percentile
 from .ws_client import HeadlessClient
 
+__all__ = ["CpuMeter", "DRAGS", "DRAG_M", "LATENCY_PROBES", "MOVED_M", "PROBES_NICE", "Reader", "SETTLE_S",
+           "TABS_NICE", "Tabs", "WARMUP", "bench_sessions", "free_port", "latency_line",
+           "launch_to_page_seconds"]  # fmt: skip
+
 WARMUP = 2.5  # s after the tabs start oscillating, before measuring
 LATENCY_PROBES = 5  # tabs that time drags (in a process of their own), the others only load the server
 DRAGS, DRAG_M, SETTLE_S = 3, 0.05, 1.2  # drags per probe, each 5 cm, the LED left to settle 1.2 s before

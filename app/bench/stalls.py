@@ -14,6 +14,8 @@ import statistics
 import time
 from dataclasses import dataclass
 
+__all__ = ["SLEEP_S", "StallReport", "Stalls", "percentile"]
+
 SLEEP_S = 0.005  # s: the probe's sleep on the loop
 
 

@@ -18,6 +18,8 @@ import viser
 import websockets
 import zstandard
 
+__all__ = ["CAMERA", "HeadlessClient", "decode", "decode_arrays"]
+
 CAMERA = {
     "type": "ViewerCameraMessage",
     "wxyz": [1.0, 0.0, 0.0, 0.0],

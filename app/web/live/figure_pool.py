@@ -32,6 +32,8 @@ from dataclasses import replace
 
 from ...scenario.preset import PresetFile
 
+__all__ = ["CANCEL_SLOTS", "FigureCancelled", "FigurePool", "NICE", "POOL", "run_figure"]
+
 NICE = 10  # the pool process's niceness added to the server's (lower priority than the live tabs)
 CANCEL_SLOTS = 4096  # cancel flags shared with the pool, one per token modulo this
 _progress_to = None  # in the pool process: where progress goes

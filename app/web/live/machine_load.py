@@ -15,6 +15,8 @@ Elsewhere (no ``/proc/stat``) nothing is known and the pacing uses the process's
 
 from __future__ import annotations
 
+__all__ = ["MachineLoad", "STAT", "read_ticks"]
+
 STAT = "/proc/stat"
 
 

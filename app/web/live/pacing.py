@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["MAX_CATCH_UP", "Pacing", "RTF_WINDOW"]
+
 MAX_CATCH_UP = 0.5  # s of simulated time one advance may run; beyond it the loop drops time (RTF < 1)
 RTF_WINDOW = 2.0  # s of wall time per real-time-factor reading
 

@@ -46,6 +46,30 @@ from typing import Protocol
 
 from .machine_load import MachineLoad
 
+__all__ = [
+    "CPU_SAMPLE",
+    "FRAMES_NICE",
+    "FRAME_HZ",
+    "Gates",
+    "HIGH_LOAD",
+    "HURRY_HZ",
+    "LAG_HOLD",
+    "LATER_S",
+    "LOAD_WINDOW",
+    "LOW_LOAD",
+    "Load",
+    "MACHINE_HIGH",
+    "MACHINE_TARGET",
+    "MIN_FRAME_HZ",
+    "PHYSICS_LAG_S",
+    "SCHEDULER",
+    "STARVED_FRAME_HZ",
+    "Scheduler",
+    "TARGET_LOAD",
+    "Tickable",
+    "lower_priority",
+]
+
 # Tuning constants: each line says what it trades; the measurements that chose the values are in
 # docs/performance.md ("The tuning constants").
 FRAME_HZ = 30.0  # frames/s per tab when the server keeps up: smooth motion, no more than a screen shows

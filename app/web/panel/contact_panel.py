@@ -19,6 +19,8 @@ from ...scenario.contact import ContactParams
 from .events import ValuesEdited
 from .table_controls import add_controls, show, values
 
+__all__ = ["ContactControls", "build_contact_folder", "contact_status", "read_contact", "write_contact"]
+
 Post = Callable[[str, object], None]
 ContactControls = dict[str, Any]  # field name → handle
 

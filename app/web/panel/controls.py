@@ -15,6 +15,16 @@ from ...scenario import keys
 from ...scenario.params import AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
 from ...scenario.whole_arm import WholeArm
 
+__all__ = [
+    "ADAPTIVE_SLIDERS",
+    "ENDPOINT_SLIDERS",
+    "PAIRED",
+    "Slider",
+    "VIRTUAL_SLIDERS",
+    "params_from_values",
+    "values_from_params",
+]
+
 
 @dataclass(frozen=True)
 class Slider:

@@ -27,6 +27,9 @@ from .record_panel import RecordHandles, build_record_folder
 from .reproduce import EMPTY_TITLE, MAX_PANELS, TIME_ASPECT
 from .table_controls import RegistryPanel, set_value
 
+__all__ = ["EDITED", "FigureHandles", "GuiHandles", "SCENE_KEY", "build_gui", "mark_edited", "read_values",
+           "show_case", "show_dim", "show_layout", "show_preset", "write_values"]  # fmt: skip
+
 SCENE_KEY = "  \n".join(
     (
         "**Scene key** (grid: 0.1 m cells)",

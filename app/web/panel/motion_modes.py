@@ -14,6 +14,8 @@ from ...mat2 import Vec2
 from ...scenario.motions import MOTIONS
 from ...scenario.objects import DraggedObject, Motion, ObjectState
 
+__all__ = ["DRAG", "Delayed", "make_motion", "modes"]
+
 DRAG = "drag"
 
 

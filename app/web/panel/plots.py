@@ -36,6 +36,8 @@ from ... import colours
 from ...run.simulation import StepSample
 from ..viser_ext.pose_wire import send_chart_data
 
+__all__ = ["COLUMNS", "History", "LIVE_SPAN_S", "LivePlots", "PANELS", "Panel", "panel_columns", "soft_range"]
+
 COLUMNS = ("t", "x", "xo", "y", "yo", "mo", "bo", "ko", "fo", "ex", "ey", "xo_meas", "z", "zo")  # world, SI; e in mm
 _XY, _XYZ = [COLUMNS.index(c) for c in ("x", "y")], [COLUMNS.index(c) for c in ("x", "y", "z")]
 _XY_OBJ, _XYZ_OBJ = [COLUMNS.index(c) for c in ("xo", "yo")], [COLUMNS.index(c) for c in ("xo", "yo", "zo")]

@@ -12,6 +12,8 @@ from ...run.law_guarantee import guarantee
 from ...scenario.params import ControlParams
 from ..live.pacing import RTF_WINDOW
 
+__all__ = ["analysis_markdown", "status_markdown"]
+
 
 def analysis_markdown(
     params: ControlParams,

@@ -20,6 +20,20 @@ import viser
 from ...colours import ANALYTIC_LINE, LED, OBJECT_LINE, PALETTE, PALETTE_NAMES
 from ...run.figure_data import FigureRun, PanelData
 
+__all__ = [
+    "EMPTY_TITLE",
+    "LED_HEX",
+    "MAX_PANELS",
+    "TIME_ASPECT",
+    "XY_POINTS",
+    "FigureRun",
+    "clear_figure",
+    "legend_markdown",
+    "progress_markdown",
+    "show_figure",
+    "xy_series",
+]
+
 MAX_PANELS = 4  # uPlot handles kept for a figure's panels
 XY_POINTS = 1000  # points per path of an x–y chart, at most (every k-th sample: 1 ms runs have thousands)
 LED_HEX = "#{:02x}{:02x}{:02x}".format(*LED)

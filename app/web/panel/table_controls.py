@@ -24,6 +24,8 @@ from ...scenario import preset as preset_io
 from ...scenario.registry import Registry
 from ...scenario.resources import preset_names
 
+__all__ = ["RegistryPanel", "add_controls", "set_value", "show", "starting", "values"]
+
 Post = Callable[[Any], None]  # events.Post (an event in, nothing out)
 MakeEvent = Callable[[Any], Any]  # chosen entry name, or None for one of its controls → an event
 

@@ -21,6 +21,20 @@ from ...scenario.whole_arm import WholeArm, note, redundancy
 from . import table_controls
 from .events import Post, ValuesEdited
 
+__all__ = [
+    "FLATNESS",
+    "FORCE_SCALE",
+    "RING_POINTS",
+    "SphereNodes",
+    "WholeArmGui",
+    "build_folder",
+    "build_spheres",
+    "draw_spheres",
+    "read",
+    "show_note",
+    "write",
+]
+
 FORCE_SCALE = 0.005  # m of arrow per N of F_k
 FLATNESS = 0.05  # a link's sphere squashed into the plane below the LED, as the end-point's (SPHERE_FLATNESS)
 RING_POINTS = 64  # points on a link sphere's outline: round at any zoom, a small message

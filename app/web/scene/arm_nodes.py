@@ -21,6 +21,8 @@ from ...physics.robot import LinkPose
 from .meshes import link_meshes, rpy_matrix
 from .urdf_visuals import link_parents, link_visuals
 
+__all__ = ["POSITION_QUANTUM", "ROTATION_QUANTUM", "add_arm", "body_parents", "pose_wxyz", "relative_pose"]
+
 POSITION_QUANTUM = 1e-9  # m: a relative position is sent again only when it moves by more (rounding noise)
 ROTATION_QUANTUM = 1e-7  # a relative quaternion's components are rounded to this (2e-7 rad, 0.1 µm at a 0.5 m
 # link): a fixed joint's rotation (the tip's: 1e-16 apart in a third of the frames) and a link at rest are

@@ -18,6 +18,17 @@ import viser
 from ... import colours
 from ...scenario.contact import ContactParams
 
+__all__ = [
+    "BODY_Z",
+    "CONTACT_FORCE_SCALE",
+    "ContactHandles",
+    "END_POINT_RADIUS",
+    "RIM_POINTS",
+    "add_contact_nodes",
+    "body_radius",
+    "draw_contact",
+]
+
 BODY_Z = 0.046  # above the LED's glow (radius 0.045), so the body is seen as a solid ball, its LED on top
 END_POINT_RADIUS = 0.018  # m: scene.py's end-point marker, the end-effector's drawn ball
 CONTACT_FORCE_SCALE = 0.005  # m of arrow per N of F_c

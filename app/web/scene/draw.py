@@ -17,6 +17,8 @@ from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
 from .arm_nodes import relative_pose
 from .scene import FORCE_SCALE, SceneFrame, SceneHandles, scene_point, segments
 
+__all__ = ["draw", "gizmo_dragged", "place_gizmo", "spring_points"]
+
 
 def _put(handles: SceneHandles, node, attribute: str, key, make=None) -> None:
     """``node.attribute = make() if make else key``, unless ``key`` equals what was last given: a frame

@@ -19,6 +19,8 @@ import numpy as np
 from ...exceptions import RobotError
 from .urdf_visuals import Visual, link_visuals
 
+__all__ = ["FACES_PER_PART", "MeshPart", "decimate", "link_meshes", "link_parts", "preload", "rpy_matrix", "weld"]
+
 FACES_PER_PART = 2000  # triangles per (link, colour) after decimation: ~40k for the whole Panda
 
 

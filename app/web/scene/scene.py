@@ -23,6 +23,22 @@ from ... import colours
 from ...physics.robot import LinkPose, Robot
 from .arm_nodes import add_arm
 
+__all__ = [
+    "FLOOR_REACHES",
+    "FORCE_SCALE",
+    "GIZMO_SCALE",
+    "Grabs",
+    "RING_POINTS",
+    "SPHERE_FLATNESS",
+    "SPHERE_OPACITY_3D",
+    "SceneFrame",
+    "SceneHandles",
+    "build_scene",
+    "scene_point",
+    "segments",
+    "show_paths",
+]
+
 FORCE_SCALE = 0.01  # m of arrow per N of F_o
 SPHERE_FLATNESS = 0.05  # the sphere is drawn squashed into the plane, below the LED, so that
 # transparency sorting (far first) never hides the LED or X_d behind it

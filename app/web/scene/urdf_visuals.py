@@ -16,6 +16,8 @@ from ... import colours
 from ...exceptions import RobotError
 from ...scenario.urdf_checks import mesh_path
 
+__all__ = ["Visual", "link_parents", "link_visuals", "mesh_file"]
+
 
 @dataclass(frozen=True)
 class Visual:

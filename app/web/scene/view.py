@@ -13,6 +13,17 @@ import viser
 from ..viser_ext import contract
 from ..viser_ext.pose_wire import WAKEUPS
 
+__all__ = [
+    "CameraAim",
+    "TOP_DOWN_MIN",
+    "VIEW_3D",
+    "VIEW_3D_DISTANCE",
+    "View",
+    "aim_camera",
+    "camera_target",
+    "is_top_down",
+]
+
 
 @dataclass(frozen=True)
 class View:

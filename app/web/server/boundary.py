@@ -25,6 +25,19 @@ import viser
 
 from ..viser_ext.messages import vm
 
+__all__ = [
+    "ACCEPTED",
+    "MAX_COORDINATE",
+    "MAX_FRAME_BYTES",
+    "MAX_TEXT",
+    "Refusal",
+    "Targets",
+    "check_frame",
+    "conformance",
+    "control_problem",
+    "is_number",
+]
+
 MAX_FRAME_BYTES = 64 * 1024  # a browser's control, camera or drag message is < 1 KiB
 MAX_COORDINATE = 1e6  # m: no camera, ray or pose coordinate of a sane client is beyond this
 MAX_TEXT = 1000  # characters in a text value

@@ -27,6 +27,19 @@ from .hosts import ServerNames
 from .origin import parse_allowed
 from .wire import ClientGate, quiet_handshake_failures
 
+__all__ = [
+    "DemoServer",
+    "EVERY_INTERFACE",
+    "GC_AFTER_CLOSED",
+    "GC_DELAY_S",
+    "GC_FULL_EVERY",
+    "GIL_SWITCH_S",
+    "check_port",
+    "lan_urls",
+    "preset_catalogue",
+    "serve",
+]
+
 
 def check_port(host: str, port: int) -> None:
     """UsageError if nothing can listen on host:port (viser itself would silently take port+1)."""

@@ -49,6 +49,8 @@ from .input_pace import INPUTS_PER_S, READS_PER_S, Pace, Stash
 from .notices import Notices
 from .origin import origin_refusal
 
+__all__ = ["ClientGate", "POLICY_VIOLATION", "QUIET_EVERY", "RECEIVE_BUFFER", "quiet_handshake_failures"]
+
 POLICY_VIOLATION = 1008  # websocket close code
 RECEIVE_BUFFER = 64 * 1024  # bytes of a connection's socket receive buffer (the kernel allows twice that)
 QUIET_EVERY = 60.0  # s between two lines about connections that failed their opening handshake

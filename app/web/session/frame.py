@@ -24,6 +24,21 @@ from ..viser_ext.pose_wire import send_markdown
 from .frame_claims import Claims, claims_of
 from .guard import frame_problem
 
+__all__ = [
+    "HISTORY_HZ",
+    "HISTORY_SECONDS",
+    "PLOT_FRAMES",
+    "PLOT_HZ",
+    "Publishing",
+    "READOUT_FRAMES",
+    "READOUT_PERIOD",
+    "STATUS_FRAMES",
+    "STATUS_PERIOD",
+    "TRAIL_FRAMES",
+    "TRAIL_HZ",
+    "TRAIL_SECONDS",
+]
+
 # Tuning constants (what chose each value: docs/performance.md, "The tuning constants").
 PLOT_HZ = 5.0  # live plot refreshes/s, at most: viser re-sends a chart whole (~36 KB for the six) on each
 STATUS_PERIOD, READOUT_PERIOD = 0.25, 1.0  # s between status / eq. 14 read-out refreshes (the read-out costs ~1 ms)

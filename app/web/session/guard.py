@@ -13,6 +13,8 @@ import numpy as np
 
 from ..scene.scene import SceneFrame
 
+__all__ = ["frame_problem"]
+
 
 def frame_problem(frame: SceneFrame) -> str | None:
     """None if every number the frame would send is finite, else what is not."""

@@ -23,6 +23,8 @@ from ..scene.scene import scene_point
 from ..scene.view import is_top_down
 from .tab_recording import TabScene
 
+__all__ = ["Handlers"]
+
 
 class Handlers:
     """The handlers of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""

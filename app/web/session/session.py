@@ -47,6 +47,8 @@ from .handlers import Handlers
 from .inbox import Inbox
 from .tab_recording import RecordJob
 
+__all__ = ["Session"]
+
 
 class Session(Handlers, Publishing):
     """A simulation bound to one View (a tab, or all tabs with ``--shared``)."""

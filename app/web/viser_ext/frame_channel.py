@@ -39,6 +39,8 @@ from websockets.protocol import State
 
 from . import contract
 
+__all__ = ["MAX_UNSENT", "PRIVATE", "Route", "collected_for", "collecting", "deliver", "encode", "route", "write"]
+
 PRIVATE = (
     "viser.infra._infra._append_aligned_buffers",
     "_owner",

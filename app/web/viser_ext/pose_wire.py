@@ -36,6 +36,23 @@ import numpy as np
 from . import contract, frame_channel
 from .messages import vm
 
+__all__ = [
+    "LoopWakeups",
+    "PRIVATE",
+    "WAKEUPS",
+    "event_loop",
+    "markdown_shown",
+    "message_buffer",
+    "pose_message",
+    "queue_scene",
+    "send_chart_data",
+    "send_markdown",
+    "send_pose",
+    "send_prop",
+    "show_pose",
+    "wake_on_loop_only",
+]
+
 PRIVATE = (
     "viser._messages",
     "_impl",
