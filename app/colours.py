@@ -31,6 +31,7 @@ __all__ = [
     "PALETTE",
     "PALETTE_NAMES",
     "PLOT_AXES",
+    "PROGRESS",
     "PURPLE",
     "RED",
     "SCALE_BAR",
@@ -72,6 +73,7 @@ MEASURED_LINE = "#e0a000"  # the sensor's X_o: LED_SEEN's amber, darker to read 
 
 # ----- the panel -----
 NOTICE_WARNING = "yellow"  # a notification that something was refused or is busy (a Mantine colour name, viser's)
+PROGRESS = "blue"  # the Reproduce progress bar (a Mantine colour name)
 
 
 def rgb_of(hex_colour: str) -> tuple[int, int, int]:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from ... import colours
 from ...scenario.motions import MOTIONS
 from ...scenario.params import INJECTIONS, KINEMATICS
 from ...scenario.preset import Preset
@@ -139,7 +140,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
             icon=viser.Icon.USER,
             hint="The preset's cases plus one more: the sliders as they are now",
         )
-        progress = gui.add_progress_bar(0.0, visible=False, animated=True, color="blue")  # (labelled below)
+        progress = gui.add_progress_bar(0.0, visible=False, animated=True, color=colours.PROGRESS)  # (labelled below)
         caption = gui.add_markdown("")
         plots = [
             gui.add_uplot(

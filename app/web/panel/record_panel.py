@@ -14,7 +14,7 @@ from . import events as ev
 
 __all__ = ["MAX_SECONDS", "MIN_SECONDS", "RecordHandles", "build_record_folder"]
 
-MIN_SECONDS, MAX_SECONDS = 2.0, 30.0
+MIN_SECONDS, MAX_SECONDS = 2.0, 30.0  # the Record slider's range, s: a motion seen whole, a page that stays small
 
 
 @dataclass
