@@ -222,3 +222,31 @@ def test_the_panda_realizes_the_potential_field_in_3d(simulate):
     assert np.max(np.linalg.norm(gap, axis=1)) < 5e-4  # the 3-D law (controller_nd) realizes X_v's Ẍ*
     z = result.column("z") - result.column("z")[0]
     assert np.max(z) > 0.05 and np.min(z) > -1e-6  # the LED rises from below: the hand lifts away, up only
+
+
+@pytest.mark.parametrize("kind", ["apf", "cbf"])
+def test_the_planar_scalar_path_equals_the_numpy_one(kind):
+    """Each law runs in scalars for d = 2 (the 1 ms loop) and in numpy for any d: the same numbers."""
+    from vbic_demo.scenario.objects import ObjectState
+
+    fast, general = (
+        (apf.apf_acceleration, apf.apf_acceleration_nd)
+        if kind == "apf"
+        else (
+            cbf.cbf_acceleration,
+            cbf.cbf_acceleration_nd,
+        )
+    )
+    overrides = {"law.kind": kind, "endpoint.K": [[120.0, 15.0], [15.0, 80.0]], "endpoint.B": [[20.0, 3.0], [1.0, 9.0]]}
+    params = preset.load("fig4", overrides).cases[0].params
+    met = set()
+    for _ in range(300):
+        x, xdot, x_d = RNG.normal(0, 0.2, 2), RNG.normal(0, 0.5, 2), RNG.normal(0, 0.1, 2)
+        obj = ObjectState(tuple(x + RNG.normal(0, 0.2, 2)), tuple(RNG.normal(0, 0.5, 2)), tuple(RNG.normal(0, 2, 2)))
+        f_ext = tuple(RNG.normal(0, 1, 2))
+        a, b = fast(tuple(x), tuple(xdot), tuple(x_d), obj, params, f_ext), general(x, xdot, x_d, obj, params, f_ext)
+        assert a.xddot == pytest.approx(b.xddot, rel=1e-12, abs=1e-12)
+        assert a.f_virtual == pytest.approx(b.f_virtual, rel=1e-12, abs=1e-12)
+        assert a.contact.inside == b.contact.inside and a.contact.dx_o == pytest.approx(b.contact.dx_o, abs=1e-12)
+        met.add(a.contact.inside)
+    assert met == {True, False}  # the law acted on some states and not on others

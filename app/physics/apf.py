@@ -29,7 +29,7 @@ from .impedance import VirtualContact
 from .task_law import TaskAcceleration
 from .task_law_nd import square
 
-__all__ = ["apf_acceleration", "apf_force", "potential"]
+__all__ = ["apf_acceleration", "apf_acceleration_nd", "apf_force", "potential"]
 
 
 def potential(x, x_obj, eta: float, rho0: float) -> float:
@@ -53,6 +53,13 @@ def apf_acceleration(x, xdot, x_desired, obj, params: ControlParams, f_ext=None)
     """Ẍ = M_e⁻¹ (F_ext − B_e dẊ − K_e dX + F) and F (the CSV's fo_*), for an end-point state and the
     object as seen (an ``ObjectState``, world frame). ``contact.inside``: ρ < ρ₀; ``dx_o``: from the
     ρ₀ level set (X + ρ₀ a) to the object inside, X_r outside; no virtual impedance (M, B, K zero)."""
+    if len(x) == 2:
+        return _planar(x, xdot, x_desired, obj.position, params, f_ext)
+    return apf_acceleration_nd(x, xdot, x_desired, obj, params, f_ext)
+
+
+def apf_acceleration_nd(x, xdot, x_desired, obj, params: ControlParams, f_ext=None) -> TaskAcceleration:
+    """``apf_acceleration`` for any d in numpy (the 3-D arm; equal to the planar scalars for d = 2)."""
     law, d = params.law, len(x)
     force = apf_force(x, obj.position, law.eta, law.rho0)
     rest = -square(params, "be") @ np.asarray(xdot, float) - square(params, "ke") @ np.subtract(x, x_desired)
@@ -67,3 +74,20 @@ def apf_acceleration(x, xdot, x_desired, obj, params: ControlParams, f_ext=None)
     zero = ZERO22 if d == 2 else np.zeros((d, d))
     contact = VirtualContact(inside, tuple(dx_o.tolist()), max(law.rho0 - rho, 0.0), zero, zero, zero)
     return TaskAcceleration(xddot, force, contact)
+
+
+def _planar(x, xdot, x_desired, x_obj, params: ControlParams, f_ext) -> TaskAcceleration:
+    """``apf_acceleration`` for d = 2 in scalars (``mat2`` tuples; the 1 ms loop's fast path)."""
+    b, k, mi, rho0 = params.be, params.ke, params.me_inv, params.law.rho0
+    force = apf_force(x, x_obj, params.law.eta, rho0)
+    ex, ey = x[0] - x_desired[0], x[1] - x_desired[1]
+    vx, vy = xdot
+    fx, fy = (0.0, 0.0) if f_ext is None else f_ext
+    rx = fx + force[0] - b[0] * vx - b[1] * vy - k[0] * ex - k[1] * ey
+    ry = fy + force[1] - b[2] * vx - b[3] * vy - k[2] * ex - k[3] * ey
+    px, py = x_obj[0] - x[0], x_obj[1] - x[1]
+    rho = math.hypot(px, py)
+    inside = rho < rho0
+    scale = 1.0 - rho0 / rho if inside and rho > 0.0 else 1.0
+    contact = VirtualContact(inside, (px * scale, py * scale), max(rho0 - rho, 0.0), ZERO22, ZERO22, ZERO22)
+    return TaskAcceleration((mi[0] * rx + mi[1] * ry, mi[2] * rx + mi[3] * ry), force, contact)

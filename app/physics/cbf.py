@@ -26,6 +26,8 @@ can help and Ẍ_imp is returned.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..mat2 import ZERO22
@@ -34,7 +36,7 @@ from .impedance import VirtualContact
 from .task_law import TaskAcceleration
 from .task_law_nd import square
 
-__all__ = ["barrier", "cbf_acceleration", "filter_acceleration"]
+__all__ = ["barrier", "cbf_acceleration", "cbf_acceleration_nd", "filter_acceleration"]
 
 
 def barrier(x, x_obj, r_min: float) -> float:
@@ -62,6 +64,13 @@ def cbf_acceleration(x, xdot, x_desired, obj, params: ControlParams, f_ext=None)
     """Ẍ of the filtered impedance and F = M_e (Ẍ − Ẍ_imp), for an end-point state and the object as seen
     (an ``ObjectState``, world frame). ``contact.inside``: the filter is active; ``dx_o``: from the
     r_min ball's surface (X + r_min a) to the object; no virtual impedance (M, B, K zero)."""
+    if len(x) == 2:
+        return _planar(x, xdot, x_desired, obj, params, f_ext)
+    return cbf_acceleration_nd(x, xdot, x_desired, obj, params, f_ext)
+
+
+def cbf_acceleration_nd(x, xdot, x_desired, obj, params: ControlParams, f_ext=None) -> TaskAcceleration:
+    """``cbf_acceleration`` for any d in numpy (the 3-D arm; equal to the planar scalars for d = 2)."""
     law, d = params.law, len(x)
     x, xdot = np.asarray(x, float), np.asarray(xdot, float)
     rest = -square(params, "be") @ xdot - square(params, "ke") @ (x - np.asarray(x_desired, float))
@@ -80,3 +89,32 @@ def cbf_acceleration(x, xdot, x_desired, obj, params: ControlParams, f_ext=None)
     zero = ZERO22 if d == 2 else np.zeros((d, d))
     contact = VirtualContact(active, tuple(dx_o.tolist()), max(law.r_min - rho, 0.0), zero, zero, zero)
     return TaskAcceleration(tuple(xddot.tolist()), tuple(force.tolist()), contact)
+
+
+def _planar(x, xdot, x_desired, obj, params: ControlParams, f_ext) -> TaskAcceleration:
+    """``cbf_acceleration`` for d = 2 in scalars (``mat2`` tuples; the 1 ms loop's fast path)."""
+    law, b, k, mi, m = params.law, params.be, params.ke, params.me_inv, params.me
+    ex, ey = x[0] - x_desired[0], x[1] - x_desired[1]
+    vx, vy = xdot
+    fx, fy = (0.0, 0.0) if f_ext is None else f_ext
+    rx = fx - b[0] * vx - b[1] * vy - k[0] * ex - k[1] * ey
+    ry = fy - b[2] * vx - b[3] * vy - k[2] * ex - k[3] * ey
+    ax, ay = mi[0] * rx + mi[1] * ry, mi[2] * rx + mi[3] * ry  # Ẍ_imp
+    (ox, oy), (ovx, ovy), (oax, oay) = obj
+    px, py, qx, qy = x[0] - ox, x[1] - oy, vx - ovx, vy - ovy  # p, ṗ
+    a1, a2, r_min = law.alpha1, law.alpha2, law.r_min
+    h = px * px + py * py - r_min * r_min
+    hdot = 2.0 * (px * qx + py * qy)
+    c = 2.0 * (px * oax + py * oay) - 2.0 * (qx * qx + qy * qy) - (a1 + a2) * hdot - a1 * a2 * h
+    shortfall = c - 2.0 * (px * ax + py * ay)  # c − gᵀ Ẍ_imp, g = 2p
+    norm2 = 4.0 * (px * px + py * py)
+    rho = math.sqrt(px * px + py * py)
+    if shortfall <= 0.0 or norm2 == 0.0:
+        contact = VirtualContact(False, (-px, -py), max(r_min - rho, 0.0), ZERO22, ZERO22, ZERO22)
+        return TaskAcceleration((ax, ay), (0.0, 0.0), contact)
+    lam = 2.0 * shortfall / norm2  # Ẍ − Ẍ_imp = (shortfall/|g|²) g = λ p
+    dax, day = lam * px, lam * py
+    force = (m[0] * dax + m[1] * day, m[2] * dax + m[3] * day)  # M_e (Ẍ − Ẍ_imp)
+    scale = 1.0 - r_min / rho if rho > 0.0 else 1.0
+    contact = VirtualContact(True, (-px * scale, -py * scale), max(r_min - rho, 0.0), ZERO22, ZERO22, ZERO22)
+    return TaskAcceleration((ax + dax, ay + day), force, contact)

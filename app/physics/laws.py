@@ -1,9 +1,10 @@
 """Ẍ* of the law ``[law] kind`` names, other than the paper's: the one place the controllers and X_v ask.
 
 ``"vbic"`` (the paper's eqs. 6-9) stays in ``task_law`` / ``task_law_nd`` on its lean path; the laws
-beside it (``apf``, ``cbf``) are written for any task dimension d (numpy) and run on the pure
-Python step only: ``run/compiled_step.py`` does not compile them (``CompiledStep.fits`` is False),
-so a run under them falls back to ``Simulation.step``'s Python path, planar or 3-D.
+beside it (``apf``, ``cbf``) are written in scalars for d = 2 and in numpy for any d (equal to
+round-off, ``tests/test_laws.py``) and run on the pure Python step only: ``run/compiled_step.py``
+does not compile them (``CompiledStep.fits`` is False), so a run under them falls back to
+``Simulation.step``'s Python path, planar or 3-D.
 
 A relative camera (``RelativeState``: X_r, Ẋ_r, Ẍ_r) is read as X_o = X + X_r, Ẋ_o = Ẋ + Ẋ_r and
 Ẍ_o ≈ Ẍ_r (the arm's own Ẍ at this instant is what is being computed); presets refuse that
