@@ -24,22 +24,23 @@ SIZES = (None, (1280, 800))  # the CLI's default (the layout's own shape) and a 
 
 
 def panel_boxes(run: FigureRun, size) -> tuple[list, int]:
-    """The panels' boxes after layout (a twin right-hand axis shares its panel's box), and the columns;
+    """The panels' boxes after layout (a twin right-hand axis shares its panel's box);
     any warning raised while drawing fails the test."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fig = draw(run, True, size)
         fig.canvas.draw()
     boxes = {tuple(np.round(ax.get_position().bounds, 6)) for ax in fig.axes if ax.get_visible()}
-    return sorted(boxes), (2 if len(run.panels) >= 4 else 1)
+    return sorted(boxes)
 
 
-def assert_panels_fill_their_columns(run: FigureRun, size) -> None:
-    boxes, cols = panel_boxes(run, size)
+def assert_panels_are_wide(run: FigureRun, size) -> None:
+    boxes = panel_boxes(run, size)
     assert len(boxes) == len(run.panels), boxes
     for x, y, w, h in boxes:
-        assert w >= 0.7 / cols, (run.preset, size, w)  # one column: at least 70 % of the image's width
-        assert h >= 0.12 and 0.0 <= x and x + w <= 1.0 and 0.0 <= y and y + h <= 1.0, (run.preset, size, h)
+        assert w >= 0.5, (run.preset, size, w)  # every panel at least half the image's width
+        # and a tenth of its height (80 px at 800: four stacked time plots share one time axis)
+        assert h >= 0.1 and 0.0 <= x and x + w <= 1.0 and 0.0 <= y and y + h <= 1.0, (run.preset, size, h)
     for i, a in enumerate(boxes):  # no two panels overlap
         for b in boxes[i + 1 :]:
             apart = a[0] + a[2] <= b[0] or b[0] + b[2] <= a[0] or a[1] + a[3] <= b[1] or b[1] + b[3] <= a[1]
@@ -56,7 +57,7 @@ def shipped_figures():
 @pytest.mark.parametrize("size", SIZES, ids=["default", "1280x800"])
 def test_every_shipped_figure_has_wide_panels_and_no_warning(shipped_figures, size):
     for run in shipped_figures.values():
-        assert_panels_fill_their_columns(run, size)
+        assert_panels_are_wide(run, size)
 
 
 def test_the_contact_figure_at_full_length_is_not_squeezed_by_its_legend():
@@ -64,8 +65,8 @@ def test_the_contact_figure_at_full_length_is_not_squeezed_by_its_legend():
     panel, and constrained layout shrank the panels to a sixth of the width."""
     run = run_figure(preset.load("contact"))
     for size in SIZES:
-        assert_panels_fill_their_columns(run, size)
-        boxes, _ = panel_boxes(run, size)
+        assert_panels_are_wide(run, size)
+        boxes = panel_boxes(run, size)
         assert min(w for _, _, w, _ in boxes) >= 0.75
 
 
@@ -79,7 +80,7 @@ def _many_cases(n: int, label_words: int) -> FigureRun:
 
 @pytest.mark.parametrize("size", SIZES, ids=["default", "1280x800"])
 def test_the_most_cases_with_long_labels_still_leave_wide_panels(size):
-    assert_panels_fill_their_columns(_many_cases(MAX_CASES, 6), size)
+    assert_panels_are_wide(_many_cases(MAX_CASES, 6), size)
 
 
 def test_a_png_at_a_given_size_has_that_size():

@@ -1,6 +1,7 @@
 """The PNG of a ``FigureRun`` in the paper's layout (matplotlib, headless Agg).
 
-One panel per ``[[panel]]`` entry, stacked (two columns from four panels on), lettered (a), (b)
+One panel per ``[[panel]]`` entry, stacked in one column (each panel as wide as the image: a projected
+figure is read across the room), lettered (a), (b)
 when there are several; time plots in mm with the moving object on its own right-hand axis;
 x–y paths with equal scales; eq. 14's analytic curves dashed and thinner in the case's colour,
 one legend entry for all of them; several panels share one key of the cases below them.
@@ -10,7 +11,6 @@ Used by ``vbic-demo figure`` and the app's *Download PNG*.
 from __future__ import annotations
 
 import io
-import math
 import textwrap
 
 import numpy as np
@@ -45,8 +45,7 @@ def draw(run: FigureRun, analytic: bool = True, size: tuple[int, int] | None = N
     from matplotlib.figure import Figure
 
     n = len(run.panels)
-    cols = 2 if n >= 4 else 1
-    rows = math.ceil(n / cols)
+    cols, rows = 1, n  # two columns would leave each panel under half the image's width
     if size is not None:
         inches = (size[0] / DPI, size[1] / DPI)
     else:
@@ -66,8 +65,10 @@ def draw(run: FigureRun, analytic: bool = True, size: tuple[int, int] | None = N
             _fitted_legend(_under(ax), own, slot, renderer)  # below the panel, so no curve is hidden under it
     if n > 1 and cases:
         _fitted_legend(_at_the_bottom(fig), [cases[k] for k in sorted(cases)], 0.95 * fig.bbox.width, renderer)
-    for ax in axes[n:]:
-        ax.set_visible(False)
+    if n > 1 and not any(panel.xy for panel in run.panels):  # stacked time plots: one time axis, at the bottom
+        for ax in axes[: n - 1]:
+            ax.set_xlabel("")
+            ax.tick_params(labelbottom=False)
     title = fig.suptitle(run.title, fontsize=11)
     _wrap_to(title, 0.95 * fig.bbox.width, renderer)
     return fig
