@@ -10,18 +10,17 @@ status 130 with nothing half-written. No traceback, whatever the input.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
-import signal
 import sys
 import threading
 import traceback
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from .cli_kit import command_record, command_site, record_flags, site_flags
+from .cli_signals import sigterm_as_interrupt
 from .cli_values import Parser, number, parse_overrides, pixels, preset_name
 from .exceptions import OutputError, UsageError, VbicError
 
@@ -62,7 +61,7 @@ def command_serve(args: argparse.Namespace) -> int:
     from .web.server.server import serve
 
     stop = threading.Event()  # set by the stop signal as well: the server stops even if its interrupt is lost
-    with _sigterm_as_interrupt(stop):  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
+    with sigterm_as_interrupt(stop):  # `kill` or `systemctl stop` closes the workers and pools as Ctrl-C does
         return serve(args.host, args.port, args.preset, args.shared, tuple(args.allow_origin), stop)
 
 
@@ -108,7 +107,7 @@ def command_run(args: argparse.Namespace) -> int:
     loaded = preset.load(args.preset, overrides)
     numbers = list(range(len(loaded.cases))) if args.case is None else [case_index(loaded, args.case)]
     try:
-        with _sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
+        with sigterm_as_interrupt(), atomic_output(args.out) as out:  # --out checked before the run
             results = runner.run_cases([loaded.cases[i] for i in numbers], lambda line: print(line, file=sys.stderr))
             try:
                 rows = runner.write_csv(out, results, args.every, case_numbers=numbers)
@@ -118,31 +117,6 @@ def command_run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out: {err}") from None
     print(f"{args.out}: {len(results)} case(s), {rows} rows")
     return 0
-
-
-@contextlib.contextmanager
-def _sigterm_as_interrupt(stop: threading.Event | None = None) -> Iterator[None]:
-    """``kill`` (SIGTERM) during a run cleans up like Ctrl-C (no partial file left behind). ``stop``:
-    also set by SIGTERM, and by a Ctrl-C (SIGINT, unless it is ignored, as in a background job)."""
-
-    def interrupt(signum, frame):
-        if stop is not None:
-            stop.set()
-        raise KeyboardInterrupt
-
-    handled = [signal.SIGTERM]
-    if stop is not None and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-        handled.append(signal.SIGINT)
-    try:
-        previous = {signum: signal.signal(signum, interrupt) for signum in handled}
-    except ValueError:  # not the main thread (main() called from a worker): leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
 
 
 # --- presets, bench ----------------------------------------------------------------------------
@@ -206,7 +180,7 @@ def command_figure(args: argparse.Namespace) -> int:
         raise UsageError(f"--out: '{args.out[:60]}' is not a .png file name")
     loaded = preset.load(args.preset, parse_overrides(args.set), max_cases=MAX_CASES)  # refused before reading cases
     try:
-        with _sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
+        with sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
             with warnings.catch_warnings():  # numpy's overflow notes, matplotlib's layout advice: not the user's
                 warnings.simplefilter("ignore")  # business; a failure is one line (DivergenceError, ...) or none
                 run = run_figure(loaded)

@@ -1,8 +1,8 @@
 """The course kit's commands: ``record`` (a case's 3-D scene as a page that plays offline) and ``site``
 (a static course site), their flags and handlers; ``cli.COMMANDS`` holds one entry for each.
 
-The flags' value checks are ``cli_values``'; the SIGTERM guard is ``cli``'s, imported when a command
-runs (``cli`` imports this module).
+The flags' value checks are ``cli_values``'; the SIGTERM guard is ``cli_signals``' (``cli`` imports this
+module).
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .cli_signals import sigterm_as_interrupt
 from .cli_values import number, parse_overrides
 from .exceptions import OutputError, UsageError
 
@@ -29,7 +30,6 @@ def record_flags(p: argparse.ArgumentParser) -> None:
 
 
 def command_record(args: argparse.Namespace) -> int:
-    from .cli import _sigterm_as_interrupt
     from .exceptions import CaseError
     from .record.recorder import record
     from .run.atomic_file import atomic_output
@@ -45,7 +45,7 @@ def command_record(args: argparse.Namespace) -> int:
     except CaseError as err:
         raise UsageError(f"--case: {err.problem}") from None
     try:
-        with _sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
+        with sigterm_as_interrupt(), atomic_output(args.out, binary=True) as out:  # --out checked before the run
             recording = record(loaded, case, seconds=args.seconds, fps=args.fps)
             out.write(recording.html().encode() if suffix == ".html" else recording.viser_bytes())
     except OutputError as err:
@@ -66,12 +66,11 @@ def site_flags(p: argparse.ArgumentParser) -> None:
 def command_site(args: argparse.Namespace) -> int:
     import time
 
-    from .cli import _sigterm_as_interrupt
     from .record.site import build_site
 
     start = time.perf_counter()
     try:
-        with _sigterm_as_interrupt():  # every preset and --out checked before anything is written
+        with sigterm_as_interrupt():  # every preset and --out checked before anything is written
             pages = build_site(args.out, args.presets, args.jobs, say=lambda line: print(line, flush=True))
     except OutputError as err:
         raise UsageError(f"--out: {err}") from None

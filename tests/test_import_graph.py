@@ -1,9 +1,9 @@
-"""The import graph of ``app/``: layers and rooms import one way only, and the web rooms have no cycle.
+"""The import graph of ``app/``: layers and rooms import one way only, and nothing has an import cycle.
 
 Read from the source with ``ast`` (every ``import`` and ``from … import``, at module level or inside a
 function), so a lazy import counts as much as a top-level one. The direction (an arrow is "imports"):
 
-    cli (and cli_values), api → record → bench → web → run → physics → scenario → exceptions, mat2, matn, colours
+    cli (with cli_values, cli_kit, cli_signals), api → record → bench → web → run → physics → scenario → base
     web: server → session → panel → scene → live → viser_ext
 
 ``panel``, ``scene`` and ``live`` are siblings under ``session``; the order among them fixes the only way
@@ -22,7 +22,7 @@ ROOT = "vbic_demo"
 
 # top to bottom: a module may import its own layer or one below it
 LAYERS = (
-    ("cli", "cli_values", "cli_kit", "__main__", "api"),
+    ("cli", "cli_values", "cli_kit", "cli_signals", "__main__", "api"),
     ("record",),
     ("bench",),
     ("web",),
@@ -150,12 +150,11 @@ def test_cycle_search_finds_a_cycle():
     assert cycle_from({"a": ["b"], "b": [], "c": ["a", "b"]}) is None
 
 
-def test_the_layers_below_the_faces_have_no_import_cycle():
-    """bench, web, run, physics, scenario and the base: no cycle, not even through a lazy import (e.g.
-    ``run/compiled_step`` reads a ``Simulation`` it is handed and imports nothing of ``run/simulation``)."""
-    below = [m for m in MODULES if unit(m, 1) and layer_rank(m) > 0]
-    part = {m: [d for d in internal(m) if d in below] for m in below}
-    cycle = cycle_from(part)
+def test_app_has_no_import_cycle():
+    """No cycle anywhere in ``app/``, not even through a lazy import (e.g. ``run/compiled_step`` reads a
+    ``Simulation`` it is handed and imports nothing of ``run/simulation``; ``api/runs`` draws its figure
+    without ``api/figure``, which imports it; the CLI's SIGTERM guard is a module of its own)."""
+    cycle = cycle_from({m: internal(m) for m in MODULES})
     assert cycle is None, "an import cycle: " + " → ".join(cycle)
 
 

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from collections.abc import Mapping
 from typing import Any
 
 from ..exceptions import UsageError
 from .arguments import flag
+from .inline import inline
 from .presets import Preset, load
 from .runs import Run, Runs
 
@@ -30,7 +30,7 @@ def figure(
     In Jupyter the figure shows inline; ``fig.savefig("f.png")`` saves it.
     """
     from ..run.figure import draw
-    from ..run.figure_data import figure_from_runs, run_figure
+    from ..run.figure_data import run_figure
 
     analytic = flag(analytic, "analytic")
     if isinstance(preset, Run):
@@ -38,24 +38,5 @@ def figure(
     if isinstance(preset, Runs):
         if set is not None:
             raise UsageError("figure: set= applies to a preset, not to runs already simulated")
-        if not preset.runs:
-            raise UsageError("figure: no runs to draw")
-        file = dataclasses.replace(preset.file, cases=tuple(preset.file.cases[r.case] for r in preset.runs))
-        run = figure_from_runs(file, [r.result for r in preset.runs])
-    else:
-        run = run_figure(load(preset, set).file)
-    return _inline(draw(run, analytic))
-
-
-def _inline(fig):
-    """A Figure made without pyplot shows inline in Jupyter whether or not pyplot was ever imported."""
-
-    def png() -> bytes:
-        import io
-
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", bbox_inches="tight", pad_inches=0.08)
-        return buffer.getvalue()
-
-    fig._repr_png_ = png
-    return fig
+        return preset.figure(analytic=analytic)
+    return inline(draw(run_figure(load(preset, set).file), analytic))

@@ -10,6 +10,7 @@ of the CSV see the same numbers, and ``to_csv`` writes that file byte for byte.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 import numbers
@@ -232,10 +233,17 @@ class Runs(Sequence):
         return pandas.concat([run.to_pandas() for run in self.runs], ignore_index=True)
 
     def figure(self, analytic: bool = True):
-        """The preset's figure drawn from these runs (``vb.figure(runs)``)."""
-        from .figure import figure
+        """The preset's figure drawn from these runs, nothing simulated again (``vb.figure(runs)``)."""
+        from ..run.figure import draw
+        from ..run.figure_data import figure_from_runs
+        from .arguments import flag
+        from .inline import inline
 
-        return figure(self, analytic=analytic)
+        analytic = flag(analytic, "analytic")
+        if not self.runs:
+            raise UsageError("figure: no runs to draw")
+        file = dataclasses.replace(self.file, cases=tuple(self.file.cases[r.case] for r in self.runs))
+        return inline(draw(figure_from_runs(file, [r.result for r in self.runs]), analytic))
 
 
 @contextlib.contextmanager
