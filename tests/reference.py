@@ -375,3 +375,67 @@ def sampled_loop(n: int, dt: float, seen, m_e, b_e, k_e, r: float, m_o, b_o, k_o
                 x = x + v * h
             xs[k + 1], vs[k + 1] = x, v
     return xs, fs
+
+
+def several_static_balance(k_e, k_o, r: float, objects, combine: str = "sum", guess=None, iterations: int = 80):
+    """dX at rest (X − X_d) with several fixed objects (positions from X_d), each inside the sphere
+    pushing with eq. 8's spring alone at rest: F_k = K_o (X_r,k − r X_r,k/|X_r,k|), X_r,k = X_o,k − dX.
+    "sum": K_e dX = Σ_k F_k over the objects inside; "nearest": the nearest object's F_k only.
+    Newton's method with a central-difference Jacobian (written here, apart from the app)."""
+    k_e, k_o = np.asarray(k_e, dtype=float), np.asarray(k_o, dtype=float)
+    k_e = np.diag(k_e) if k_e.ndim == 1 else k_e
+    k_o = np.diag(k_o) if k_o.ndim == 1 else k_o
+    objects = [np.asarray(o, dtype=float) for o in objects]
+
+    def force(dx):
+        pushes = []
+        for o in objects:
+            x_r = o - dx
+            rho = math.sqrt(float(x_r @ x_r))
+            if rho < r:
+                pushes.append((rho, k_o @ (x_r - r * x_r / rho)))
+        if not pushes:
+            return np.zeros_like(dx)
+        if combine == "nearest":
+            return min(pushes, key=lambda p: p[0])[1]
+        return sum(p[1] for p in pushes)
+
+    def g(dx):
+        return k_e @ dx - force(dx)
+
+    x = np.zeros(len(objects[0])) if guess is None else np.array(guess, dtype=float)
+    for _ in range(iterations):
+        jac = np.empty((len(x), len(x)))
+        for j in range(len(x)):
+            e = np.zeros(len(x))
+            e[j] = 1e-7
+            jac[:, j] = (g(x + e) - g(x - e)) / 2e-7
+        step = np.linalg.solve(jac, -g(x))
+        x = x + step
+        if np.max(np.abs(step)) < 1e-14:
+            break
+    return x
+
+
+def eq9_several_rk4(t_end: float, objects, m_e, b_e, k_e, r: float, m_o, b_o, k_o, h: float = 1e-3):
+    """Eq. 9 with several fixed objects (positions from X_d = X(0)), from rest at 0, by RK4: each
+    object inside the sphere adds its eq. 8 force, the sum closing the loop on Ẍ (dẌ_o,k = −Ẍ):
+
+        (M_e + n_in M_o) Ẍ = −B_e Ẋ − K_e X + Σ_in [−B_o Ẋ + K_o (X_r,k − r a_k)]
+
+    (diagonal matrices as 2- or 3-vectors). Returns t (n+1,), X (n+1, d)."""
+    m_e, b_e, k_e, m_o, b_o, k_o = (np.asarray(a, dtype=float) for a in (m_e, b_e, k_e, m_o, b_o, k_o))
+    objects = [np.asarray(o, dtype=float) for o in objects]
+
+    def accel(t, x, v):
+        mass, force = m_e.copy(), -b_e * v - k_e * x
+        for o in objects:
+            x_r = o - x
+            rho = math.sqrt(float(x_r @ x_r))
+            if rho < r:
+                mass = mass + m_o
+                force = force - b_o * v + k_o * (x_r - r * x_r / rho)
+        return force / mass
+
+    d = len(objects[0])
+    return rk4(accel, np.zeros(d), np.zeros(d), t_end, h)

@@ -30,6 +30,7 @@ from ..scenario.params import ControlParams
 from ..scenario.sensor import Seen
 from .laws import other_law
 from .robot import TaskDynamics
+from .several import combined
 from .task_law import TaskAcceleration, general_acceleration, task_acceleration
 
 # Damped inverse when λ_min/λ_max of Λ⁻¹ = J M⁻¹ Jᵀ drops below this (σ_min/σ_max of J ≈ 3e-3).
@@ -82,15 +83,21 @@ def control_torque(
     f_ext: Vec2,
     tau_links: np.ndarray | None = None,
     links_in_nullspace: bool = True,
+    others: tuple = (),
 ) -> ControlOutput:
-    """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object.
+    """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object (``others``: objects
+    1 … n as measured, joined by ``[virtual] combine``: ``several.combined``).
 
     x_desired: X_d, world, m; q_rest: θ₀ for the null-space stiffness; f_ext: F_ext, N.
     tau_links: Σ J_kᵀ F_k of the link spheres (``whole_arm``), joined to τ₀ (projected by
     (I − Jᵀ J̄ᵀ)) when ``links_in_nullspace``, else added to τ as it is.
     """
     lam, m_inv_jt, near_singular = operational_inertia(dyn.jac, dyn.m_inv)
-    if params.law.kind != "vbic":  # APF or CBF beside the paper's law: their own Ẍ* (``laws``)
+    if others:
+        literal = not params.plain and params.virtual.injection != "eq9"
+        objs = (obj_measured, *others)
+        task = combined(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, objs, params, f_ext, lam if literal else None)
+    elif params.law.kind != "vbic":  # APF or CBF beside the paper's law: their own Ẍ* (``laws``)
         task = other_law(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     elif params.plain or params.virtual.injection == "eq9":
         task = task_acceleration(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)

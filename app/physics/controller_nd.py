@@ -22,6 +22,7 @@ from ..scenario.sensor import Seen
 from .controller import SINGULAR_RATIO, ControlOutput, posture_torque
 from .laws import other_law
 from .robot import TaskDynamics
+from .several import combined
 from .task_law_nd import task_acceleration_nd
 
 
@@ -50,13 +51,17 @@ def control_torque_nd(
     f_ext,
     tau_links: np.ndarray | None = None,
     links_in_nullspace: bool = True,
+    others: tuple = (),
 ) -> ControlOutput:
     """τ of eq. 10 (plus τ_null) for the state (θ, θ̇) and the measured object (module doc)."""
     if tau_links is not None:
         raise ParameterError("whole_arm.enabled", f"the link spheres are planar only (this task has d = {params.dim})")
     lam, m_inv_jt, near_singular = operational_inertia_nd(dyn.jac, dyn.m_inv)
     law = task_acceleration_nd if params.law.kind == "vbic" else other_law  # [law]: apf, cbf beside eq. 9
-    task = law(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
+    if others:  # objects 1 … n (``several``)
+        task = combined(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, (obj_measured, *others), params, f_ext)
+    else:
+        task = law(dyn.x_ee_world, dyn.xdot_ee_world, x_desired, obj_measured, params, f_ext)
     tau0 = posture_torque(params, q, v, q_rest)
     bias = np.dot(dyn.h if tau0 is None else dyn.h - tau0, m_inv_jt)  # J M⁻¹ (h − τ₀)
     f_cmd = np.dot(lam, np.asarray(task.xddot) - np.asarray(dyn.jdot_qdot) + bias) - np.asarray(f_ext, dtype=float)

@@ -15,6 +15,7 @@ from ..mat2 import ZERO2, Vec2
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
 from .laws import other_law
+from .several import combined
 from .task_law import task_acceleration
 from .task_law_nd import task_acceleration_nd
 
@@ -34,12 +35,15 @@ def ideal_step(
     dt: float,
     substeps: int = 1,
     f_ext: Vec2 = ZERO2,
+    others: tuple = (),
 ) -> TaskState:
     """Advance X_v by ``dt``; the object, and F_ext (the measured contact force), held over the period
-    as the controller sees them."""
+    as the controller sees them (``others``: objects 1 … n, joined by ``[virtual] combine``)."""
     (x0, x1), (v0, v1) = state
     h_sub = dt / substeps
     law = task_acceleration if params.law.kind == "vbic" else other_law
+    if others:
+        law = _with_others(others)
     for _ in range(substeps):
         a0, a1 = law((x0, x1), (v0, v1), x_desired, obj, params, f_ext).xddot
         v0, v1 = v0 + a0 * h_sub, v1 + a1 * h_sub
@@ -55,12 +59,20 @@ def ideal_step_nd(
     dt: float,
     substeps: int = 1,
     f_ext=None,
+    others: tuple = (),
 ) -> TaskState:
     """``ideal_step`` for a task of any dimension d (``task_law_nd``; X_v, Ẋ_v tuples of d floats)."""
     x, v = np.array(state.x, dtype=float), np.array(state.xdot, dtype=float)
     h_sub = dt / substeps
     law = task_acceleration_nd if params.law.kind == "vbic" else other_law
+    if others:
+        law = _with_others(others)
     for _ in range(substeps):
         v = v + np.asarray(law(x, v, x_desired, obj, params, f_ext).xddot) * h_sub
         x = x + v * h_sub
     return TaskState(tuple(x.tolist()), tuple(v.tolist()))
+
+
+def _with_others(others: tuple):
+    """The law of eq. 9 seeing object 0 and ``others`` (``several.combined``), in the one-object signature."""
+    return lambda x, xdot, x_desired, obj, params, f_ext: combined(x, xdot, x_desired, (obj, *others), params, f_ext)

@@ -37,11 +37,13 @@ class TaskAcceleration(NamedTuple):
     xddot:       Ẍ, the end-point acceleration eq. 9 prescribes, m/s²
     f_virtual: F_o, virtual force from the object on the end-point, N (eq. 8)
     contact:   the sphere geometry and the impedance in force
+    forces:    F_o,k per object with several objects (``several.combined``), else ()
     """
 
     xddot: Vec2
     f_virtual: Vec2
     contact: VirtualContact
+    forces: tuple = ()
 
 
 def task_acceleration(

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..physics.robot import Robot
 from ..scenario.preset import Preset
+from .object_tracks import ObjectTrack
 from .simulation import Simulation
 
 
@@ -12,6 +15,18 @@ def build_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
     (``case.obj`` placed at X(0)), sensor (``case.sensor``) and contact, at the case's dt and θ(0)."""
     if robot is None or robot.name != case.robot:
         robot = Robot(case.robot)
-    motion = case.obj.build(robot.tip_position(case.q0))
+    x0 = robot.tip_position(case.q0)
+    motion = case.obj.build(x0)
     sensor = case.sensor.build(case.dt)
-    return Simulation(robot, case.params, motion, dt=case.dt, q0=case.q0, sensor=sensor, contact=case.table("contact"))
+    objects = tuple(
+        ObjectTrack(o.build(x0), _own_seed(case.sensor, k).build(case.dt), o.radius, o.name)
+        for k, o in enumerate(case.objects, start=1)
+    )
+    contact = case.table("contact")
+    return Simulation(robot, case.params, motion, case.dt, case.q0, sensor, contact, objects)
+
+
+def _own_seed(sensor, k: int):
+    """Object k's sensor: the same device, its noise and dropouts drawn from seed + k (independent)."""
+    seed = getattr(sensor, "seed", None)
+    return sensor if seed is None else dataclasses.replace(sensor, seed=seed + k)

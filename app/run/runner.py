@@ -4,7 +4,9 @@ Columns: case,label,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,in
 then the extensions: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
 0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
 ``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run
-adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings.
+adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings. A run with objects
+1 … n (``[[objects]]``) ends with ``seen`` (object 0) and xo_k, yo_k (zo_k), inside_k, seen_k per object k
+(``object_columns``); fo_* is then the total force.
 (SI units, world frame; ``case`` counts sweep cases from 0, ``label`` is that case's sweep label). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -54,6 +56,15 @@ _Z_AFTER = {"y": "z", "yo": "zo", "yv": "zv", "fo_y": "fo_z", "mo_y": "mo_z", "b
 _Z_AFTER["yo_meas"] = "zo_meas"
 
 
+def object_columns(dim: int, n_objects: int) -> tuple[str, ...]:
+    """The columns after EXTRA_COLUMNS of a run with objects 1 … n: none with one object."""
+    if n_objects == 0:
+        return ()
+    axes = ("x", "y", "z")[:dim]
+    per = lambda k: (*(f"{a}o_{k}" for a in axes), f"inside_{k}", f"seen_{k}")  # noqa: E731
+    return ("seen",) + tuple(c for k in range(1, n_objects + 1) for c in per(k))
+
+
 def columns_for(dim: int, base: tuple[str, ...]) -> tuple[str, ...]:
     """``base`` (BASE_COLUMNS or EXTRA_COLUMNS) for a task of dimension d: as it is for d = 2; for d = 3
     every y-column followed by its z sibling."""
@@ -92,7 +103,9 @@ def run_case(
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
     nq, d = sim.robot.nq, sim.robot.task_dim
     base, extra = columns_for(d, BASE_COLUMNS), columns_for(d, EXTRA_COLUMNS)
-    data = np.empty((n_steps + 1, len(base) + nq + len(extra)))
+    n_obj = len(sim.objects)
+    per_object = object_columns(d, n_obj)
+    data = np.empty((n_steps + 1, len(base) + nq + len(extra) + len(per_object)))
     g = [1 + i * d for i in range(8)]  # where each task-space group of d columns starts
     inside, q_end = g[7], len(base) + nq
     for k in range(n_steps + 1):
@@ -110,14 +123,26 @@ def run_case(
         row[inside + 1 : q_end] = s.q
         row[q_end : q_end + d] = s.x_obj_seen_world
         row[q_end + d] = math.hypot(*s.f_contact)
+        if n_obj:
+            _object_cells(row, q_end + len(extra), s, d)
         if observe is not None:
             observe(k, s)
         if progress is not None and k % 500 == 0:
             progress(k / n_steps if n_steps else 1.0)
     links = measured_links(nq, check_robot(case.robot, case.params.whole_arm))
     data[:, q_end + d + 1] = clearance_series(sim.robot, data[:, inside + 1 : q_end], data[:, g[1] : g[2]], links)
-    columns = base + tuple(f"q{i + 1}" for i in range(nq)) + extra
+    columns = base + tuple(f"q{i + 1}" for i in range(nq)) + extra + per_object
     return RunResult(case.label, columns, data, sim.near_singular_steps)
+
+
+def _object_cells(row: np.ndarray, at: int, s: StepSample, d: int) -> None:
+    """``seen``, then xo_k … seen_k of each object k ≥ 1, from column ``at`` on."""
+    row[at] = s.seen
+    at += 1
+    for obj in s.objects:
+        row[at : at + d] = obj.position
+        row[at + d], row[at + d + 1] = obj.inside, obj.seen
+        at += d + 2
 
 
 def run_cases(cases: Iterable[Preset], say: Callable[[str], None] = lambda line: None) -> list[RunResult]:
@@ -149,8 +174,10 @@ def csv_header(results: Iterable[RunResult]) -> tuple[str, ...]:
     results = list(results)
     dim = 3 if any("z" in r.columns for r in results) else 2
     base, extra = columns_for(dim, BASE_COLUMNS), columns_for(dim, EXTRA_COLUMNS)
-    n_q = max(len(r.columns) for r in results) - len(base) - len(extra)
-    return ("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra
+    n_obj = max(sum(c.startswith("seen_") for c in r.columns) for r in results)
+    per_object = object_columns(dim, n_obj)
+    n_q = max(sum(c[0] == "q" and c[1:].isdigit() for c in r.columns) for r in results)
+    return ("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra + per_object
 
 
 def csv_cells(result: RunResult, case_number: int, name: str, every: int = 1) -> list[str]:
@@ -165,7 +192,7 @@ def csv_cells(result: RunResult, case_number: int, name: str, every: int = 1) ->
     if name not in result.columns:
         return [""] * n
     values = result.column(name)[::every].tolist()
-    if name == "inside":
+    if name == "inside" or name.startswith(("inside_", "seen")):
         return [str(int(v)) for v in values]
     return [f"{v:.9g}" for v in values]
 

@@ -22,6 +22,7 @@ from ..physics.controller_nd import control_torque_nd
 from ..physics.ideal import TaskState, ideal_step, ideal_step_nd
 from ..physics.plant import JointState, plant_step
 from ..physics.robot import Robot
+from ..physics.several import inside_flags
 from ..physics.whole_arm import LinkSpheres, link_spheres, locate
 from ..scenario.contact import CONTACT_OFF, ContactParams
 from ..scenario.objects import Motion
@@ -30,7 +31,8 @@ from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from ..scenario.whole_arm import check_robot
 from . import compiled_step
 from .analysis import Cause, Concern, readout
-from .step_sample import StepSample
+from .object_tracks import ObjectTrack, SummedLoad, join_link_spheres
+from .step_sample import ObjectSample, StepSample
 
 MAX_JOINT_SPEED = 100.0  # rad/s: beyond this a run is called diverged
 MAX_TASK_SPEED = 100.0  # m/s: likewise for |Ẋ| + |Ẋ_v| (1-norms)
@@ -49,8 +51,10 @@ class Simulation:
         q0: np.ndarray | None = None,
         sensor: ObjectSensor | None = None,
         contact: ContactParams = CONTACT_OFF,
+        objects: tuple[ObjectTrack, ...] = (),
     ) -> None:
         self.robot, self.params, self.motion = robot, params, motion
+        self.objects = tuple(objects)  # objects 1 … n (the pure path steps them: the kernel has one)
         self._no_force = ZERO2 if robot.task_dim == 2 else (0.0,) * robot.task_dim  # F_ext without contact
         if robot.task_dim == 2:  # the planar fast path (scalars), or the general one for any d (numpy)
             self._control, self._ideal, self._diag = control_torque, ideal_step, diag
@@ -88,6 +92,8 @@ class Simulation:
         self.contact_run_peak = 0.0  # largest |F_c| since the reset, N (the first bump of several may be the largest)
         self._touching = False
         self.sensor.reset()
+        for track in self.objects:
+            track.sensor.reset()
 
     def step(self) -> StepSample:
         """One control period: measure, control, integrate the arm and X_v."""
@@ -99,27 +105,41 @@ class Simulation:
         dyn = self.robot.task_dynamics(q, v)
         self.check_speeds(dyn.xdot_ee_world, v)
         obj_seen = self.sensor.measure(obj_true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
+        trues = tuple(track.motion.state(self.t) for track in self.objects)
+        seens = tuple(
+            track.sensor.measure(true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
+            for track, true in zip(self.objects, trues)
+        )
         f_ext, load, substeps = self._no_force, None, self.substeps
         if self.contact.enabled:
-            f_ext, load, substeps = self._contact(dyn, obj_true)
+            f_ext, load, substeps = self._contact(dyn, obj_true, trues)
         try:
-            links = self._link_spheres(q, v, obj_seen) if params.whole_arm.enabled else None
+            links = self._link_spheres(q, v, (obj_seen, *seens)) if params.whole_arm.enabled else None
             tau_links = None if links is None else links.tau
             nullspace = params.whole_arm.priority == "nullspace"
-            out = self._control(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace)
-            ideal = self._ideal(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext)
+            out = self._control(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace, seens)
+            ideal = self._ideal(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext, trues)
         except SingularInertiaError as err:
             t = self.t
             self.reset()
             raise DivergenceError(t, Concern(Cause.SINGULAR_INERTIA, str(err))) from None
         contact = out.task.contact
+        inside, extra = contact.inside, ()
+        if seens:
+            x_ee, forces = dyn.x_ee_world, out.task.forces
+            flags = inside_flags(x_ee, (obj_seen, *seens), params.virtual.r)
+            inside = flags[0]
+            extra = tuple(
+                ObjectSample(true.position, seen_position(seen, x_ee), flag, True, force)
+                for true, seen, flag, force in zip(trues, seens, flags[1:], forces[1:])
+            )
         sample = StepSample(
             self.t,
             dyn.x_ee_world,
             obj_true.position,
             self.ideal.x,
             out.task.f_virtual,
-            contact.inside,
+            inside,
             q,
             self._diag(contact.M),
             self._diag(contact.B),
@@ -128,6 +148,7 @@ class Simulation:
             seen_position(obj_seen, dyn.x_ee_world),
             f_ext,
             links,
+            extra,
         )
         self.joints = plant_step(self.robot, self.joints, out.tau, dt, substeps, load=load)
         self.ideal = ideal
@@ -138,20 +159,28 @@ class Simulation:
         self.t = self.steps * dt
         return sample
 
-    def _contact(self, dyn, obj) -> tuple[Vec2, ContactLoad | None, int]:
-        """F_ext = F_c now (an ideal force sensor), and the plant's contact load and substeps near contact."""
+    def _contact(self, dyn, obj, others=()) -> tuple[Vec2, ContactLoad | None, int]:
+        """F_ext = F_c now (an ideal force sensor; summed over every object), and the plant's contact
+        load and substeps near contact."""
         cp, x, xdot = self.contact, dyn.x_ee_world, dyn.xdot_ee_world
         if len(x) != 2:  # swapped in after construction (the check in __init__ saw it off)
             _refuse_contact(self.robot)
         f_ext = contact_force(x, xdot, obj.position, obj.velocity, cp).force
-        if not near(x, xdot, obj.position, obj.velocity, cp, self.dt):
+        for other in others:
+            fx, fy = contact_force(x, xdot, other.position, other.velocity, cp).force
+            f_ext = (f_ext[0] + fx, f_ext[1] + fy)
+        if not any(near(x, xdot, o.position, o.velocity, cp, self.dt) for o in (obj, *others)):
             self._touching = False
             return f_ext, None, self.substeps
         a, b, c, d = self.params.me  # λ_min of M_e's symmetric part: eq. 9 makes the end-point that light
         me_min = 0.5 * (a + d) - math.hypot(0.5 * (a - d), 0.5 * (b + c))
         mass = min(lightest_task_inertia(dyn.jac, dyn.m_inv), me_min)
         substeps = max(self.substeps, substeps_for(cp, mass, self.dt))
-        return f_ext, ContactLoad(self.robot, self.motion, self.t, cp), substeps
+        load = ContactLoad(self.robot, self.motion, self.t, cp)
+        if others:
+            motions = (self.motion, *(track.motion for track in self.objects))
+            load = SummedLoad([ContactLoad(self.robot, m, self.t, cp) for m in motions])
+        return f_ext, load, substeps
 
     def _track_peak(self, peak: float) -> None:
         """``contact_peak``: the largest |F_c| since the balls last came into touch; ``contact_run_peak``:
@@ -162,13 +191,14 @@ class Simulation:
         self.contact_peak = max(self.contact_peak, peak)
         self.contact_run_peak = max(self.contact_run_peak, peak)
 
-    def _link_spheres(self, q: np.ndarray, v: np.ndarray, obj_seen) -> LinkSpheres:
-        """The link spheres' forces and τ (points located once per ``whole_arm.points``)."""
+    def _link_spheres(self, q: np.ndarray, v: np.ndarray, seens: tuple) -> LinkSpheres:
+        """The link spheres' forces and τ against every object (points located once per ``whole_arm.points``)."""
         whole_arm = self.params.whole_arm
         if self._points_for != whole_arm.points:
             self._located = locate(self.robot, check_robot(self.robot.name, whole_arm))
             self._points_for = whole_arm.points
-        return link_spheres(self.robot, self._located, q, v, obj_seen, whole_arm)
+        parts = [link_spheres(self.robot, self._located, q, v, seen, whole_arm) for seen in seens]
+        return parts[0] if len(parts) == 1 else join_link_spheres(parts)
 
     def check_speeds(self, xdot_ee: Vec2, v: np.ndarray) -> None:
         """Raise DivergenceError before anything non-finite is published; reset to rest at X_d.

@@ -10,7 +10,18 @@ import numpy as np
 from ..mat2 import ZERO2, Vec2
 from ..physics.whole_arm import LinkSpheres
 
-__all__ = ["StepSample"]
+__all__ = ["ObjectSample", "StepSample"]
+
+
+class ObjectSample(NamedTuple):
+    """Object k ≥ 1 (``[[objects]]``) at one step: X_o,k true and as seen (m), inside the sphere,
+    seen by the sensor (not occluded), and its virtual force F_o,k (N)."""
+
+    position: Vec2
+    seen_position: Vec2
+    inside: bool
+    seen: bool
+    force: Vec2
 
 
 class StepSample(NamedTuple):
@@ -24,6 +35,8 @@ class StepSample(NamedTuple):
     x_obj_seen_world: X_o as the controller saw it (the sensor's measurement), m
     f_contact: F_c = F_ext, the contact force the (ideal) force sensor measured, N (0 when off)
     links: the link spheres (``whole_arm``), None when off
+    objects: objects 1 … n (``ObjectSample``), () with one object; f_virtual is then the total F_o
+    seen: object 0 was seen by the sensor (not occluded)
     """
 
     t: float
@@ -40,3 +53,5 @@ class StepSample(NamedTuple):
     x_obj_seen_world: Vec2
     f_contact: Vec2 = ZERO2
     links: LinkSpheres | None = None
+    objects: tuple = ()
+    seen: bool = True

@@ -23,6 +23,7 @@ from .whole_arm import WholeArm
 
 KINEMATICS = ("constant_a", "exact")
 INJECTIONS = ("eq9", "literal")
+COMBINES = ("sum", "nearest")  # how several objects' forces join (``[virtual] combine``)
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,7 @@ class VirtualImpedance(FrozenArrays):
     kinematics: "constant_a" (eq. 14's assumption: dẊ_o = Ẋ_o − Ẋ, dẌ_o = Ẍ_o − Ẍ) or
                 "exact" (eq. 8 with a's own derivatives, ``physics.eq8``)
     injection:  "eq9" (τ_o = Jᵀ M_x M_e⁻¹ F_o, so that eq. 9 holds) or "literal" (τ_o = Jᵀ F_o, eq. 10 as printed)
+    combine:    several objects (``[[objects]]``): "sum" (F_o = Σ_k F_o,k) or "nearest" (only the nearest's)
     """
 
     r: float
@@ -77,6 +79,7 @@ class VirtualImpedance(FrozenArrays):
     adaptive: AdaptiveGains | None = None
     kinematics: str = "constant_a"
     injection: str = "eq9"
+    combine: str = "sum"
     axis: np.ndarray = field(default_factory=lambda: frozen(Z_AXIS))
 
     @property
@@ -225,6 +228,8 @@ def check(endpoint: EndpointImpedance, virtual: VirtualImpedance, nullspace: Nul
             )
     if virtual.kinematics not in KINEMATICS:
         raise ParameterError("virtual.kinematics", f"'{virtual.kinematics}' is not one of {', '.join(KINEMATICS)}")
+    if virtual.combine not in COMBINES:
+        raise ParameterError("virtual.combine", f"'{virtual.combine}' is not one of {', '.join(COMBINES)}")
     if virtual.injection not in INJECTIONS:
         raise ParameterError("virtual.injection", f"'{virtual.injection}' is not one of {', '.join(INJECTIONS)}")
     if (

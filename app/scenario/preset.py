@@ -24,8 +24,18 @@ from .figure_layout import DEFAULT as DEFAULT_PANELS
 from .figure_layout import PanelSpec, read_panels
 from .law import Law
 from .motions import MOTIONS
+from .object_set import read_objects
 from .opening import Opening, read_opening
-from .params import INJECTIONS, KINEMATICS, AdaptiveGains, ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+from .params import (
+    COMBINES,
+    INJECTIONS,
+    KINEMATICS,
+    AdaptiveGains,
+    ControlParams,
+    EndpointImpedance,
+    NullSpace,
+    VirtualImpedance,
+)
 from .registry import Section
 from .resources import default_posture, preset_names, presets_dir, robot_names, task_dim
 from .schema import Table
@@ -60,6 +70,7 @@ class Preset(FrozenArrays):
     sensor: Any = SensorSpec()  # an entry of sensor.SENSORS (``sensor.model``); ``sensor.build(dt)``
     label: str = ""
     tables: tuple[tuple[str, Any], ...] = ()  # (name, instance) of every SECTIONS table (picklable, frozen)
+    objects: tuple = ()  # objects 1 … n (``[[objects]]``: object_set.ExtraObject); ``obj`` is object 0
 
     def table(self, name: str) -> Any:
         """What the preset's table ``[name]`` holds (``object``, ``sensor`` and every SECTIONS table)."""
@@ -197,6 +208,9 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     obj = MOTIONS.read(top)
     if obj.motion == "oscillate" and obj.period < 2.0 * dt:  # sampled every dt, a faster one aliases
         top.fail("object.period", f"{obj.period:g} s is shorter than two control periods (2 dt = {2 * dt:g} s)")
+    objects = read_objects(top, dt)
+    if objects and params.law.kind != "vbic":
+        top.fail("objects", f"several objects need law.kind = 'vbic' (eqs. 6-8 per object), not '{params.law.kind}'")
     sensor = SENSORS.read(top)
     if params.law.kind != "vbic" and getattr(sensor, "measures", "object") == "relative":
         top.fail("law.kind", f"'{params.law.kind}' needs the object's X_o: a camera with measures = 'object'")
@@ -204,7 +218,8 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     top.finish()
     if top.dim != 2:
         _refuse_planar_only(top, robot, params, sensor, dict(tables))
-    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, sensor, label or title, tables)
+    label = label or title
+    return Preset(title, figure, description, robot, q0, duration, dt, params, obj, sensor, label, tables, objects)
 
 
 def _control(top: Table, source: str) -> ControlParams:
@@ -229,6 +244,7 @@ def _control(top: Table, source: str) -> ControlParams:
         adaptive=adaptive,
         kinematics=vt.take_str("kinematics", "constant_a", choices=KINEMATICS),
         injection=vt.take_str("injection", "eq9", choices=INJECTIONS),
+        combine=vt.take_str("combine", "sum", choices=COMBINES),
         axis=vt.take_vector("axis", 3, [0.0, 0.0, 1.0]),
     )
     vt.finish()

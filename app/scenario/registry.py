@@ -63,6 +63,10 @@ class Registry:
         table = parent.take_table(self.table, required=self.absent is None)
         if table is None:
             return self.entries[self.absent]()
+        return self.read_table(table)
+
+    def read_table(self, table: Table) -> Any:
+        """The instance one table describes (``read``'s work, for a table found elsewhere: ``[[objects]]``)."""
         name = table.take_str(self.selector, self.default or REQUIRED, choices=self.names)
         instance = keys.read(self.entries[name], table, finish=False)
         known = {k for cls in self.entries.values() for k in keys.keys(cls)}

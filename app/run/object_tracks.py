@@ -1,0 +1,54 @@
+"""Objects 1 … n of a run (``[[objects]]``): each one's motion, sensor and radius, and what the
+arm's other parts see of all of them (the link spheres, contact), docs/design.md §2.
+
+Object 0 stays ``Simulation.motion`` / ``Simulation.sensor``; an ``ObjectTrack`` is one more object
+with its own sensor (its own frames, latency, noise and estimator state). The link spheres and the
+contact body see every object: their forces add (τ_links = Σ_objects Σ_points J_kᵀ F_k; F_ext = Σ F_c).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.whole_arm import LinkSpheres
+from ..scenario.objects import Motion
+from ..scenario.sensor import ObjectSensor
+
+__all__ = ["ObjectTrack", "SummedLoad", "join_link_spheres"]
+
+
+@dataclass
+class ObjectTrack:
+    """Object k ≥ 1: its motion X_o,k(t), its sensor (mutable state: owned by the run), radius m, name."""
+
+    motion: Motion
+    sensor: ObjectSensor
+    radius: float = 0.02
+    name: str = ""
+
+
+def join_link_spheres(parts: list[LinkSpheres]) -> LinkSpheres:
+    """The link spheres against every object: inside if any object is, F_k and τ summed."""
+    first = parts[0]
+    inside = tuple(any(p.inside[i] for p in parts) for i in range(len(first.positions)))
+    forces = tuple(tuple(float(sum(c)) for c in zip(*(p.forces[i] for p in parts))) for i in range(len(inside)))
+    taus = [p.tau for p in parts if p.tau is not None]
+    tau = None if not taus else np.sum(taus, axis=0)
+    return LinkSpheres(first.positions, inside, forces, tau)
+
+
+class SummedLoad:
+    """The plant's contact load of several objects: Σ_k Jᵀ F_c,k at each substep, the largest |F_c,k| kept."""
+
+    def __init__(self, loads: list) -> None:
+        self.loads = loads
+
+    @property
+    def peak(self) -> float:
+        return max(load.peak for load in self.loads)
+
+    def __call__(self, q: np.ndarray, v: np.ndarray, s: float) -> np.ndarray | None:
+        parts = [t for t in (load(q, v, s) for load in self.loads) if t is not None]
+        return None if not parts else np.sum(parts, axis=0)
