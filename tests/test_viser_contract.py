@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import ast
 import asyncio
+import importlib
+import pkgutil
 from pathlib import Path
 
 import pytest
 import viser
 
 from vbic_demo.bench.sessions import free_port
-from vbic_demo.web.viser_ext import contract, frame_channel, gate, messages, pose_wire
+from vbic_demo.web import viser_ext
+from vbic_demo.web.viser_ext import contract, frame_channel
 
 from tabs import close, open_tab, read_until
 
@@ -63,10 +66,17 @@ def _private_uses(path: Path, names: set[str]) -> list[str]:
 
 
 def test_only_viser_ext_names_viser_s_private_names_and_lists_them_at_its_top():
-    listed = {name for module in (pose_wire, frame_channel, gate, messages) for name in module.PRIVATE}
+    modules = [  # every module of the wall but the contract itself
+        importlib.import_module(f"{viser_ext.__name__}.{m.name}")
+        for m in pkgutil.iter_modules(viser_ext.__path__)
+        if m.name != "contract"
+    ]
+    assert {m.__name__.rpartition(".")[2] for m in modules} >= {"pose_wire", "frame_channel", "gate", "messages"}
+    listed = {name for module in modules for name in getattr(module, "PRIVATE", ())}
     clauses = {c.name for c in contract.CLAUSES}
     assert listed <= clauses, f"a private name used without a contract clause: {listed - clauses}"
-    for module in (pose_wire, frame_channel, gate, messages):
+    for module in modules:
+        assert hasattr(module, "PRIVATE"), f"{module.__name__}: no PRIVATE tuple of the names it uses"
         top = ast.get_docstring(ast.parse(Path(module.__file__).read_text()))
         assert "Private viser names used here" in top, f"{module.__name__}: its docstring lists its private names"
         assert all(name.split(".")[-1] in top for name in module.PRIVATE), module.__name__

@@ -20,6 +20,8 @@ import viser
 
 __all__ = ["iframe", "player_html"]
 
+PRIVATE: tuple[str, ...] = ()  # (it reads viser's built client file, as viser's own ``as_html`` does)
+
 
 @functools.cache
 def _client_page() -> str:
