@@ -108,7 +108,7 @@ def add_plot(scene: viser.SceneApi, layout: PlotLayout, at: Placement, name: str
     _label(scene, f"{name}/x_label", layout.x_label, at.world((0.5 * w, -0.16 * h))[0], "top-center")
     _label(scene, f"{name}/y_label", layout.y_label, at.world((0.0, h + 0.02 * h))[0], "bottom-left")
     if layout.right_label:
-        right = at.world((w, -0.16 * h))[0]  # under the right end of the x axis: clear of the y label
+        right = at.world((w, -0.3 * h))[0]  # a line under the x axis' label, to the right: clear of the y label
         _label(scene, f"{name}/r_label", layout.right_label, right, "top-right")
     nodes = PlotNodes(scene)
     for k, curve in enumerate(layout.curves):

@@ -198,7 +198,7 @@ def place_plot(frames: Capture, layout: PlotLayout) -> Placement:
     right = np.cross(-VIEW_3D, (0.0, 0.0, 1.0))
     right /= np.linalg.norm(right)
     corner = np.array((0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.1 * reach))
-    corner += (0.5 * float(np.dot(hi - lo, np.abs(right))) + 0.25 * reach) * right
+    corner += (0.5 * float(np.dot(hi - lo, np.abs(right))) + 0.45 * reach) * right  # (clear of the X_d label)
     return Placement(tuple(corner.tolist()), tuple(right.tolist()), (0.0, 0.0, 1.0))
 
 
@@ -206,8 +206,8 @@ def _aim(server: viser.ViserServer, frames: Capture, layout: PlotLayout, at: Pla
     """The opening camera frames the arm's motion and the plot (with its labels): top-down for a planar
     arm, from VIEW_3D for a 3-D one."""
     lo, hi = _extent(frames)
-    margin = 0.12 * frames.robot.reach  # tick labels, the title
-    corners = at.world(np.array([(-margin, -margin), (layout.width + margin, layout.height + margin)]))
+    margin = 0.12 * frames.robot.reach  # tick labels, the title (twice that below: the axis labels' two lines)
+    corners = at.world(np.array([(-margin, -2.0 * margin), (layout.width + margin, layout.height + margin)]))
     lo, hi = np.minimum(lo - margin, corners.min(axis=0)), np.maximum(hi + margin, corners.max(axis=0))
     centre = 0.5 * (lo + hi)
     if frames.dim == 2:
