@@ -40,7 +40,7 @@ class CompiledStep:
 
     def fits(self, sim) -> bool:
         """True when the kernel computes this simulation's step (cheap: identity checks)."""
-        if sim.objects:  # several objects: the pure path (the kernel computes one object's law)
+        if sim.objects or sim.sight is not None:  # several objects, occlusion: the pure path (one object)
             return False
         key = self._for
         if sim.params is key[0] and sim.sensor is key[1] and sim.contact is key[2]:

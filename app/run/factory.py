@@ -6,6 +6,7 @@ import dataclasses
 
 from ..physics.robot import Robot
 from ..scenario.preset import Preset
+from .line_of_sight import LED_RADIUS, sight_for
 from .object_tracks import ObjectTrack
 from .simulation import Simulation
 
@@ -23,7 +24,8 @@ def build_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
         for k, o in enumerate(case.objects, start=1)
     )
     contact = case.table("contact")
-    return Simulation(robot, case.params, motion, case.dt, case.q0, sensor, contact, objects)
+    sight = sight_for(case.sensor, x0, (LED_RADIUS, *(o.radius for o in case.objects)))
+    return Simulation(robot, case.params, motion, case.dt, case.q0, sensor, contact, objects, sight)
 
 
 def _own_seed(sensor, k: int):

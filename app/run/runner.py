@@ -4,9 +4,9 @@ Columns: case,label,t,x,y,xo,yo,xv,yv,fo_x,fo_y,mo_x,mo_y,bo_x,bo_y,ko_x,ko_y,in
 then the extensions: xo_meas,yo_meas (what the controller saw), f_contact (N, |F_c|,
 0 when [contact] is off), clearance (m, the LED to the nearest measured link of the arm,
 ``physics.whole_arm.clearance``; every run, whole_arm on or off). A 3-D robot's run
-adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings. A run with objects
-1 … n (``[[objects]]``) ends with ``seen`` (object 0) and xo_k, yo_k (zo_k), inside_k, seen_k per object k
-(``object_columns``); fo_* is then the total force.
+adds z, zo, zv, fo_z, mo_z, bo_z, ko_z and zo_meas, each after its x/y siblings. A run with
+objects 1 … n (``[[objects]]``) or a camera (``[sensor] camera``) ends with ``seen`` (object 0), then
+xo_k, yo_k (zo_k), inside_k, seen_k per object k (``object_columns``); fo_* is then the total force.
 (SI units, world frame; ``case`` counts sweep cases from 0, ``label`` is that case's sweep label). One row per step,
 t = 0 to the duration; ``every`` keeps every N-th.
 """
@@ -56,9 +56,10 @@ _Z_AFTER = {"y": "z", "yo": "zo", "yv": "zv", "fo_y": "fo_z", "mo_y": "mo_z", "b
 _Z_AFTER["yo_meas"] = "zo_meas"
 
 
-def object_columns(dim: int, n_objects: int) -> tuple[str, ...]:
-    """The columns after EXTRA_COLUMNS of a run with objects 1 … n: none with one object."""
-    if n_objects == 0:
+def object_columns(dim: int, n_objects: int, sight: bool = False) -> tuple[str, ...]:
+    """The columns after EXTRA_COLUMNS of a run with objects 1 … n or a camera's line of sight
+    (``sight``): none with one object seen through everything."""
+    if n_objects == 0 and not sight:
         return ()
     axes = ("x", "y", "z")[:dim]
     per = lambda k: (*(f"{a}o_{k}" for a in axes), f"inside_{k}", f"seen_{k}")  # noqa: E731
@@ -104,7 +105,7 @@ def run_case(
     nq, d = sim.robot.nq, sim.robot.task_dim
     base, extra = columns_for(d, BASE_COLUMNS), columns_for(d, EXTRA_COLUMNS)
     n_obj = len(sim.objects)
-    per_object = object_columns(d, n_obj)
+    per_object = object_columns(d, n_obj, sim.sight is not None)
     data = np.empty((n_steps + 1, len(base) + nq + len(extra) + len(per_object)))
     g = [1 + i * d for i in range(8)]  # where each task-space group of d columns starts
     inside, q_end = g[7], len(base) + nq
@@ -123,7 +124,7 @@ def run_case(
         row[inside + 1 : q_end] = s.q
         row[q_end : q_end + d] = s.x_obj_seen_world
         row[q_end + d] = math.hypot(*s.f_contact)
-        if n_obj:
+        if per_object:
             _object_cells(row, q_end + len(extra), s, d)
         if observe is not None:
             observe(k, s)
@@ -175,7 +176,7 @@ def csv_header(results: Iterable[RunResult]) -> tuple[str, ...]:
     dim = 3 if any("z" in r.columns for r in results) else 2
     base, extra = columns_for(dim, BASE_COLUMNS), columns_for(dim, EXTRA_COLUMNS)
     n_obj = max(sum(c.startswith("seen_") for c in r.columns) for r in results)
-    per_object = object_columns(dim, n_obj)
+    per_object = object_columns(dim, n_obj, any("seen" in r.columns for r in results))
     n_q = max(sum(c[0] == "q" and c[1:].isdigit() for c in r.columns) for r in results)
     return ("case", "label") + base + tuple(f"q{i + 1}" for i in range(n_q)) + extra + per_object
 

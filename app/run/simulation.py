@@ -25,12 +25,13 @@ from ..physics.robot import Robot
 from ..physics.several import inside_flags
 from ..physics.whole_arm import LinkSpheres, link_spheres, locate
 from ..scenario.contact import CONTACT_OFF, ContactParams
-from ..scenario.objects import Motion
+from ..scenario.objects import Motion, ObjectState, at_rest
 from ..scenario.params import ControlParams
 from ..scenario.sensor import ObjectSensor, PerfectSensor, seen_position
 from ..scenario.whole_arm import check_robot
 from . import compiled_step
 from .analysis import Cause, Concern, readout
+from .line_of_sight import Sight
 from .object_tracks import ObjectTrack, SummedLoad, join_link_spheres
 from .step_sample import ObjectSample, StepSample
 
@@ -52,9 +53,11 @@ class Simulation:
         sensor: ObjectSensor | None = None,
         contact: ContactParams = CONTACT_OFF,
         objects: tuple[ObjectTrack, ...] = (),
+        sight: Sight | None = None,
     ) -> None:
         self.robot, self.params, self.motion = robot, params, motion
         self.objects = tuple(objects)  # objects 1 … n (the pure path steps them: the kernel has one)
+        self.sight = sight  # the camera's line of sight (None: it sees every object)
         self._no_force = ZERO2 if robot.task_dim == 2 else (0.0,) * robot.task_dim  # F_ext without contact
         if robot.task_dim == 2:  # the planar fast path (scalars), or the general one for any d (numpy)
             self._control, self._ideal, self._diag = control_torque, ideal_step, diag
@@ -94,6 +97,8 @@ class Simulation:
         self.sensor.reset()
         for track in self.objects:
             track.sensor.reset()
+        if self.sight is not None:
+            self.sight.reset()
 
     def step(self) -> StepSample:
         """One control period: measure, control, integrate the arm and X_v."""
@@ -110,28 +115,37 @@ class Simulation:
             track.sensor.measure(true, self.t, dyn.x_ee_world, dyn.xdot_ee_world)
             for track, true in zip(self.objects, trues)
         )
+        flags, law_objs, ideal_objs, shown = None, (obj_seen, *seens), (obj_true, *trues), obj_seen
+        if self.sight is not None:  # a hidden object counts for nothing: a state far outside the sphere
+            flags = self.sight.flags(self.robot, q, tuple(o.position for o in ideal_objs))
+            kept = self.sight.keep(self.t, flags, law_objs)
+            far = _far(dyn.x_ee_world)
+            shown = obj_seen if kept[0] is None else kept[0]
+            law_objs = tuple(far if state is None else state for state in kept)
+            ideal_objs = tuple(state if seen else far for state, seen in zip(ideal_objs, flags))
         f_ext, load, substeps = self._no_force, None, self.substeps
         if self.contact.enabled:
             f_ext, load, substeps = self._contact(dyn, obj_true, trues)
         try:
-            links = self._link_spheres(q, v, (obj_seen, *seens)) if params.whole_arm.enabled else None
+            links = self._link_spheres(q, v, law_objs) if params.whole_arm.enabled else None
             tau_links = None if links is None else links.tau
             nullspace = params.whole_arm.priority == "nullspace"
-            out = self._control(dyn, q, v, x_d, self.q0, obj_seen, params, f_ext, tau_links, nullspace, seens)
-            ideal = self._ideal(self.ideal, x_d, obj_true, params, dt, self.substeps, f_ext, trues)
+            out = self._control(dyn, q, v, x_d, self.q0, law_objs[0], params, f_ext, tau_links, nullspace, law_objs[1:])
+            ideal = self._ideal(self.ideal, x_d, ideal_objs[0], params, dt, self.substeps, f_ext, ideal_objs[1:])
         except SingularInertiaError as err:
             t = self.t
             self.reset()
             raise DivergenceError(t, Concern(Cause.SINGULAR_INERTIA, str(err))) from None
         contact = out.task.contact
-        inside, extra = contact.inside, ()
+        inside, extra, seen = contact.inside, (), True if flags is None else flags[0]
         if seens:
             x_ee, forces = dyn.x_ee_world, out.task.forces
-            flags = inside_flags(x_ee, (obj_seen, *seens), params.virtual.r)
-            inside = flags[0]
+            ins = inside_flags(x_ee, law_objs, params.virtual.r)
+            inside = ins[0]
+            sights = (True,) * len(seens) if flags is None else flags[1:]
             extra = tuple(
-                ObjectSample(true.position, seen_position(seen, x_ee), flag, True, force)
-                for true, seen, flag, force in zip(trues, seens, flags[1:], forces[1:])
+                ObjectSample(true.position, seen_position(seen, x_ee), flag, sight, force)
+                for true, seen, flag, sight, force in zip(trues, seens, ins[1:], sights, forces[1:])
             )
         sample = StepSample(
             self.t,
@@ -145,10 +159,11 @@ class Simulation:
             self._diag(contact.B),
             self._diag(contact.K),
             out.near_singular,
-            seen_position(obj_seen, dyn.x_ee_world),
+            seen_position(shown, dyn.x_ee_world),
             f_ext,
             links,
             extra,
+            seen,
         )
         self.joints = plant_step(self.robot, self.joints, out.tau, dt, substeps, load=load)
         self.ideal = ideal
@@ -242,6 +257,11 @@ class Simulation:
         return Concern(
             seen, f"joint speed above {MAX_JOINT_SPEED:g} rad/s (the arm was driven through a singular posture?)"
         )
+
+
+def _far(x) -> ObjectState:
+    """An object at rest 1 km from X along x: outside every sphere, so it adds no force (a hidden object)."""
+    return at_rest((x[0] + 1e3, *x[1:]))
 
 
 def _refuse_contact(robot: Robot) -> None:

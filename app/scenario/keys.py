@@ -162,6 +162,8 @@ def key(kind: str, default: Any = REQUIRED, **spec: Any) -> Any:
     meta = {"key": Key(kind, default, **spec)}
     if default is REQUIRED:
         return dataclasses.field(metadata=meta)
+    if default is None:  # an optional key (a vector absent: None)
+        return dataclasses.field(default=None, metadata=meta)
     if kind in ("vector", "points", "matrix"):
         return dataclasses.field(default_factory=lambda: _as_array(kind, default), metadata=meta)
     return dataclasses.field(default=default, metadata=meta)

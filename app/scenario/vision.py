@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..mat2 import Vec2
 from .estimators import DifferenceEstimator, FilterEstimator
 from .keys import Dropdown, IntSlider, Slider, key
@@ -42,6 +43,7 @@ from .sensor import SENSORS, ObjectSensor, PerfectSensor, RelativeState, Seen
 
 ESTIMATORS = ("true", "difference", "filter")
 MEASURES = ("object", "relative")
+OCCLUDERS = ("objects", "arm")  # what may hide an object from the camera (``[sensor] occluders``)
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,10 @@ class SensorSpec:
     estimator: "true" | "difference" | "filter" (how Ẋ_o, Ẍ_o are obtained)
     cutoff:    the filter's corner frequency, Hz
     measures:  "object" (sees X_o) | "relative" (sees X_r = X_o − X)
+    camera:    where the camera is, m from X(0) (d entries); None: it sees through everything
+    occluders: what hides an object from the camera: "objects" (the other objects), "arm" (its links)
+    hold:      how long the last measurement of a hidden object is kept, s (then it counts for nothing)
+    arm_radius: the links' capsule radius when "arm" occludes, m
     """
 
     rate: float | None = key(
@@ -85,6 +91,17 @@ class SensorSpec:
     estimator: str = key("str", "true", choices=ESTIMATORS, control=Dropdown("estimator"))
     cutoff: float = key("float", 20.0, lo=0.0, hi=1e5, lo_open=True, control=Slider("cutoff (Hz)", 1.0, 100.0, 1.0))
     measures: str = key("str", "object", choices=MEASURES, control=Dropdown("measures"))
+    camera: tuple[float, ...] | None = key("vector", None, doc="m, from X(0)")
+    occluders: tuple[str, ...] = key("names", ("objects",))
+    hold: float = key("float", 0.0, lo=0.0, hi=10.0, doc="s")
+    arm_radius: float = key("float", 0.03, lo=0.0, hi=1.0, doc="m")
+
+    def __post_init__(self) -> None:
+        if self.camera is not None:
+            object.__setattr__(self, "camera", tuple(float(c) for c in self.camera))
+        unknown = [name for name in self.occluders if name not in OCCLUDERS]
+        if unknown:
+            raise ParameterError("sensor.occluders", f"'{unknown[0]}' is not one of {', '.join(OCCLUDERS)}")
 
     def build(self, dt: float) -> ObjectSensor:
         return build_sensor(self, dt)
