@@ -15,7 +15,8 @@ So a request (the page, its files, the websocket upgrade) is answered only if it
 The port is not compared (a proxy may publish another one); names are compared case-insensitively,
 without a trailing dot. A decimal or shortened IPv4 (``2130706433``, ``127.1``) is not an address
 literal here (browsers accept it, ``ipaddress`` does not): it is a name, and not ours. Anything else
-is refused with HTTP 403 before the upgrade (``wire.py``), the reason in one line.
+is refused with HTTP 403 before the upgrade (``viser_ext/gate.py`` puts ``request_refusal`` in front
+of viser's answer), the reason in one line.
 """
 
 from __future__ import annotations
@@ -62,6 +63,15 @@ class ServerNames:
         else:
             names.add(_bare(bind_host))
         self.names = frozenset(n for n in names if n)
+        self.refused: list[str] = []  # the reasons of the last 1000 requests refused (for tests)
+
+    def request_refusal(self, headers) -> str | None:
+        """``refusal`` of a request's headers, noted in ``refused``."""
+        reason = self.refusal(headers.get("Host"))
+        if reason is not None:
+            self.refused.append(reason)
+            del self.refused[:-1000]
+        return reason
 
     def refusal(self, host: str | None) -> str | None:
         """None if a request with this ``Host`` header may be answered, else why not (one line)."""

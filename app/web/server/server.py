@@ -21,7 +21,7 @@ from ..live import physics_link
 from ..scene import meshes
 from ..scene.view import View
 from ..session.session import Session
-from ..viser_ext import contract
+from ..viser_ext import contract, gate
 from ..viser_ext.pose_wire import wake_on_loop_only
 from .hosts import ServerNames
 from .origin import parse_allowed
@@ -103,7 +103,8 @@ class DemoServer:
         # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         quiet_handshake_failures()  # a bare connect and close: one line, not websockets' traceback
-        with contextlib.redirect_stdout(io.StringIO()):
+        self.host_names = ServerNames(host, allowed)  # a request naming another Host: 403 (DNS rebinding)
+        with gate.requests_checked(self.host_names.request_refusal), contextlib.redirect_stdout(io.StringIO()):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.sessions: dict[int, Session] = {}
         self._closed = 0  # tabs closed since the last full collection run for them (``_disconnect``)
@@ -120,7 +121,7 @@ class DemoServer:
         """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         contract.settle(self.server)  # viser's internals as tested, or its public API only (one line says so)
         # foreign Hosts refused, foreign origins closed, every client message checked
-        self.gate = ClientGate(self.server, allowed, ServerNames(host, allowed))
+        self.gate = ClientGate(self.server, allowed, self.host_names)
         if self.server.get_port() != port:
             raise UsageError(f"port {port} on {host} is busy: pass --port N, or stop the other server")
         self.server.gui.configure_theme(

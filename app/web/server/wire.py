@@ -1,13 +1,12 @@
-"""The adapter that puts origin.py and boundary.py in front of viser's websocket server.
+"""The adapter that puts hosts.py, origin.py and boundary.py in front of viser's websocket server.
 
-viser (1.1) has no hook for either, so this is the smallest contained one: an async connect
-callback on viser's websocket layer, which runs on viser's event loop after the handshake and
-before viser reads the connection's first message. It
+viser (1.1) has no hook for them, so this is the smallest contained one: an async connect callback
+on viser's websocket layer, which runs on viser's event loop after the handshake and before viser
+reads the connection's first message. (The 403 for a foreign ``Host``, before the upgrade, is put in
+front of viser's answer as its server starts: ``DemoServer``, ``gate.requests_checked``.) It
 
-0. answers an HTTP request (a file, or the websocket upgrade) whose ``Host`` is not one of the
-   server's names (``hosts.py``: DNS rebinding) with 403, before viser sees it;
-1. closes a connection from a foreign Origin (code 1008, the reason says which origin and why), or
-   with a foreign Host (if the 403 could not be installed);
+1. closes a connection from a foreign Origin, or Host if that 403 was not installed (code 1008, the
+   reason says which and why);
 2. wraps that connection's ``recv`` so each incoming frame is checked by ``boundary.check_frame``
    first: a refused frame never reaches viser's handlers, viser's handle state or a session;
    the sending tab gets one notification naming the control (at most one per control per
@@ -122,29 +121,25 @@ class ClientGate:
         self, server: viser.ViserServer, allowed_origins: frozenset = frozenset(), names: ServerNames | None = None
     ) -> None:
         self.server, self.allowed = server, allowed_origins
-        self.names = names or ServerNames("127.0.0.1", allowed_origins)
-        self.refused_hosts: list[str] = []  # (the last 1000, for tests)
+        self.names = names or ServerNames("127.0.0.1", allowed_origins)  # (its 403: ``DemoServer``)
         self.refused: list[Refusal] = []  # every refusal, for tests and the log of a session
         self.closed_origins: list[str] = []
         self.notices = Notices()  # which refusals a tab is told of (per tab, bounded)
         if contract.fast():
-            gate.on_http_request(server, self._host_refusal)
             gate.on_raw_connect(server, self._admit)
             server.on_client_disconnect(self._forget)
 
-    def _host_refusal(self, headers) -> str | None:
-        reason = self.names.refusal(headers.get("Host"))
-        if reason is not None:
-            self.refused_hosts.append(reason)
-            del self.refused_hosts[:-1000]
-        return reason
+    @property
+    def refused_hosts(self) -> list[str]:
+        """The last requests refused for their Host (with 403 before the upgrade, or closed after it)."""
+        return self.names.refused
 
     async def _admit(self, conn) -> None:
         ws = gate.connection(self.server, conn.client_id)
         if ws is None:
             return
         headers = ws.request.headers if ws.request is not None else {}
-        reason = self.names.refusal(headers.get("Host")) or origin_refusal(
+        reason = self.names.request_refusal(headers) or origin_refusal(
             headers.get("Origin"), headers.get("Host"), self.allowed
         )
         if reason is not None:

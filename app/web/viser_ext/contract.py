@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import inspect
 import sys
 from collections.abc import Callable
 from typing import NamedTuple
@@ -175,13 +176,14 @@ def _live_connections(p: Probe) -> None:
     _need("_live_connections", isinstance(getattr(p.server._websock_server, "_live_connections", None), dict), "dict")
 
 
-def _websockets_server(p: Probe) -> None:
-    from . import gate
-
-    name = "websockets.asyncio.server.Server"
-    found = gate.http_server(p.server)
-    _need(name, found is not None, "no websockets Server closes over the viser server's _websock_server")
-    _need(name, callable(getattr(found, "process_request", None)), "its process_request is not viser's file server")
+def _websockets_serve(p: Probe) -> None:
+    name = "websockets.asyncio.server.serve"
+    try:
+        source = inspect.getsource(viser.infra.WebsockServer._background_worker)
+    except (AttributeError, OSError, TypeError) as err:
+        raise ContractBroken(f"{name}: viser's server thread cannot be read ({err})") from None
+    _need(name, "websockets.asyncio.server.serve(" in source, "viser no longer starts its server with it")
+    _need(name, "process_request=" in source, "viser no longer passes it a process_request")
 
 
 def _gui_input_handle_from_uuid(p: Probe) -> None:
@@ -225,7 +227,7 @@ CLAUSES = (
     Clause("_websock_connection", _client_handle("_websock_connection")),
     Clause("_websock_server", _websock_server),
     Clause("_live_connections", _live_connections),
-    Clause("websockets.asyncio.server.Server", _websockets_server),
+    Clause("websockets.asyncio.server.serve", _websockets_serve),
     Clause("_gui_input_handle_from_uuid", _gui_input_handle_from_uuid),
     Clause("_handle_from_transform_controls_name", _handle_from_transform_controls_name),
     Clause("_markdown", _markdown),

@@ -6,13 +6,13 @@ on these few functions.
 
 Private viser names used here: ``_websock_server`` (``on_client_connect``, ``_live_connections``),
 ``_gui_input_handle_from_uuid``, ``_handle_from_transform_controls_name``, ``_impl`` (``uuid``,
-``removed``), ``_websock_connection``; and viser's use of ``websockets.asyncio.server`` (its ``Server``,
-whose connection handler closes over the ``_websock_server``, and that server's ``process_request``).
+``removed``), ``_websock_connection``; and that viser starts its server with
+``websockets.asyncio.server.serve(..., process_request=...)``.
 """
 
 from __future__ import annotations
 
-import gc
+import contextlib
 import http
 from collections.abc import Awaitable, Callable
 from typing import Any
@@ -22,7 +22,7 @@ import websockets.asyncio.server as ws_server
 
 from .messages import vm
 
-__all__ = ["connection", "control", "gizmo", "http_server", "on_http_request", "on_raw_connect", "show_value"]
+__all__ = ["connection", "control", "gizmo", "on_raw_connect", "requests_checked", "show_value"]
 
 PRIVATE = (
     "_websock_server",
@@ -31,7 +31,7 @@ PRIVATE = (
     "_handle_from_transform_controls_name",
     "_impl",
     "_websock_connection",
-    "websockets.asyncio.server.Server",
+    "websockets.asyncio.server.serve",
 )
 
 
@@ -40,40 +40,38 @@ def on_raw_connect(server: viser.ViserServer, callback: Callable[[Any], Awaitabl
     server._websock_server.on_client_connect(callback)
 
 
-def http_server(server: viser.ViserServer) -> ws_server.Server | None:
-    """The websockets server that answers ``server``'s HTTP requests and upgrades (None: not found).
+@contextlib.contextmanager
+def requests_checked(refusal: Callable[[Any], str | None]):
+    """While a viser server starts in this block, make every HTTP request it will answer (a file, or
+    the websocket upgrade) go to ``refusal(headers)`` first: a reason refuses it with 403 and that
+    reason as the body, before viser's own answer. Yields a list that holds True once installed.
 
-    viser keeps it in a local of its server thread; it is the one ``websockets`` ``Server`` whose
-    connection handler closes over this viser server's ``_websock_server`` (found once, at start-up).
+    viser passes its file server to ``websockets.asyncio.server.serve(process_request=...)`` on its
+    server thread, and its constructor waits until that server listens: for that call (and only
+    while this block runs, in this process) ``serve`` gets the check in front of viser's answer.
+    Installed before the server listens, so no request is ever answered unchecked.
     """
-    own = server._websock_server
-    for obj in gc.get_objects():
-        if isinstance(obj, ws_server.Server):
-            for cell in getattr(obj.handler, "__closure__", None) or ():
-                try:
-                    if cell.cell_contents is own:
-                        return obj
-                except ValueError:  # (an empty cell)
-                    continue
-    return None
+    installed: list[bool] = []
+    original = ws_server.serve
 
+    def serve(*args: Any, **kwargs: Any) -> Any:
+        viser_answer = kwargs.get("process_request")
 
-def on_http_request(server: viser.ViserServer, refusal: Callable[[Any], str | None]) -> bool:
-    """Before viser answers any HTTP request (a file or the websocket upgrade), ``refusal(headers)``:
-    a reason refuses it with 403 and that reason as the body. False if viser's server was not found."""
-    found = http_server(server)
-    if found is None:
-        return False
-    viser_answer = found.process_request
+        def process_request(conn: ws_server.ServerConnection, request) -> Any:
+            reason = refusal(request.headers)
+            if reason is not None:
+                return conn.respond(http.HTTPStatus.FORBIDDEN, reason + "\n")
+            return viser_answer(conn, request) if viser_answer is not None else None
 
-    def process_request(conn: ws_server.ServerConnection, request) -> Any:
-        reason = refusal(request.headers)
-        if reason is not None:
-            return conn.respond(http.HTTPStatus.FORBIDDEN, reason + "\n")
-        return viser_answer(conn, request) if viser_answer is not None else None
+        kwargs["process_request"] = process_request
+        installed.append(True)
+        return original(*args, **kwargs)
 
-    found.process_request = process_request
-    return True
+    ws_server.serve = serve
+    try:
+        yield installed
+    finally:
+        ws_server.serve = original
 
 
 def connection(server: viser.ViserServer, client_id: int):
