@@ -8,7 +8,7 @@ the capsule radius ρ to every link segment A → B:
     dist(P, [C, Q]) = |P − (C + s (Q − C))|,   s = clip((P − C)·(Q − C) / |Q − C|², 0, 1)
     dist([C, Q], [A, B]) = min over s, u ∈ [0, 1] of |C + s (Q − C) − A − u (B − A)|
 
-(the closest points of two segments, clamped: Ericson, *Real-Time Collision Detection*, §5.1.9).
+(the closest points of two segments, clamped: Ericson, *Real-Time Collision Detection*, sec. 5.1.9).
 Pure functions of points given as d floats (d = 2 or 3).
 """
 

@@ -8,7 +8,7 @@ m from X(0)) plus
 
 Each object inside the virtual sphere has its own dX_o,k (eqs. 6-8 per object); how their forces
 join is ``[virtual] combine`` (``"sum"``: F_o = Σ_k F_o,k; ``"nearest"``: only the object nearest
-the end-point), docs/design.md §2 and §4.
+the end-point): docs/design.md §2, and docs/design.md §4 for the keys.
 """
 
 from __future__ import annotations

@@ -79,8 +79,8 @@ class VirtualImpedance(FrozenArrays):
     adaptive: AdaptiveGains | None = None
     kinematics: str = "constant_a"
     injection: str = "eq9"
-    combine: str = "sum"
     axis: np.ndarray = field(default_factory=lambda: frozen(Z_AXIS))
+    combine: str = "sum"
 
     @property
     def rotation(self) -> np.ndarray:

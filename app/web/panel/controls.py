@@ -117,6 +117,7 @@ def params_from_values(values: dict, base: ControlParams) -> ControlParams:
         str(values.get("kinematics", vt.kinematics)),
         str(values.get("injection", vt.injection)),
         np.array(values.get("axis", vt.axis), float),
+        combine=vt.combine,  # (several objects: no control of its own)
     )
     ns = {"enabled": bool(values["ns_enabled"]), "damping": float(values["dn"]), "stiffness": float(values["kn"])}
     nullspace = NullSpace(**ns)
