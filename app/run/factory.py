@@ -23,9 +23,16 @@ def build_simulation(case: Preset, robot: Robot | None = None) -> Simulation:
         ObjectTrack(o.build(x0), _own_seed(case.sensor, k).build(case.dt), o.radius, o.name)
         for k, o in enumerate(case.objects, start=1)
     )
+    camera = getattr(case.sensor, "camera", None)  # where the sensor is: its ranges (``place``)
+    origin = x0 if camera is None else tuple(float(x) + float(c) for x, c in zip(x0, camera))
+    for placed in (sensor, *(o.sensor for o in objects)):
+        if hasattr(placed, "place"):
+            placed.place(origin)
     contact = case.table("contact")
     sight = sight_for(case.sensor, x0, (LED_RADIUS, *(o.radius for o in case.objects)))
-    return Simulation(robot, case.params, motion, case.dt, case.q0, sensor, contact, objects, sight)
+    sim = Simulation(robot, case.params, motion, case.dt, case.q0, sensor, contact, objects, sight)
+    sim.sensor_origin = origin
+    return sim
 
 
 def _own_seed(sensor, k: int):

@@ -14,6 +14,7 @@ from __future__ import annotations
 from ..physics.occlusion import seen_flags
 from ..physics.whole_arm import chain_positions
 from ..scenario.object_set import DEFAULT_RADIUS
+from ..scenario.sensor_kinds import needs_line_of_sight
 
 __all__ = ["LED_RADIUS", "Sight", "sight_for"]
 
@@ -60,7 +61,7 @@ class Sight:
 def sight_for(spec, x0_world, radii) -> Sight | None:
     """The run's ``Sight`` from a ``[sensor]`` entry (None: no camera position, nothing occludes)."""
     camera = getattr(spec, "camera", None)
-    if camera is None:
+    if camera is None or not needs_line_of_sight(spec):  # a magnetic tracker sees through everything
         return None
     world = tuple(float(x) + float(c) for x, c in zip(x0_world, camera))
     occluders = spec.occluders

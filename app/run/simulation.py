@@ -58,6 +58,7 @@ class Simulation:
         self.robot, self.params, self.motion = robot, params, motion
         self.objects = tuple(objects)  # objects 1 … n (the pure path steps them: the kernel has one)
         self.sight = sight  # the camera's line of sight (None: it sees every object)
+        self.sensor_origin = None  # where the sensor is, world, m (set by ``factory``; a swapped sensor's ``place``)
         self._no_force = ZERO2 if robot.task_dim == 2 else (0.0,) * robot.task_dim  # F_ext without contact
         if robot.task_dim == 2:  # the planar fast path (scalars), or the general one for any d (numpy)
             self._control, self._ideal, self._diag = control_torque, ideal_step, diag

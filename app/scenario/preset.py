@@ -40,6 +40,7 @@ from .registry import Section
 from .resources import default_posture, preset_names, presets_dir, robot_names, task_dim
 from .schema import Table
 from .sensor import SENSORS
+from .sensor_kinds import apply_profile
 from .vision import SensorSpec  # (importing vision registers [sensor] model "vision")
 from .whole_arm import WholeArm, check_robot, default_points
 
@@ -211,6 +212,7 @@ def parse(raw: dict, source: str, label: str = "", default_title: str = "") -> P
     objects = read_objects(top, dt)
     if objects and params.law.kind != "vbic":
         top.fail("objects", f"several objects need law.kind = 'vbic' (eqs. 6-8 per object), not '{params.law.kind}'")
+    apply_profile(top)  # [sensor] kind: a real sensor's rate, latency, noise where the preset gives none
     sensor = SENSORS.read(top)
     if params.law.kind != "vbic" and getattr(sensor, "measures", "object") == "relative":
         top.fail("law.kind", f"'{params.law.kind}' needs the object's X_o: a camera with measures = 'object'")

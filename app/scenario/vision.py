@@ -40,6 +40,7 @@ from .estimators import DifferenceEstimator, FilterEstimator
 from .keys import Dropdown, IntSlider, Slider, key
 from .objects import ObjectState
 from .sensor import SENSORS, ObjectSensor, PerfectSensor, RelativeState, Seen
+from .sensor_kinds import KINDS, SOUND_SPEED
 
 ESTIMATORS = ("true", "difference", "filter")
 MEASURES = ("object", "relative")
@@ -73,6 +74,9 @@ class SensorSpec:
     occluders: what hides an object from the camera: "objects" (the other objects), "arm" (its links)
     hold:      how long the last measurement of a hidden object is kept, s (then it counts for nothing)
     arm_radius: the links' capsule radius when "arm" occludes, m
+    kind:      a real sensor's profile ("camera", "magnetic", "ultrasonic": ``sensor_kinds``), or None
+    noise_per_m: the noise's growth with the range |X_o − S| from the sensor S (``camera``, else X(0)), m/m
+    time_of_flight: each frame is later by the range / 343 m/s (an ultrasonic beacon's flight time)
     """
 
     rate: float | None = key(
@@ -95,6 +99,9 @@ class SensorSpec:
     occluders: tuple[str, ...] = key("names", ("objects",))
     hold: float = key("float", 0.0, lo=0.0, hi=10.0, doc="s")
     arm_radius: float = key("float", 0.03, lo=0.0, hi=1.0, doc="m")
+    kind: str | None = key("str", None, choices=KINDS)
+    noise_per_m: float = key("float", 0.0, lo=0.0, hi=1.0, doc="m per m of range")
+    time_of_flight: bool = key("bool", False)
 
     def __post_init__(self) -> None:
         if self.camera is not None:
@@ -116,6 +123,8 @@ class SensorSpec:
             and self.dropout == 0.0
             and self.estimator == "true"
             and self.measures == "object"
+            and self.noise_per_m == 0.0
+            and not self.time_of_flight
         )
 
 
@@ -129,6 +138,7 @@ class VisionSensor:
 
     def __init__(self, spec: SensorSpec, dt: float) -> None:
         self.spec, self.dt = spec, dt
+        self.origin: Vec2 | None = None  # the sensor's place S, world (``place``): the range |X_o − S|
         self._eps = 1e-6 * dt
         self._relative = spec.measures == "relative"
         self._estimator = {
@@ -137,6 +147,10 @@ class VisionSensor:
             "true": lambda: None,
         }[spec.estimator]()
         self.reset()
+
+    def place(self, origin) -> None:
+        """Where the sensor is, world, m: ranges for ``noise_per_m`` and ``time_of_flight``."""
+        self.origin = tuple(float(c) for c in origin)
 
     def reset(self) -> None:
         self._rng = np.random.default_rng(self.spec.seed)
@@ -170,14 +184,18 @@ class VisionSensor:
         (px, py), (vx, vy) = true_state.position, true_state.velocity
         if self._relative:
             px, py, vx, vy = px - x_ee[0], py - x_ee[1], vx - xdot_ee[0], vy - xdot_ee[1]
-        noise = self.spec.noise
+        noise, late = self.spec.noise, self.spec.latency
+        if self.origin is not None and (self.spec.noise_per_m or self.spec.time_of_flight):
+            reach = math.dist(true_state.position, self.origin)  # the range from the sensor, m
+            noise += self.spec.noise_per_m * reach
+            late += reach / SOUND_SPEED if self.spec.time_of_flight else 0.0
         if noise:
             ex, ey = self._rng.uniform(-noise, noise, 2).tolist()
             px, py = px + ex, py + ey
         lost = self.spec.dropout and self._rng.random() < self.spec.dropout and (self._in_flight or self._frame)
         if lost:
             return
-        frame = [t + self.spec.latency, t, (px, py), (vx, vy), true_state.acceleration]
+        frame = [t + late, t, (px, py), (vx, vy), true_state.acceleration]
         if self._relative and self._estimator is None:
             self._pending = (frame, xdot_ee)
         self._in_flight.append(frame)

@@ -54,6 +54,8 @@ class LivePhysics:
             case SetMotion(motion):
                 sim.motion = motion
             case SetSensor(sensor):
+                if sim.sensor_origin is not None and hasattr(sensor, "place"):  # its ranges (``[sensor] kind``)
+                    sensor.place(sim.sensor_origin)
                 sim.sensor = sensor
             case SetContact(contact):
                 sim.contact = contact
