@@ -111,9 +111,10 @@ class Chromium:
             self._playwright = self._browser = None
 
     @contextlib.contextmanager
-    def page(self, url: str, viewport: dict):
-        """A fresh page (its own browser context) on ``url``; on leaving, no JavaScript error may have happened."""
-        context = self.browser().new_context(viewport=viewport)
+    def page(self, url: str, viewport: dict, **options):
+        """A fresh page (its own browser context, with Playwright's context ``options``: ``has_touch``,
+        ``is_mobile`` ...) on ``url``; on leaving, no JavaScript error may have happened."""
+        context = self.browser().new_context(viewport=viewport, **options)
         try:
             page = context.new_page()
             page.add_init_script(FRAME_CAP_JS % FRAME_HZ)

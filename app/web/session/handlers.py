@@ -149,6 +149,8 @@ class Handlers:
     def _on_camera(self, e: ev.CameraMoved) -> None:
         if self.dim == 2 and not self.gui.orbit.value and not is_top_down(e.client):
             self.aim(e.client)  # locked: a tilt (or a browser's own first view) goes back to the arm, top-down
+        elif self.narrow_resized(e.client):
+            self.aim(e.client)  # a narrow canvas reported (or resized): the camera fitted to it
 
     HANDLERS = ev.exhaustive(
         {

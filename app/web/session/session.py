@@ -39,8 +39,10 @@ from ..panel.plots import History
 from ..panel.reproduce import FigureRun, legend_markdown
 from ..scene.contact_view import ContactHandles, add_contact_nodes
 from ..scene.draw import place_gizmo
+from ..scene.narrow_view import fit_camera, frame_points, is_narrow
 from ..scene.scene import Grabs, build_scene, scene_point
 from ..scene.view import CameraAim, View, aim_camera, camera_target
+from ..viser_ext.page_script import collapse_bottom_sheet
 from .figure_job import FigureJob
 from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
 from .handlers import Handlers
@@ -99,6 +101,9 @@ class Session(Handlers, Publishing):
         self.dim = 2  # the task space's dimension: 2, a planar arm seen top-down; 3, the Panda
         self.motion_mode = ""  # the object's motion (a MOTIONS name, or DRAG)
         self.camera_target: CameraAim | None = None
+        self.frame_points = None  # what a narrow view's camera frames (``narrow_view``)
+        self.aimed: dict[int, tuple] = {}  # client → the canvas size its camera was last aimed for
+        self._collapsed: set[int] = set()  # clients whose panel was minimized (a narrow view, once)
         self._clearance_links: tuple[int, ...] = ()  # the links (1-based) the LED's clearance is measured to
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self.contact_view: ContactHandles | None = None
@@ -168,6 +173,10 @@ class Session(Handlers, Publishing):
         self._clearance_links = measured_links(self.robot.nq, points)
         self._write_gui()
         self._restart()
+        self.frame_points = frame_points(self.sim.x0_world, self.sim.params.virtual.r, self.sim.motion)
+        for client in self.view.clients():
+            if is_narrow(client.camera.image_width, client.camera.image_height):
+                self.aim(client)  # (the scene's own aim came before the LED's motion was known)
 
     def _link_simulation(self, sim: Simulation) -> None:
         """Hand ``sim`` to our worker; from now on ``self.sim`` mirrors it (see physics_link)."""
@@ -276,11 +285,30 @@ class Session(Handlers, Publishing):
     def aim(self, client) -> None:
         """The camera on the arm (any thread: reads only values fixed at preset load): top-down for a
         planar arm, where it stays unless *Orbit* is ticked (its moves post "camera", the loop puts
-        it back); from the front and above for a 3-D one (Orbit ticked: free)."""
-        aim_camera(client, self.camera_target)
+        it back); from the front and above for a 3-D one (Orbit ticked: free). A narrow canvas (a phone
+        upright, ``narrow_view``) gets its panel minimized once and a camera fitted to it."""
+        cam = client.camera
+        size = (cam.image_width, cam.image_height)
+        aim = self.camera_target
+        if is_narrow(*size) and self.frame_points is not None:  # a phone: panel minimized, camera fitted
+            aim = fit_camera(self.frame_points, float(cam.fov), size[0] / size[1], self.dim == 3)
+            if client.client_id not in self._collapsed:
+                self._collapsed.add(client.client_id)
+                client.gui.main_panel.minimize()  # (a narrow desktop window's dock)
+                collapse_bottom_sheet(client)  # (a phone's sheet)
+        self.aimed[client.client_id] = (size, aim)
+        aim_camera(client, aim)
         if client.client_id not in self._cameras:
             self._cameras.add(client.client_id)
             client.camera.on_update(lambda _: self.post(ev.CameraMoved(client)))
+
+    def narrow_resized(self, client) -> bool:
+        """``client``'s canvas is narrow and not the size its camera was last aimed for (its first
+        report after the connect, or a phone turned)."""
+        cam = client.camera
+        size = (cam.image_width, cam.image_height)
+        aimed = self.aimed.get(client.client_id)
+        return is_narrow(*size) and (aimed is None or aimed[0] != size)
 
     # ----- the loop (one tick per frame, on the scheduler's thread) -----
     def tick(self, now: float) -> None:

@@ -89,6 +89,7 @@ def _messages(p: Probe) -> None:
         "TransformControlsDragEndMessage",
         "GuiButtonHoldMessage",
         "SceneNodeClickMessage",
+        "RunJavascriptMessage",
     ):
         _need(name, isinstance(getattr(vm, cls, None), type), f"no message class {cls}")
     message = vm.SetPositionMessage("/n", (1.0, 2.0, 3.0))
