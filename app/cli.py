@@ -152,6 +152,13 @@ def bench_flags(p: argparse.ArgumentParser) -> None:
         default=5.0,
         help="how long to measure the sessions",
     )
+    p.add_argument(
+        "--background-load",
+        metavar="K",
+        type=number(0, 64, whole=True),
+        default=0,
+        help="with --sessions: K busy processes (other programs holding the cores) during the bench",
+    )
 
 
 # --- figure ------------------------------------------------------------------------------------
@@ -195,7 +202,9 @@ def command_bench(args: argparse.Namespace) -> int:
     if args.sessions:
         from .bench.sessions import bench_sessions
 
-        return bench_sessions(args.sessions, args.seconds)
+        return bench_sessions(args.sessions, args.seconds, args.background_load)
+    if args.background_load:
+        raise UsageError("--background-load: needs --sessions N (the load is measured against served tabs)")
     from .bench.physics import bench_physics
 
     return bench_physics()

@@ -129,6 +129,8 @@ BAD_INPUT = {
     "serve --port 0": (["--port", "0"], "--port"),
     "serve --port text": (["serve", "--port", "http"], "--port"),
     "bench --sessions 1000": (["bench", "--sessions", "1000"], "--sessions"),
+    "bench --background-load -1": (["bench", "--sessions", "1", "--background-load", "-1"], "--background-load"),
+    "bench --background-load alone": (["bench", "--background-load", "2"], "--background-load"),
     "unknown command word": (["simulate", "fig4"], "simulate"),
     "--out empty": (["run", "fig4", "--out", ""], "--out"),
     "--out name too long": (["run", "fig4", "--out", "x" * 300], "--out"),

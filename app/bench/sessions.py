@@ -24,7 +24,6 @@ from __future__ import annotations
 import asyncio
 import multiprocessing
 import os
-import resource
 import socket
 import statistics
 import subprocess
@@ -34,11 +33,12 @@ import urllib.request
 
 import websockets
 
-from ..web.live import physics_link
 from ..web.live.scheduler import SCHEDULER
 from ..web.server.server import DemoServer
 from ..web.viser_ext.pose_wire import event_loop
+from .background import busy_processes
 from .closing import close_to_freed_seconds, closing_line
+from .cpu_meter import CpuMeter
 from .record_load import record_under_load
 from .stalls import Stalls, percentile
 from .ws_client import HeadlessClient
@@ -64,33 +64,6 @@ def free_port() -> int:
 
 TABS_NICE = 5  # the tabs' process runs at a lower priority: browsers run elsewhere, not on the server's cores
 PROBES_NICE = 0  # the latency probes' process: it reads its 5 tabs' frames at once (little CPU)
-
-
-def _cpu_seconds() -> float:
-    usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime + usage.ru_stime
-
-
-def _process_cpu_seconds(pid: int) -> float:
-    """user + system CPU seconds of another live process (Linux /proc; NaN elsewhere)."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            fields = f.read().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-    except (OSError, IndexError, ValueError):
-        return float("nan")
-
-
-class CpuMeter:
-    """CPU seconds of the viser process (this one), the physics workers and the tabs' processes."""
-
-    def __init__(self, tabs_pids: list[int]) -> None:
-        self.tabs_pids = tabs_pids
-        self.worker_pids = physics_link.pool().pids()
-
-    def read(self) -> tuple[float, float, float]:
-        workers = sum(_process_cpu_seconds(pid) for pid in self.worker_pids)
-        return _cpu_seconds(), workers, sum(_process_cpu_seconds(pid) for pid in self.tabs_pids)
 
 
 def _load() -> str:
@@ -276,7 +249,15 @@ def _rtfs(before: dict[int, float], after: dict[int, float], wall: float) -> lis
     return [(after[k] - before[k]) / wall for k in before if k in after]
 
 
-def bench_sessions(n: int, seconds: float) -> int:
+def bench_sessions(n: int, seconds: float, background: int = 0) -> int:
+    """The session bench; ``background``: that many busy processes (other programs) run meanwhile."""
+    with busy_processes(background):
+        if background:
+            print(f"background load: {background} busy processes at nice 0 (other programs, not the server's)")
+        return _bench_sessions(n, seconds)
+
+
+def _bench_sessions(n: int, seconds: float) -> int:
     print(f"machine: {os.cpu_count()} cores, {_load()} (before)")
     launch = launch_to_page_seconds()
     server = DemoServer(port=free_port())
@@ -289,8 +270,10 @@ def bench_sessions(n: int, seconds: float) -> int:
         time.sleep(WARMUP)
         stalls = Stalls()
         stalls.start(event_loop(server.server.scene))
-        rows, cpu = _measure(server, tabs, seconds, CpuMeter(tabs.pids))
+        notices: dict[str, int] = {}
+        rows, cpu = _measure(server, tabs, seconds, CpuMeter(tabs.pids), notices)
         print(stalls.stop().line())
+        print(notice_line(notices))
         print(f"launch to page served {launch:.2f} s (target <= 2 s)")
         latencies = [1e3 * v for v in tabs.ask("latency")]
         print(latency_line(latencies))
@@ -301,7 +284,8 @@ def bench_sessions(n: int, seconds: float) -> int:
         print(
             f"summary: {len(rows)} sessions, rtf min {min(rtfs):.3f} median {statistics.median(rtfs):.3f}, "
             f"frames min {min(f for _, f in rows):.1f}/s, scheduler at {SCHEDULER.load.frame_hz:.0f} frames/s "
-            f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs); {cpu}; {_load()}"
+            f"(targets: rtf >= 0.98; >= 20 frames/s up to 30 tabs, >= 25 beside busy programs up to 5); "
+            f"{cpu}; {_load()}"
         )
     finally:
         if tabs is not None:
@@ -326,23 +310,40 @@ def latency_line(latencies_ms: list[float]) -> str:
     )
 
 
-def _worker_rtfs(server: DemoServer, seconds: float) -> dict[int, float]:
-    """Every session's lowest RTF as its worker measures it (2-s windows), sampled over ``seconds``."""
+def notice_line(notices: dict[str, int]) -> str:
+    """What the status line said about the server during the measured period (``notices``: each text
+    and how many of the half-second samples showed it; "" for none)."""
+    samples = sum(notices.values())
+    said = {text: k for text, k in notices.items() if text}
+    if not said:
+        return f"status line about the server: nothing ({samples} samples)"
+    worst = max(said, key=said.get)
+    return f"status line about the server: {sum(said.values())} of {samples} samples, e.g. '{worst}'"
+
+
+def _worker_rtfs(server: DemoServer, seconds: float, notices: dict[str, int] | None = None) -> dict[int, float]:
+    """Every session's lowest RTF as its worker measures it (2-s windows), sampled over ``seconds``; and
+    into ``notices``, what the status line says about the server at each sample."""
     low: dict[int, float] = {}
     end = time.perf_counter() + seconds
     while time.perf_counter() < end:
         time.sleep(0.5)
+        if notices is not None:
+            text = SCHEDULER.load.notice() or ""
+            notices[text] = notices.get(text, 0) + 1
         for key, s in list(server.sessions.items()):
             low[key] = min(low.get(key, float("inf")), s.pacing.rtf)
     return low
 
 
-def _measure(server: DemoServer, tabs: Tabs, seconds: float, meter: CpuMeter) -> tuple[list[tuple[float, float]], str]:
+def _measure(
+    server: DemoServer, tabs: Tabs, seconds: float, meter: CpuMeter, notices: dict[str, int]
+) -> tuple[list[tuple[float, float]], str]:
     """Per session: the worker's lowest RTF over the period, Δ(simulated t seen here) / Δwall, frames/s;
     and the CPU line: the server's processes (viser, physics workers) apart from the tabs'."""
     cpu0 = meter.read()
     counts0, sims0, wall0 = tabs.counts(), _sim_times(server), time.perf_counter()
-    low = _worker_rtfs(server, seconds)
+    low = _worker_rtfs(server, seconds, notices)
     counts1, sims1, wall1 = tabs.counts(), _sim_times(server), time.perf_counter()
     wall = wall1 - wall0
     viser_s, workers_s, tabs_s = (b - a for a, b in zip(cpu0, meter.read()))

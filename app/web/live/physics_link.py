@@ -14,6 +14,7 @@ import multiprocessing
 import os
 import threading
 
+from . import machine_load
 from .commands import Close, Do, FrameRequest, FrameRequests, PhysicsCommand, ToWorker
 from .snapshot import Snapshot
 from .worker import worker_main
@@ -152,6 +153,7 @@ class WorkerPool:
             self._conns.append(ours)
             self._procs.append(process)
             self._locks.append(threading.Lock())
+        machine_load.register(self.pids())  # the server's own share of the machine (the frame pacing)
         self._links: dict[int, Link] = {}
         self.requests = Requests(n, self.send)
         self._lock = threading.Lock()
