@@ -1,4 +1,4 @@
-"""Stand-in machines for the frame pacing (``scheduler.Load(machine=…)``): what a test says the whole
+"""Stand-in machines for the frame pacing (``frame_load.Load(machine=…)``): what a test says the whole
 machine's load is, and how much of it the server's physics workers take, so that the real machine's,
 whatever else runs, cannot move a test's numbers."""
 

@@ -1,5 +1,5 @@
 """The machine's load and the server's share of it (``web.machine_load``), and the frame pacing that reads
-them (``scheduler.Load``): frames thin for what the server itself costs, never for other programs.
+them (``frame_load.Load``): frames thin for what the server itself costs, never for other programs.
 
 Known answers: the busy fraction and a worker's share of two ``/proc`` readings by hand; the period's
 stretch that gives back the cores the server's own processes lack; stand-in machines (``machines.py``) whose

@@ -1,6 +1,6 @@
 """How busy the machine is, and how much of it the server's own processes take, between two readings.
 
-The frame pacing (``scheduler.Load``) measures the viser process's own CPU. On a full machine that is
+The frame pacing (``frame_load.Load``) measures the viser process's own CPU. On a full machine that is
 not the whole story: at 60 tabs on 2 cores the physics workers take a core, the viser process sized
 its frames to 85 % of the other, and viser's event loop thread waited for a core on the run queue
 (the worst drag of a bench took 30-121 ms). So the pacing also reads the share of the machine the
