@@ -47,7 +47,7 @@ Measured by hand on the project's 2-core machine while other jobs kept its load 
 | call | CPU | wall |
 |---|---|---|
 | `import vbic_demo` (the error classes only) | | 8-11 ms |
-| `vb.simulate("fig4")` with the compiled step (`[fast]`) | 0.37 s (≈ 20 µs a step) | 0.75-0.81 s |
+| `vb.simulate("fig4")` with the compiled step (numba) | 0.37 s (≈ 20 µs a step) | 0.75-0.81 s |
 | the same, first call in a fresh interpreter | 1.0 s | 2.3 s |
 | the same without numba (pure Python) | 0.88 s | 1.3 s |
 

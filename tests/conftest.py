@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,9 @@ _RUNS: dict = {}
 # One physics worker per test process (the suite runs two processes on two cores); servers the tests start
 # as subprocesses inherit it. VBIC_DEMO_WORKERS is the server's own knob for servers sharing a machine.
 os.environ.setdefault("VBIC_DEMO_WORKERS", "1")
+# numba's cache for the tests (and the servers they start) under the temporary folder, not the user's
+# ~/.cache (app/physics/compile_cache.py): compiled once per machine, shared by every test process.
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "vbic-demo-tests-numba"))
 
 
 def pytest_addoption(parser):

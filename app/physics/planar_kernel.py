@@ -17,17 +17,20 @@ and because ABA is linear in τ the plant's θ̈ = M⁻¹ (τ − D_f θ̇ − n
     θ̈ = θ̈_h + M⁻¹ Jᵀ F_cmd − M⁻¹ w,   τ = Jᵀ F_cmd + τ₀
 
 so one ABA serves the law and the plant. Results equal the pure path's to rounding
-(``tests/test_planar_kernel.py``). numba is optional (``pip install 'vbic-demo[fast]'``), and
-imported on the first compiled step only (~0.5 s: not at launch); without it the pure path runs.
+(``tests/test_planar_kernel.py``). numba is imported on the first compiled step only (~0.5 s: not at
+launch); without it the pure path runs. Compiled once into the user's cache folder
+(``compile_cache``), the first time with one line saying so; loaded from there afterwards.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import math
+import sys
 
 import numpy as np
 
+from . import compile_cache
 from .controller import SINGULAR_RATIO
 
 # Layout of the parameter vector ``pack_params`` builds (Mat2 row-major, 4 entries each).
@@ -169,12 +172,35 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
+NAME = "planar_kernel"  # its stamp in the compile cache
+
+
+def compiled() -> bool:
+    """The kernel is in the compile cache, from this very source (a launch then only loads it)."""
+    return compile_cache.is_compiled(NAME, [__file__])
+
+
 def kernel():
-    """``step`` compiled by numba (cached on disk beside this file where it can write), built on first use."""
+    """``step`` compiled by numba (cached in the user's cache folder, ``compile_cache``), built on first use;
+    the first time, with the one line ``compile_cache.COMPILING`` on stderr."""
     global _compiled, _law
     if _compiled is None:
+        compile_cache.configure()
         import numba
 
         _law = numba.njit(cache=True)(_law)
-        _compiled = numba.njit(cache=True)(step)
+        dispatcher = numba.njit(cache=True)(step)
+        if not compiled():
+            print(compile_cache.COMPILING, file=sys.stderr, flush=True)
+            a1, a2, f = numba.float64[::1], numba.float64[:, ::1], numba.float64
+            dispatcher.compile((a1, a1, a1, a2, a2, a1, a1) + (f,) * 12 + (a1,) * 4)  # the app's types
+            compile_cache.mark_compiled(NAME, [__file__])
+        _compiled = dispatcher
     return _compiled
+
+
+def prepare() -> None:
+    """Compile the kernel now if it is not in the cache yet (before the physics workers fork: they then
+    share it, compiled once); a cached kernel is left to the workers to load (no numba in this process)."""
+    if available() and not compiled():
+        kernel()

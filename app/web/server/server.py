@@ -14,6 +14,7 @@ import warnings
 import viser
 
 from ...exceptions import UsageError, VbicError
+from ...physics import planar_kernel
 from ...scenario import preset as preset_io
 from ...scenario import resources
 from ...scenario.resources import preset_names
@@ -99,6 +100,7 @@ class DemoServer:
             preset_io.load(preset)  # raises the precise PresetError
         self.preset, self.shared = preset, shared
         check_port(host, port)
+        planar_kernel.prepare()  # compiled once, here, on the first launch ("compiling the physics (once)")
         physics_link.pool()  # the physics worker processes: forked now, before the server's threads exist
         # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
