@@ -15,7 +15,8 @@ import numpy as np
 
 from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
 from .arm_nodes import relative_pose
-from .scene import FORCE_SCALE, SceneFrame, SceneHandles, scene_point, segments
+from .floor_labels import choose, obstacles
+from .scene import FORCE_SCALE, GIZMO_SCALE, SceneFrame, SceneHandles, scene_point, segments
 
 __all__ = ["draw", "gizmo_dragged", "place_gizmo", "spring_points"]
 
@@ -130,10 +131,27 @@ def draw(handles: SceneHandles, frame: SceneFrame) -> None:
         _put(handles, handles.force, "points", (start, end), lambda: np.array([[start, end]], np.float32))
     _put(handles, handles.trail_ee, "points", _Same(frame.trail_ee), lambda: segments(frame.trail_ee, 0.005))
     _put(handles, handles.trail_obj, "points", _Same(frame.trail_obj), lambda: segments(frame.trail_obj, 0.005))
+    if handles.labels:
+        _place_labels(handles, frame)
     _show(handles.spring, frame.acting)
     if frame.acting:
         spring = lambda: segments(spring_points(frame.x_ee, frame.x_obj, frame.r), 0.03)  # noqa: E731
         _put(handles, handles.spring, "points", (frame.x_ee, frame.x_obj, frame.r), spring)
+
+
+def _place_labels(handles: SceneHandles, frame: SceneFrame) -> None:
+    """Each floor label at its first place clear of the LED, its handle, the end-point and the paths
+    (``floor_labels``), hidden if none is; only what changed is sent."""
+    paths = (frame.trail_ee, frame.trail_obj) + (() if frame.keep_clear is None else (frame.keep_clear,))
+    discs = obstacles(frame.x_obj, frame.x_ee, GIZMO_SCALE, paths)
+    for label, handle, fixed in handles.labels:
+        point = frame.x_desired if fixed is None else fixed
+        place = choose(label, point, discs)
+        _show(handle, place is not None)
+        if place is not None:
+            base = (0.0, 0.0) if fixed is None else fixed  # (X_d's label rides on X_d's marker)
+            _put(handles, handle, "position", (base[0] + place.offset[0], base[1] + place.offset[1], 0.0))
+            _put(handles, handle, "anchor", place.anchor)
 
 
 def _show(node, visible: bool) -> None:

@@ -22,6 +22,7 @@ import viser
 from ... import colours
 from ...physics.robot import LinkPose, Robot
 from .arm_nodes import add_arm
+from .floor_labels import LABEL_HEIGHT, FloorLabel, Place
 
 __all__ = [
     "FLOOR_REACHES",
@@ -64,6 +65,7 @@ class SceneFrame:
     trail_obj: np.ndarray  # (N, dim)
     gizmo_follows: bool  # move the drag gizmo onto the object (not while the user drags it)
     x_obj_seen: tuple[float, ...] | None = None  # the vision sensor's measurement (None: the true LED)
+    keep_clear: np.ndarray | None = None  # (N, dim) the LED's opening path: no label on it (``floor_labels``)
     engaged: bool | None = None  # inside with a virtual impedance that acts (``frame_claims``; None: ``inside``)
 
     @property
@@ -101,6 +103,7 @@ class SceneHandles:
     sent: dict = field(default_factory=dict)  # (node, attribute) → what ``draw`` last gave it (``_put``)
     body_parent: dict = field(default_factory=dict)  # link → its parent link in the scene (none: world)
     inside: tuple = ()  # (sphere, ring) in colours.SPHERE_IN, shown instead of ``sphere``, ``ring`` (inside)
+    labels: tuple = ()  # (FloorLabel, its handle, its point: None for X_d's (it rides on X_d), else world m)
 
 
 def scene_point(p, z: float = 0.0) -> tuple[float, float, float]:
@@ -160,15 +163,17 @@ def build_scene(
     desired = scene.add_cylinder(
         "/desired", radius=0.025, height=0.004, color=colours.DESIRED, position=scene_point(x_ee, 0.012)
     )
-    scene.add_label(  # above X_d (its text over the anchor, at any zoom): the presets push the end-point
+    labels = () if three_d else _floor_labels(robot.reach)  # (a planar arm's: placed clear each frame)
+    x_d_label = scene.add_label(  # above X_d (its text over the anchor): the presets push the end-point
         # left or down (Fig. 9: 50 mm down, onto a label hanging below X_d)
         "/desired/label",
         "X_d",
-        font_screen_scale=1.8,
         position=(0.03, 0.03, 0.0),
         anchor="bottom-left",
+        **_label_size(labels, 1.8),
     )
-    _scale_bar(scene, robot.reach)
+    bar_label = _scale_bar(scene, robot.reach, labels)
+    placed = tuple(zip(labels, (x_d_label, bar_label), (None, (0.0, 0.0))))
     virtual = scene.add_frame(f"{tip}/virtual", show_axes=False)
     flatness = 1.0 if three_d else SPHERE_FLATNESS
     sphere, ring = _virtual_sphere(scene, f"{virtual.name}/sphere", colours.SPHERE_OUT, flatness, three_d, shown=True)
@@ -220,6 +225,7 @@ def build_scene(
         flatness,
         body_parent=body_parent,
         inside=inside,
+        labels=placed,
     )
 
 
@@ -292,9 +298,9 @@ def _led_handle(
     return gizmo
 
 
-def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
+def _scale_bar(scene: viser.SceneApi, reach: float, labels: tuple) -> viser.LabelHandle:
     """A bar in metres on the floor, below the arm's base: ticks every 0.1 m, labelled."""
-    length = 0.5 if reach > 1.0 else 0.2
+    length = _bar_length(reach)
     x0, y0, z = 0.0, -0.18 * reach, 0.002
     ticks = [(x0 + k * 0.1, y0) for k in range(int(round(length / 0.1)) + 1)]
     bars = [[(x0, y0, z), (x0 + length, y0, z)]] + [[(x, y - 0.015, z), (x, y + 0.015, z)] for x, y in ticks]
@@ -305,9 +311,50 @@ def _scale_bar(scene: viser.SceneApi, reach: float) -> None:
         thickness=2.5,
         thickness_units="screen",
     )
-    scene.add_label(
-        "/scale_bar/label", f"{length:g} m (ticks 0.1 m)", font_screen_scale=1.4, position=(x0 + length + 0.03, y0, z)
+    return scene.add_label(
+        "/scale_bar/label",
+        _bar_text(reach),
+        position=(x0 + length + 0.03, y0, z),
+        anchor="center-left",
+        **_label_size(labels, 1.4),
     )
+
+
+def _bar_length(reach: float) -> float:
+    return 0.5 if reach > 1.0 else 0.2
+
+
+def _bar_text(reach: float) -> str:
+    return f"{_bar_length(reach):g} m (ticks 0.1 m)"
+
+
+def _floor_labels(reach: float) -> tuple[FloorLabel, FloorLabel]:
+    """A planar arm's two labels and their places, in order: X_d's about X_d (up-right first: the presets
+    push the end-point left or down), the scale bar's about its left end (right of the bar first)."""
+    h, d, length, y0 = LABEL_HEIGHT * reach, 0.03, _bar_length(reach), -0.18 * reach
+    x_d = FloorLabel(
+        "/desired/label",
+        "X_d",
+        h,
+        (Place((d, d), "bottom-left"), Place((-d, d), "bottom-right"), Place((d, -d), "top-left"),
+         Place((-d, -d), "top-right")),
+    )  # fmt: skip
+    bar = FloorLabel(
+        "/scale_bar/label",
+        _bar_text(reach),
+        h,
+        (Place((length + d, y0), "center-left"), Place((-d, y0), "center-right"),
+         Place((0.5 * length, y0 - d), "top-center"), Place((0.5 * length, y0 + d), "bottom-center")),
+    )  # fmt: skip
+    return x_d, bar
+
+
+def _label_size(labels: tuple, screen_scale: float) -> dict:
+    """A floor label's size: in scene units (its box known in metres: ``floor_labels``) for a planar
+    arm, in screen units (``screen_scale``) for a 3-D one."""
+    if labels:
+        return {"font_size_mode": "scene", "font_scene_height": labels[0].height}
+    return {"font_screen_scale": screen_scale}
 
 
 def show_paths(scene: viser.SceneApi, old: list, paths) -> list:

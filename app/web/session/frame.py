@@ -95,6 +95,7 @@ class Publishing:
             gizmo_follows=self.motion_mode != DRAG,
             x_obj_seen=None if s is None or s.x_obj_seen_world == s.x_obj_world else s.x_obj_seen_world,
             engaged=claims.engaged,
+            keep_clear=self.led_path,
         )
 
     def publish(self, now: float) -> None:

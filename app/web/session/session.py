@@ -39,6 +39,7 @@ from ..panel.plots import History
 from ..panel.reproduce import FigureRun, legend_markdown
 from ..scene.contact_view import ContactHandles, add_contact_nodes
 from ..scene.draw import place_gizmo
+from ..scene.floor_labels import opening_path
 from ..scene.narrow_view import fit_camera, frame_points, is_narrow
 from ..scene.scene import Grabs, build_scene, scene_point
 from ..scene.view import CameraAim, View, aim_camera, camera_target
@@ -101,6 +102,7 @@ class Session(Handlers, Publishing):
         self.dim = 2  # the task space's dimension: 2, a planar arm seen top-down; 3, the Panda
         self.motion_mode = ""  # the object's motion (a MOTIONS name, or DRAG)
         self.camera_target: CameraAim | None = None
+        self.led_path = None  # the LED's path over the preset's run, as it opens (``floor_labels``)
         self.frame_points = None  # what a narrow view's camera frames (``narrow_view``)
         self.aimed: dict[int, tuple] = {}  # client → the canvas size its camera was last aimed for
         self._collapsed: set[int] = set()  # clients whose panel was minimized (a narrow view, once)
@@ -174,6 +176,7 @@ class Session(Handlers, Publishing):
         self._write_gui()
         self._restart()
         self.frame_points = frame_points(self.sim.x0_world, self.sim.params.virtual.r, self.sim.motion)
+        self.led_path = opening_path(self.sim.motion, self.case.duration)  # (no floor label on it)
         for client in self.view.clients():
             if is_narrow(client.camera.image_width, client.camera.image_height):
                 self.aim(client)  # (the scene's own aim came before the LED's motion was known)

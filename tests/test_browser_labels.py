@@ -1,0 +1,124 @@
+"""Labels never cover the LED, its handle or a path, in real Chromium at 1280x720.
+
+A planar arm's labels are drawn in scene units, so the page's scene tree says where each lies in metres:
+its anchor point, its anchor (which side of the point the text is on) and its height; a text of n
+characters is at most ``CHAR_WIDTH`` n high-units wide (sans-serif: 0.6 on average). The LED is parked
+right next to X_d, where "X_d" used to sit on it; then Fig. 10, whose LED path ran under the scale
+bar's label. Each label's box keeps clear of the LED's glow (0.045 m), its handle's arrows (0.15 m along
++x and +y from the LED) and the LED's path, as the page draws them, or the label is hidden.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from vbic_demo.web.panel import events as ev
+
+from browser_util import CLOSE_TOASTS_JS, FRAMES_JS
+from page_scene import scene_nodes
+from polling import wait_until
+
+pytestmark = pytest.mark.browser
+
+VIEWPORT = {"width": 1280, "height": 720}
+SLOW_S = 120.0
+CHAR_WIDTH = 0.6  # a character's width over the text's height (sans-serif)
+LED_GLOW, ARROW = 0.045, 0.15  # m: the LED's glow radius and its handle's arrow length (the scene key)
+
+
+def label_box(node) -> tuple[float, float, float, float]:
+    """A scene-sized label's box (x0, x1, y0, y1), m, from what the page holds."""
+    h = node["font"]
+    w = CHAR_WIDTH * len(node["text"]) * h
+    x, y = node["position"][:2]
+    vertical, horizontal = node["anchor"].split("-")
+    x0 = {"left": x, "right": x - w, "center": x - w / 2}[horizontal]
+    y0 = {"bottom": y, "top": y - h, "center": y - h / 2}[vertical]
+    return x0, x0 + w, y0, y0 + h
+
+
+def distance_to_box(points, box) -> np.ndarray:
+    x0, x1, y0, y1 = box
+    p = np.atleast_2d(np.asarray(points, float))[:, :2]
+    dx = np.maximum(np.maximum(x0 - p[:, 0], p[:, 0] - x1), 0.0)
+    dy = np.maximum(np.maximum(y0 - p[:, 1], p[:, 1] - y1), 0.0)
+    return np.hypot(dx, dy)
+
+
+def handle_points(led) -> np.ndarray:
+    along = np.linspace(0.0, ARROW, 16)[:, None]
+    led = np.asarray(led, float)[:2]
+    return np.vstack([led + along * (1.0, 0.0), led + along * (0.0, 1.0)])
+
+
+@pytest.fixture(scope="module")
+def app(serve_module):
+    return serve_module("fig4")
+
+
+@pytest.fixture(scope="module")
+def page(app, chromium):
+    with chromium.page(app.url, VIEWPORT) as pg:
+        wait_until(lambda: len(app.sessions) == 1, 30, "the browser's session")
+        yield pg
+
+
+@pytest.fixture(scope="module")
+def session(app, page):
+    (s,) = app.sessions.values()
+    wait_until(lambda: s.last_sample, SLOW_S, "the simulation to step")
+    page.evaluate(CLOSE_TOASTS_JS)
+    return s
+
+
+def test_x_d_label_moves_off_the_led_parked_beside_x_d(page, session, tmp_path):
+    x_d = np.array(session.sim.x_desired_world)
+    led = x_d + (0.07, 0.05)  # where the label's first place (up and right of X_d) is
+    session.post(ev.FloorClicked(tuple(led)))
+
+    def settled():
+        nodes = scene_nodes(page)
+        at_led = np.allclose(nodes["/led"]["position"][:2], led, atol=2e-3)
+        return nodes if at_led and np.allclose(nodes["/led_gizmo"]["position"][:2], led, atol=2e-3) else None
+
+    nodes = wait_until(settled, SLOW_S, "the LED and its handle parked beside X_d")
+    time.sleep(1.0)
+    nodes = scene_nodes(page)
+    label = nodes["/desired/label"]
+    assert label["font"] is not None and label["text"] == "X_d"
+    if label["visible"]:
+        box = label_box(label)
+        assert distance_to_box(led, box)[0] > LED_GLOW, f"X_d's label {box} on the LED at {led}"
+        assert distance_to_box(handle_points(led), box).min() > 0.0, f"X_d's label {box} on the LED's handle"
+        assert distance_to_box(x_d, box)[0] > 0.0, "the label hides X_d itself"
+    page.evaluate(FRAMES_JS, 2)
+    page.screenshot(path=str(tmp_path / "x_d_label.png"))
+
+
+def test_fig10_scale_bar_label_clear_of_the_led_path(page, session, screenshot_path):
+    session.gui.preset.value = next(t for t in session.titles if t.startswith("Fig. 10"))
+    wait_until(lambda: session.preset_file.name == "fig10" and session.last_sample, SLOW_S, "Fig. 10 stepping")
+    motion = session.sim.motion
+    path = np.array([motion.state(t).position for t in np.linspace(0.0, session.case.duration, 400)])
+    t0 = session.sim.t
+    seen = []
+    while session.sim.t < t0 + 6.0:  # the page's labels and LED as the path goes round
+        nodes = scene_nodes(page)
+        seen.append(nodes)
+        time.sleep(0.5)
+    for nodes in seen:
+        for name in ("/scale_bar/label", "/desired/label"):
+            label = nodes[name]
+            if not label["visible"]:
+                continue
+            box = label_box(label)
+            assert distance_to_box(path, box).min() > 0.0, f"{name} {box} lies on the LED's path"
+            led = nodes["/led"]["position"]
+            assert distance_to_box(led, box)[0] > LED_GLOW, f"{name} {box} on the LED at {led[:2]}"
+    assert any(n["/scale_bar/label"]["visible"] for n in seen), "the scale bar's label never shown"
+    page.evaluate(FRAMES_JS, 2)
+    screenshot_path.parent.mkdir(parents=True, exist_ok=True)
+    screenshot_path.write_bytes(page.screenshot())
