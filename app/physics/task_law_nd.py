@@ -86,3 +86,69 @@ def task_acceleration_nd(x, xdot, x_desired, obj: ObjectState, params: ControlPa
     xddot = np.dot(m_inv, rest + np.dot(m, oa) + f_known)
     f_virtual = np.dot(m, oa - xddot) + f_known  # F_o = M_o dẌ_o + B_o dẊ_o + K_o dX_o
     return TaskAcceleration(tuple(xddot.tolist()), tuple(f_virtual.tolist()), contact)
+
+
+def exact_rates_nd(x_r, xdot_r, r: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 8 taken literally, any d (``eq8``): Q = I − (r/ρ) P, c = (r/ρ) (2 ȧ ρ̇ + a (ȧ · Ẋ_r)), with
+    ρ = |X_r|, a = X_r / ρ, P = I − a aᵀ, ȧ = P Ẋ_r / ρ, ρ̇ = a · Ẋ_r; Q = I, c = 0 at ρ = 0."""
+    x_r, v = np.asarray(x_r, dtype=float), np.asarray(xdot_r, dtype=float)
+    d = len(x_r)
+    rho = math.sqrt(float(x_r @ x_r))
+    if rho == 0.0:
+        return np.eye(d), np.zeros(d)
+    a = x_r / rho
+    p = np.eye(d) - np.outer(a, a)
+    a_dot = p @ v / rho
+    k = r / rho
+    return np.eye(d) - k * p, k * (2.0 * a_dot * (a @ v) + a * (a_dot @ v))
+
+
+def general_acceleration_nd(x, xdot, x_desired, obj, params: ControlParams, f_ext=None, inertia=None):
+    """Eqs. 8-9 under any reading, any d: the readable form the compiled one (``law_kernel``) is held to.
+    With dẊ_o = Q Ẋ_r, dẌ_o = Q Ẍ_r + c (Q = I, c = 0 for a constant a; ``exact_rates_nd`` for "exact")
+    and R = F_ext − B_e dẊ − K_e dX:
+
+        F_o = M_o (Q Ẍ_r + c) + B_o Q Ẋ_r + K_o dX_o
+        A Ẍ = A M_e⁻¹ R + F_o,   A = M_e (eq. 9), or A = Λ for ``inertia`` = Λ (eq. 10 literal)
+
+    Object camera (Ẍ_r = Ẍ_o − Ẍ): (A + M_o Q) Ẍ = A M_e⁻¹ R + M_o (Q Ẍ_o + c) + B_o Q Ẋ_r + K_o dX_o,
+    refused (SingularInertiaError) where det(A + M_o Q) < SINGULAR_INERTIA · det(A) or its trace ≤ 0.
+    Relative camera (``RelativeState``): X_r, Ẋ_r, Ẍ_r are measured, F_o is known, no loop.
+    """
+    from ..exceptions import SingularInertiaError
+    from ..scenario.sensor import RelativeState
+    from .task_law import SINGULAR_INERTIA
+
+    x, xdot = np.array(x, dtype=float), np.array(xdot, dtype=float)
+    d = len(x)
+    relative = obj.__class__ is RelativeState
+    if relative:
+        x_r, xdot_r = np.array(obj.x_r, dtype=float), np.array(obj.xdot_r, dtype=float)
+    else:
+        x_r, xdot_r = np.subtract(obj.position, x), np.subtract(obj.velocity, xdot)
+    contact = virtual_contact_nd(np.zeros(d), x_r, params)
+    rest = -square(params, "be") @ xdot - square(params, "ke") @ (x - np.asarray(x_desired, dtype=float))
+    if f_ext is not None:
+        rest = rest + np.asarray(f_ext, dtype=float)
+    free = square(params, "me_inv") @ rest  # M_e⁻¹ R: Ẍ without F_o
+    if not contact.inside:
+        return TaskAcceleration(tuple(free.tolist()), (0.0,) * d, contact)
+    m, b, k = (np.asarray(a, dtype=float).reshape(d, d) for a in (contact.M, contact.B, contact.K))
+    if params.virtual.kinematics == "exact":
+        q, c = exact_rates_nd(x_r, xdot_r, params.virtual.r)
+    else:
+        q, c = np.eye(d), np.zeros(d)
+    f_known = b @ q @ xdot_r + k @ np.asarray(contact.dx_o, dtype=float) + m @ c
+    a_mat = square(params, "me") if inertia is None else np.asarray(inertia, dtype=float).reshape(d, d)
+    mq = m @ q
+    if relative:
+        f_virtual = f_known + mq @ np.asarray(obj.xddot_r, dtype=float)
+        xddot = free + np.linalg.solve(a_mat, f_virtual)
+        return TaskAcceleration(tuple(xddot.tolist()), tuple(f_virtual.tolist()), contact)
+    eff = a_mat + mq
+    if not (np.linalg.det(eff) > SINGULAR_INERTIA * np.linalg.det(a_mat) and np.trace(eff) > 0.0):
+        raise SingularInertiaError(f"virtual.kinematics = '{params.virtual.kinematics}': effective inertia is singular")
+    oa = np.asarray(obj.acceleration, dtype=float)
+    xddot = np.linalg.solve(eff, a_mat @ free + mq @ oa + f_known)
+    f_virtual = mq @ (oa - xddot) + f_known
+    return TaskAcceleration(tuple(xddot.tolist()), tuple(f_virtual.tolist()), contact)

@@ -1,0 +1,257 @@
+"""Eqs. 6-9 and 21-23, compiled: the law of ``task_law_nd.general_acceleration_nd`` for any d, every reading.
+
+One numba function, ``law``, on arrays (X ∈ R^d, d = 2 or 3): constant a or eq. 8 taken literally
+(``exact``), an object camera (the algebraic loop (A + M_o Q) Ẍ = …, solved by Gaussian elimination
+with partial pivoting: numba's ``np.linalg`` would need SciPy) or a relative one (F_o known), eq. 9's
+A = M_e or eq. 10's literal A = Λ, the constant impedance R(φ) M_o … or the adaptive one of eqs.
+21-23 (R(φ) Tᵀ diag(·) T). The formulas, term by term, are the numpy reference's (its docstring);
+``tests/test_law_forms.py`` holds the two equal to 1e-12 on random states. ``acceleration`` packs a
+``ControlParams`` and a reading for it and returns the reference's ``TaskAcceleration``; a singular
+effective inertia falls back to the reference, which raises the error that names it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import compile_cache
+from .impedance import VirtualContact
+from .task_law import SINGULAR_INERTIA, TaskAcceleration
+
+__all__ = ["Packed", "acceleration", "law", "pack"]
+
+OUTSIDE, INSIDE, SINGULAR = 0, 1, 2  # info[0]; info[1]: the depth r − |X_r| inside
+
+
+def _matvec(a, v, out):
+    n = v.shape[0]
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += a[i, j] * v[j]
+        out[i] = s
+
+
+def _mv(a, v):
+    out = np.empty(v.shape[0])
+    _matvec(a, v, out)
+    return out
+
+
+def _mm(a, b):
+    """a b (no BLAS: numba's ``@`` would need SciPy)."""
+    n = b.shape[0]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for k in range(n):
+            w = a[i, k]
+            for j in range(n):
+                out[i, j] += w * b[k, j]
+    return out
+
+
+def _solve(a, b, out):
+    """out = a⁻¹ b by Gaussian elimination with partial pivoting (a, b copied); returns det(a)."""
+    n = b.shape[0]
+    m = a.copy()
+    y = b.copy()
+    det = 1.0
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(m[i, c]) > abs(m[p, c]):
+                p = i
+        if p != c:
+            det = -det
+            for j in range(n):
+                m[c, j], m[p, j] = m[p, j], m[c, j]
+            y[c], y[p] = y[p], y[c]
+        det *= m[c, c]
+        if m[c, c] == 0.0:
+            return 0.0
+        for i in range(c + 1, n):
+            f = m[i, c] / m[c, c]
+            for j in range(c, n):
+                m[i, j] -= f * m[c, j]
+            y[i] -= f * y[c]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for j in range(i + 1, n):
+            s -= m[i, j] * out[j]
+        out[i] = s / m[i, i]
+    return det
+
+
+def _det(a):
+    n = a.shape[0]
+    return _solve(a, np.zeros(n), np.zeros(n))
+
+
+def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
+    """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
+    (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
+    T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
+    Writes out (5, d): Ẍ, F_o, dX_o, and info: [OUTSIDE/INSIDE/SINGULAR, depth]."""
+    d = x.shape[0]
+    me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
+    x_r, v_r = np.empty(d), np.empty(d)
+    for i in range(d):
+        x_r[i] = seen_x[i] if relative else seen_x[i] - x[i]
+        v_r[i] = seen_v[i] if relative else seen_v[i] - xdot[i]
+    rest = np.empty(d)  # R = F_ext − B_e Ẋ − K_e (X − X_d)
+    for i in range(d):
+        s = f_ext[i]
+        for j in range(d):
+            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
+        rest[i] = s
+    free = np.empty(d)
+    _matvec(me_inv, rest, free)
+    dist = math.sqrt(np.sum(x_r * x_r))
+    for i in range(d):
+        out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
+    info[0], info[1] = OUTSIDE, 0.0
+    if dist >= r:
+        return
+    scale = 1.0 - r / dist if dist > 0.0 else 0.0
+    dx_o = x_r * scale
+    depth = r - dist
+    if adaptive:  # eqs. 21-23 per eigen-direction, back to the world as R(φ) Tᵀ diag(·) T
+        rot, t = mats[8], mats[9]
+        mo, bo, ko = np.empty((d, d)), np.empty((d, d)), np.empty((d, d))
+        tm, tb, tk = np.empty(d), np.empty(d), np.empty(d)
+        for i in range(d):
+            tm[i] = depth / r * gains[3, i]
+            tb[i] = 2.0 * gains[4, i] * gains[5, i] * (gains[0, i] + tm[i]) - gains[1, i]
+            tk[i] = gains[4, i] ** 2 * (gains[0, i] + tm[i]) - gains[2, i]
+        rt = _mm(rot, t.T.copy())  # R(φ) Tᵀ
+        for i in range(d):
+            for j in range(d):
+                sm = sb = sk = 0.0
+                for k in range(d):
+                    w = rt[i, k] * t[k, j]
+                    sm += w * tm[k]
+                    sb += w * tb[k]
+                    sk += w * tk[k]
+                mo[i, j], bo[i, j], ko[i, j] = sm, sb, sk
+    else:
+        mo, bo, ko = mats[4], mats[5], mats[6]
+    q = np.eye(d)
+    c = np.zeros(d)
+    if exact and dist > 0.0:  # eq. 8 literally (``eq8``): Q = I − (r/ρ) P, c = (r/ρ)(2 ȧ ρ̇ + a (ȧ · Ẋ_r))
+        a = x_r / dist
+        kk = r / dist
+        rho_dot = np.sum(a * v_r)
+        a_dot = np.empty(d)
+        for i in range(d):
+            s = 0.0
+            for j in range(d):
+                s += ((1.0 if i == j else 0.0) - a[i] * a[j]) * v_r[j]
+            a_dot[i] = s / dist
+        ad_v = np.sum(a_dot * v_r)
+        for i in range(d):
+            for j in range(d):
+                q[i, j] = (1.0 if i == j else 0.0) - kk * ((1.0 if i == j else 0.0) - a[i] * a[j])
+            c[i] = kk * (2.0 * a_dot[i] * rho_dot + a[i] * ad_v)
+    mq = _mm(mo, q)
+    f_known = _mv(bo, _mv(q, v_r)) + _mv(ko, dx_o) + _mv(mo, c)
+    info[1] = depth
+    for i in range(d):
+        out[2, i] = dx_o[i]
+    if relative:
+        f_v = f_known + _mv(mq, seen_a)
+        acc = np.empty(d)
+        _solve(a_mat, f_v, acc)
+        for i in range(d):
+            out[0, i], out[1, i] = free[i] + acc[i], f_v[i]
+        info[0] = INSIDE
+        return
+    eff = a_mat + mq
+    rhs = _mv(a_mat, free) + _mv(mq, seen_a) + f_known
+    xddot = np.empty(d)
+    det = _solve(eff, rhs, xddot)
+    trace = 0.0
+    for i in range(d):
+        trace += eff[i, i]
+    if not (det > SINGULAR_INERTIA * _det(a_mat) and trace > 0.0):
+        info[0] = SINGULAR
+        return
+    f_v = _mv(mq, seen_a - xddot) + f_known
+    for i in range(d):
+        out[0, i], out[1, i] = xddot[i], f_v[i]
+    info[0] = INSIDE
+
+
+_compiled = None
+
+
+def kernel():
+    """``law`` compiled by numba (cached in the user's cache folder), built on first use."""
+    global _compiled
+    if _compiled is None:
+        compile_cache.configure()
+        import numba
+
+        for helper in ("_matvec", "_mv", "_mm", "_solve", "_det"):
+            globals()[helper] = numba.njit(cache=True)(globals()[helper])
+        _compiled = numba.njit(cache=True)(law)
+    return _compiled
+
+
+class Packed:
+    """A ``ControlParams`` as the kernel's arrays (built once per parameter set)."""
+
+    def __init__(self, params) -> None:
+        from .task_law_nd import square
+
+        d = params.dim
+        self.d = d
+        mats = np.zeros((11, d, d))
+        for i, name in enumerate(("me", "me_inv", "be", "ke", "mo_rot", "bo_rot", "ko_rot")):
+            mats[i] = square(params, name)
+        mats[7] = mats[0]
+        mats[8] = square(params, "rot")
+        t = np.eye(d) if params.eigvecs is None else np.array(params.eigvecs, dtype=float).reshape(d, d)
+        mats[9] = t
+        self.mats = mats
+        self.gains = np.zeros((6, d))
+        self.adaptive = params.virtual.adaptive is not None
+        if self.adaptive:
+            g = params.virtual.adaptive
+            for i, m in enumerate((params.endpoint.M, params.endpoint.B, params.endpoint.K)):
+                self.gains[i] = np.diag(t @ np.asarray(m, dtype=float) @ t.T)
+            self.gains[3], self.gains[4], self.gains[5] = g.m_max, g.omega_n, g.zeta
+        self.r = float(params.virtual.r)
+        self.exact = params.virtual.kinematics == "exact"
+
+
+def pack(params) -> Packed:
+    return Packed(params)
+
+
+def acceleration(x, xdot, x_desired, obj, params, f_ext=None, inertia=None, packed: Packed | None = None):
+    """``general_acceleration_nd`` through the compiled ``law`` (same arguments, same result)."""
+    from ..scenario.sensor import RelativeState
+    from .task_law_nd import general_acceleration_nd
+
+    p = packed or Packed(params)
+    d = p.d
+    relative = obj.__class__ is RelativeState
+    if relative:
+        seen = (obj.x_r, obj.xdot_r, obj.xddot_r)
+    else:
+        seen = (obj.position, obj.velocity, obj.acceleration)
+    mats = p.mats
+    if inertia is not None:
+        mats = mats.copy()
+        mats[7] = np.asarray(inertia, dtype=float).reshape(d, d)
+    out, info = np.zeros((5, d)), np.zeros(2)
+    arr = [np.ascontiguousarray(v, dtype=float) for v in (x, xdot, x_desired, np.zeros(d) if f_ext is None else f_ext)]
+    seen = [np.ascontiguousarray(v, dtype=float) for v in seen]
+    kernel()(*arr, *seen, relative, mats, p.r, p.exact, p.adaptive, p.gains, out, info)
+    if info[0] == SINGULAR:
+        return general_acceleration_nd(x, xdot, x_desired, obj, params, f_ext, inertia)  # raises the named error
+    inside = info[0] == INSIDE
+    contact = VirtualContact(inside, tuple(out[2].tolist()), float(info[1]), None, None, None)
+    return TaskAcceleration(tuple(out[0].tolist()), tuple(out[1].tolist()), contact)
