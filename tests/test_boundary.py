@@ -14,7 +14,7 @@ import pytest
 from vbic_demo.web.server.boundary import check_frame, conformance
 
 from polling import wait_for
-from tabs import close, led_target, tab_and_session
+from tabs import close, led_target, read_until, tab_and_session
 
 NAN, INF = float("nan"), float("inf")
 CONTROLS = ("Reset to preset", "Speed (x real time)", "K_n (N m/rad)")  # the panel has come when these have
@@ -55,6 +55,9 @@ def test_bad_values_are_refused_with_one_notification_naming_the_control(server)
             before, count = tab.value(label), len(tab.notifications)
             for value in values:
                 await tab.set_control(label, value)
+            # its refusal is shown and the server's value restored (however late a loaded machine sends
+            # them), then no second notification follows
+            await read_until(tab, lambda c=count, b=before, x=label: len(tab.notifications) > c and tab.value(x) == b)
             await tab.read_for(0.25)
             seen[label] = (tab.notifications[count:], tab.value(label) == before)
         await tab.read_for(0.3)
@@ -86,13 +89,15 @@ def test_a_malformed_drag_is_refused_and_reset_to_preset_recovers(server):
                     "owner": tab.owner,
                 }
             )
+        await read_until(tab, lambda: tab.notifications)  # (the refusal; then no other for the burst)
         await tab.read_for(0.5)
         gizmo = np.array(session.scene.gizmo.position)
         await tab.set_control("Reset to preset", True)
         await tab.read_for(0.5)
         x_d = session.sim.x_desired_world
         await tab.drag("/led_gizmo", x_d[0] + 0.1, x_d[1])  # a good drag still moves the LED
-        await tab.read_for(0.5)
+        moved = lambda: (t := led_target(session)) is not None and np.allclose(t, (x_d[0] + 0.1, x_d[1]))  # noqa: E731
+        await read_until(tab, moved)
         state = (
             list(tab.notifications),
             gizmo,
@@ -119,6 +124,7 @@ def test_a_drag_beyond_the_floor_is_refused_naming_the_limit(server):
         await asyncio.to_thread(wait_for, lambda: session.motion_mode == "drag" and led_target(session) is not None)
         before = led_target(session)
         await tab.drag("/led_gizmo", 1e6, 0.0)
+        await read_until(tab, lambda: tab.notifications)  # (the refusal, however late; then nothing else)
         await tab.read_for(0.5)
         state = list(tab.notifications), before, led_target(session)
         await close(tab)
@@ -136,7 +142,8 @@ def test_nothing_but_a_value_may_be_changed_and_disabled_controls_take_nothing(s
         await tab.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"max": 1e308}})
         await tab.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": 1.5, "min": -1e9}})
         await tab.set_control("Download CSV", True)  # disabled until a figure was reproduced
-        await tab.read_for(0.5)
+        await read_until(tab, lambda: len(tab.notifications) >= 2)
+        await tab.read_for(0.3)
         state = list(tab.notifications), session.gui.speed.max, session.gui.speed.min
         await close(tab)
         return state
