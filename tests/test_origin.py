@@ -17,6 +17,8 @@ from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.server.origin import origin_refusal, parse_allowed
 
+from tabs import read_until
+
 PANEL = {"Preset", "Reset to preset", "Speed (x real time)", "K_n (N m/rad)"}
 
 
@@ -28,10 +30,7 @@ def server(serve_module):
 async def panel_of(port: int, **kwargs) -> set[str]:
     """The control labels a tab receives (raises ConnectionClosed if the server closes it)."""
     async with HeadlessClient(port, **kwargs) as tab:
-        for _ in range(50):
-            await tab.read_for(0.1)
-            if PANEL <= set(tab.controls):
-                break
+        await read_until(tab, lambda: PANEL <= set(tab.controls))  # (a refused tab is closed: ConnectionClosed)
         return set(tab.controls)
 
 
