@@ -10,8 +10,12 @@ import contextlib
 import io
 import os
 import shutil
+import signal
+import threading
 
 import numpy as np
+
+from polling import HANG_S
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -105,10 +109,24 @@ class Chromium:
         return self._browser
 
     def close(self) -> None:
-        if self._browser is not None:
-            self._browser.close()
-            self._playwright.stop()
-            self._playwright = self._browser = None
+        """Close the browser and Playwright's driver. A driver that has not answered after HANG_S is
+        killed, which ends the call (on a loaded machine Chromium was found gone and ``close`` still
+        waiting on the driver after 18 minutes: the run's tests had all passed)."""
+        if self._browser is None:
+            return
+        browser, playwright = self._browser, self._playwright
+        self._playwright = self._browser = None
+        watchdog = threading.Timer(HANG_S, _kill_drivers)
+        watchdog.daemon = True
+        watchdog.start()
+        try:
+            with contextlib.suppress(Exception):  # (a browser that died has nothing left to close)
+                if browser.is_connected():
+                    browser.close()
+            with contextlib.suppress(Exception):
+                playwright.stop()
+        finally:
+            watchdog.cancel()
 
     @contextlib.contextmanager
     def page(self, url: str, viewport: dict, **options):
@@ -127,6 +145,22 @@ class Chromium:
             assert not errors, f"JavaScript errors in the page: {errors}"
         finally:
             context.close()
+
+
+def _kill_drivers() -> None:
+    """SIGKILL this process's Playwright driver processes (its children running playwright's node)."""
+    me = str(os.getpid())
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                parent = f.read().rpartition(")")[2].split()[1]
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                command = f.read()
+        except OSError:
+            continue
+        if parent == me and b"playwright" in command and b"driver" in command:
+            with contextlib.suppress(OSError):
+                os.kill(int(pid), signal.SIGKILL)
 
 
 def pixels(png: bytes) -> np.ndarray:

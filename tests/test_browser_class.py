@@ -14,7 +14,7 @@ import pytest
 
 from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS
 from page_scene import scene_nodes, sphere_and_status
-from polling import wait_until
+from polling import wait_for, wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -86,7 +86,11 @@ def test_reset_restores_the_presets_motion_and_case(page, session, tmp_path):
     assert "drag" not in inputs and "K_o = 0 N/m" in inputs, inputs
     assert session.case.label == "K_o = 0 N/m" and session.gui.pairs["ko"][0].value == 0.0
     x0 = np.array(session.sim.x0_world)
-    moving = led_positions(page, 6.0)
+    # the page draws the LED moving (for as long as a loaded machine takes to show it sweep 0.15 m)
+    seen: list = []
+    swept = lambda: seen.append(scene_nodes(page)["/led"]["position"][:2]) or np.ptp(np.array(seen)[:, 0]) > 0.15  # noqa: E731
+    wait_for(swept, SLOW_S, 0.1)
+    moving = np.array(seen)
     assert np.all(np.abs(moving[:, 1] - x0[1]) < 1e-6), "the LED left its line y = y(0)"
     offset = moving[:, 0] - x0[0]
     assert np.all(np.abs(offset - 0.45) <= 0.3 + 1e-6), f"the LED beyond 0.45 +- 0.3 m: {offset.min():.3f}"

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.browser  # each test here drives Chromium
 
 PLANAR_PANELS = [p for p in PANELS if not p.spatial]  # (the z chart is shown for a 3-D arm only)
 LIVE_TITLES = [p.title for p in PLANAR_PANELS]
-LAG_S = 40.0  # s of wall time the page may take to show a sample (software WebGL on a loaded 2-core machine)
+LAG_S = 120.0  # s of wall time the page may take to show a sample (software WebGL on a loaded 2-core machine)
 
 
 @pytest.fixture(scope="module")
