@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from vbic_demo.bench.physics import bench_simulation
+from vbic_demo.exceptions import DivergenceError
 from vbic_demo.physics.ideal import TaskState
 from vbic_demo.physics.plant import JointState
 from vbic_demo.physics.robot import Robot
@@ -25,13 +26,26 @@ else:
     pytest.importorskip("numba")
 
 
-def _pair(robot: Robot, nullspace: NullSpace | None = None):
+GAINS = AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
+READINGS = {  # [virtual] readings beside the default: each runs compiled, through law_kernel
+    "default": {},
+    "exact eq. 8": {"kinematics": "exact"},
+    "adaptive": {"adaptive": GAINS},
+    "eq. 10 literal": {"injection": "literal"},
+    "all three": {"kinematics": "exact", "adaptive": GAINS, "injection": "literal"},
+}
+
+
+def _pair(robot: Robot, nullspace: NullSpace | None = None, reading: dict | None = None):
     """Two simulations of the bench's scene (the object oscillates through the sphere): compiled, pure."""
     sims = [bench_simulation(robot), bench_simulation(robot)]
     sims[1].compiled = None
-    if nullspace is not None:
-        for sim in sims:
+    for sim in sims:
+        if nullspace is not None:
             sim.params = replace(sim.params, nullspace=nullspace)
+        if reading:
+            sim.params = replace(sim.params, virtual=replace(sim.params.virtual, **reading))
+    assert sims[0].compiled.fits(sims[0])
     return sims
 
 
@@ -48,9 +62,10 @@ def _states(robot: Robot, count: int, seed: int):
 
 @pytest.mark.parametrize("name", ["planar4", "kobelco3"])
 @pytest.mark.parametrize("nullspace", [None, NullSpace(damping=2.0, stiffness=3.0), NullSpace(enabled=False)])
-def test_a_compiled_step_equals_the_pure_step_from_the_same_state(name, nullspace):
+@pytest.mark.parametrize("reading", READINGS.values(), ids=READINGS.keys())
+def test_a_compiled_step_equals_the_pure_step_from_the_same_state(name, nullspace, reading):
     robot = Robot(name)
-    compiled, pure = _pair(robot, nullspace)
+    compiled, pure = _pair(robot, nullspace, reading)
     seen = {"inside": 0, "outside": 0, "near_singular": 0}
     for i, (q, v) in enumerate(_states(robot, 40, seed=len(name))):
         t = 0.05 * i  # the object's phase along its oscillation: inside and outside the sphere
@@ -58,7 +73,13 @@ def test_a_compiled_step_equals_the_pure_step_from_the_same_state(name, nullspac
         for sim in (compiled, pure):
             sim.joints, sim.t, sim.steps = JointState(q.copy(), v.copy()), t, int(round(t / sim.dt))
             sim.ideal = TaskState((x_v[0] + 0.01, x_v[1]), (0.1, -0.2))
-        a, b = compiled.step(), pure.step()
+        try:
+            b = pure.step()
+        except DivergenceError:  # eq. 8 literal near the centre: M_e + M_o Q singular; the compiled step agrees
+            with pytest.raises(DivergenceError):
+                compiled.step()
+            continue
+        a = compiled.step()
         seen["inside" if b.inside else "outside"] += 1
         seen["near_singular"] += b.near_singular
         assert (a.inside, a.near_singular) == (b.inside, b.near_singular)
@@ -87,19 +108,9 @@ def test_a_long_compiled_run_follows_the_pure_run():
 
 
 def test_readings_the_kernel_does_not_cover_run_the_pure_path():
-    """Adaptive impedance, eq. 10 literal, a camera, a contact: the step is the pure path's; back to the
-    default reading, the kernel again."""
+    """A camera, a contact: the step is the pure path's; back to the default reading, the kernel again."""
     sim, _ = _pair(Robot("planar4"))
-    default, sensor, contact = sim.params, sim.sensor, sim.contact
-    assert sim.compiled.fits(sim)
-    gains = AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
-    for params in (
-        replace(default, virtual=replace(default.virtual, adaptive=gains)),
-        replace(default, virtual=replace(default.virtual, injection="literal")),
-    ):
-        sim.params = params
-        assert not sim.compiled.fits(sim)
-    sim.params = default
+    sensor, contact = sim.sensor, sim.contact
     sim.sensor = VisionSensor(SensorSpec(latency=0.01), sim.dt)
     assert not sim.compiled.fits(sim)
     sim.sensor, sim.contact = sensor, ContactParams(enabled=True)
@@ -113,7 +124,7 @@ def test_a_worker_compiles_the_kernel_before_its_first_tab():
     a worker's start-up builds it (numba records the signature it compiled). In a fresh interpreter."""
     script = (
         "from vbic_demo.physics import planar_kernel as pk; from vbic_demo.web.live import worker; "
-        "before = len(pk.kernel().signatures); worker.warm(); print(before, len(pk.kernel().signatures))"
+        "before = pk._compiled is None; worker.warm(); print(before, len(pk._compiled.signatures))"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True)
-    assert out.stdout.split() == ["0", "1"]  # (numba compiles a dispatcher on its first call)
+    assert out.stdout.split() == ["True", "1"]  # not built before the worker's start-up, one signature after

@@ -93,7 +93,8 @@ def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, ad
     """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
     (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
     T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
-    Writes out (5, d): Ẍ, F_o, dX_o, and info: [OUTSIDE/INSIDE/SINGULAR, depth]."""
+    Writes out (6, d): Ẍ, F_o, dX_o and the diagonals of the impedance used (M_o, B_o, K_o: zero
+    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]."""
     d = x.shape[0]
     me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
     x_r, v_r = np.empty(d), np.empty(d)
@@ -111,6 +112,7 @@ def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, ad
     dist = math.sqrt(np.sum(x_r * x_r))
     for i in range(d):
         out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
+        out[3, i] = out[4, i] = out[5, i] = 0.0
     info[0], info[1] = OUTSIDE, 0.0
     if dist >= r:
         return
@@ -159,6 +161,7 @@ def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, ad
     info[1] = depth
     for i in range(d):
         out[2, i] = dx_o[i]
+        out[3, i], out[4, i], out[5, i] = mo[i, i], bo[i, i], ko[i, i]
     if relative:
         f_v = f_known + _mv(mq, seen_a)
         acc = np.empty(d)
@@ -196,6 +199,7 @@ def kernel():
         for helper in ("_matvec", "_mv", "_mm", "_solve", "_det"):
             globals()[helper] = numba.njit(cache=True)(globals()[helper])
         _compiled = numba.njit(cache=True)(law)
+        globals()["law"] = _compiled  # (what a compiled caller, ``planar_kernel``, resolves it to)
     return _compiled
 
 
@@ -246,12 +250,13 @@ def acceleration(x, xdot, x_desired, obj, params, f_ext=None, inertia=None, pack
     if inertia is not None:
         mats = mats.copy()
         mats[7] = np.asarray(inertia, dtype=float).reshape(d, d)
-    out, info = np.zeros((5, d)), np.zeros(2)
+    out, info = np.zeros((6, d)), np.zeros(2)
     arr = [np.ascontiguousarray(v, dtype=float) for v in (x, xdot, x_desired, np.zeros(d) if f_ext is None else f_ext)]
     seen = [np.ascontiguousarray(v, dtype=float) for v in seen]
     kernel()(*arr, *seen, relative, mats, p.r, p.exact, p.adaptive, p.gains, out, info)
     if info[0] == SINGULAR:
         return general_acceleration_nd(x, xdot, x_desired, obj, params, f_ext, inertia)  # raises the named error
     inside = info[0] == INSIDE
-    contact = VirtualContact(inside, tuple(out[2].tolist()), float(info[1]), None, None, None)
+    diagonals = (tuple(out[i].tolist()) for i in (3, 4, 5))  # (the diagonals: what a step's sample records)
+    contact = VirtualContact(inside, tuple(out[2].tolist()), float(info[1]), *diagonals)
     return TaskAcceleration(tuple(out[0].tolist()), tuple(out[1].tolist()), contact)

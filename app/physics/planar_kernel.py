@@ -1,10 +1,11 @@
-"""One control + plant + X_v step of the default reading, in scalar code numba can compile.
+"""One control + plant + X_v step of a planar arm, compiled by numba, its law ``law_kernel``'s.
 
 The pure path (``Robot.task_dynamics`` → ``controller.control_torque`` → ``plant_step``,
 ``ideal_step``) spends ~25 µs of a step in the interpreter (numpy calls on 2-vectors, tuples,
-named results) around ~4 µs of Pinocchio. For the default reading (constant a, eq. 9
-injection, no adaptive impedance, a perfect sensor, no contact, no link spheres, one plant
-substep, g ≡ 0) this module does the same algebra in one compiled call, fed by the
+named results) around ~4 µs of Pinocchio. For the paper's law under any of its readings (constant
+a or eq. 8 literal, eq. 9 or eq. 10 literal injection, constant or adaptive impedance) with a
+perfect sensor, no contact, no link spheres, one plant substep and g ≡ 0, this module does the same
+algebra in one compiled call, the law through the one compiled form (``law_kernel.law``), fed by the
 Pinocchio calls at the step's state (θ, θ̇):
 
     θ̈_h = ABA(θ, θ̇, 0) = −M⁻¹ n(θ, θ̇)             (n: Coriolis/centrifugal, g ≡ 0)
@@ -25,40 +26,27 @@ launch); without it the pure path runs. Compiled once into the user's cache fold
 from __future__ import annotations
 
 import importlib.util
-import math
 import sys
 
 import numpy as np
 
-from . import compile_cache
+from . import compile_cache, law_kernel
 from .controller import SINGULAR_RATIO
 
-# Layout of the parameter vector ``pack_params`` builds (Mat2 row-major, 4 entries each).
-ME, BE, KE, ME_INV, M_TOTAL_INV, MO, BO, KO = (4 * i for i in range(8))
+# Layout of the parameter vector ``pack_params`` builds (the law's matrices: ``law_kernel.Packed``).
 R, DAMPING, STIFFNESS, DT = 32, 33, 34, 35
 FRICTION = 36  # then n friction coefficients, then n entries of θ₀ (the null-space rest posture)
 
 # Layout of the output vector (what StepSample needs, and X_v after the step).
-OUT_SIZE = 18  # (compiled_step unpacks exactly these, in this order)
+OUT_SIZE = 19  # (compiled_step unpacks exactly these, in this order)
 X, XDOT, F_VIRTUAL, INSIDE, M_DIAG, B_DIAG, K_DIAG = 0, 2, 4, 6, 7, 9, 11
-NEAR_SINGULAR, IDEAL_X, IDEAL_XDOT = 13, 14, 16
+NEAR_SINGULAR, IDEAL_X, IDEAL_XDOT, SINGULAR = 13, 14, 16, 18  # SINGULAR: M_e + M_o Q refused (pure path)
 
 
 def pack_params(params, robot, q_rest: np.ndarray, dt: float) -> np.ndarray:
     """The parameter vector of one (ControlParams, robot, θ₀, dt): built once per parameter set."""
     n = robot.nq
     prm = np.zeros(FRICTION + 2 * n)
-    for offset, mat in (
-        (ME, params.me),
-        (BE, params.be),
-        (KE, params.ke),
-        (ME_INV, params.me_inv),
-        (M_TOTAL_INV, params.m_total_inv),
-        (MO, params.mo_rot),
-        (BO, params.bo_rot),
-        (KO, params.ko_rot),
-    ):
-        prm[offset : offset + 4] = mat
     ns = params.nullspace
     prm[R] = params.virtual.r
     prm[DAMPING] = ns.damping if ns.active else 0.0
@@ -69,46 +57,31 @@ def pack_params(params, robot, q_rest: np.ndarray, dt: float) -> np.ndarray:
     return prm
 
 
-def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, k):
-    """Eqs. 8-9 (``task_law.task_acceleration``, plain, F_ext = 0) for the state (X, Ẋ);
-    writes F_o, inside and the impedance diagonals at ``out[k:]`` when k >= 0; returns Ẍ."""
-    r = prm[R]
-    rx, ry = p0 - x0, p1 - x1
-    dist = math.hypot(rx, ry)
-    ex, ey = x0 - xd0, x1 - xd1
-    b, ke = BE, KE
-    fx = -prm[b] * v0 - prm[b + 1] * v1 - prm[ke] * ex - prm[ke + 1] * ey
-    fy = -prm[b + 2] * v0 - prm[b + 3] * v1 - prm[ke + 2] * ex - prm[ke + 3] * ey
-    if dist >= r:
-        mi = ME_INV
-        if k >= 0:
-            out[k] = out[k + 1] = out[k + 2] = 0.0
-            out[k + 3 : k + 9] = 0.0
-        return prm[mi] * fx + prm[mi + 1] * fy, prm[mi + 2] * fx + prm[mi + 3] * fy
-    scale = 1.0 - r / dist if dist > 0.0 else 0.0
-    dx, dy = rx * scale, ry * scale
-    m, bo, ko = MO, BO, KO
-    wx, wy = ov0 - v0, ov1 - v1
-    gx = prm[bo] * wx + prm[bo + 1] * wy + prm[ko] * dx + prm[ko + 1] * dy
-    gy = prm[bo + 2] * wx + prm[bo + 3] * wy + prm[ko + 2] * dx + prm[ko + 3] * dy
-    mi = M_TOTAL_INV
-    sx = fx + prm[m] * oa0 + prm[m + 1] * oa1 + gx
-    sy = fy + prm[m + 2] * oa0 + prm[m + 3] * oa1 + gy
-    ax, ay = prm[mi] * sx + prm[mi + 1] * sy, prm[mi + 2] * sx + prm[mi + 3] * sy
+def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, k):
+    """Eqs. 6-9 through the one compiled law (``law_kernel.law``, F_ext = 0, an object camera) for the
+    state (X, Ẋ); writes F_o, inside and the impedance diagonals at ``out[k:]`` when k >= 0, and a
+    singular effective inertia at ``out[SINGULAR]``; returns Ẍ."""
+    res, info = np.empty((6, 2)), np.empty(2)
+    law_kernel.law(
+        np.array((x0, x1)), np.array((v0, v1)), np.array((xd0, xd1)), np.zeros(2),
+        np.array((p0, p1)), np.array((ov0, ov1)), np.array((oa0, oa1)), False,
+        mats, r, exact, adaptive, gains, res, info,
+    )  # fmt: skip
+    if info[0] == law_kernel.SINGULAR:
+        out[SINGULAR] = 1.0
     if k >= 0:
-        ux, uy = oa0 - ax, oa1 - ay
-        out[k] = prm[m] * ux + prm[m + 1] * uy + gx
-        out[k + 1] = prm[m + 2] * ux + prm[m + 3] * uy + gy
-        out[k + 2] = 1.0
-        out[k + 3], out[k + 4] = prm[m], prm[m + 3]
-        out[k + 5], out[k + 6] = prm[bo], prm[bo + 3]
-        out[k + 7], out[k + 8] = prm[ko], prm[ko + 3]
-    return ax, ay
+        out[k], out[k + 1] = res[1, 0], res[1, 1]
+        out[k + 2] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
+        out[k + 3], out[k + 4] = res[3, 0], res[3, 1]
+        out[k + 5], out[k + 6] = res[4, 0], res[4, 1]
+        out[k + 7], out[k + 8] = res[5, 0], res[5, 1]
+    return res[0, 0], res[0, 1]
 
 
 def step(
-    q, v, qdd_h, minv, jac, acc_h, x_tip, p0, p1, ov0, ov1, oa0, oa1, i0, i1, j0, j1, xd0, xd1, prm, out, q_new, v_new
-):
+    q, v, qdd_h, minv, jac, acc_h, x_tip, p0, p1, ov0, ov1, oa0, oa1, i0, i1, j0, j1, xd0, xd1, prm, out, q_new, v_new,
+    mats, gains, exact, adaptive, literal,
+):  # fmt: skip
     """One step (module docstring). p, ov, oa: X_o, Ẋ_o, Ẍ_o; i, j: X_v, Ẋ_v before the step; xd: X_d.
     Writes ``out`` (OUT_SIZE, layout above) and θ, θ̇ after the step into ``q_new``, ``v_new``."""
     n = q.shape[0]
@@ -146,8 +119,16 @@ def step(
         lp, ls = lp + SINGULAR_RATIO * trace, ls + SINGULAR_RATIO * trace
     det = lp * ls - lq * lr
     l0, l1, l2, l3 = ls / det, -lq / det, -lr / det, lp / det
-    # Ẍ* (eqs. 8-9) and the task force; the plant's θ̈ at the same state
-    a0, a1 = _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, F_VIRTUAL)
+    # Ẍ* (eqs. 8-9; eq. 10 literal: A = Λ) and the task force; the plant's θ̈ at the same state
+    out[SINGULAR] = 0.0
+    law_mats = mats
+    if literal:
+        law_mats = mats.copy()
+        law_mats[7, 0, 0], law_mats[7, 0, 1], law_mats[7, 1, 0], law_mats[7, 1, 1] = l0, l1, l2, l3
+    r = prm[R]
+    a0, a1 = _law(
+        x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, law_mats, r, exact, adaptive, gains, out, F_VIRTUAL
+    )
     cx = a0 - acc_h[0] + b0
     cy = a1 - acc_h[1] + b1
     f0, f1 = l0 * cx + l1 * cy, l2 * cx + l3 * cy
@@ -156,7 +137,7 @@ def step(
         v_new[i] = vi
         q_new[i] = q[i] + vi * dt
     # X_v: eq. 9 against the true object, semi-implicit Euler
-    e0, e1 = _law(i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, prm, out, -1)
+    e0, e1 = _law(i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, -1)
     j0, j1 = j0 + e0 * dt, j1 + e1 * dt
     out[X], out[X + 1], out[XDOT], out[XDOT + 1] = x0, x1, v0, v1
     out[NEAR_SINGULAR] = 1.0 if near else 0.0
@@ -177,7 +158,7 @@ NAME = "planar_kernel"  # its stamp in the compile cache
 
 def compiled() -> bool:
     """The kernel is in the compile cache, from this very source (a launch then only loads it)."""
-    return compile_cache.is_compiled(NAME, [__file__])
+    return compile_cache.is_compiled(NAME, [__file__, law_kernel.__file__])
 
 
 def kernel():
@@ -188,13 +169,20 @@ def kernel():
         compile_cache.configure()
         import numba
 
+        law_kernel.kernel()
         _law = numba.njit(cache=True)(_law)
         dispatcher = numba.njit(cache=True)(step)
         if not compiled():
             print(compile_cache.COMPILING, file=sys.stderr, flush=True)
-            a1, a2, f = numba.float64[::1], numba.float64[:, ::1], numba.float64
-            dispatcher.compile((a1, a1, a1, a2, a2, a1, a1) + (f,) * 12 + (a1,) * 4)  # the app's types
-            compile_cache.mark_compiled(NAME, [__file__])
+            a1, a2, a3, f, b = (
+                numba.float64[::1],
+                numba.float64[:, ::1],
+                numba.float64[:, :, ::1],
+                numba.float64,
+                numba.boolean,
+            )
+            dispatcher.compile((a1, a1, a1, a2, a2, a1, a1) + (f,) * 12 + (a1,) * 4 + (a3, a2, b, b, b))  # the app's
+            compile_cache.mark_compiled(NAME, [__file__, law_kernel.__file__])
         _compiled = dispatcher
     return _compiled
 

@@ -1,6 +1,7 @@
 """``Simulation.step`` through ``physics.planar_kernel`` where the reading allows it.
 
-The compiled kernel covers the default reading only (its module docstring); every step checks,
+The compiled kernel covers the paper's law under every reading of ``[virtual]`` (its module
+docstring), with a perfect sensor and no contact, link spheres or further objects; every step checks,
 by identity, that the simulation's parameters, sensor and contact are still the ones it was
 packed for, and repacks (or falls back to the pure path) when the app swapped one.
 """
@@ -11,6 +12,7 @@ import os
 
 import numpy as np
 
+from ..physics import law_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -37,6 +39,7 @@ class CompiledStep:
         self.kernel = None
         self.x_desired = (0.0, 0.0)
         self.out = np.zeros(pk.OUT_SIZE)
+        self.law: law_kernel.Packed | None = None
 
     def fits(self, sim) -> bool:
         """True when the kernel computes this simulation's step (cheap: identity checks)."""
@@ -48,9 +51,7 @@ class CompiledStep:
         params = sim.params
         self._for = (params, sim.sensor, sim.contact, sim.dt)
         self._fits = (
-            params.plain
-            and params.law.kind == "vbic"  # apf, cbf: not compiled, the pure path (``physics.laws``)
-            and params.virtual.adaptive is None
+            params.law.kind == "vbic"  # apf, cbf: not compiled, the pure path (``physics.laws``)
             and not params.whole_arm.enabled
             and sim.sensor.__class__ is PerfectSensor
             and not sim.contact.enabled
@@ -59,12 +60,15 @@ class CompiledStep:
         if self._fits:
             self.kernel = pk.kernel()
             self.prm = pk.pack_params(params, sim.robot, sim.q0, sim.dt)
+            self.law = law_kernel.Packed(params)
+            self.literal = params.virtual.injection != "eq9"
             self.x_desired = sim.x_desired_world
         return self._fits
 
     def step(self, sim):
         """What ``Simulation.step`` does, for a simulation that ``fits`` (the glue kept to plain locals:
-        at ~12 µs a step, an import statement or a module attribute per output shows)."""
+        at ~12 µs a step, an import statement or a module attribute per output shows). None where the
+        law refused the step (a singular M_e + M_o Q): the caller runs the pure path, which says why."""
         obj = sim.motion.state(sim.t)
         q, v = sim.joints
         qdd, acc, m_inv, jac, tip = sim.robot.free_motion(q, v)
@@ -73,12 +77,15 @@ class CompiledStep:
         n = len(q)
         q_new, v_new, out = np.empty(n), np.empty(n), self.out
         xd0, xd1 = self.x_desired
+        law = self.law
         self.kernel(
             q, v, qdd, m_inv, jac, acc.linear, tip.translation,
             p0, p1, ov0, ov1, oa0, oa1, ideal_x[0], ideal_x[1], ideal_xdot[0], ideal_xdot[1], xd0, xd1,
-            self.prm, out, q_new, v_new,
+            self.prm, out, q_new, v_new, law.mats, law.gains, law.exact, law.adaptive, self.literal,
         )  # fmt: skip
-        x0, x1, u0, u1, f0, f1, inside, m0, m1, b0, b1, k0, k1, near, i0, i1, j0, j1 = out.tolist()  # pk.OUT_*
+        x0, x1, u0, u1, f0, f1, inside, m0, m1, b0, b1, k0, k1, near, i0, i1, j0, j1, singular = out.tolist()
+        if singular:
+            return None
         sim.check_speeds((u0, u1), v)
         near = near > 0.0
         position = obj.position

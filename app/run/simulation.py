@@ -74,7 +74,7 @@ class Simulation:
         self.contact = contact  # the object's body; may be swapped between steps
         self._x_d_for: ControlParams | None = None
         self._points_for: tuple[str, ...] | None = None  # whole_arm.points the located points are for
-        self.compiled = compiled_step.for_robot(robot)  # the default reading's compiled step (None: pure)
+        self.compiled = compiled_step.for_robot(robot)  # the compiled step (None: pure)
         self.reset()
 
     @property
@@ -104,7 +104,9 @@ class Simulation:
     def step(self) -> StepSample:
         """One control period: measure, control, integrate the arm and X_v."""
         if self.compiled is not None and self.compiled.fits(self):
-            return self.compiled.step(self)
+            sample = self.compiled.step(self)
+            if sample is not None:  # (None: the law refused the step; the pure path raises the error naming it)
+                return sample
         params, dt, x_d = self.params, self.dt, self.x_desired_world
         obj_true = self.motion.state(self.t)
         q, v = self.joints
