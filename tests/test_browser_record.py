@@ -43,7 +43,7 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         wait_until(lambda: session.gui.record.status.content.startswith("Record done"), 30, "the status line")
     assert path.name == "fig4-recording.html"
     data = recordings.read(recordings.embedded(path.read_text()))
-    assert SECONDS - 0.25 <= data["durationSeconds"] <= SECONDS + 1 / 30 + 1e-6
+    assert data["durationSeconds"] == pytest.approx(SECONDS, abs=1e-3)  # from the press on, 2 s
     turns = recordings.by_node(data, "SetOrientationMessage")
     links = [j.find("child").get("link") for j in ET.parse(robot("planar4").urdf).getroot().iter("joint")][:4]
     for link in links:

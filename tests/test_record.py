@@ -135,6 +135,13 @@ def test_bad_case_seconds_fps_and_preset_are_typed_errors():
         (["fig4", "--set", "virtual.K=oops", "--out", "x.html"], "virtual.K"),
         (["fig4", "--out", "no/such/folder/x.html"], "--out"),
         (["fig4"], "--out"),
+        (["fig4", "--seconds", "0", "--out", "x.html"], "--seconds"),
+        (["fig4", "--seconds", "601", "--out", "x.html"], "--seconds"),
+        (["fig4", "--fps", "121", "--out", "x.viser"], "--fps"),
+        (["fig4", "--set", "virtual.nope=1", "--out", "x.html"], "virtual.nope"),
+        (["fig4", "--bogus", "--out", "x.html"], "--bogus"),
+        # B_e + B_o = 20 − 100 < 0 inside the sphere (eq. 14): the run diverges, the line says why
+        (["fig4", "--set", "virtual.B=[-100,-100]", "--seconds", "2", "--out", "x.html"], "B_e + B_o"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_status_2(tmp_path, args, names):

@@ -12,6 +12,7 @@ import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
+import pytest
 
 from vbic_demo.scenario.resources import robot
 
@@ -76,8 +77,8 @@ def test_record_downloads_this_tabs_next_seconds_and_leaves_the_other_tab_alone(
     assert download["name"] == "fig4-recording.html"
     page = b"".join(download["parts"][k] for k in sorted(download["parts"])).decode()
     data = recordings.read(recordings.embedded(page))
-    # the 2 s asked for, as the tab showed them (up to a few frame periods of slack before the first kept frame)
-    assert SECONDS - 0.25 <= data["durationSeconds"] <= SECONDS + 1 / 30 + 1e-6
+    # the 2 s asked for, from the press on, each frame shown as long as the tab showed it
+    assert data["durationSeconds"] == pytest.approx(SECONDS, abs=1e-3)
     turns = recordings.by_node(data, "SetOrientationMessage")
     for link in _links("planar4")[:4]:
         (node,) = [n for n in turns if n.endswith(f"/{link}")]

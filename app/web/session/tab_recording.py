@@ -127,11 +127,11 @@ class RecordJob:
             return
         if self._frames and now - self._last < 1.0 / FPS:
             return
-        if self._frames:  # the previous frame showed until this one
+        if self._frames:  # the previous frame showed until this one (the first: from the press on)
             self._frames[-1] = _shown(self._frames[-1], now - self._last)
         f_contact = (float(f_contact[0]), float(f_contact[1]))
         self._frames.append(TabFrame(0.0, frame, links, float(sphere_r), contact, f_contact))
-        self._last = now
+        self._last = now if len(self._frames) > 1 else self._start
 
     def poll(self, now: float) -> None:
         """Each tick: at the end of the N s, hand the frames to the pool; when it is done, the download."""
@@ -143,7 +143,7 @@ class RecordJob:
             if not self._frames:
                 self._finish("nothing was drawn (a tab draws only what changes: press Play)")
                 return
-            self._frames[-1] = _shown(self._frames[-1], max(self._end - self._last, 1.0 / FPS))
+            self._frames[-1] = _shown(self._frames[-1], self._end - self._last)  # the N s, whole
             self._future = self.pool.call(render_page, self._spec, tuple(self._frames))
             self._frames = []
             self.handles.status.content = "Making the page …"
