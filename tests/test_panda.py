@@ -34,22 +34,25 @@ def test_the_panda_is_its_seven_arm_joints_with_the_tip_at_the_hand_tool_point(p
         np.testing.assert_allclose(rot, panda.data.oMf[panda.model.getFrameId(name)].rotation, atol=1e-12)
 
 
-def _hold(robot: Robot, seconds: float) -> float:
-    """Largest |X − X(0)| over ``seconds`` at θ(0) with the object far outside the sphere, m."""
+def _hold(robot: Robot, seconds: float, pure: bool = False) -> float:
+    """Largest |X − X(0)| over ``seconds`` at θ(0) with the object far outside the sphere, m (``pure``: the
+    Python step, whose ``task_dynamics`` a test may replace; the compiled one reads Pinocchio itself)."""
     params = preset.load("panda_side").cases[0].params
     sim = Simulation(robot, params, StepMotion((5.0, 5.0, 5.0)), dt=0.001)
+    if pure:
+        sim.compiled = None
     x0 = np.array(sim.x0_world)
     return max(np.linalg.norm(np.subtract(sim.step().x_ee_world, x0)) for _ in range(round(seconds / sim.dt)))
 
 
 def test_gravity_compensation_holds_the_panda_still_at_q0(panda):
-    # eq. 9 with no object and X(0) = X_d: X stays at X_d, so |X − X_d| ≤ 0.1 mm over 5 s
-    assert _hold(panda, 5.0) <= 1e-4
+    # eq. 9 with no object and X(0) = X_d: X stays at X_d, so |X − X_d| ≤ 0.1 mm over 5 s (compiled, and pure)
+    assert _hold(panda, 5.0) <= 1e-4 and _hold(panda, 1.0, pure=True) <= 1e-4
     # without g(θ) in τ the hand sags: in 0.2 s against K_e it is far beyond 0.1 mm
     uncompensated = Robot("panda")
     dynamics = uncompensated.task_dynamics
     uncompensated.task_dynamics = lambda q, v: dynamics(q, v)._replace(g=None)
-    assert _hold(uncompensated, 0.2) > 1e-3
+    assert _hold(uncompensated, 0.2, pure=True) > 1e-3
 
 
 def _raw(**changes):

@@ -2,7 +2,7 @@
 
 Timed in one process, each figure the median of several repeats of a long
 loop, so that ratios are comparable on a noisy machine. Prints, per robot, µs
-per step compiled (``physics.planar_kernel``, numba) and pure Python, and the
+per step compiled (``physics.planar_kernel``, the Panda ``physics.arm_kernel``; numba) and pure Python, and the
 compiled step's Pinocchio calls alone; then the wall time to run every preset's
 every case headless; and as its last line ``ratio_to_aba R`` (the worst robot's
 step cost / bare ABA, for the step the app runs: compiled when numba is there; the planar arms:
@@ -91,7 +91,7 @@ def _bench_robot(name: str, steps: int) -> tuple[float, float | None, float, flo
 
 def bench_physics(steps: int = 2000) -> int:
     ratios = {}
-    for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law (numpy), gravity compensated
+    for name in ("planar4", "kobelco3", "panda"):  # panda: the 3-D law, gravity compensated (arm_kernel)
         try:
             pure_us, compiled_us, aba_us, pin_us = _bench_robot(name, steps)
         except RobotError as err:  # the Panda without its package
@@ -102,7 +102,7 @@ def bench_physics(steps: int = 2000) -> int:
             f"compiled {compiled_us:5.1f} us ratio {compiled_us / aba_us:4.1f}   "
             f"its Pinocchio calls {pin_us:4.1f} us = {pin_us / aba_us:3.1f} x aba   "
             if compiled_us is not None
-            else "compiled (none: no numba, or not the planar g = 0 kernel's case)   "
+            else "compiled (none: VBIC_DEMO_PURE set)   "
         )
         print(
             f"{name:9s} step {compiled}pure {pure_us:5.1f} us ratio {pure_us / aba_us:4.1f}   "

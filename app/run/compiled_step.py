@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+import pinocchio as pin
 
 from ..physics import law_kernel
 from ..physics import planar_kernel as pk
@@ -23,10 +24,13 @@ KERNEL_ENV = "VBIC_DEMO_PURE"  # set (to anything) to run the pure path even wit
 
 
 def for_robot(robot) -> CompiledStep | None:
-    """A CompiledStep for a simulation of ``robot``, or None: a 3-D task, g ≢ 0, no numba, or VBIC_DEMO_PURE set."""
-    if robot.task_dim != 2 or not robot.gravity_free or os.environ.get(KERNEL_ENV) or not pk.available():
+    """A CompiledStep for a simulation of ``robot``: the planar kernel for a planar arm with g ≡ 0, the
+    general one (``arm_kernel``) for the 3-D arms; None with VBIC_DEMO_PURE set (or no numba)."""
+    if os.environ.get(KERNEL_ENV) or not pk.available():
         return None
-    return CompiledStep()
+    if robot.task_dim == 2 and robot.gravity_free:
+        return CompiledStep()
+    return SpatialStep(robot) if robot.task_dim == 3 else None
 
 
 class CompiledStep:
@@ -40,6 +44,7 @@ class CompiledStep:
         self.x_desired = (0.0, 0.0)
         self.out = np.zeros(pk.OUT_SIZE)
         self.law: law_kernel.Packed | None = None
+        self.literal = False
 
     def fits(self, sim) -> bool:
         """True when the kernel computes this simulation's step (cheap: identity checks)."""
@@ -58,12 +63,15 @@ class CompiledStep:
             and sim.substeps == 1
         )
         if self._fits:
-            self.kernel = pk.kernel()
+            self.kernel = self._kernel()
             self.prm = pk.pack_params(params, sim.robot, sim.q0, sim.dt)
             self.law = law_kernel.Packed(params)
             self.literal = params.virtual.injection != "eq9"
             self.x_desired = sim.x_desired_world
         return self._fits
+
+    def _kernel(self):
+        return pk.kernel()
 
     def step(self, sim):
         """What ``Simulation.step`` does, for a simulation that ``fits`` (the glue kept to plain locals:
@@ -94,6 +102,61 @@ class CompiledStep:
         )
         sim.joints = JointState(q_new, v_new)
         sim.ideal = TaskState((i0, i1), (j0, j1))
+        sim.near_singular_steps += near
+        sim.steps += 1
+        sim.t = sim.steps * sim.dt
+        return sample
+
+
+class SpatialStep(CompiledStep):
+    """The compiled step of a 3-D arm (the Panda: gravity, d = 3) through ``arm_kernel``; fits as the planar
+    one (the law of every reading, a perfect sensor, one object, no contact, one plant substep)."""
+
+    def __init__(self, robot) -> None:
+        super().__init__()
+        d, n = robot.task_dim, robot.nq
+        self.rows, self.flags = np.zeros((6, d)), np.zeros(3)
+        self.zero_g = np.zeros(n)
+        self.x_desired_arr = np.zeros(d)
+
+    def _kernel(self):
+        from ..physics import arm_kernel
+
+        return arm_kernel.kernel()
+
+    def fits(self, sim) -> bool:
+        fits = super().fits(sim)
+        if fits:
+            self.x_desired_arr = np.array(sim.x_desired_world, dtype=float)
+        return fits and not self.literal  # (eq. 10 literal: presets refuse it in 3-D)
+
+    def step(self, sim):
+        """``Simulation.step`` for a 3-D arm that ``fits``; None where the law refused the step."""
+        robot = sim.robot
+        obj = sim.motion.state(sim.t)
+        q, v = sim.joints
+        qdd, acc, m_inv, jac, tip = robot.free_motion(q, v)
+        g = self.zero_g if robot.gravity_free else pin.computeGeneralizedGravity(robot.model, robot.data, q)
+        ideal_x, ideal_xdot = sim.ideal
+        n, law, rows, flags = len(q), self.law, self.rows, self.flags
+        q_new, v_new, xi_new, xv_new = np.empty(n), np.empty(n), np.empty(3), np.empty(3)
+        self.kernel(
+            q, v, qdd, m_inv, jac, acc.linear, tip.translation, g,
+            np.asarray(obj.position, dtype=float), np.asarray(obj.velocity, dtype=float),
+            np.asarray(obj.acceleration, dtype=float), np.asarray(ideal_x, dtype=float),
+            np.asarray(ideal_xdot, dtype=float), self.x_desired_arr, self.prm, law.mats, law.gains,
+            law.exact, law.adaptive, rows, flags, q_new, v_new, xi_new, xv_new,
+        )  # fmt: skip
+        inside, near, singular = flags.tolist()
+        if singular:
+            return None
+        x, xdot, f_o, m_d, b_d, k_d = (tuple(row) for row in rows.tolist())
+        sim.check_speeds(xdot, v)
+        near = near > 0.0
+        position = obj.position
+        sample = StepSample(sim.t, x, position, ideal_x, f_o, inside > 0.0, q, m_d, b_d, k_d, near, position)
+        sim.joints = JointState(q_new, v_new)
+        sim.ideal = TaskState(tuple(xi_new.tolist()), tuple(xv_new.tolist()))
         sim.near_singular_steps += near
         sim.steps += 1
         sim.t = sim.steps * sim.dt
