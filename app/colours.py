@@ -11,6 +11,7 @@ from __future__ import annotations
 __all__ = [
     "ANALYTIC_LINE",
     "BLUE",
+    "CAMERA",
     "CONTACT_BODY",
     "CONTACT_RIM",
     "DESIRED",
@@ -19,6 +20,7 @@ __all__ = [
     "F_VIRTUAL",
     "F_VIRTUAL_LINE",
     "GREEN",
+    "HIDDEN_VEIL",
     "LED",
     "LED_GLOW",
     "LED_SEEN",
@@ -26,6 +28,9 @@ __all__ = [
     "LINK_SPHERE_OUT",
     "MEASURED_LINE",
     "NOTICE_WARNING",
+    "OBJECT_1",
+    "OBJECT_2",
+    "OBJECT_3",
     "OBJECT_LINE",
     "ORANGE",
     "PALETTE",
@@ -35,6 +40,8 @@ __all__ = [
     "PURPLE",
     "RED",
     "SCALE_BAR",
+    "SIGHT_HIDDEN",
+    "SIGHT_SEEN",
     "SPHERE_IN",
     "SPHERE_OUT",
     "SPRING",
@@ -60,6 +67,11 @@ TRAIL_EE = (40, 40, 40)  # the end-point's trail
 SCALE_BAR = (20, 20, 20)  # the metre bar on the floor
 LINK_GREY = (150, 150, 150)  # a URDF link whose material names no colour
 PLOT_AXES = (60, 60, 60)  # a recording's plot axes, drawn in its scene
+OBJECT_1, OBJECT_2, OBJECT_3 = (40, 110, 230), (30, 160, 90), (160, 60, 200)  # [[objects]]: blue, green, purple
+HIDDEN_VEIL = (235, 235, 235)  # the pale shell over an object the camera does not see (drawn faded)
+CAMERA = (20, 20, 20)  # the camera's marker
+SIGHT_SEEN = (90, 170, 90)  # a line of sight to an object the camera sees
+SIGHT_HIDDEN = (190, 190, 190)  # ... to one it does not
 
 # ----- plots and figures ("#rrggbb") -----
 # one colour per case of a figure: matplotlib's tab10, then one more (a figure shows at most this many cases)

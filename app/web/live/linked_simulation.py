@@ -112,6 +112,16 @@ class LinkedSimulation:
         self._link.do(SetSensor(sensor))
 
     @property
+    def objects(self) -> tuple:
+        """Objects 1 … n (``[[objects]]``: ``ObjectTrack``), fixed for the preset."""
+        return self._sim.objects
+
+    @property
+    def sight(self):
+        """The camera's line of sight (``line_of_sight.Sight``; None: it sees every object), fixed for the preset."""
+        return self._sim.sight
+
+    @property
     def contact(self) -> ContactParams:
         return self._sim.contact
 

@@ -19,6 +19,7 @@ from ..panel.motion_modes import DRAG
 from ..panel.readout_text import analysis_markdown, status_markdown
 from ..scene.contact_view import draw_contact
 from ..scene.draw import draw
+from ..scene.objects_view import draw_objects
 from ..scene.scene import SceneFrame
 from ..viser_ext.pose_wire import send_markdown
 from .frame_claims import Claims, claims_of
@@ -123,6 +124,8 @@ class Publishing:
                 whole_arm_panel.draw_spheres(self.link_spheres, links, self.sim.params.whole_arm.r)
                 f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)
                 draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)  # (planar only)
+                if self.objects_view is not None:  # objects 1 … n, the camera's lines of sight
+                    draw_objects(self.objects_view, self.last_sample, scene_frame.x_ee, scene_frame.x_obj)
                 r_spheres = self.sim.params.whole_arm.r
                 self.recording.keep(now, scene_frame, links, r_spheres, self.sim.contact, f_contact)  # (if recording)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):

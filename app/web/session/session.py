@@ -41,6 +41,7 @@ from ..scene.contact_view import ContactHandles, add_contact_nodes
 from ..scene.draw import place_gizmo
 from ..scene.floor_labels import opening_path
 from ..scene.narrow_view import fit_camera, frame_points, is_narrow
+from ..scene.objects_view import ObjectsView, build_objects
 from ..scene.scene import Grabs, build_scene, scene_point
 from ..scene.view import CameraAim, View, aim_camera, camera_target
 from ..viser_ext.page_script import collapse_bottom_sheet
@@ -109,6 +110,7 @@ class Session(Handlers, Publishing):
         self._clearance_links: tuple[int, ...] = ()  # the links (1-based) the LED's clearance is measured to
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self.contact_view: ContactHandles | None = None
+        self.objects_view: ObjectsView | None = None  # objects 1 … n and the camera's lines of sight
         self._load_preset(preset_name)
 
     # ----- events (any thread) -----
@@ -173,6 +175,7 @@ class Session(Handlers, Publishing):
             self.view.scene, len(points), None if robot_changed else self.link_spheres
         )
         self._clearance_links = measured_links(self.robot.nq, points)
+        self.objects_view = build_objects(self.view.scene, self.objects_view, self.sim, robot_changed)
         self._write_gui()
         self._restart()
         self.frame_points = frame_points(self.sim.x0_world, self.sim.params.virtual.r, self.sim.motion)

@@ -1,0 +1,166 @@
+"""Objects 1 … n and the camera's line of sight in the scene, beside ``scene.py``'s LED (object 0).
+
+Each extra object (``[[objects]]``) is a ball of its own colour (``colours.OBJECT_1`` …) and of its
+radius, with its name; each object's own virtual force F_o,k is an arrow of its colour from the
+end-point (``FORCE_SCALE`` m per N, as F_o's; the LED's is F_o − Σ_k≥1 F_o,k). With a
+``[sensor] camera`` the camera is a dark ball labelled *camera*, and a line of sight runs from it to
+every object: green to an object it sees, grey to one it does not; an object the camera does not
+see is veiled pale (drawn faded) and labelled *hidden*. Nodes are made once per preset
+(``build_objects``); ``draw_objects`` sends only what changed (inside the frame's ``atomic()``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import viser
+
+from ... import colours
+from ..viser_ext.pose_wire import send_pose, send_prop
+from .scene import FORCE_SCALE, scene_point
+
+__all__ = ["COLOURS", "MAX_SHOWN", "ObjectsView", "build_objects", "draw_objects"]
+
+COLOURS = (colours.OBJECT_1, colours.OBJECT_2, colours.OBJECT_3)  # objects 1, 2, 3
+MAX_SHOWN = len(COLOURS)  # extra objects drawn (four objects in all)
+_Z = 0.0  # a planar scene's objects lie on the floor, as the LED
+
+
+@dataclass
+class ObjectsView:
+    """The nodes of one preset's extra objects, the veils and *hidden* labels (object 0 first), the
+    per-object force arrows, and the camera with its lines of sight (None without a camera)."""
+
+    balls: list = field(default_factory=list)
+    veils: list = field(default_factory=list)
+    hidden: list = field(default_factory=list)
+    arrows: list = field(default_factory=list)
+    camera: object = None
+    sight: object = None
+    camera_point: tuple | None = None
+    nodes: list = field(default_factory=list)  # every node made here (removed on the next preset)
+    sent: dict = field(default_factory=dict)
+
+
+def build_objects(scene: viser.SceneApi, old: ObjectsView | None, sim, fresh: bool) -> ObjectsView:
+    """The nodes for ``sim``'s objects (``ObjectTrack``s, at most MAX_SHOWN drawn) and its camera
+    (``sim.sight``, or None); ``old``'s nodes are removed unless the scene is ``fresh`` (reset)."""
+    objects, sight = sim.objects, sim.sight
+    for node in old.nodes if old is not None and not fresh else ():
+        node.remove()
+    view = ObjectsView()
+    add = view.nodes.append
+    led_veil = scene.add_icosphere("/led/veil", radius=0.05, color=colours.HIDDEN_VEIL, opacity=0.75, visible=False)
+    led_hidden = scene.add_label("/led/hidden", "hidden", font_screen_scale=1.2, position=(0.05, -0.06, 0.0))
+    led_hidden.visible = False
+    for node in (led_veil, led_hidden):
+        add(node)
+    view.veils.append(led_veil)
+    view.hidden.append(led_hidden)
+    view.arrows.append(_arrow(scene, "/object_force/0", colours.LED, add))
+    for k, track in enumerate(objects[:MAX_SHOWN], start=1):
+        rgb = COLOURS[k - 1]
+        ball = scene.add_frame(f"/objects/{k}", show_axes=False)
+        radius = max(float(track.radius), 0.01)
+        add(ball)
+        add(scene.add_icosphere(f"/objects/{k}/core", radius=radius, color=rgb))
+        add(scene.add_label(f"/objects/{k}/name", track.name or f"object {k}", font_screen_scale=1.0,
+                            position=(radius + 0.02, radius + 0.02, 0.0)))  # fmt: skip
+        veil = scene.add_icosphere(
+            f"/objects/{k}/veil", radius=radius + 0.01, color=colours.HIDDEN_VEIL, opacity=0.75, visible=False
+        )
+        label = scene.add_label(f"/objects/{k}/hidden", "hidden", font_screen_scale=1.2,
+                                position=(radius + 0.02, -radius - 0.02, 0.0))  # fmt: skip
+        label.visible = False
+        add(veil)
+        add(label)
+        view.balls.append(ball)
+        view.veils.append(veil)
+        view.hidden.append(label)
+        view.arrows.append(_arrow(scene, f"/object_force/{k}", rgb, add))
+    if sight is not None:
+        view.camera_point = tuple(float(c) for c in sight.camera)
+        view.camera = scene.add_icosphere(
+            "/camera", radius=0.03, color=colours.CAMERA, position=scene_point(view.camera_point, 0.03)
+        )
+        add(view.camera)
+        add(scene.add_label("/camera/label", "camera", font_screen_scale=1.2, position=(0.04, 0.04, 0.0)))
+        view.sight = scene.add_line_segments(
+            "/sight",
+            np.zeros((1, 2, 3), np.float32),
+            colors=np.array(colours.SIGHT_SEEN, np.uint8),
+            thickness=2.0,
+            thickness_units="screen",
+        )
+        add(view.sight)
+    return view
+
+
+def _arrow(scene: viser.SceneApi, name: str, rgb, add) -> viser.ArrowsHandle:
+    arrow = scene.add_arrows(
+        name,
+        np.zeros((1, 2, 3), np.float32),
+        colors=rgb,
+        shaft_radius=0.004,
+        head_radius=0.011,
+        head_length=0.025,
+        visible=False,
+    )
+    add(arrow)
+    return arrow
+
+
+def _show(node, visible: bool) -> None:
+    if node.visible != visible:
+        node.visible = visible
+
+
+def _put(view: ObjectsView, node, attribute: str, value, make=None) -> None:
+    slot = (id(node), attribute)
+    if view.sent.get(slot) != value:
+        view.sent[slot] = value
+        if attribute == "position":
+            send_pose(node, attribute, value)
+        else:
+            send_prop(node, attribute, value if make is None else make())
+
+
+def draw_objects(view: ObjectsView, sample, x_ee, x_obj) -> None:
+    """The extra objects where ``sample`` (a ``StepSample``; None: nothing yet) has them, each object's
+    force arrow, veils and *hidden* labels, and the lines of sight from the camera."""
+    if sample is None:
+        return
+    extra = sample.objects[: len(view.balls)]
+    seen = (sample.seen, *(o.seen for o in extra))
+    points = (x_obj, *(o.position for o in extra))
+    for ball, obj in zip(view.balls, extra):
+        _put(view, ball, "position", scene_point(obj.position, _Z))
+    for veil, label, flag in zip(view.veils, view.hidden, seen):
+        _show(veil, not flag)
+        _show(label, not flag)
+    if sample.objects:  # one arrow per object: the LED's is what the total leaves
+        own = [f for f in sample.f_virtual]
+        for obj in sample.objects:
+            own = [a - b for a, b in zip(own, obj.force)]
+        start = scene_point(x_ee, 0.06)
+        for arrow, force in zip(view.arrows, (own, *(o.force for o in extra))):
+            force = tuple(float(f) for f in force)
+            _show(arrow, math.sqrt(sum(f * f for f in force)) > 1e-6)
+            if arrow.visible:
+                end = tuple(c + FORCE_SCALE * f for c, f in zip(start, force)) + start[len(force) :]
+                _put(view, arrow, "points", (start, end), lambda s=start, e=end: np.array([[s, e]], np.float32))
+    if view.sight is not None:
+        camera = scene_point(view.camera_point, 0.03)
+        lines = tuple((camera, scene_point(p, 0.03)) for p in points)
+        colour = tuple(colours.SIGHT_SEEN if flag else colours.SIGHT_HIDDEN for flag in seen)
+
+        def make():
+            return np.array(lines, np.float32)
+
+        key = (lines, colour)
+        if view.sent.get((id(view.sight), "lines")) != key:
+            view.sent[(id(view.sight), "lines")] = key
+            send_prop(view.sight, "points", make())
+            send_prop(view.sight, "colors", np.repeat(np.array(colour, np.uint8)[:, None, :], 2, axis=1))
