@@ -61,12 +61,14 @@ def alive(key: tuple[int, int]) -> bool:
     return stat is not None and stat[1] == key[1] and stat[2] != "Z"
 
 
-async def _reproduce(port: int) -> None:
-    """A tab presses *Reproduce figure* (the server starts its figure pool) and closes."""
+async def _reproduce(port: int, server: int) -> None:
+    """A tab presses *Reproduce figure* and stays open until the server's figure pool runs: the press
+    is an event the session's loop takes in its next tick (late on a loaded machine), and a tab closed
+    before that takes its press with it (nothing is submitted)."""
     async with HeadlessClient(port) as tab:
         await read_until(tab, lambda: "Reproduce figure" in tab.controls, 60.0)
         await tab.set_control("Reproduce figure", True)
-        await tab.read_for(0.5)
+        await read_until(tab, lambda: _pool_started(server), 60.0)
 
 
 def _pool_started(server: int) -> bool:
@@ -94,7 +96,7 @@ def test_sigkill_of_the_server_leaves_no_child_behind():
             serve the page and to start the pool)."""
             if not _pool_started(server.pid):
                 try:
-                    asyncio.run(_reproduce(port))
+                    asyncio.run(_reproduce(port, server.pid))
                 except OSError:
                     pass  # not serving yet
             return _pool_started(server.pid)
