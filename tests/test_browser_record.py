@@ -37,7 +37,7 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         session.gui.record.seconds.value = SECONDS  # (the slider, as the page shows it)
         button = page.get_by_role("button", name="Record", exact=True)
         with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
-            button.click(timeout=60_000)
+            button.click(timeout=PAGE_TIMEOUT_MS)  # (a loaded machine: Playwright waits for frames first)
         path = tmp_path / download.value.suggested_filename
         download.value.save_as(path)
         wait_until(lambda: session.gui.record.status.content.startswith("Record done"), 30, "the status line")
