@@ -27,12 +27,12 @@ __all__ = ["kernel", "step"]
 def _inverse(a):
     n = a.shape[0]
     out = np.empty((n, n))
-    e, col = np.zeros(n), np.empty(n)
+    e, col, y, scratch = np.zeros(n), np.empty(n), np.empty(n), np.empty((n, n))
     det = 0.0
     for j in range(n):
         e[:] = 0.0
         e[j] = 1.0
-        det = law_kernel._solve(a, e, col)
+        det = law_kernel._solve(a, e, col, scratch, y)
         out[:, j] = col
     return out, det
 

@@ -25,38 +25,14 @@ __all__ = ["Packed", "acceleration", "law", "pack"]
 OUTSIDE, INSIDE, SINGULAR = 0, 1, 2  # info[0]; info[1]: the depth r − |X_r| inside
 
 
-def _matvec(a, v, out):
-    n = v.shape[0]
+def _solve(a, b, out, m, y):
+    """out = a⁻¹ b by Gaussian elimination with partial pivoting, in the scratch m (d, d) and y (d) (a, b
+    untouched); returns det(a)."""
+    n = b.shape[0]
     for i in range(n):
-        s = 0.0
+        y[i] = b[i]
         for j in range(n):
-            s += a[i, j] * v[j]
-        out[i] = s
-
-
-def _mv(a, v):
-    out = np.empty(v.shape[0])
-    _matvec(a, v, out)
-    return out
-
-
-def _mm(a, b):
-    """a b (no BLAS: numba's ``@`` would need SciPy)."""
-    n = b.shape[0]
-    out = np.zeros((n, n))
-    for i in range(n):
-        for k in range(n):
-            w = a[i, k]
-            for j in range(n):
-                out[i, j] += w * b[k, j]
-    return out
-
-
-def _solve(a, b, out):
-    """out = a⁻¹ b by Gaussian elimination with partial pivoting (a, b copied); returns det(a)."""
-    n = b.shape[0]
-    m = a.copy()
-    y = b.copy()
+            m[i, j] = a[i, j]
     det = 1.0
     for c in range(n):
         p = c
@@ -84,105 +60,136 @@ def _solve(a, b, out):
     return det
 
 
-def _det(a):
-    n = a.shape[0]
-    return _solve(a, np.zeros(n), np.zeros(n))
-
-
 def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
     """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
     (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
     T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
     Writes out (6, d): Ẍ, F_o, dX_o and the diagonals of the impedance used (M_o, B_o, K_o: zero
-    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]."""
+    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]. Two scratch allocations per call (vectors,
+    matrices: rows of each), no other temporaries."""
     d = x.shape[0]
     me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
-    x_r, v_r = np.empty(d), np.empty(d)
+    vec = np.empty((12, d))
+    x_r, v_r, rest, free, dx_o, c, f_known, rhs, xddot, y, qv, tv = (
+        vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], vec[7], vec[8], vec[9], vec[10], vec[11]
+    )  # fmt: skip
+    dist2 = 0.0
     for i in range(d):
         x_r[i] = seen_x[i] if relative else seen_x[i] - x[i]
         v_r[i] = seen_v[i] if relative else seen_v[i] - xdot[i]
-    rest = np.empty(d)  # R = F_ext − B_e Ẋ − K_e (X − X_d)
-    for i in range(d):
-        s = f_ext[i]
+        dist2 += x_r[i] * x_r[i]
+        s = f_ext[i]  # R = F_ext − B_e Ẋ − K_e (X − X_d)
         for j in range(d):
             s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
         rest[i] = s
-    free = np.empty(d)
-    _matvec(me_inv, rest, free)
-    dist = math.sqrt(np.sum(x_r * x_r))
     for i in range(d):
+        s = 0.0
+        for j in range(d):
+            s += me_inv[i, j] * rest[j]
+        free[i] = s
         out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
         out[3, i] = out[4, i] = out[5, i] = 0.0
     info[0], info[1] = OUTSIDE, 0.0
+    dist = math.sqrt(dist2)
     if dist >= r:
         return
+    mat = np.empty((6, d, d))
+    mo, bo, ko, q, mq, scratch = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5]
     scale = 1.0 - r / dist if dist > 0.0 else 0.0
-    dx_o = x_r * scale
+    for i in range(d):
+        dx_o[i] = x_r[i] * scale
     depth = r - dist
     if adaptive:  # eqs. 21-23 per eigen-direction, back to the world as R(φ) Tᵀ diag(·) T
         rot, t = mats[8], mats[9]
-        mo, bo, ko = np.empty((d, d)), np.empty((d, d)), np.empty((d, d))
-        tm, tb, tk = np.empty(d), np.empty(d), np.empty(d)
+        tm, tb, tk = qv, tv, y
         for i in range(d):
             tm[i] = depth / r * gains[3, i]
             tb[i] = 2.0 * gains[4, i] * gains[5, i] * (gains[0, i] + tm[i]) - gains[1, i]
             tk[i] = gains[4, i] ** 2 * (gains[0, i] + tm[i]) - gains[2, i]
-        rt = _mm(rot, t.T.copy())  # R(φ) Tᵀ
         for i in range(d):
             for j in range(d):
                 sm = sb = sk = 0.0
                 for k in range(d):
-                    w = rt[i, k] * t[k, j]
+                    rt = 0.0  # (R(φ) Tᵀ)[i, k]
+                    for m in range(d):
+                        rt += rot[i, m] * t[k, m]
+                    w = rt * t[k, j]
                     sm += w * tm[k]
                     sb += w * tb[k]
                     sk += w * tk[k]
                 mo[i, j], bo[i, j], ko[i, j] = sm, sb, sk
     else:
-        mo, bo, ko = mats[4], mats[5], mats[6]
-    q = np.eye(d)
-    c = np.zeros(d)
-    if exact and dist > 0.0:  # eq. 8 literally (``eq8``): Q = I − (r/ρ) P, c = (r/ρ)(2 ȧ ρ̇ + a (ȧ · Ẋ_r))
-        a = x_r / dist
-        kk = r / dist
-        rho_dot = np.sum(a * v_r)
-        a_dot = np.empty(d)
         for i in range(d):
+            for j in range(d):
+                mo[i, j], bo[i, j], ko[i, j] = mats[4, i, j], mats[5, i, j], mats[6, i, j]
+    for i in range(d):
+        c[i] = 0.0
+        for j in range(d):
+            q[i, j] = 1.0 if i == j else 0.0
+    if exact and dist > 0.0:  # eq. 8 literally (``eq8``): Q = I − (r/ρ) P, c = (r/ρ)(2 ȧ ρ̇ + a (ȧ · Ẋ_r))
+        kk = r / dist
+        rho_dot = ad_v = 0.0
+        for i in range(d):
+            rho_dot += x_r[i] / dist * v_r[i]
+        for i in range(d):  # ȧ = P Ẋ_r / ρ, into qv
             s = 0.0
             for j in range(d):
-                s += ((1.0 if i == j else 0.0) - a[i] * a[j]) * v_r[j]
-            a_dot[i] = s / dist
-        ad_v = np.sum(a_dot * v_r)
+                s += ((1.0 if i == j else 0.0) - x_r[i] * x_r[j] / dist2) * v_r[j]
+            qv[i] = s / dist
+        for i in range(d):
+            ad_v += qv[i] * v_r[i]
         for i in range(d):
             for j in range(d):
-                q[i, j] = (1.0 if i == j else 0.0) - kk * ((1.0 if i == j else 0.0) - a[i] * a[j])
-            c[i] = kk * (2.0 * a_dot[i] * rho_dot + a[i] * ad_v)
-    mq = _mm(mo, q)
-    f_known = _mv(bo, _mv(q, v_r)) + _mv(ko, dx_o) + _mv(mo, c)
+                q[i, j] = (1.0 if i == j else 0.0) - kk * ((1.0 if i == j else 0.0) - x_r[i] * x_r[j] / dist2)
+            c[i] = kk * (2.0 * qv[i] * rho_dot + x_r[i] / dist * ad_v)
+    for i in range(d):  # M_o Q; Q Ẋ_r
+        s = 0.0
+        for j in range(d):
+            mqij = 0.0
+            for k in range(d):
+                mqij += mo[i, k] * q[k, j]
+            mq[i, j] = mqij
+            s += q[i, j] * v_r[j]
+        tv[i] = s
+    for i in range(d):  # F_known = B_o Q Ẋ_r + K_o dX_o + M_o c
+        s = 0.0
+        for j in range(d):
+            s += bo[i, j] * tv[j] + ko[i, j] * dx_o[j] + mo[i, j] * c[j]
+        f_known[i] = s
     info[1] = depth
     for i in range(d):
         out[2, i] = dx_o[i]
         out[3, i], out[4, i], out[5, i] = mo[i, i], bo[i, i], ko[i, i]
     if relative:
-        f_v = f_known + _mv(mq, seen_a)
-        acc = np.empty(d)
-        _solve(a_mat, f_v, acc)
         for i in range(d):
-            out[0, i], out[1, i] = free[i] + acc[i], f_v[i]
+            s = f_known[i]
+            for j in range(d):
+                s += mq[i, j] * seen_a[j]
+            rhs[i] = s  # F_o, known
+        _solve(a_mat, rhs, xddot, scratch, y)
+        for i in range(d):
+            out[0, i], out[1, i] = free[i] + xddot[i], rhs[i]
         info[0] = INSIDE
         return
-    eff = a_mat + mq
-    rhs = _mv(a_mat, free) + _mv(mq, seen_a) + f_known
-    xddot = np.empty(d)
-    det = _solve(eff, rhs, xddot)
+    eff = q  # (Q is no longer needed: A + M_o Q in its place)
     trace = 0.0
     for i in range(d):
+        s = f_known[i]
+        for j in range(d):
+            eff[i, j] = a_mat[i, j] + mq[i, j]
+            s += a_mat[i, j] * free[j] + mq[i, j] * seen_a[j]
+        rhs[i] = s
         trace += eff[i, i]
-    if not (det > SINGULAR_INERTIA * _det(a_mat) and trace > 0.0):
+    det = _solve(eff, rhs, xddot, scratch, y)
+    det_a = _solve(a_mat, rhs, tv, scratch, y)
+    if not (det > SINGULAR_INERTIA * det_a and trace > 0.0):
         info[0] = SINGULAR
         return
-    f_v = _mv(mq, seen_a - xddot) + f_known
     for i in range(d):
-        out[0, i], out[1, i] = xddot[i], f_v[i]
+        s = f_known[i]
+        for j in range(d):
+            s += mq[i, j] * (seen_a[j] - xddot[j])
+        out[0, i], out[1, i] = xddot[i], s
     info[0] = INSIDE
 
 
@@ -196,8 +203,7 @@ def kernel():
         compile_cache.configure()
         import numba
 
-        for helper in ("_matvec", "_mv", "_mm", "_solve", "_det"):
-            globals()[helper] = numba.njit(cache=True)(globals()[helper])
+        globals()["_solve"] = numba.njit(cache=True)(_solve)
         _compiled = numba.njit(cache=True)(law)
         globals()["law"] = _compiled  # (what a compiled caller, ``planar_kernel``, resolves it to)
     return _compiled

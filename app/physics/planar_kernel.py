@@ -57,16 +57,16 @@ def pack_params(params, robot, q_rest: np.ndarray, dt: float) -> np.ndarray:
     return prm
 
 
-def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, k):
+def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, k, buf, res, info):
     """Eqs. 6-9 through the one compiled law (``law_kernel.law``, F_ext = 0, an object camera) for the
     state (X, Ẋ); writes F_o, inside and the impedance diagonals at ``out[k:]`` when k >= 0, and a
-    singular effective inertia at ``out[SINGULAR]``; returns Ẍ."""
-    res, info = np.empty((6, 2)), np.empty(2)
+    singular effective inertia at ``out[SINGULAR]``; returns Ẍ. buf (7, 2), res (6, 2), info (2): scratch."""
+    buf[0, 0], buf[0, 1], buf[1, 0], buf[1, 1], buf[2, 0], buf[2, 1] = x0, x1, v0, v1, xd0, xd1
+    buf[3, 0] = buf[3, 1] = 0.0
+    buf[4, 0], buf[4, 1], buf[5, 0], buf[5, 1], buf[6, 0], buf[6, 1] = p0, p1, ov0, ov1, oa0, oa1
     law_kernel.law(
-        np.array((x0, x1)), np.array((v0, v1)), np.array((xd0, xd1)), np.zeros(2),
-        np.array((p0, p1)), np.array((ov0, ov1)), np.array((oa0, oa1)), False,
-        mats, r, exact, adaptive, gains, res, info,
-    )  # fmt: skip
+        buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6], False, mats, r, exact, adaptive, gains, res, info
+    )
     if info[0] == law_kernel.SINGULAR:
         out[SINGULAR] = 1.0
     if k >= 0:
@@ -126,9 +126,11 @@ def step(
         law_mats = mats.copy()
         law_mats[7, 0, 0], law_mats[7, 0, 1], law_mats[7, 1, 0], law_mats[7, 1, 1] = l0, l1, l2, l3
     r = prm[R]
+    buf, res, info = np.empty((7, 2)), np.empty((6, 2)), np.empty(2)
     a0, a1 = _law(
-        x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, law_mats, r, exact, adaptive, gains, out, F_VIRTUAL
-    )
+        x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, law_mats, r, exact, adaptive, gains, out, F_VIRTUAL,
+        buf, res, info,
+    )  # fmt: skip
     cx = a0 - acc_h[0] + b0
     cy = a1 - acc_h[1] + b1
     f0, f1 = l0 * cx + l1 * cy, l2 * cx + l3 * cy
@@ -137,7 +139,9 @@ def step(
         v_new[i] = vi
         q_new[i] = q[i] + vi * dt
     # X_v: eq. 9 against the true object, semi-implicit Euler
-    e0, e1 = _law(i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, -1)
+    e0, e1 = _law(
+        i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, -1, buf, res, info
+    )  # fmt: skip
     j0, j1 = j0 + e0 * dt, j1 + e1 * dt
     out[X], out[X + 1], out[XDOT], out[XDOT + 1] = x0, x1, v0, v1
     out[NEAR_SINGULAR] = 1.0 if near else 0.0
