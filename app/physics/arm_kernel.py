@@ -37,11 +37,13 @@ def _inverse(a):
     return out, det
 
 
-def step(q, v, qdd_h, minv, jac, acc_h, x_tip, g, p, ov, oa, xi, xv, xd, prm, mats, gains, exact, adaptive, rows,
-         flags, q_new, v_new, xi_new, xv_new):  # fmt: skip
-    """One step (module docstring); d = len(x_tip), J = jac[:d]. rows (6, d) ← X, Ẋ, F_o, diag M_o, B_o,
-    K_o; flags (3) ← inside, near singular, singular M_e + M_o Q (then nothing else is valid: the pure
-    path raises); θ, θ̇, X_v, Ẋ_v after the step into q_new, v_new, xi_new, xv_new."""
+def step(q, v, qdd_h, minv, jac, acc_h, x_tip, g, task, prm, mats, gains, exact, adaptive, rows, joints):
+    """One step (module docstring); d = len(x_tip), J = jac[:d]. task (6, d): X_o, Ẋ_o, Ẍ_o, X_v, Ẋ_v, X_d.
+    rows (9, d) ← X, Ẋ, F_o, diag M_o, B_o, K_o, X_v and Ẋ_v after the step, and [inside, near singular,
+    singular M_e + M_o Q] (then nothing else is valid: the pure path raises); joints (2, n) ← θ, θ̇ after.
+    (Few arguments: numba checks each one's type at every call.)"""
+    p, ov, oa, xi, xv, xd = task[0], task[1], task[2], task[3], task[4], task[5]
+    flags, xi_new, xv_new, q_new, v_new = rows[8], rows[6], rows[7], joints[0], joints[1]
     n, d = q.shape[0], x_tip.shape[0]
     dt = prm[DT]
     xdot = np.zeros(d)

@@ -115,9 +115,9 @@ class SpatialStep(CompiledStep):
     def __init__(self, robot) -> None:
         super().__init__()
         d, n = robot.task_dim, robot.nq
-        self.rows, self.flags = np.zeros((6, d)), np.zeros(3)
+        self.rows = np.zeros((9, d))
         self.zero_g = np.zeros(n)
-        self.x_desired_arr = np.zeros(d)
+        self.x_desired = (0.0,) * d
 
     def _kernel(self):
         from ..physics import arm_kernel
@@ -125,10 +125,7 @@ class SpatialStep(CompiledStep):
         return arm_kernel.kernel()
 
     def fits(self, sim) -> bool:
-        fits = super().fits(sim)
-        if fits:
-            self.x_desired_arr = np.array(sim.x_desired_world, dtype=float)
-        return fits and not self.literal  # (eq. 10 literal: presets refuse it in 3-D)
+        return super().fits(sim) and not self.literal  # (eq. 10 literal: presets refuse it in 3-D)
 
     def step(self, sim):
         """``Simulation.step`` for a 3-D arm that ``fits``; None where the law refused the step."""
@@ -138,25 +135,22 @@ class SpatialStep(CompiledStep):
         qdd, acc, m_inv, jac, tip = robot.free_motion(q, v)
         g = self.zero_g if robot.gravity_free else pin.computeGeneralizedGravity(robot.model, robot.data, q)
         ideal_x, ideal_xdot = sim.ideal
-        n, law, rows, flags = len(q), self.law, self.rows, self.flags
-        q_new, v_new, xi_new, xv_new = np.empty(n), np.empty(n), np.empty(3), np.empty(3)
+        law, rows = self.law, self.rows
+        task = np.array((obj.position, obj.velocity, obj.acceleration, ideal_x, ideal_xdot, self.x_desired))
+        joints = np.empty((2, len(q)))
         self.kernel(
-            q, v, qdd, m_inv, jac, acc.linear, tip.translation, g,
-            np.asarray(obj.position, dtype=float), np.asarray(obj.velocity, dtype=float),
-            np.asarray(obj.acceleration, dtype=float), np.asarray(ideal_x, dtype=float),
-            np.asarray(ideal_xdot, dtype=float), self.x_desired_arr, self.prm, law.mats, law.gains,
-            law.exact, law.adaptive, rows, flags, q_new, v_new, xi_new, xv_new,
+            q, v, qdd, m_inv, jac, acc.linear, tip.translation, g, task, self.prm, law.mats, law.gains,
+            law.exact, law.adaptive, rows, joints,
         )  # fmt: skip
-        inside, near, singular = flags.tolist()
+        x, xdot, f_o, m_d, b_d, k_d, xi_new, xv_new, (inside, near, singular) = (tuple(r) for r in rows.tolist())
         if singular:
             return None
-        x, xdot, f_o, m_d, b_d, k_d = (tuple(row) for row in rows.tolist())
         sim.check_speeds(xdot, v)
         near = near > 0.0
         position = obj.position
         sample = StepSample(sim.t, x, position, ideal_x, f_o, inside > 0.0, q, m_d, b_d, k_d, near, position)
-        sim.joints = JointState(q_new, v_new)
-        sim.ideal = TaskState(tuple(xi_new.tolist()), tuple(xv_new.tolist()))
+        sim.joints = JointState(joints[0], joints[1])
+        sim.ideal = TaskState(xi_new, xv_new)
         sim.near_singular_steps += near
         sim.steps += 1
         sim.t = sim.steps * sim.dt
