@@ -15,6 +15,7 @@ from terminal import ctrl_c_reaches_it
 
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.physics.compile_cache import COMPILING
 
 from tabs import read_until
 
@@ -51,7 +52,8 @@ def test_bare_connects_print_at_most_one_quiet_line_and_the_server_serves_on():
         except subprocess.TimeoutExpired:  # never leave the server running (a loaded machine)
             process.kill()
             _, err = process.communicate()
-    lines = [line for line in err.splitlines() if line.strip()]
+    # (the one line of a cold numba cache aside: the first launch after a kernel change compiles)
+    lines = [line for line in err.splitlines() if line.strip() and line.strip() != COMPILING]
     assert "Traceback" not in err, err[:3000]
     assert len(lines) <= 1, lines
     assert all(line.startswith("vbic-demo: ") and len(line) < 160 for line in lines), lines

@@ -15,6 +15,7 @@ from terminal import ctrl_c_reaches_it
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.exceptions import UsageError
+from vbic_demo.physics.compile_cache import COMPILING
 from vbic_demo.web.server.origin import origin_refusal, parse_allowed
 
 from tabs import read_until
@@ -86,7 +87,11 @@ def test_every_interface_prints_a_warning_and_real_urls():
         preexec_fn=ctrl_c_reaches_it,
     )
     try:
-        lines = [process.stdout.readline() for _ in range(3)]
+        lines: list[str] = []
+        while len(lines) < 3:  # (the one line of a cold numba cache aside)
+            line = process.stdout.readline()
+            if line.strip() != COMPILING:
+                lines.append(line)
     finally:
         process.send_signal(signal.SIGINT)
         try:

@@ -18,6 +18,7 @@ from terminal import ctrl_c_reaches_it
 
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.bench.ws_client import HeadlessClient
+from vbic_demo.physics.compile_cache import COMPILING
 
 from polling import HANG_S, deadline, wait_for
 from tabs import read_until
@@ -75,7 +76,10 @@ def test_a_stop_signal_stops_server_and_workers_without_a_traceback(signum, to_g
     port = free_port()
     process = _launch(port, stderr=subprocess.STDOUT)
     try:
-        assert "serving" in process.stdout.readline()
+        first = process.stdout.readline()
+        if first.strip() == COMPILING:  # (a cold numba cache: the first launch after a kernel change)
+            first = process.stdout.readline()
+        assert "serving" in first, first
         asyncio.run(_open_a_tab(port))  # a tab open, so a worker steps a session
         if to_group:  # a terminal's Ctrl-C, or systemd's default KillMode=control-group
             os.killpg(process.pid, signum)
@@ -105,7 +109,7 @@ def test_a_stop_signal_as_soon_as_the_page_is_served_still_stops_it_cleanly():
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
     assert process.returncode == 0, errors
-    assert errors.strip() == "", errors
+    assert errors.replace(COMPILING, "").strip() == "", errors
     # (its workers exit as the server closes them: however long a loaded machine takes)
     assert wait_for(lambda: not _group_alive(process.pid), HANG_S, 0.05), "a worker outlived the server"
 
