@@ -85,7 +85,14 @@ class Handlers:
             return
         self._to_drag_mode()
         self.sim.place(e.position)
-        place_gizmo(self.scene, scene_point(e.position))
+        self._place_handle(e.position)
+
+    def _place_handle(self, position) -> None:
+        """Show the LED's handle at ``position`` (world, m), once (``place_gizmo``), in a frame of its own:
+        the frames drawn earlier and not sent yet (the handle on the moving LED) go out before it. Sent
+        outside a frame it overtook them, and the handle stayed where the last of them put it."""
+        with self.view.atomic():
+            place_gizmo(self.scene, scene_point(position))
 
     def _on_play(self, _: ev.PlayPressed | None = None) -> None:
         g = self.gui

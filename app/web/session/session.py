@@ -38,11 +38,10 @@ from ..panel.motion_modes import DRAG, make_motion
 from ..panel.plots import History
 from ..panel.reproduce import FigureRun, legend_markdown
 from ..scene.contact_view import ContactHandles, add_contact_nodes
-from ..scene.draw import place_gizmo
 from ..scene.floor_labels import opening_path
 from ..scene.narrow_view import fit_camera, frame_points, is_narrow
 from ..scene.objects_view import ObjectsView, build_objects
-from ..scene.scene import Grabs, build_scene, scene_point
+from ..scene.scene import Grabs, build_scene
 from ..scene.view import CameraAim, View, aim_camera, camera_target
 from ..viser_ext.page_script import collapse_bottom_sheet
 from .figure_job import FigureJob
@@ -264,7 +263,7 @@ class Session(Handlers, Publishing):
         self.error = None
         self._withheld = None
         self._rebuild_motion(initial=True)
-        place_gizmo(self.scene, scene_point(self.sim.motion.state(0.0).position))
+        self._place_handle(self.sim.motion.state(0.0).position)
         self.last_sample = None
         self._snapshot = None
 
