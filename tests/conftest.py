@@ -129,3 +129,11 @@ def pytest_runtest_teardown(item, nextitem):
     finally:
         if nextitem is None or "chromium" not in nextitem.fixturenames:
             _CHROMIUM.close()
+
+
+def pytest_sessionstart(session) -> None:
+    """Compile the physics into the tests' cache before any test (a server a test starts then never
+    compiles it first, and says nothing of it on its stderr): a no-op while the cache is current."""
+    from vbic_demo.physics import planar_kernel
+
+    planar_kernel.prepare()
