@@ -19,7 +19,7 @@ from ..panel.motion_modes import DRAG
 from ..panel.readout_text import analysis_markdown, status_markdown
 from ..scene.contact_view import draw_contact
 from ..scene.draw import draw
-from ..scene.objects_view import draw_objects
+from ..scene.objects_view import build_objects, draw_objects
 from ..scene.scene import SceneFrame
 from ..viser_ext.pose_wire import send_markdown
 from .frame_claims import Claims, claims_of
@@ -52,6 +52,13 @@ PLOT_FRAMES, STATUS_FRAMES, READOUT_FRAMES, TRAIL_FRAMES = 8.0, 10.0, 20.0, 4.0
 
 class Publishing:
     """The publishing half of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""
+
+    def _preset_nodes(self, n_spheres: int, fresh: bool) -> None:
+        """The nodes a preset brings: its link spheres, its objects 1 … n and camera (``objects_view``);
+        the old ones removed unless the scene is ``fresh`` (rebuilt for another robot)."""
+        old = None if fresh else self.link_spheres
+        self.link_spheres = whole_arm_panel.build_spheres(self.view.scene, n_spheres, old)
+        self.objects_view = build_objects(self.view.scene, self.objects_view, self.sim, fresh)
 
     def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
         """The trails, redrawn at TRAIL_HZ, once per TRAIL_FRAMES frames at most (at once after the history

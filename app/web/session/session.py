@@ -40,7 +40,6 @@ from ..panel.reproduce import FigureRun, legend_markdown
 from ..scene.contact_view import ContactHandles, add_contact_nodes
 from ..scene.floor_labels import opening_path
 from ..scene.narrow_view import fit_camera, frame_points, is_narrow
-from ..scene.objects_view import ObjectsView, build_objects
 from ..scene.scene import Grabs, build_scene
 from ..scene.view import CameraAim, View, aim_camera, camera_target
 from ..viser_ext.page_script import collapse_bottom_sheet
@@ -109,7 +108,7 @@ class Session(Handlers, Publishing):
         self._clearance_links: tuple[int, ...] = ()  # the links (1-based) the LED's clearance is measured to
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self.contact_view: ContactHandles | None = None
-        self.objects_view: ObjectsView | None = None  # objects 1 … n and the camera's lines of sight
+        self.objects_view = None  # objects_view.ObjectsView: objects 1 … n, the camera's lines of sight
         self._load_preset(preset_name)
 
     # ----- events (any thread) -----
@@ -170,11 +169,8 @@ class Session(Handlers, Publishing):
             self.recording.cancel("the arm's scene was rebuilt for another robot")
             self._build_scene()
         points = check_robot(self.case.robot, self.case.params.whole_arm)
-        self.link_spheres = whole_arm_panel.build_spheres(
-            self.view.scene, len(points), None if robot_changed else self.link_spheres
-        )
+        self._preset_nodes(len(points), robot_changed)  # its link spheres, objects 1 … n, camera
         self._clearance_links = measured_links(self.robot.nq, points)
-        self.objects_view = build_objects(self.view.scene, self.objects_view, self.sim, robot_changed)
         self._write_gui()
         self._restart()
         self.frame_points = frame_points(self.sim.x0_world, self.sim.params.virtual.r, self.sim.motion)
