@@ -31,6 +31,11 @@ def test_a_stamp_tells_a_compile_from_these_sources_from_one_of_others(monkeypat
     assert not compile_cache.is_compiled("k", [str(source)])
     compile_cache.mark_compiled("k", [str(source)])
     assert compile_cache.is_compiled("k", [str(source)])
+    elsewhere = tmp_path / "other" / "kernel.py"  # another checkout's copy, sharing the cache folder
+    elsewhere.parent.mkdir()
+    elsewhere.write_text("x = 1\n")
+    compile_cache.mark_compiled("k", [str(elsewhere)])
+    assert compile_cache.is_compiled("k", [str(source)])  # its stamp is its own
     source.write_text("x = 22\n")  # edited: numba recompiles it, and the next compile is announced again
     assert not compile_cache.is_compiled("k", [str(source)])
 

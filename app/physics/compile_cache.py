@@ -59,14 +59,17 @@ def _key(sources: list[str]) -> str:
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
-def _stamp(name: str) -> Path:
-    return cache_dir() / f"{name}.compiled"
+def _stamp(name: str, sources: list[str]) -> Path:
+    """One stamp per kernel and checkout (numba keeps each source folder's cache apart too: two
+    checkouts sharing a cache folder must not take each other's stamp for their own)."""
+    where = hashlib.sha256("\n".join(sorted(os.path.abspath(s) for s in sources)).encode()).hexdigest()[:12]
+    return cache_dir() / f"{name}-{where}.compiled"
 
 
 def is_compiled(name: str, sources: list[str]) -> bool:
     """True when ``name``'s kernels were compiled into the cache from these very sources."""
     try:
-        return _stamp(name).read_text() == _key(sources)
+        return _stamp(name, sources).read_text() == _key(sources)
     except OSError:
         return False
 
@@ -75,6 +78,6 @@ def mark_compiled(name: str, sources: list[str]) -> None:
     """Record that ``name``'s kernels are in the cache (best effort: a read-only cache is only slower)."""
     try:
         cache_dir().mkdir(parents=True, exist_ok=True)
-        _stamp(name).write_text(_key(sources))
+        _stamp(name, sources).write_text(_key(sources))
     except OSError:
         pass
