@@ -92,10 +92,17 @@ def test_each_law_draws_its_circle_and_states_its_guarantee(page, session):
 def test_under_the_barrier_the_led_stays_r_min_away(page, session):
     choose_law(session, "cbf")
     start = session.sim.t
-    wait_until(lambda: session.sim.t > start + 2.5, 240, "one period of the LED under cbf")  # (in again, out)
+    wait_until(lambda: session.sim.t > start + 3.0, 240, "one period of the LED under cbf")  # (in again, out)
     rows = session.history.window()  # columns t, x, xo, y, yo, … (``plots.COLUMNS``)
-    rows = rows[rows[:, 0] > start + 0.2]
+    rows = rows[rows[:, 0] > start]
     distance = np.hypot(rows[:, 1] - rows[:, 2], rows[:, 3] - rows[:, 4])
+    # The barrier's guarantee is forward invariance: once h ≥ 0 it stays so. The law may take over with
+    # the LED already inside r_min (after apf, whose LED comes nearer), and h then recovers at the
+    # rates alpha1, alpha2; the bound holds from the first sample in the safe set on.
+    safe = np.flatnonzero(distance >= 0.2)
+    assert safe.size, f"h never reached 0 under cbf (closest {np.min(distance):.4f} m, furthest {np.max(distance):.4f})"
+    kept = distance[safe[0] :]
     speed = 0.3 * 2 * np.pi / 2.0 + 0.2  # the LED's peak speed (0.3 m, 2 s) + the end-point's, m/s, bound
-    assert np.min(distance) >= 0.2 - speed * session.sim.dt  # h ≥ 0 to one control period
-    assert np.min(distance) < 0.3  # the LED did come into the sphere's reach
+    assert np.min(kept) >= 0.2 - speed * session.sim.dt  # h ≥ 0 to one control period
+    assert np.min(kept) < 0.3  # the LED did come into the sphere's reach
+    assert rows[-1, 0] - rows[safe[0], 0] > 2.0  # for at least one period of the LED
