@@ -210,7 +210,16 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
     relock_s = time.monotonic() - tilted  # how long the lock took to act, round trip through the page
     g.orbit.value = True
     wait_until(session.events.empty, 5, "the loop to take the earlier camera reports")
-    client.camera.position = (look[0] + 1.0, look[1], 0.5)
+    tilt = (look[0] + 1.0, look[1], 0.5)
+
+    def tilted_in_place() -> bool:  # a report the page sent before it had the tilt can still land once
+        if abs(client.camera.position[2] - tilt[2]) < 0.05:
+            return True
+        client.camera.position = tilt
+        return False
+
+    client.camera.position = tilt
+    wait_until(tilted_in_place, 60, "the tilted camera reported back by the page", period=0.5)
     time.sleep(min(5.0, max(1.0, 3.0 * relock_s)))  # three times what the lock needed to act: it does not
     assert client.camera.position[2] < 0.6  # left where the user put it
     g.orbit.value = False
