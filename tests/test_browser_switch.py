@@ -25,7 +25,7 @@ pytestmark = pytest.mark.browser
 
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 90.0  # s for a loaded page to show one action's outcome
-LABEL_OFFSET = np.array((0.03, 0.03))  # m: the X_d label's anchor from X_d (scene.build_scene)
+LABEL_OFFSET = np.array((0.03, 0.03))  # m: the X_d label's anchor from X_d, each sign (scene._floor_labels)
 
 
 def _choose(session, name: str) -> None:
@@ -53,8 +53,11 @@ def _new_scene_only(page, session, projector: Projector) -> dict:
         pytest.fail(f"the page's arm: old {sorted(seen['frames'] - arm)}, missing {sorted(arm - seen['frames'])}")
     assert not [n for n in nodes if "panda" in n], "a Panda node outlived the switch"
     x_d = np.array(session.sim.x_desired_world[:2])
-    label = nodes["/desired/label"]["position"][:2]
-    assert np.allclose(label, x_d + LABEL_OFFSET, atol=1e-3), f"the X_d label at {label}, X_d at {x_d}"
+    label = nodes["/desired/label"]
+    offset = np.array(label["position"][:2]) - x_d  # one of its four places about X_d, or hidden (none clear)
+    assert not label["visible"] or np.allclose(np.abs(offset), LABEL_OFFSET, atol=1e-3), (
+        f"the X_d label at {label['position'][:2]}, X_d at {x_d}"
+    )
     assert [n for n in nodes if n.endswith("/label") and nodes[n]["text"] == "X_d"] == ["/desired/label"]
     for trail in ("/trail_ee", "/trail_obj"):
         points = nodes[trail]["points"]
