@@ -313,6 +313,23 @@ def oscillation_3d(center, amplitude: float, period: float, phase_deg: float, di
     return obj
 
 
+def newton(g, guess, iterations: int) -> np.ndarray:
+    """A root of ``g`` (R^d → R^d) by Newton's method from ``guess``, its Jacobian by central differences
+    (h = 1e-7); stops when a step is under 1e-14 m."""
+    x = np.array(guess, dtype=float)
+    for _ in range(iterations):
+        jac = np.empty((len(x), len(x)))
+        for j in range(len(x)):
+            e = np.zeros(len(x))
+            e[j] = 1e-7
+            jac[:, j] = (g(x + e) - g(x - e)) / 2e-7
+        step = np.linalg.solve(jac, -g(x))
+        x = x + step
+        if np.max(np.abs(step)) < 1e-14:
+            break
+    return x
+
+
 def apf_static_balance(k_e, eta: float, rho0: float, obj, guess=None, iterations: int = 60) -> np.ndarray:
     """dX at rest under Khatib's potential, positions from X_d: K_e dX = F(dX) with
     F = η (1/ρ − 1/ρ₀) ρ⁻² · (dX − X_o)/ρ, ρ = |dX − X_o| (the gradient of ½η(1/ρ − 1/ρ₀)², written
@@ -331,18 +348,7 @@ def apf_static_balance(k_e, eta: float, rho0: float, obj, guess=None, iterations
     if guess is None:
         away = -obj / np.linalg.norm(obj)
         guess = obj + away * 0.5 * (np.linalg.norm(obj) + rho0)
-    x = np.array(guess, dtype=float)
-    for _ in range(iterations):
-        jac = np.empty((len(x), len(x)))
-        for j in range(len(x)):
-            e = np.zeros(len(x))
-            e[j] = 1e-7
-            jac[:, j] = (g(x + e) - g(x - e)) / 2e-7
-        step = np.linalg.solve(jac, -g(x))
-        x = x + step
-        if np.max(np.abs(step)) < 1e-14:
-            break
-    return x
+    return newton(g, guess, iterations)
 
 
 def sampled_loop(n: int, dt: float, seen, m_e, b_e, k_e, r: float, m_o, b_o, k_o, substeps: int = 1):
@@ -403,18 +409,7 @@ def several_static_balance(k_e, k_o, r: float, objects, combine: str = "sum", gu
     def g(dx):
         return k_e @ dx - force(dx)
 
-    x = np.zeros(len(objects[0])) if guess is None else np.array(guess, dtype=float)
-    for _ in range(iterations):
-        jac = np.empty((len(x), len(x)))
-        for j in range(len(x)):
-            e = np.zeros(len(x))
-            e[j] = 1e-7
-            jac[:, j] = (g(x + e) - g(x - e)) / 2e-7
-        step = np.linalg.solve(jac, -g(x))
-        x = x + step
-        if np.max(np.abs(step)) < 1e-14:
-            break
-    return x
+    return newton(g, np.zeros(len(objects[0])) if guess is None else guess, iterations)
 
 
 def eq9_several_rk4(t_end: float, objects, m_e, b_e, k_e, r: float, m_o, b_o, k_o, h: float = 1e-3):
