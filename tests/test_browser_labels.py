@@ -17,12 +17,13 @@ import pytest
 
 from vbic_demo.web.panel import events as ev
 
-from browser_util import CLOSE_TOASTS_JS, FRAMES_JS
+from browser_util import FRAMES_JS
 from page_scene import scene_nodes
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
 
+PRESET = "fig4"  # served once for the module (conftest: app, page, session)
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 120.0
 CHAR_WIDTH = 0.6  # a character's width over the text's height (sans-serif)
@@ -52,26 +53,6 @@ def handle_points(led) -> np.ndarray:
     along = np.linspace(0.0, ARROW, 16)[:, None]
     led = np.asarray(led, float)[:2]
     return np.vstack([led + along * (1.0, 0.0), led + along * (0.0, 1.0)])
-
-
-@pytest.fixture(scope="module")
-def app(serve_module):
-    return serve_module("fig4")
-
-
-@pytest.fixture(scope="module")
-def page(app, chromium):
-    with chromium.page(app.url, VIEWPORT) as pg:
-        wait_until(lambda: len(app.sessions) == 1, 30, "the browser's session")
-        yield pg
-
-
-@pytest.fixture(scope="module")
-def session(app, page):
-    (s,) = app.sessions.values()
-    wait_until(lambda: s.last_sample, SLOW_S, "the simulation to step")
-    page.evaluate(CLOSE_TOASTS_JS)
-    return s
 
 
 def test_x_d_label_moves_off_the_led_parked_beside_x_d(page, session, tmp_path):
@@ -109,6 +90,10 @@ def test_fig10_scale_bar_label_clear_of_the_led_path(page, session, screenshot_p
         nodes = scene_nodes(page)
         seen.append(nodes)
         time.sleep(0.5)
+    # the page's frames of Fig. 10 only: the first reads can still show the switch's old LED (parked at X_d)
+    on_path = lambda nodes: np.linalg.norm(path[:, :2] - nodes["/led"]["position"][:2], axis=1).min() < 0.02  # noqa: E731
+    seen = [nodes for nodes in seen if on_path(nodes)]
+    assert len(seen) >= 4, f"the page showed Fig. 10's LED on its path in {len(seen)} reads"
     for nodes in seen:
         for name in ("/scale_bar/label", "/desired/label"):
             label = nodes[name]
