@@ -23,7 +23,8 @@ import pytest
 from vbic_demo.run import runner
 from vbic_demo.scenario import preset
 
-from browser_util import CHROMIUM, Chromium, chromium_available
+from browser_util import CHROMIUM, CLOSE_TOASTS_JS, Chromium, chromium_available
+from polling import wait_until
 
 _RUNS: dict = {}
 # One physics worker per test process (the suite runs two processes on two cores); servers the tests start
@@ -106,6 +107,29 @@ def chromium():
             pytest.fail(f"chromium not found at {CHROMIUM} (CI runs the browser tests)")
         pytest.skip("chromium is not installed (the browser tests run in CI)")
     return _CHROMIUM
+
+
+@pytest.fixture(scope="module")
+def app(request, serve_module):
+    """A browser test module's one server, of the module's ``PRESET``."""
+    return serve_module(request.module.PRESET)
+
+
+@pytest.fixture(scope="module")
+def page(request, app, chromium):
+    """One Chromium page on ``app`` at the module's ``VIEWPORT``, once the server has its session."""
+    with chromium.page(app.url, request.module.VIEWPORT) as pg:
+        wait_until(lambda: len(app.sessions) == 1, 30, "the browser's session")
+        yield pg
+
+
+@pytest.fixture(scope="module")
+def session(request, app, page):
+    """That page's session once it steps (within the module's ``SLOW_S``), the page's toasts closed."""
+    (s,) = app.sessions.values()
+    wait_until(lambda: s.last_sample, request.module.SLOW_S, "the simulation to step")
+    page.evaluate(CLOSE_TOASTS_JS)
+    return s
 
 
 @pytest.hookimpl(tryfirst=True)

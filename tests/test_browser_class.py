@@ -18,29 +18,10 @@ from polling import wait_for, wait_until
 
 pytestmark = pytest.mark.browser
 
+PRESET = "fig4"  # served once for the module (conftest: app, page, session)
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 60.0  # s for the loaded page to show one action's outcome
 INPUTS_JS = "() => Array.from(document.querySelectorAll('input')).map(i => i.value)"
-
-
-@pytest.fixture(scope="module")
-def app(serve_module):
-    return serve_module("fig4")
-
-
-@pytest.fixture(scope="module")
-def page(app, chromium):
-    with chromium.page(app.url, VIEWPORT) as pg:
-        wait_until(lambda: len(app.sessions) == 1, 30, "the browser's session")
-        yield pg
-
-
-@pytest.fixture(scope="module")
-def session(app, page):
-    (s,) = app.sessions.values()
-    wait_until(lambda: s.last_sample, SLOW_S, "the simulation to step")
-    page.evaluate(CLOSE_TOASTS_JS)
-    return s
 
 
 def choose_preset(session, name: str) -> None:

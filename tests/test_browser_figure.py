@@ -18,11 +18,11 @@ import pytest
 from vbic_demo.scenario.preset import load
 
 import reference as ref
-from browser_util import CLOSE_TOASTS_JS
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
 
+PRESET = "fig4"  # served once for the module (conftest: app, page, session)
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 120.0
 # the progress bar and the label under it, read in one evaluation of the page
@@ -63,26 +63,6 @@ def reference_path(phi: float) -> tuple[np.ndarray, np.ndarray]:
     impedance = ref.constant(rot * 0.5, rot * 10.0, rot * 50.0)
     led = lambda t: ((0.15, 0.0), (0.0, 0.0), (0.0, 0.0))  # noqa: E731
     return ref.eq9_task_rk4(3.0, led, (1.0, 1.0), (20.0, 20.0), (100.0, 100.0), 0.3, impedance, h=1e-3)
-
-
-@pytest.fixture(scope="module")
-def app(serve_module):
-    return serve_module("fig4")
-
-
-@pytest.fixture(scope="module")
-def page(app, chromium):
-    with chromium.page(app.url, VIEWPORT) as pg:
-        wait_until(lambda: len(app.sessions) == 1, 30, "the browser's session")
-        yield pg
-
-
-@pytest.fixture(scope="module")
-def session(app, page):
-    (s,) = app.sessions.values()
-    wait_until(lambda: s.last_sample, SLOW_S, "the simulation to step")
-    page.evaluate(CLOSE_TOASTS_JS)
-    return s
 
 
 def reproduce(page, session, name: str) -> list[tuple[float, str]]:
