@@ -3,7 +3,6 @@ same numbers to rounding, from the same states; and the pure path wherever the k
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -19,12 +18,6 @@ from vbic_demo.physics.robot import Robot
 from vbic_demo.scenario.contact import ContactParams
 from vbic_demo.scenario.params import AdaptiveGains, NullSpace
 from vbic_demo.scenario.vision import SensorSpec, VisionSensor
-
-if os.environ.get("CI"):
-    import numba  # noqa: F401  (CI installs the test extra, numba with it: a missing one fails here)
-else:
-    pytest.importorskip("numba")
-
 
 GAINS = AdaptiveGains(np.array([1.0, 1.0]), np.array([10.0, 10.0]), np.array([0.5, 0.5]))
 READINGS = {  # [virtual] readings beside the default: each runs compiled, through law_kernel
