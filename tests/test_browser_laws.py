@@ -72,17 +72,21 @@ def test_each_law_draws_its_circle_and_states_its_guarantee(page, session):
 def test_under_the_barrier_the_led_stays_r_min_away(page, session):
     choose_law(session, "cbf")
     start = session.sim.t
-    wait_until(lambda: session.sim.t > start + 3.0, 240, "one period of the LED under cbf")  # (in again, out)
+    wait_until(lambda: session.sim.t > start + 5.0, 240, "two periods of the LED under cbf")  # (2 s each)
     rows = session.history.window()  # columns t, x, xo, y, yo, … (``plots.COLUMNS``)
     rows = rows[rows[:, 0] > start]
     distance = np.hypot(rows[:, 1] - rows[:, 2], rows[:, 3] - rows[:, 4])
-    # The barrier's guarantee is forward invariance: once h ≥ 0 it stays so. The law may take over with
-    # the LED already inside r_min (after apf, whose LED comes nearer), and h then recovers at the
-    # rates alpha1, alpha2; the bound holds from the first sample in the safe set on.
-    safe = np.flatnonzero(distance >= 0.2)
-    assert safe.size, f"h never reached 0 under cbf (closest {np.min(distance):.4f} m, furthest {np.max(distance):.4f})"
-    kept = distance[safe[0] :]
+    # The barrier's guarantee (app/physics/cbf.py) is forward invariance of h ≥ 0 *and* ḣ + α₁h ≥ 0: the law
+    # may take over with the LED inside r_min (after apf, whose LED comes nearer), or outside but closing
+    # fast (ḣ + α₁h < 0), and h may then dip before it recovers at the rates α₁, α₂. Both conditions hold
+    # once the LED recedes outside r_min (h > 0, ḣ > 0): from the middle of a strict rise of the distance
+    # on, through the LED's next approach, h ≥ 0 to one control period.
+    rising = (distance[1:-1] > 0.2) & (distance[:-2] < distance[1:-1]) & (distance[1:-1] < distance[2:])
+    receded = np.flatnonzero(rising) + 1
+    assert receded.size, f"the LED never receded outside r_min (closest {np.min(distance):.4f} m)"
+    kept, since = distance[receded[0] :], rows[receded[0], 0]
     speed = 0.3 * 2 * np.pi / 2.0 + 0.2  # the LED's peak speed (0.3 m, 2 s) + the end-point's, m/s, bound
     assert np.min(kept) >= 0.2 - speed * session.sim.dt  # h ≥ 0 to one control period
-    assert np.min(kept) < 0.3  # the LED did come into the sphere's reach
-    assert rows[-1, 0] - rows[safe[0], 0] > 2.0  # for at least one period of the LED
+    assert rows[-1, 0] - since > 2.0  # for at least one period of the LED after it receded
+    approach = np.min(distance[rows[:, 0] > since + 0.1])  # the next approach: it came into the sphere's reach
+    assert approach < 0.3, f"the LED did not come back within r = 0.3 m (closest {approach:.4f} m)"
