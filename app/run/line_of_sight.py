@@ -30,6 +30,11 @@ class Sight:
         self.objects, self.arm, self.hold, self.arm_radius = objects, arm, hold, arm_radius
         self.reset()
 
+    def resized(self, radii) -> Sight:
+        """The same camera, occluders and hold for objects of ``radii`` (one added or removed), m; its
+        memory of hidden objects starts empty."""
+        return Sight(self.camera, radii, self.objects, self.arm, self.hold, self.arm_radius)
+
     def reset(self) -> None:
         self._last: list = [None] * len(self.radii)
         self._since: list[float] = [0.0] * len(self.radii)

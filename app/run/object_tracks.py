@@ -16,7 +16,7 @@ from ..physics.whole_arm import LinkSpheres
 from ..scenario.objects import Motion
 from ..scenario.sensor import ObjectSensor
 
-__all__ = ["ObjectTrack", "SummedLoad", "join_link_spheres"]
+__all__ = ["ObjectTrack", "SummedLoad", "add_object", "join_link_spheres", "remove_object"]
 
 
 @dataclass
@@ -27,6 +27,25 @@ class ObjectTrack:
     sensor: ObjectSensor
     radius: float = 0.02
     name: str = ""
+
+
+def add_object(sim, track: ObjectTrack) -> None:
+    """One more object for ``sim`` (a ``Simulation``), from its next step on: object n + 1, its sensor
+    fresh; the camera's line of sight (``sim.sight``) sees it, and it occludes, with its radius."""
+    track.sensor.reset()
+    sim.objects = (*sim.objects, track)
+    if sim.sight is not None:
+        sim.sight = sim.sight.resized((*sim.sight.radii, float(track.radius)))
+
+
+def remove_object(sim, k: int) -> None:
+    """Object ``k`` (1 … n; object 0 is ``[object]`` and stays) gone from ``sim``; the objects after
+    it move down one. ValueError naming ``k`` if there is no such object."""
+    if not 1 <= k <= len(sim.objects):
+        raise ValueError(f"object {k}: there are objects 1 … {len(sim.objects)} besides object 0")
+    sim.objects = sim.objects[: k - 1] + sim.objects[k:]
+    if sim.sight is not None:
+        sim.sight = sim.sight.resized(sim.sight.radii[:k] + sim.sight.radii[k + 1 :])
 
 
 def join_link_spheres(parts: list[LinkSpheres]) -> LinkSpheres:

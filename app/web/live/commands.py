@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from ...run.object_tracks import ObjectTrack
     from ...scenario.contact import ContactParams
     from ...scenario.objects import Motion
     from ...scenario.params import ControlParams
@@ -20,19 +21,23 @@ if TYPE_CHECKING:
     from .snapshot import Snapshot
 
 __all__ = [
+    "AddObject",
     "Answers",
     "Close",
     "Do",
     "Drag",
+    "DragObject",
     "FrameRequest",
     "FrameRequests",
     "Open",
     "PhysicsCommand",
     "Place",
     "Play",
+    "RemoveObject",
     "Reset",
     "SetContact",
     "SetMotion",
+    "SetObjectMotion",
     "SetParams",
     "SetSensor",
     "Speed",
@@ -114,7 +119,40 @@ class Reset:
     epoch: int
 
 
-PhysicsCommand = SetParams | SetMotion | SetSensor | SetContact | Drag | Place | Play | Speed | Step | Reset
+@frozen
+class AddObject:
+    """One more object, n + 1 (the Objects folder): its motion, its own fresh sensor, its radius."""
+
+    track: ObjectTrack
+
+
+@frozen
+class RemoveObject:
+    """Object ``index`` (1 … n) gone; the ones after it move down one."""
+
+    index: int
+
+
+@frozen
+class SetObjectMotion:
+    """A new motion for object ``index`` (1 … n; object 0's is ``SetMotion``)."""
+
+    index: int
+    motion: Motion
+
+
+@frozen
+class DragObject:
+    """Dragged object ``index``'s (1 … n) target, m (world frame, the task space's d floats)."""
+
+    index: int
+    target: tuple[float, ...]
+
+
+PhysicsCommand = (
+    SetParams | SetMotion | SetSensor | SetContact | Drag | Place | Play | Speed | Step | Reset
+    | AddObject | RemoveObject | SetObjectMotion | DragObject
+)  # fmt: skip
 
 
 # ----- the viser process → a worker -----

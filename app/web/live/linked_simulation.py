@@ -16,12 +16,29 @@ from typing import TYPE_CHECKING
 
 from ...physics.plant import JointState
 from ...physics.robot import Robot
+from ...run.object_tracks import ObjectTrack, add_object, remove_object
 from ...run.simulation import Simulation
 from ...scenario.contact import ContactParams
 from ...scenario.objects import DraggedObject, Motion
 from ...scenario.params import ControlParams
 from ...scenario.sensor import ObjectSensor
-from .commands import Drag, Open, Place, Play, Reset, SetContact, SetMotion, SetParams, SetSensor, Speed, Step
+from .commands import (
+    AddObject,
+    Drag,
+    DragObject,
+    Open,
+    Place,
+    Play,
+    RemoveObject,
+    Reset,
+    SetContact,
+    SetMotion,
+    SetObjectMotion,  # fmt: skip
+    SetParams,
+    SetSensor,
+    Speed,
+    Step,
+)
 from .snapshot import Snapshot
 
 if TYPE_CHECKING:
@@ -113,13 +130,35 @@ class LinkedSimulation:
 
     @property
     def objects(self) -> tuple:
-        """Objects 1 … n (``[[objects]]``: ``ObjectTrack``), fixed for the preset."""
+        """Objects 1 … n (``[[objects]]``, and those the Objects folder added: ``ObjectTrack``)."""
         return self._sim.objects
 
     @property
     def sight(self):
-        """The camera's line of sight (``line_of_sight.Sight``; None: it sees every object), fixed for the preset."""
+        """The camera's line of sight (``line_of_sight.Sight``; None: it sees every object)."""
         return self._sim.sight
+
+    def add_object(self, track: ObjectTrack) -> None:
+        """Object n + 1, here and in the worker (which steps its own copy of ``track``)."""
+        add_object(self._sim, track)
+        self._link.do(AddObject(track))
+
+    def remove_object(self, index: int) -> None:
+        """Object ``index`` (1 … n) gone, here and in the worker (ValueError naming it if none)."""
+        remove_object(self._sim, index)
+        self._link.do(RemoveObject(index))
+
+    def set_object_motion(self, index: int, motion: Motion) -> None:
+        """Object ``index``'s (1 … n) motion, from the next step on."""
+        self._sim.objects[index - 1].motion = motion
+        self._link.do(SetObjectMotion(index, motion))
+
+    def drag_object(self, index: int, target: tuple[float, ...]) -> None:
+        """Dragged object ``index``'s (1 … n) target, m."""
+        motion = self._sim.objects[index - 1].motion
+        if isinstance(motion, DraggedObject):
+            motion.target = tuple(target)
+        self._link.do(DragObject(index, tuple(target)))
 
     @property
     def contact(self) -> ContactParams:

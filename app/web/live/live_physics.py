@@ -18,9 +18,26 @@ import time
 from ...exceptions import DivergenceError
 from ...physics.plant import JointState
 from ...physics.robot import Robot
+from ...run.object_tracks import add_object, remove_object
 from ...run.simulation import Simulation, StepSample
 from ...scenario.objects import DraggedObject
-from .commands import Drag, PhysicsCommand, Place, Play, Reset, SetContact, SetMotion, SetParams, SetSensor, Speed, Step
+from .commands import (
+    AddObject,
+    Drag,
+    DragObject,
+    PhysicsCommand,
+    Place,
+    Play,
+    RemoveObject,
+    Reset,
+    SetContact,
+    SetMotion,  # fmt: skip
+    SetObjectMotion,
+    SetParams,
+    SetSensor,
+    Speed,
+    Step,
+)
 from .pacing import Pacing
 from .snapshot import Snapshot
 
@@ -69,6 +86,17 @@ class LivePhysics:
                     sim.motion.target = point
                 else:
                     sim.motion.place(point)
+            case AddObject(track):
+                add_object(sim, track)
+            case RemoveObject(index):
+                remove_object(sim, int(index))
+            case SetObjectMotion(index, motion):
+                _track(sim, index).motion = motion
+            case DragObject(index, point):
+                dragged = _track(sim, index).motion
+                if not isinstance(dragged, DraggedObject) or len(point) != len(dragged.target):
+                    raise ValueError(f"a drag of object {index}, which is not dragged or not {len(point)}-D")
+                dragged.target = tuple(point)
             case Play(playing):
                 self.pacing.playing = bool(playing)
                 self._last_advance = time.perf_counter()
@@ -148,6 +176,13 @@ class LivePhysics:
             lag,
             sim.contact_run_peak,
         )
+
+
+def _track(sim: Simulation, index: int):
+    """Object ``index`` (1 … n) of ``sim``, or ValueError naming the index."""
+    if not 1 <= index <= len(sim.objects):
+        raise ValueError(f"object {index}: there are objects 1 … {len(sim.objects)} besides object 0")
+    return sim.objects[index - 1]
 
 
 def restore(robot: Robot, state: dict) -> Simulation:

@@ -24,6 +24,11 @@ __all__ = [
     "FloorClicked",
     "LedDragged",
     "MotionEdited",
+    "ObjectAdded",
+    "ObjectChosen",
+    "ObjectDragged",
+    "ObjectMotionEdited",
+    "ObjectRemoved",
     "PlayPressed",
     "Post",
     "PresetChosen",
@@ -156,6 +161,42 @@ class RecordPressed:
     seconds: float
 
 
+@event
+class ObjectAdded:
+    """The Objects folder's *Add object*: one more object (at most four in all)."""
+
+
+@event
+class ObjectRemoved:
+    """The Objects folder's *Remove object*: object ``index`` (1 … n; object 0, the LED, stays) gone."""
+
+    index: int
+
+
+@event
+class ObjectChosen:
+    """The Objects folder's dropdown chose object ``index`` (1 … n): its motion controls shown."""
+
+    index: int
+
+
+@event
+class ObjectMotionEdited:
+    """The chosen object's Motion dropdown chose ``mode``, or (None) one of its motion's sliders moved."""
+
+    mode: str | None = None
+
+
+@event
+class ObjectDragged:
+    """Object ``index``'s (1 … n) handle was dragged to ``position`` (world x, y, and z for a 3-D arm, m;
+    inside its box) in the ``grab``-th gesture on a handle (``scene.Grabs``)."""
+
+    index: int
+    position: tuple[float, ...]
+    grab: int | None = None
+
+
 EVENT_TYPES: tuple[type, ...] = (
     ValuesEdited,
     PresetChosen,
@@ -174,6 +215,11 @@ EVENT_TYPES: tuple[type, ...] = (
     FigureStyleEdited,
     CameraMoved,
     RecordPressed,
+    ObjectAdded,
+    ObjectRemoved,
+    ObjectChosen,
+    ObjectMotionEdited,
+    ObjectDragged,
 )
 Event = Union[EVENT_TYPES]  # noqa: UP007 (a Union of the classes above, for annotations)
 Post = Callable[[Event], None]

@@ -23,10 +23,12 @@ from .contact_panel import ContactControls, build_contact_folder
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .events import Post
 from .motion_modes import DRAG
+from .objects_folder import ObjectsGui, build_objects_folder
 from .plots import LivePlots
 from .record_panel import RecordHandles, build_record_folder
 from .reproduce import EMPTY_TITLE, MAX_PANELS, TIME_ASPECT
-from .table_controls import RegistryPanel, set_value
+from .slider_values import read_values, show_layout, write_values
+from .table_controls import RegistryPanel
 
 __all__ = ["EDITED", "FigureHandles", "GuiHandles", "SCENE_KEY", "build_gui", "mark_edited", "read_values",
            "show_case", "show_dim", "show_layout", "show_preset", "write_values"]  # fmt: skip
@@ -91,6 +93,7 @@ class GuiHandles:
     contact: ContactControls | None = None  # the Contact folder
     axis: viser.GuiVector3Handle | None = None  # R(phi)'s axis, a 3-D task only
     record: RecordHandles | None = None  # the Record folder (record_panel.py)
+    objects: ObjectsGui | None = None  # the Objects folder (objects_folder.py): objects 1 … n
     dim: int = 2  # the shown preset's task dimension: 3 shows the z sliders and the axis
 
     def single_sliders(self) -> dict[str, viser.GuiSliderHandle]:
@@ -188,6 +191,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
     with gui.add_folder("Object (LED)"):
         gui.add_markdown("Drag the LED's arrows, or click the floor to place it (a step input).")
         motion = RegistryPanel.add(gui, MOTIONS, "Motion", post, ev.MotionEdited, extra=(DRAG,))
+    objects = build_objects_folder(gui, post)
     with gui.add_folder("Vision sensor", expand_by_default=False):
         gui.add_markdown(
             "What the controller sees of the LED (the paper's PSD camera: +-3 mm, 2.6 ms); "
@@ -286,6 +290,7 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         axis=axis,
         law=law,
         record=record,
+        objects=objects,
     )
 
 
@@ -344,56 +349,3 @@ def show_case(h: GuiHandles, case_labels: list[str], label: str) -> None:
     if list(h.case.options) != case_labels:
         h.case.options = case_labels
     h.case.value = label
-
-
-def read_values(h: GuiHandles) -> dict:
-    """The slider state as the dict ``controls.params_from_values`` reads (y follows x unless anisotropic)."""
-    values = {key: handle.value for key, handle in h.single_sliders().items()}
-    values |= {
-        "adaptive": h.adaptive.value,
-        "ns_enabled": h.ns_enabled.value,
-        "anisotropic": h.anisotropic.value,
-        "kinematics": h.kinematics.value,
-        "injection": h.injection.value,
-    }
-    for key, (x, y, z) in h.pairs.items():
-        apart = h.anisotropic.value
-        values[key] = (x.value, y.value if apart else x.value, z.value if apart else x.value)[: h.dim]
-    if h.dim == 3:
-        values["axis"] = tuple(float(v) for v in h.axis.value)
-    values.update(whole_arm_panel.read(h.whole_arm))
-    values.update(law_panel.read(h.law))
-    return values
-
-
-def write_values(h: GuiHandles, values: dict) -> None:
-    """Show ``values`` in the sliders (widening a range when a preset is beyond it)."""
-    for key, handles in h.pairs.items():
-        for handle, value in zip(handles, values[key]):
-            set_value(handle, value)
-    for key, handle in h.single_sliders().items():
-        set_value(handle, values[key])
-    h.adaptive.value = values["adaptive"]
-    h.ns_enabled.value = values["ns_enabled"]
-    h.anisotropic.value = values["anisotropic"]
-    h.kinematics.value = values["kinematics"]
-    h.injection.value = values["injection"]
-    h.axis.value = values["axis"]
-    whole_arm_panel.write(h.whole_arm, values)
-    law_panel.write(h.law, values)
-    show_layout(h)
-
-
-def show_layout(h: GuiHandles) -> None:
-    """y (and z, in 3-D) sliders only when anisotropic; constant or adaptive sliders by the mode."""
-    law_panel.show_kind(h.law)
-    adaptive = h.adaptive.value
-    for key, (x, *others) in h.pairs.items():
-        in_mode = key in ("zeta", "omega_n", "m_max") if adaptive else key not in ("zeta", "omega_n", "m_max")
-        x.disabled = not in_mode and key in ("mo", "bo", "ko")
-        for i, other in enumerate(others):
-            shown = h.anisotropic.value and i + 2 <= h.dim
-            if other.visible != shown:
-                other.visible = shown
-            if not h.anisotropic.value and other.value != x.value:
-                other.value = x.value

@@ -5,8 +5,11 @@ radius, with its name; each object's own virtual force F_o,k is an arrow of its 
 end-point (``FORCE_SCALE`` m per N, as F_o's; the LED's is F_o − Σ_k≥1 F_o,k). With a
 ``[sensor] camera`` the camera is a dark ball labelled *camera*, and a line of sight runs from it to
 every object: green to an object it sees, grey to one it does not; an object the camera does not
-see is veiled pale (drawn faded) and labelled *hidden*. Nodes are made once per preset
-(``build_objects``); ``draw_objects`` sends only what changed (inside the frame's ``atomic()``).
+see is veiled pale (drawn faded) and labelled *hidden*. Each extra object has its own drag handle
+(``/object_gizmo/k``, as the LED's: thin see-through arrows, the floor's box as its range), which
+follows the object unless the object is dragged. Nodes are made once per preset and again when the
+Objects folder adds or removes one (``build_objects``); ``draw_objects`` sends only what changed
+(inside the frame's ``atomic()``).
 """
 
 from __future__ import annotations
@@ -18,10 +21,10 @@ import numpy as np
 import viser
 
 from ... import colours
-from ..viser_ext.pose_wire import send_pose, send_prop
-from .scene import FORCE_SCALE, scene_point
+from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
+from .scene import FLOOR_REACHES, FORCE_SCALE, GIZMO_SCALE, Grabs, scene_point
 
-__all__ = ["COLOURS", "MAX_SHOWN", "ObjectsView", "build_objects", "draw_objects"]
+__all__ = ["COLOURS", "MAX_SHOWN", "ObjectsView", "build_objects", "draw_objects", "handle_dragged", "place_handle"]
 
 COLOURS = (colours.OBJECT_1, colours.OBJECT_2, colours.OBJECT_3)  # objects 1, 2, 3
 MAX_SHOWN = len(COLOURS)  # extra objects drawn (four objects in all)
@@ -40,16 +43,23 @@ class ObjectsView:
     camera: object = None
     sight: object = None
     camera_point: tuple | None = None
+    gizmos: list = field(default_factory=list)  # objects 1 … n's drag handles
     nodes: list = field(default_factory=list)  # every node made here (removed on the next preset)
     sent: dict = field(default_factory=dict)
 
 
-def build_objects(scene: viser.SceneApi, old: ObjectsView | None, sim, fresh: bool) -> ObjectsView:
+def build_objects(
+    scene: viser.SceneApi, old: ObjectsView | None, sim, fresh: bool, on_drag=None, grabs: Grabs | None = None
+) -> ObjectsView:
     """The nodes for ``sim``'s objects (``ObjectTrack``s, at most MAX_SHOWN drawn) and its camera
-    (``sim.sight``, or None); ``old``'s nodes are removed unless the scene is ``fresh`` (reset)."""
+    (``sim.sight``, or None); ``old``'s nodes are removed unless the scene is ``fresh`` (reset).
+    ``on_drag(k, point, grab)``: object k's handle dragged to ``point`` (world, the task's d floats)."""
     objects, sight = sim.objects, sim.sight
+    gone: list[str] = []  # (removing a node removes its children: those are not removed again)
     for node in old.nodes if old is not None and not fresh else ():
-        node.remove()
+        if not any(node.name.startswith(f"{parent}/") for parent in gone):
+            node.remove()
+        gone.append(node.name)
     view = ObjectsView()
     add = view.nodes.append
     led_veil = scene.add_icosphere("/led/veil", radius=0.05, color=colours.HIDDEN_VEIL, opacity=0.75, visible=False)
@@ -80,6 +90,10 @@ def build_objects(scene: viser.SceneApi, old: ObjectsView | None, sim, fresh: bo
         view.veils.append(veil)
         view.hidden.append(label)
         view.arrows.append(_arrow(scene, f"/object_force/{k}", rgb, add))
+        if on_drag is not None:
+            start = track.motion.state(sim.t).position
+            view.gizmos.append(_handle(scene, k, sim, start, on_drag, grabs or Grabs()))
+            add(view.gizmos[-1])
     if sight is not None:
         view.camera_point = tuple(float(c) for c in sight.camera)
         view.camera = scene.add_icosphere(
@@ -98,6 +112,37 @@ def build_objects(scene: viser.SceneApi, old: ObjectsView | None, sim, fresh: bo
     return view
 
 
+def _handle(scene: viser.SceneApi, k: int, sim, start, on_drag, grabs: Grabs) -> viser.TransformControlsHandle:
+    """Object k's drag handle at ``start``: the LED's kind (``scene._led_handle``), the same box."""
+    three_d = len(start) == 3
+    floor = FLOOR_REACHES * sim.robot.reach
+    gizmo = scene.add_transform_controls(
+        f"/object_gizmo/{k}",
+        scale=GIZMO_SCALE,
+        line_width=1.5,
+        opacity=0.55,
+        disable_rotations=True,
+        active_axes=(True, True, three_d),
+        depth_test=False,
+        position=scene_point(start),
+        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
+    )
+    dim = len(start)
+
+    @gizmo.on_update
+    async def _(event) -> None:
+        """On viser's loop, in message order (as the LED's handle): counts the gesture, posts the drag."""
+        if event.phase == "start":
+            grabs.count += 1
+            grabs.held = True
+        elif event.phase == "end":
+            grabs.held = False
+        else:
+            on_drag(k, tuple(float(v) for v in event.target.position[:dim]), grabs.count)
+
+    return gizmo
+
+
 def _arrow(scene: viser.SceneApi, name: str, rgb, add) -> viser.ArrowsHandle:
     arrow = scene.add_arrows(
         name,
@@ -110,6 +155,21 @@ def _arrow(scene: viser.SceneApi, name: str, rgb, add) -> viser.ArrowsHandle:
     )
     add(arrow)
     return arrow
+
+
+def place_handle(view: ObjectsView, gizmo, position) -> None:
+    """Show ``gizmo`` at ``position`` (world, m) on the page, unless it already shows there; only the
+    page's copy moves (``pose_wire.show_pose``, as the LED's handle: what it stores is the user's)."""
+    point = scene_point(position)
+    if view.sent.get((id(gizmo), "shown")) != point:
+        view.sent[(id(gizmo), "shown")] = point
+        show_pose(gizmo, "position", point)
+
+
+def handle_dragged(view: ObjectsView, k: int) -> None:
+    """Object k's handle moved on the page: where it shows is no longer where it was last put."""
+    if 1 <= k <= len(view.gizmos):
+        view.sent.pop((id(view.gizmos[k - 1]), "shown"), None)
 
 
 def _show(node, visible: bool) -> None:
@@ -127,9 +187,10 @@ def _put(view: ObjectsView, node, attribute: str, value, make=None) -> None:
             send_prop(node, attribute, value if make is None else make())
 
 
-def draw_objects(view: ObjectsView, sample, x_ee, x_obj) -> None:
+def draw_objects(view: ObjectsView, sample, x_ee, x_obj, follows=()) -> None:
     """The extra objects where ``sample`` (a ``StepSample``; None: nothing yet) has them, each object's
-    force arrow, veils and *hidden* labels, and the lines of sight from the camera."""
+    force arrow, veils and *hidden* labels, and the lines of sight from the camera; object k's handle
+    moves onto it where ``follows[k - 1]`` (its motion is not a drag: where the user left it, else)."""
     if sample is None:
         return
     extra = sample.objects[: len(view.balls)]
@@ -137,6 +198,9 @@ def draw_objects(view: ObjectsView, sample, x_ee, x_obj) -> None:
     points = (x_obj, *(o.position for o in extra))
     for ball, obj in zip(view.balls, extra):
         _put(view, ball, "position", scene_point(obj.position, _Z))
+    for gizmo, obj, follow in zip(view.gizmos, extra, follows):
+        if follow:
+            place_handle(view, gizmo, obj.position)
     for veil, label, flag in zip(view.veils, view.hidden, seen):
         _show(veil, not flag)
         _show(label, not flag)

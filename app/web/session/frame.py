@@ -13,6 +13,7 @@ import numpy as np
 
 from ...physics.robot import LinkPose
 from ...physics.whole_arm import chain_positions, clearance
+from ..panel import events as ev
 from ..panel import whole_arm_panel
 from ..panel.contact_panel import contact_status
 from ..panel.motion_modes import DRAG
@@ -58,7 +59,12 @@ class Publishing:
         the old ones removed unless the scene is ``fresh`` (rebuilt for another robot)."""
         old = None if fresh else self.link_spheres
         self.link_spheres = whole_arm_panel.build_spheres(self.view.scene, n_spheres, old)
-        self.objects_view = build_objects(self.view.scene, self.objects_view, self.sim, fresh)
+        self._object_nodes(fresh)
+
+    def _object_nodes(self, fresh: bool) -> None:
+        """Objects 1 … n's nodes and drag handles, and the camera's (the old ones removed unless ``fresh``)."""
+        drag = lambda k, p, grab: self.post(ev.ObjectDragged(k, p, grab))  # noqa: E731
+        self.objects_view = build_objects(self.view.scene, self.objects_view, self.sim, fresh, drag, self.grabs)
 
     def _trails(self, now: float) -> tuple[np.ndarray, np.ndarray]:
         """The trails, redrawn at TRAIL_HZ, once per TRAIL_FRAMES frames at most (at once after the history
@@ -132,7 +138,8 @@ class Publishing:
                 f_contact = self.last_sample.f_contact[:2] if self.last_sample is not None else (0.0, 0.0)
                 draw_contact(self.contact_view, self.sim.contact, scene_frame.x_ee, f_contact)  # (planar only)
                 if self.objects_view is not None:  # objects 1 … n, the camera's lines of sight
-                    draw_objects(self.objects_view, self.last_sample, scene_frame.x_ee, scene_frame.x_obj)
+                    follows = tuple(e.mode != DRAG for e in self.objects.entries)  # (a dragged one's stays put)
+                    draw_objects(self.objects_view, self.last_sample, scene_frame.x_ee, scene_frame.x_obj, follows)
                 r_spheres = self.sim.params.whole_arm.r
                 self.recording.keep(now, scene_frame, links, r_spheres, self.sim.contact, f_contact)  # (if recording)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):

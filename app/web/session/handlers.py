@@ -21,13 +21,15 @@ from ..panel.reproduce import show_figure
 from ..scene.draw import gizmo_dragged, place_gizmo
 from ..scene.scene import scene_point
 from ..scene.view import is_top_down
+from .object_handlers import ObjectHandlers
 from .tab_recording import TabScene
 
 __all__ = ["Handlers"]
 
 
-class Handlers:
-    """The handlers of ``Session`` (a mixin: the state is declared in ``Session.__init__``)."""
+class Handlers(ObjectHandlers):
+    """The handlers of ``Session`` (a mixin: the state is declared in ``Session.__init__``; the Objects
+    folder's in ``ObjectHandlers``)."""
 
     def _drain(self) -> None:
         """Handle the inputs pending: the newest of each control, a flood's rest later (``inbox.py``)."""
@@ -178,6 +180,11 @@ class Handlers:
             ev.FigureStyleEdited: _on_figure_style,
             ev.CameraMoved: _on_camera,
             ev.RecordPressed: _on_record,
+            ev.ObjectAdded: ObjectHandlers._on_object_added,
+            ev.ObjectRemoved: ObjectHandlers._on_object_removed,
+            ev.ObjectChosen: ObjectHandlers._on_object_chosen,
+            ev.ObjectMotionEdited: ObjectHandlers._on_object_motion,
+            ev.ObjectDragged: ObjectHandlers._on_object_drag,
         }
     )
 

@@ -55,6 +55,8 @@ def key(event: ev.Event) -> object:
         return kind, getattr(event.client, "client_id", id(event.client)), event.what
     if kind is ev.ReproducePressed:
         return kind, event.mine
+    if kind is ev.ObjectDragged:  # one per object's handle
+        return kind, event.index
     return kind  # one per kind: a preset, a case, a drag, a click, a button
 
 
@@ -63,7 +65,7 @@ def merged(older: ev.Event, newer: ev.Event) -> ev.Event | None:
     kind = type(newer)
     if kind is ev.PlayPressed:
         return None  # a toggle twice: nothing
-    if kind is ev.MotionEdited and newer.mode is None and older.mode is not None:
+    if kind in (ev.MotionEdited, ev.ObjectMotionEdited) and newer.mode is None and older.mode is not None:
         return dataclasses.replace(newer, mode=older.mode)
     if kind is ev.SensorEdited and newer.name is None and older.name is not None:
         return dataclasses.replace(newer, name=older.name)

@@ -2,10 +2,9 @@
 
 GUI and scene callbacks only ``post`` events to an inbox that keeps the newest of each control
 (``inbox.py``), and ask the scheduler for an early tick. The scheduler's one thread ticks every
-session: a tick drains the inbox
-(parameters, motion, drags … are sent to the worker process that steps this session's
-simulation in real time), mirrors the worker's newest snapshot, and publishes the scene
-in one atomic batch (plots at ~5 Hz). The tick owns all the session's state.
+session: a tick drains the inbox (parameters, motion, drags … are sent to the worker process that
+steps this session's simulation in real time), mirrors the worker's newest snapshot, and publishes
+the scene in one atomic batch (plots at ~5 Hz). The tick owns all the session's state.
 """
 
 from __future__ import annotations
@@ -47,6 +46,7 @@ from .figure_job import FigureJob
 from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
 from .handlers import Handlers
 from .inbox import Inbox
+from .object_handlers import Objects
 from .tab_recording import RecordJob
 
 __all__ = ["Session"]
@@ -109,6 +109,7 @@ class Session(Handlers, Publishing):
         self._withheld: str | None = None  # the frame problem last told (guard.frame_problem)
         self.contact_view: ContactHandles | None = None
         self.objects_view = None  # objects_view.ObjectsView: objects 1 … n, the camera's lines of sight
+        self.objects = Objects()  # objects 1 … n and the one the Objects folder shows (object_handlers)
         self._load_preset(preset_name)
 
     # ----- events (any thread) -----
@@ -164,6 +165,7 @@ class Session(Handlers, Publishing):
             self.dim = self.robot.task_dim  # 2: a planar arm, top-down; 3: the Panda, an orbit camera
         self._link_simulation(build_simulation(self.case, self.robot))
         self.motion_mode = self.case.obj.motion
+        self._load_objects()
         self.camera_target = camera_target(self.sim.x0_world, self.robot.reach)
         if robot_changed:
             self.recording.cancel("the arm's scene was rebuilt for another robot")
@@ -205,6 +207,7 @@ class Session(Handlers, Publishing):
             gui_mod.write_values(self.gui, values_from_params(self.case.params))
             whole_arm_panel.show_note(self.gui.whole_arm, self.case.robot, self.case.params.whole_arm)
             write_contact(self.gui.contact, self.case.table("contact"))
+        self._show_objects()
         self._update_readout()
 
     def _apply_values(self) -> None:
@@ -387,10 +390,8 @@ class Session(Handlers, Publishing):
     def _start_figure(self, mine: bool = False) -> None:
         """The preset's figure (``figure_job``); ``mine`` adds the sliders as they are now as one more case
         (the preset's object, the current parameters), named by what differs from the case on show."""
-        presets = self.preset_file
-        if mine and not self.figures.running:
-            presets = with_my_settings(presets, self.case, self.sim.params)
-        self.figures.start(presets)
+        mine = mine and not self.figures.running
+        self.figures.start(with_my_settings(self.preset_file, self.case, self.sim.params) if mine else self.preset_file)
 
     @property
     def snapshot(self) -> Snapshot | None:
