@@ -15,7 +15,7 @@ import pytest
 
 from vbic_demo.web.panel import events as ev
 
-from browser_util import CLOSE_TOASTS_JS, pixels
+from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, pixels
 from polling import wait_until
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
@@ -97,14 +97,21 @@ def test_browser_contact_bump_shows_body_force_and_peak(serve, chromium, tmp_pat
         box = page.evaluate(SCENE_BOX_JS)
         page.evaluate(CLOSE_TOASTS_JS)
         camera = next(iter(srv.server.get_clients().values())).camera
+        reported = []  # the camera positions the page reported back, newest last
+        camera.on_update(lambda cam: reported.append(np.array(cam.position)))
 
         def zoom():
             """Onto the middle of end-point and ball, as the mouse wheel would (the ball is 6 cm across);
             right before each shot, since the browser's own first view may arrive late and the top-down
-            lock re-aims it."""
+            lock re-aims it. The shot waits for the page: its report of the new camera (sent after it took
+            the pause's frame: one websocket, in order), then frames drawn with it."""
             x, y = 0.5 * (np.add(session.last_sample.x_ee_world, session.last_sample.x_obj_world))
-            camera.position, camera.look_at = (x, y - 0.005, 0.4), (x, y, 0.0)
-            time.sleep(1.0)  # frames after the move (and after the pause)
+            aim = np.array((x, y - 0.005, 0.4))
+            reported.clear()
+            camera.position, camera.look_at = aim, (x, y, 0.0)
+            taken = lambda: any(np.allclose(p, aim, atol=1e-4) for p in reported)  # noqa: E731
+            wait_until(taken, 60, "the page to report the zoomed camera")
+            page.evaluate(FRAMES_JS, 3)
 
         # The preset's own motion, running since the tab opened: in at 0.5 m/s from 0.5 m, 5 cm past touch, and
         # back out, over and over. (Choosing it again restarted it from 0.5 m only when the loop drained the event:
