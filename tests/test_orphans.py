@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 import os
 import signal
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -62,13 +63,21 @@ def alive(key: tuple[int, int]) -> bool:
 
 
 async def _reproduce(port: int, server: int) -> None:
-    """A tab presses *Reproduce figure* and stays open until the server's figure pool runs: the press
-    is an event the session's loop takes in its next tick (late on a loaded machine), and a tab closed
-    before that takes its press with it (nothing is submitted)."""
+    """A tab presses *Reproduce figure* as soon as it has it, and stays open until the server's figure
+    pool runs (a tab closed before its session's next tick takes its press with it)."""
     async with HeadlessClient(port) as tab:
         await read_until(tab, lambda: "Reproduce figure" in tab.controls, 60.0)
         await tab.set_control("Reproduce figure", True)
         await read_until(tab, lambda: _pool_started(server), 60.0)
+
+
+def _listening(port: int) -> bool:
+    """The server takes connections (before that, a connection is refused)."""
+    try:
+        socket.create_connection(("127.0.0.1", port), timeout=5.0).close()
+    except ConnectionRefusedError:
+        return False
+    return True
 
 
 def _pool_started(server: int) -> bool:
@@ -90,18 +99,8 @@ def test_sigkill_of_the_server_leaves_no_child_behind():
         start_new_session=True,
     )
     try:
-
-        def started() -> bool:
-            """The pool runs; else a tab presses *Reproduce figure* (again: a loaded machine is slow to
-            serve the page and to start the pool)."""
-            if not _pool_started(server.pid):
-                try:
-                    asyncio.run(_reproduce(port, server.pid))
-                except OSError:
-                    pass  # not serving yet
-            return _pool_started(server.pid)
-
-        wait_for(started, 180.0, 0.5)
+        assert wait_for(lambda: _listening(port), 60.0, 0.1), "the server never listened"
+        asyncio.run(_reproduce(port, server.pid))
         children = descendants(server.pid)
         assert _pool_started(server.pid), f"no figure pool: {sorted(children.values())}"
     finally:

@@ -149,6 +149,13 @@ class HeadlessClient:
         return self.values[self.controls[label]]
 
     async def set_control(self, label: str, value) -> None:
+        """Set the control labelled ``label`` as the page would; a tab that has not received it yet (the
+        session can be up before its panel reached the tab) reads until it has."""
+        end = time.perf_counter() + 30.0
+        while label not in self.controls and time.perf_counter() < end:
+            await self.read_for(0.05)
+        if label not in self.controls:
+            raise TimeoutError(f"the tab never received the control {label!r}")
         await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
 
     async def drag(self, name: str, x: float, y: float, z: float = 0.0) -> None:

@@ -88,10 +88,6 @@ class Session(Handlers, Publishing):
         self.history = History(int(HISTORY_SECONDS * HISTORY_HZ))
         self.last_sample: StepSample | None = None
         self.error: str | None = None
-        title = titles[preset_names.index(preset_name)] if preset_name in preset_names else None
-        self.gui = gui_mod.build_gui(view.gui, titles, self.post, title)
-        self.figures = FigureJob(self.view, self.gui)  # Reproduce figure
-        self.recording = RecordJob(self.view, self.gui.record, POOL)  # Record (the next N s, a page)
         self.robot: Robot | None = None
         self.scene = None
         self.link_spheres: whole_arm_panel.SphereNodes | None = None
@@ -110,7 +106,12 @@ class Session(Handlers, Publishing):
         self.contact_view: ContactHandles | None = None
         self.objects_view = None  # objects_view.ObjectsView: objects 1 … n, the camera's lines of sight
         self.objects = Objects()  # objects 1 … n and the one the Objects folder shows (object_handlers)
-        self._load_preset(preset_name)
+        title = titles[preset_names.index(preset_name)] if preset_name in preset_names else None
+        with view.atomic():  # the page gets the panel once every control has its callback (a press at once counts)
+            self.gui = gui_mod.build_gui(view.gui, titles, self.post, title)
+            self.figures = FigureJob(self.view, self.gui)  # Reproduce figure
+            self.recording = RecordJob(self.view, self.gui.record, POOL)  # Record (the next N s, a page)
+            self._load_preset(preset_name)
 
     # ----- events (any thread) -----
     def post(self, event: ev.Event) -> None:
