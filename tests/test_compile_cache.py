@@ -54,8 +54,8 @@ def test_the_first_run_compiles_into_the_user_cache_with_one_line_and_the_next_l
     first = _run(tmp_path, env)
     assert first.returncode == 0, first.stderr
     assert first.stderr.splitlines() == [compile_cache.COMPILING]
-    cached = list((tmp_path / "cache" / "vbic-demo" / "numba").rglob("planar_kernel.step-*.nbi"))
-    assert cached, "numba's index of the compiled step is in the user cache folder"
+    cached = list((tmp_path / "cache" / "vbic-demo" / "numba").rglob("run_kernel.run-*.nbi"))
+    assert cached, "numba's index of the compiled run loop is in the user cache folder"
     assert {p: p.stat().st_mtime_ns for p in APP.rglob("*.nb[ic]")} == checkout_before  # nothing in the checkout
     second = _run(tmp_path, env)
     assert second.returncode == 0 and second.stderr == ""

@@ -3,8 +3,10 @@
 Timed in one process, each figure the median of several repeats of a long
 loop, so that ratios are comparable on a noisy machine. Prints, per robot, µs
 per step compiled (``physics.planar_kernel``, the Panda ``physics.arm_kernel``; numba) and pure Python, and the
-compiled step's Pinocchio calls alone; then the wall time to run every preset's
-every case headless; and as its last line ``ratio_to_aba R`` (the worst robot's
+compiled step's Pinocchio calls alone; then the CPU time to run every preset's
+every case headless in this process (split: the compiled loop's cases, ``run.compiled_run``, and
+those stepped one at a time); `vbic-demo run fig4` from outside (whole processes, --duration 20
+minus --duration 0.01, per step, against a bare planar4 ``pin.aba``); and as its last line ``ratio_to_aba R`` (the worst robot's
 step cost / bare ABA, for the step the app runs: compiled when numba is there; the planar arms:
 the 3-D Panda's is ``ratio_to_aba_3d``; without its package the Panda is skipped with one line).
 """
@@ -26,9 +28,10 @@ from ..scenario.objects import OscillateMotion
 from ..scenario.params import ControlParams, EndpointImpedance, VirtualImpedance
 from ..scenario.resources import preset_names
 
-__all__ = ["REPEATS", "bench_physics", "bench_simulation"]
+__all__ = ["CLI_REPEATS", "REPEATS", "bench_physics", "bench_simulation"]
 
 REPEATS = 7  # repeats per timed function, interleaved; the median is printed (the host's speed swings)
+CLI_REPEATS = 3  # whole `vbic-demo run` processes per duration, alternated (each ~1-2 s)
 
 
 def _cpu_us(fn, n: int) -> float:
@@ -108,19 +111,78 @@ def bench_physics(steps: int = 2000) -> int:
             f"{name:9s} step {compiled}pure {pure_us:5.1f} us ratio {pure_us / aba_us:4.1f}   "
             f"(control + physics + X_v, dt 1 ms)   bare pin.aba {aba_us:4.2f} us"
         )
-    t0 = time.perf_counter()
-    n_cases = n_steps = 0
+    _bench_presets()
+    cpu, wall, aba_us = _bench_cli_run()
+    print(
+        f"run fig4  {cpu:5.2f} us CPU per step from outside (`vbic-demo run fig4 --duration 20` minus "
+        f"`--duration 0.01`, the processes' user + sys, medians of {CLI_REPEATS}; wall {wall:5.2f} us), bare "
+        f"pin.aba {aba_us:4.2f} us: ratio {cpu / aba_us:4.2f} (wall {wall / aba_us:4.2f}; target <= 3)"
+    )
+    if "panda" in ratios:
+        print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
+    print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step
+    return 0
+
+
+def _bench_presets() -> None:
+    """Every shipped preset's every case headless in this process (the compiled code loaded first), split
+    into the cases the compiled loop runs and those that fall back to one step at a time."""
+    from ..run import compiled_run
+    from ..run.factory import build_simulation
+
+    runner.run_case(preset.load("fig4").cases[0], duration=0.01)  # (load the compiled code: start-up's part)
+    walls = {True: [0, 0, 0.0], False: [0, 0, 0.0]}  # compiled? → cases, steps, CPU s
+    wall = 0.0
     for name in preset_names():
         try:
             cases = preset.load(name).cases
         except RobotError:  # a Panda preset without the Panda's package (said above)
             continue
         for case in cases:
-            n_steps += len(runner.run_case(case).data)
-            n_cases += 1
-    wall = time.perf_counter() - t0
-    print(f"presets   {n_cases} cases, {n_steps} steps headless in {wall:.2f} s (target <= 3 s)")
-    if "panda" in ratios:
-        print(f"ratio_to_aba_3d {ratios['panda']:.1f} (panda, the 3-D law)")
-    print(f"ratio_to_aba {max(ratios['planar4'], ratios['kobelco3']):.1f}")  # the planar arms' step
-    return 0
+            compiled = compiled_run.why_not(build_simulation(case)) is None
+            t0, c0 = time.perf_counter(), time.process_time()
+            steps = len(runner.run_case(case).data)
+            entry = walls[compiled]
+            entry[0], entry[1] = entry[0] + 1, entry[1] + steps
+            entry[2] += time.process_time() - c0
+            wall += time.perf_counter() - t0
+    (c_cases, c_steps, c_cpu), (s_cases, s_steps, s_cpu) = walls[True], walls[False]
+    print(
+        f"presets   {c_cases + s_cases} cases, {c_steps + s_steps} steps headless in {c_cpu + s_cpu:.2f} s CPU "
+        f"beyond start-up (wall {wall:.2f} s; target <= 2 s): compiled loop {c_cases} cases {c_steps} steps "
+        f"{c_cpu:.2f} s ({c_cpu / max(c_steps, 1) * 1e6:.1f} us/step), stepped {s_cases} cases {s_steps} steps "
+        f"{s_cpu:.2f} s ({s_cpu / max(s_steps, 1) * 1e6:.1f} us/step)"
+    )
+
+
+def _bench_cli_run() -> tuple[float, float, float]:
+    """µs per step of `vbic-demo run fig4` from outside: whole processes, --duration 20 minus --duration 0.01
+    over the steps between, as CPU time (the child's user + sys: what a loaded machine's other programs do
+    not add) and wall time; and a bare planar4 pin.aba's CPU µs in this process, timed between them."""
+    import resource
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    robot = Robot("planar4")
+    q, v, tau = robot.q0.copy(), np.full(robot.nq, 0.1), np.zeros(robot.nq)
+    cpus: dict = {20.0: [], 0.01: []}
+    walls: dict = {20.0: [], 0.01: []}
+    abas = []
+    with tempfile.TemporaryDirectory() as folder:
+        out = str(Path(folder) / "fig4.csv")
+        for _ in range(CLI_REPEATS):
+            for duration in cpus:
+                command = [sys.executable, "-m", "vbic_demo", "run", "fig4", "--duration", str(duration), "--out", out]
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True)
+                walls[duration].append(time.perf_counter() - t0)
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpus[duration].append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+            abas.append(_cpu_us(lambda: pin.aba(robot.model, robot.data, q, v, tau), 20000))
+    cases = len(preset.load("fig4").cases)
+    steps = cases * (round(20.0 / 0.001) - round(0.01 / 0.001))
+    per = lambda runs: (statistics.median(runs[20.0]) - statistics.median(runs[0.01])) / steps * 1e6  # noqa: E731
+    return per(cpus), per(walls), statistics.median(abas)

@@ -20,7 +20,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["COMPILING", "cache_dir", "configure", "is_compiled", "mark_compiled"]
+__all__ = ["COMPILING", "announce", "cache_dir", "configure", "is_compiled", "mark_compiled"]
 
 ENV = "NUMBA_CACHE_DIR"
 COMPILING = "vbic-demo: compiling the physics (once)"
@@ -42,6 +42,17 @@ def configure() -> Path:
     if numba is not None and getattr(numba.config, "CACHE_DIR", None) != str(folder):
         numba.config.CACHE_DIR = str(folder)
     return folder
+
+
+_announced = False
+
+
+def announce() -> None:
+    """Print ``COMPILING`` on stderr, once per process (several kernels may compile in one command)."""
+    global _announced
+    if not _announced:
+        print(COMPILING, file=sys.stderr, flush=True)
+        _announced = True
 
 
 def _key(sources: list[str]) -> str:

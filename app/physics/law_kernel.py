@@ -20,7 +20,7 @@ from . import compile_cache
 from .impedance import VirtualContact
 from .task_law import SINGULAR_INERTIA, TaskAcceleration
 
-__all__ = ["Packed", "acceleration", "law", "pack"]
+__all__ = ["Packed", "acceleration", "law", "law_into", "pack"]
 
 OUTSIDE, INSIDE, SINGULAR = 0, 1, 2  # info[0]; info[1]: the depth r − |X_r| inside
 
@@ -61,15 +61,23 @@ def _solve(a, b, out, m, y):
 
 
 def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
+    """``law_into`` with its scratch allocated (module docstring)."""
+    d = x.shape[0]
+    vec, mat = np.empty((12, d)), np.empty((6, d, d))
+    law_into(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat)
+
+
+def law_into(
+    x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat
+):
     """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
     (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
     T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
     Writes out (6, d): Ẍ, F_o, dX_o and the diagonals of the impedance used (M_o, B_o, K_o: zero
-    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]. Two scratch allocations per call (vectors,
-    matrices: rows of each), no other temporaries."""
+    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]. vec (12, d), mat (6, d, d): scratch (rows of
+    each), no other temporaries."""
     d = x.shape[0]
     me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
-    vec = np.empty((12, d))
     x_r, v_r, rest, free, dx_o, c, f_known, rhs, xddot, y, qv, tv = (
         vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], vec[7], vec[8], vec[9], vec[10], vec[11]
     )  # fmt: skip
@@ -93,7 +101,6 @@ def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, ad
     dist = math.sqrt(dist2)
     if dist >= r:
         return
-    mat = np.empty((6, d, d))
     mo, bo, ko, q, mq, scratch = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5]
     scale = 1.0 - r / dist if dist > 0.0 else 0.0
     for i in range(d):
@@ -204,6 +211,7 @@ def kernel():
         import numba
 
         globals()["_solve"] = numba.njit(cache=True)(_solve)
+        globals()["law_into"] = numba.njit(cache=True)(law_into)
         _compiled = numba.njit(cache=True)(law)
         globals()["law"] = _compiled  # (what a compiled caller, ``planar_kernel``, resolves it to)
     return _compiled

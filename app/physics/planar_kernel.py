@@ -26,7 +26,6 @@ launch); without it the pure path runs. Compiled once into the user's cache fold
 from __future__ import annotations
 
 import importlib.util
-import sys
 
 import numpy as np
 
@@ -177,7 +176,7 @@ def kernel():
         _law = numba.njit(cache=True)(_law)
         dispatcher = numba.njit(cache=True)(step)
         if not compiled():
-            print(compile_cache.COMPILING, file=sys.stderr, flush=True)
+            compile_cache.announce()
             a1, a2, a3, f, b = (
                 numba.float64[::1],
                 numba.float64[:, ::1],

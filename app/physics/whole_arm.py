@@ -21,6 +21,7 @@ past its joint ("link4:0.5"; "joint4", link 4's origin, is also link 3's end).
 from __future__ import annotations
 
 import math
+import os
 from typing import NamedTuple
 
 import numpy as np
@@ -162,7 +163,9 @@ def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, lin
     """``clearance`` at every row of a run (θ rows (N, n), X_o rows (N, d)), m; the distances vectorized over
     rows (a 3-D arm's joint origins by one forward kinematics per row, a planar chain's in closed form)."""
     chains = _planar_chains(robot, q_rows)
-    if chains is None:  # not a chain of z-axis revolute joints with unrotated placements: one FK per row
+    if chains is None:  # a spatial arm: its compiled chain (``chain_kernel``) if it packs as one
+        chains = _compiled_chains(robot, q_rows)
+    if chains is None:  # not a chain of revolute joints: one Pinocchio FK per row
         chains = np.array([chain_positions(robot, q) for q in q_rows]).reshape(len(q_rows), -1, robot.task_dim)
     idx = np.array(links)
     a, d = chains[:, idx - 1], chains[:, idx] - chains[:, idx - 1]  # (N, L, d): segment starts, vectors
@@ -170,6 +173,19 @@ def clearance_series(robot: Robot, q_rows: np.ndarray, obj_rows: np.ndarray, lin
     s = np.clip(np.einsum("nlj,nlj->nl", w, d) / np.maximum(np.einsum("nlj,nlj->nl", d, d), 1e-300), 0.0, 1.0)
     gap = w - s[..., None] * d
     return np.min(np.sqrt(np.einsum("nlj,nlj->nl", gap, gap)), axis=1)
+
+
+def _compiled_chains(robot: Robot, q_rows: np.ndarray) -> np.ndarray | None:
+    """Joint origins and tip for every row ((N, n + 1, d)) by ``chain_kernel``'s compiled kinematics, or None
+    (numba absent or ``VBIC_DEMO_PURE`` set, the arm not a serial revolute chain, links not joints 1 … n)."""
+    from . import chain_kernel, planar_kernel
+
+    if os.environ.get("VBIC_DEMO_PURE") or not planar_kernel.available():
+        return None
+    chain = chain_kernel.pack(robot)
+    if chain is None or link_joints(robot) != tuple(range(1, robot.nq + 1)):
+        return None
+    return chain_kernel.chain_origins(chain, q_rows)[:, :, : robot.task_dim]
 
 
 def _planar_chains(robot: Robot, q_rows: np.ndarray) -> np.ndarray | None:

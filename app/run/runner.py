@@ -14,6 +14,7 @@ t = 0 to the duration; ``every`` keeps every N-th.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import warnings
 from collections.abc import Callable, Iterable
@@ -24,10 +25,12 @@ from typing import TextIO
 import numpy as np
 
 from ..mat2 import FrozenArrays
+from ..physics import planar_kernel as pk
 from ..physics.robot import Robot
 from ..physics.whole_arm import clearance_series, measured_links
 from ..scenario.preset import Preset
 from ..scenario.whole_arm import check_robot, note
+from . import compiled_run, csv_kernel
 from .atomic_file import atomic_output
 from .factory import build_simulation
 from .simulation import StepSample
@@ -97,9 +100,12 @@ def run_case(
     robot: Robot | None = None,
     progress: Callable[[float], None] | None = None,
     observe: Callable[[int, StepSample], None] | None = None,
+    compiled: bool = True,
 ) -> RunResult:
     """Simulate one case from t = 0 to ``duration`` (default: the preset's); DivergenceError on blow-up.
-    ``observe(k, sample)`` sees every step's sample as it is made (row k; the recorder's frames)."""
+    ``observe(k, sample)`` sees every step's sample as it is made (row k; the recorder's frames).
+    The steps run in one compiled loop where the case allows it (``compiled_run``: not with ``observe``,
+    nor with ``compiled`` False), else one ``Simulation.step`` each: the same numbers to rounding."""
     sim = build_simulation(case, robot)
     n_steps = int(round((duration if duration is not None else case.duration) / case.dt))
     nq, d = sim.robot.nq, sim.robot.task_dim
@@ -109,7 +115,10 @@ def run_case(
     data = np.empty((n_steps + 1, len(base) + nq + len(extra) + len(per_object)))
     g = [1 + i * d for i in range(8)]  # where each task-space group of d columns starts
     inside, q_end = g[7], len(base) + nq
-    for k in range(n_steps + 1):
+    start = 0
+    if compiled and observe is None and not per_object and compiled_run.why_not(sim) is None:
+        start = compiled_run.advance(sim, data, n_steps + 1, progress)
+    for k in range(start, n_steps + 1):
         s = sim.step()
         row = data[k]
         row[0] = s.t
@@ -218,7 +227,32 @@ def write_csv(
     writer.writerow(header)
     rows = 0
     for number, result in zip(numbers, results):
+        if pk.available():  # the same bytes, formatted in compiled code (``csv_kernel``)
+            rows += _compiled_rows(target, result, number, header, every)
+            continue
         cells = [csv_cells(result, number, name, every) for name in header]
         writer.writerows(zip(*cells))
         rows += len(cells[0])
     return rows
+
+
+def _compiled_rows(target: TextIO, result: RunResult, number: int, header: tuple[str, ...], every: int) -> int:
+    """One case's rows through ``csv_kernel``: ``case`` and ``label`` quoted by ``csv.writer`` once."""
+    line = io.StringIO()
+    csv.writer(line).writerow((str(number), result.label))
+    prefix = line.getvalue()[:-2]  # (without its "\r\n")
+    names = header[2:]
+    source = [result.columns.index(name) if name in result.columns else -1 for name in names]
+    kinds = [
+        csv_kernel.EMPTY if at < 0 else csv_kernel.INT if name == "inside" or name.startswith(("inside_", "seen"))
+        else csv_kernel.FLOAT
+        for name, at in zip(names, source)
+    ]  # fmt: skip
+
+    def python_row(k: int) -> str:
+        row = io.StringIO()
+        one = RunResult(result.label, result.columns, result.data[k : k + 1], result.near_singular_steps)
+        csv.writer(row).writerow([csv_cells(one, number, name)[0] for name in header])
+        return row.getvalue()
+
+    return csv_kernel.write_rows(target, result.data, every, source, kinds, prefix, python_row)

@@ -42,6 +42,18 @@ class Motion(Protocol):
     def state(self, t: float) -> ObjectState: ...
 
 
+def states(motion: Motion, times: np.ndarray, d: int) -> np.ndarray:
+    """X_o, Ẋ_o, Ẍ_o at each of ``times`` as one (N, 3, d) array: the motion's own ``states`` (the same
+    formulas as ``state`` on arrays) where it has one, else ``state`` at each time."""
+    own = getattr(motion, "states", None)
+    if own is not None:
+        return own(np.asarray(times, dtype=float))
+    out = np.empty((len(times), 3, d))
+    for k, t in enumerate(np.asarray(times, dtype=float).tolist()):
+        out[k] = motion.state(t)
+    return out
+
+
 @dataclass(frozen=True)
 class StepMotion:
     """The object sits at ``position`` from t = 0 (Figs. 5, 9: a step input)."""
@@ -54,6 +66,11 @@ class StepMotion:
     def state(self, t: float) -> ObjectState:
         zero = ZERO2 if len(self.position) == 2 else (0.0,) * len(self.position)
         return ObjectState(self.position, zero, zero)
+
+    def states(self, times: np.ndarray) -> np.ndarray:
+        out = np.zeros((len(times), 3, len(self.position)))
+        out[:, 0] = self.position
+        return out
 
 
 def _finite(key: str, *values: float) -> None:
@@ -96,6 +113,19 @@ class OscillateMotion:
             (a * w * c * ux, a * w * c * uy),
             (-a * w * w * s * ux, -a * w * w * s * uy),
         )
+
+    def states(self, times: np.ndarray) -> np.ndarray:
+        """``state`` at each of ``times``, (N, 3, d) (term by term the same products)."""
+        w, a = 2.0 * math.pi / self.period, self.amplitude
+        norm = math.hypot(*self.direction)
+        u = np.array([d / norm for d in self.direction])
+        phase = w * times + self.phase_rad
+        s, c = np.sin(phase), np.cos(phase)
+        out = np.empty((len(times), 3, len(u)))
+        out[:, 0] = np.asarray(self.center) + (a * s)[:, None] * u
+        out[:, 1] = (a * w * c)[:, None] * u
+        out[:, 2] = (-a * w * w * s)[:, None] * u
+        return out
 
     def _state_nd(self, t: float) -> ObjectState:
         w, a = 2.0 * math.pi / self.period, self.amplitude
@@ -152,6 +182,41 @@ class PathMotion:
         ux, uy = (x1 - x0) / length, (y1 - y0) / length
         f = s - starts[i]
         return ObjectState((x0 + ux * f, y0 + uy * f), (ux * self.speed, uy * self.speed), ZERO2)
+
+    def states(self, times: np.ndarray) -> np.ndarray:
+        """``state`` at each of ``times``, (N, 3, d) (the same formulas on arrays)."""
+        return _path_states(self, times)
+
+
+def _path_states(path: PathMotion, times: np.ndarray) -> np.ndarray:
+    """``PathMotion.state`` at each of ``times``, (N, 3, d)."""
+    points, starts = np.array(path._points, dtype=float), np.array(path._starts)
+    n, d = len(times), points.shape[1]
+    out = np.zeros((n, 3, d))
+    total, s = starts[-1], path.speed * times
+    if total <= 0.0:
+        out[:, 0] = points[-1]
+        return out
+    stopped = np.zeros(n, dtype=bool) if path.loop else s >= total
+    s = np.mod(s, total)
+    i = np.minimum(np.searchsorted(starts, s, side="right") - 1, len(points) - 2)
+    length = starts[i + 1] - starts[i]
+    p, q = points[i], points[i + 1]
+    moving = length > 0.0
+    safe = np.where(moving, length, 1.0)[:, None]
+    if d != 2:
+        f = ((s - starts[i]) / safe[:, 0])[:, None]
+        out[:, 0] = p + (q - p) * f
+        out[:, 1] = (q - p) / safe * path.speed
+    else:
+        u = (q - p) / safe
+        f = (s - starts[i])[:, None]
+        out[:, 0] = p + u * f
+        out[:, 1] = u * path.speed
+    rest = ~moving
+    out[rest, 0], out[rest, 1] = p[rest], 0.0
+    out[stopped, 0], out[stopped, 1] = points[-1], 0.0
+    return out
 
 
 class DraggedObject:

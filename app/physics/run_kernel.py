@@ -1,0 +1,227 @@
+"""A whole run's steps in one compiled loop: control (eqs. 3-5, 10), plant (eq. 1) and X_v, no Pinocchio.
+
+Each step k (t = k dt) does what ``Simulation.step`` does on its pure path, for the paper's law under
+every reading (``law_kernel.law``), a perfect sensor, one object and no contact or link spheres, any
+arm ``chain_kernel`` packs (planar or spatial, with friction and gravity), any number of plant substeps:
+
+    Λ = (J M⁻¹ Jᵀ)⁻¹ (damped near a singular posture),   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
+    τ = g + τ₀ + Jᵀ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)),   h = C θ̇ + D_f θ̇           (``controller``)
+    θ̈ = M⁻¹ (τ − C θ̇ − D_f θ̇ − g) per substep h_s = dt / s, θ̇ += θ̈ h_s, θ += θ̇ h_s   (``plant``)
+    X_v: eq. 9 against the true object, the same substeps                              (``ideal``)
+
+writing the CSV's row k (``runner`` layout: t, X, X_o, X_v, F_o, diag M_o, B_o, K_o, inside, θ, X_o as
+seen, |F_c| = 0) into a preallocated array: nothing is allocated per step beyond the law's scratch.
+The loop stops before a step the pure path must take (a speed over ``Simulation.check_speeds``'
+bounds, or a singular M_e + M_o Q): the caller hands that step to ``Simulation.step``, which raises
+the error naming it. ``tests/test_compiled_run.py`` holds a run equal to the stepped one to 1e-12.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import chain_kernel, law_kernel
+from .controller import SINGULAR_RATIO
+from .planar_kernel import DAMPING, DT, FRICTION, STIFFNESS, R
+
+__all__ = ["NAME", "OK", "STOPPED", "kernel", "run", "sources"]
+
+OK, STOPPED = 0, 1  # status[0]: every step done; stopped before step status[1] (the pure path takes it)
+
+
+def _inverse_into(a, out, col, e, scratch, y):
+    """out = a⁻¹ (Gaussian elimination, ``law_kernel._solve``); returns det a."""
+    d = a.shape[0]
+    det = 0.0
+    for j in range(d):
+        for i in range(d):
+            e[i] = 1.0 if i == j else 0.0
+        det = law_kernel._solve(a, e, col, scratch, y)
+        for i in range(d):
+            out[i, j] = col[i]
+    return det
+
+
+def run(chain, obj, xd, prm, mats, gains, exact, adaptive, literal, substeps, limits, state, data, status, k0, k1):
+    """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; obj (N, 3, d): X_o, Ẋ_o, Ẍ_o at
+    each step; xd (d,): X_d; prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive:
+    ``law_kernel.Packed``'s; literal: eq. 10 as printed; substeps: the plant's per step; limits: (max task
+    speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status
+    (3,) ← [OK or STOPPED, the next step, steps near a singular posture (added)]."""
+    geo, axis, body, tip, gravity, gravity_on = chain
+    n, d = axis.shape[0], xd.shape[0]
+    dt, r = prm[DT], prm[R]
+    h_sub = dt / substeps
+    rot, org, zax, com, iw = (
+        np.empty((n, 3, 3)),
+        np.empty((n, 3)),
+        np.empty((n, 3)),
+        np.empty((n, 3)),
+        np.empty((n, 3, 3)),
+    )
+    kin, m, minv, h, g = np.empty((n, 5, 3)), np.empty((n, n)), np.empty((n, n)), np.empty(n), np.empty(n)
+    jac, xs, tmp = np.empty((d, n)), np.empty((3, 3)), np.empty((n + 10, 3))
+    q, v = state[:n], state[n : 2 * n]
+    xi, xv = state[2 * n : 2 * n + d], state[2 * n + d :]
+    lam_inv, lam, sq, col, e, y = (
+        np.empty((d, d)),
+        np.empty((d, d)),
+        np.empty((d, d)),
+        np.empty(d),
+        np.empty(d),
+        np.empty(d),
+    )
+    law_mats = mats.copy()
+    res, info, zero_d = np.empty((6, d)), np.empty(2), np.zeros(d)
+    vec, mat = np.empty((12, d)), np.empty((6, d, d))  # the law's scratch
+    mjt, w, tau, tau0, c, qdd = np.empty((n, d)), np.empty(n), np.empty(n), np.empty(n), np.empty(d), np.empty(n)
+    xi2, xv2 = np.empty(d), np.empty(d)
+    fr, rest = FRICTION, FRICTION + n
+    g_x, g_o, g_v, g_f, g_m, g_b, g_k = 1, 1 + d, 1 + 2 * d, 1 + 3 * d, 1 + 4 * d, 1 + 5 * d, 1 + 6 * d
+    at_inside = 1 + 7 * d
+    at_q = at_inside + 1
+    at_seen = at_q + n
+    for k in range(k0, k1):
+        p, ov, oa = obj[k, 0], obj[k, 1], obj[k, 2]
+        chain_kernel.terms(
+            geo, axis, body, tip, gravity, gravity_on, q, v, rot, org, zax, com, iw, kin, m, minv, h, g, jac, xs, tmp
+        )
+        x, xdot, jdqd = xs[0, :d], xs[1, :d], xs[2, :d]
+        speed = 0.0  # Simulation.check_speeds
+        for i in range(d):
+            speed += abs(xdot[i]) + abs(xv[i])
+        vv = 0.0
+        for i in range(n):
+            vv += v[i] * v[i]
+        if not (speed < limits[0] and ((k & 63) != 0 or vv < limits[1] * limits[1])):
+            status[0], status[1] = STOPPED, k
+            return
+        for i in range(n):  # M⁻¹Jᵀ; Λ⁻¹ = J M⁻¹ Jᵀ
+            for a in range(d):
+                s = 0.0
+                for j in range(n):
+                    s += minv[i, j] * jac[a, j]
+                mjt[i, a] = s
+        trace = 0.0
+        for a in range(d):
+            for b in range(d):
+                s = 0.0
+                for i in range(n):
+                    s += jac[a, i] * mjt[i, b]
+                lam_inv[a, b] = s
+            trace += lam_inv[a, a]
+        det = _inverse_into(lam_inv, lam, col, e, sq, y)
+        near = det < SINGULAR_RATIO * trace**d
+        if near:
+            for a in range(d):
+                lam_inv[a, a] += SINGULAR_RATIO * trace
+            _inverse_into(lam_inv, lam, col, e, sq, y)
+        if literal:  # eq. 10 as printed: A = Λ
+            for a in range(d):
+                for b in range(d):
+                    law_mats[7, a, b] = lam[a, b]
+        law_kernel.law_into(
+            x, xdot, xd, zero_d, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
+        )
+        if info[0] == law_kernel.SINGULAR:
+            status[0], status[1] = STOPPED, k
+            return
+        row = data[k]
+        row[0] = k * dt
+        for i in range(d):
+            row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], p[i], xi[i], res[1, i]
+            row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
+            row[at_seen + i] = p[i]
+        row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
+        for i in range(n):
+            row[at_q + i] = q[i]
+        row[at_seen + d] = 0.0
+        for i in range(n):  # τ₀ and h − τ₀
+            tau0[i] = -prm[DAMPING] * v[i] - prm[STIFFNESS] * (q[i] - prm[rest + i])
+            w[i] = h[i] + prm[fr + i] * v[i] - tau0[i]
+        for a in range(d):  # Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)
+            s = res[0, a] - jdqd[a]
+            for i in range(n):
+                s += w[i] * mjt[i, a]
+            c[a] = s
+        for i in range(n):  # τ = Jᵀ Λ c + τ₀ + g
+            s = 0.0
+            for a in range(d):
+                f = 0.0
+                for b in range(d):
+                    f += lam[a, b] * c[b]
+                s += f * jac[a, i]
+            tau[i] = s + tau0[i] + g[i]
+        for i in range(d):
+            xi2[i], xv2[i] = xi[i], xv[i]
+        for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
+            law_kernel.law_into(
+                xi2, xv2, xd, zero_d, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
+            )
+            if info[0] == law_kernel.SINGULAR:  # (before the plant moves: the pure path retakes the step)
+                status[0], status[1] = STOPPED, k
+                return
+            for i in range(d):
+                xv2[i] += res[0, i] * h_sub
+                xi2[i] += xv2[i] * h_sub
+        for sub in range(substeps):  # the plant, τ held
+            if sub > 0:
+                chain_kernel.terms(
+                    geo,
+                    axis,
+                    body,
+                    tip,
+                    gravity,
+                    gravity_on,
+                    q,
+                    v,
+                    rot,
+                    org,
+                    zax,
+                    com,
+                    iw,
+                    kin,
+                    m,
+                    minv,
+                    h,
+                    g,
+                    jac,
+                    xs,
+                    tmp,
+                )
+            for i in range(n):
+                w[i] = tau[i] - h[i] - prm[fr + i] * v[i] - g[i]
+            for i in range(n):
+                s = 0.0
+                for j in range(n):
+                    s += minv[i, j] * w[j]
+                qdd[i] = s
+            for i in range(n):
+                v[i] += qdd[i] * h_sub
+                q[i] += v[i] * h_sub
+        for i in range(d):
+            xi[i], xv[i] = xi2[i], xv2[i]
+        status[2] += 1 if near else 0
+    status[0], status[1] = OK, k1
+
+
+_compiled = None
+NAME = "run_kernel"  # its stamp in the compile cache
+
+
+def sources() -> list[str]:
+    """The files the compiled loop is built from (its compile-cache stamp)."""
+    return [__file__, chain_kernel.__file__, law_kernel.__file__]
+
+
+def kernel():
+    """``run`` compiled by numba (its parts first), built on first use; cached in the user's folder."""
+    global _compiled
+    if _compiled is None:
+        import numba
+
+        law_kernel.kernel()
+        chain_kernel.kernel()
+        globals()["_inverse_into"] = numba.njit(cache=True)(_inverse_into)
+        _compiled = numba.njit(cache=True)(run)
+    return _compiled

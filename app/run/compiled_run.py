@@ -1,0 +1,104 @@
+"""A headless run's steps in one compiled call (``physics.run_kernel``), where the case allows it.
+
+``run``, ``figure``, Reproduce and the Python API all run a case through ``runner.run_case``, which
+hands its steps here first. The compiled loop covers the paper's law (``[law] kind = "vbic"``) under
+every ``[virtual]`` reading, with a perfect sensor, one object, no contact and no link spheres, for
+every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant substeps, the Panda
+with gravity), and no per-step observer (the course kit's recorder). Everything else falls back, by
+name, to ``Simulation.step`` per step (``why_not`` says which): a camera or other sensor (its state
+and noise are Python objects), contact (its substeps and load), several objects or occlusion, the
+link spheres, APF/CBF, ``VBIC_DEMO_PURE`` set. A step the loop stops before (a blow-up, a singular
+M_e + M_o Q) is the stepped path's too, which raises the error naming it.
+"""
+
+from __future__ import annotations
+
+import os
+import weakref
+
+import numpy as np
+
+from ..physics import chain_kernel, compile_cache, law_kernel, run_kernel
+from ..physics import planar_kernel as pk
+from ..physics.ideal import TaskState
+from ..physics.plant import JointState
+from ..scenario.objects import states
+from ..scenario.sensor import PerfectSensor
+from .compiled_step import KERNEL_ENV
+
+__all__ = ["CHUNK", "advance", "why_not"]
+
+CHUNK = 500  # steps per compiled call: the progress callback's granularity (a call costs ~10 µs)
+
+
+def why_not(sim) -> str | None:
+    """None when the compiled loop runs this simulation's steps, else what sends it to the stepped path."""
+    params = sim.params
+    reasons = (
+        (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
+        (not pk.available(), "numba is not installed"),
+        (params.law.kind != "vbic", f"[law] kind = {params.law.kind!r}"),
+        (params.whole_arm.enabled, "link spheres (whole_arm)"),
+        (sim.sensor.__class__ is not PerfectSensor, f"sensor {type(sim.sensor).__name__}"),
+        (sim.contact.enabled, "contact"),
+        (bool(sim.objects), "several objects"),
+        (sim.sight is not None, "a line of sight (occlusion)"),
+        (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
+    )
+    for failed, reason in reasons:
+        if failed:
+            return reason
+    if _chain(sim.robot) is None:
+        return f"robot '{sim.robot.name}' is not a serial chain of revolute joints"
+    return None
+
+
+_CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
+
+
+def _chain(robot):
+    """The robot's packed chain, once per Robot (``chain_kernel.pack``: None if it has none)."""
+    if robot not in _CHAINS:
+        _CHAINS[robot] = chain_kernel.pack(robot)
+    return _CHAINS[robot]
+
+
+def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
+    """Fill ``data[k]`` for k = 0 … rows − 1 from a fresh ``sim`` (t = 0) in compiled calls; returns the
+    first row not filled (``rows``, or the step the stepped path must take) with ``sim``'s state, t,
+    steps and near-singular count as they are at that row. ``progress(fraction)`` every CHUNK steps."""
+    from .simulation import MAX_JOINT_SPEED, MAX_TASK_SPEED
+
+    robot, params, n, d = sim.robot, sim.params, sim.robot.nq, sim.robot.task_dim
+    loop = run_kernel.kernel()
+    first = not compile_cache.is_compiled(run_kernel.NAME, run_kernel.sources())
+    if first:
+        compile_cache.announce()
+    law = law_kernel.Packed(params)
+    literal = params.virtual.injection != "eq9"
+    prm = pk.pack_params(params, robot, sim.q0, sim.dt)
+    obj = states(sim.motion, np.arange(rows) * sim.dt, d)
+    xd = np.array(sim.x_desired_world, dtype=float)
+    q, v = sim.joints
+    state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
+    status = np.zeros(3, dtype=np.int64)
+    limits = np.array((MAX_TASK_SPEED, MAX_JOINT_SPEED))
+    chain = _chain(robot)
+    k = 0
+    while k < rows:
+        end = min(rows, k + CHUNK)
+        loop(chain, obj, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, sim.substeps, limits, state,
+             data, status, k, end)  # fmt: skip
+        k = int(status[1])
+        if status[0] != run_kernel.OK:
+            break
+        if progress is not None and rows > 1:
+            progress(k / (rows - 1))
+    if first:
+        compile_cache.mark_compiled(run_kernel.NAME, run_kernel.sources())
+    sim.joints = JointState(state[:n].copy(), state[n : 2 * n].copy())
+    sim.ideal = TaskState(tuple(state[2 * n : 2 * n + d].tolist()), tuple(state[2 * n + d :].tolist()))
+    sim.near_singular_steps += int(status[2])
+    sim.steps = k
+    sim.t = k * sim.dt
+    return k

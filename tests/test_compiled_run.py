@@ -1,0 +1,96 @@
+"""Whole runs in one compiled loop (run/compiled_run.py, physics/run_kernel.py) against the stepped run
+(``Simulation.step`` per step, through Pinocchio): the same CSV numbers to 1e-12 for every shipped case
+the loop covers, the same error at the same step where a run blows up, the fallback named for the rest;
+and an independent check of the physics the loop computes (eq. 14's static balance and poles)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from vbic_demo.exceptions import DivergenceError
+from vbic_demo.physics.robot import Robot
+from vbic_demo.run import compiled_run, runner
+from vbic_demo.run.factory import build_simulation
+from vbic_demo.scenario import preset
+from vbic_demo.scenario.resources import preset_names
+
+import reference
+
+COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "panda_rotated", "panda_side", "panda_z")
+
+
+def _covered_cases():
+    """Every shipped case the compiled loop runs (``why_not`` None), named preset-case."""
+    for name in preset_names():
+        for i, case in enumerate(preset.load(name).cases):
+            if compiled_run.why_not(build_simulation(case)) is None:
+                yield pytest.param(case, id=f"{name}-{i}")
+
+
+@pytest.mark.parametrize("case", list(_covered_cases()))
+def test_the_compiled_run_equals_the_stepped_run(case):
+    robot = Robot(case.robot)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case, robot=robot)
+        stepped = runner.run_case(case, robot=robot, compiled=False)
+    assert fast.columns == stepped.columns
+    assert fast.near_singular_steps == stepped.near_singular_steps
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))  # forces reach ~100 N: 1e-12 of each column
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    assert np.array_equal(fast.column("inside"), stepped.column("inside"))
+
+
+def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
+    reasons = {}
+    for name in preset_names():
+        for case in preset.load(name).cases:
+            reasons.setdefault(name, set()).add(compiled_run.why_not(build_simulation(case)))
+    for name in COVERED:
+        assert reasons[name] == {None}, (name, reasons[name])
+    assert reasons["camera_latency"] == {"sensor VisionSensor"}
+    assert reasons["contact"] == {"contact"}
+    assert "[law] kind = 'apf'" in reasons["compare-fig4"]
+    assert "link spheres (whole_arm)" in reasons["whole-arm"]
+    assert "several objects" in reasons["two-objects"]
+
+
+def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step():
+    """B_o = −200 N s/m makes B_e + B_o < 0 inside the sphere (eq. 14: a negative damping): both paths
+    raise the same DivergenceError at the same time."""
+    case = preset.load("fig4", {"virtual.B": [[-200.0, 0.0], [0.0, -200.0]]}).cases[0]
+    errors = []
+    for compiled in (True, False):
+        with warnings.catch_warnings(), pytest.raises(DivergenceError) as caught:
+            warnings.simplefilter("ignore", RuntimeWarning)
+            runner.run_case(case, compiled=compiled)
+        errors.append(str(caught.value))
+    assert errors[0] == errors[1]
+
+
+def test_a_compiled_step_response_follows_eq9_and_settles_where_eq14_says():
+    """Fig. 5 at φ = 0 (the LED 0.15 m ahead along x from t = 0), run by the compiled loop: X − X(0) follows
+    eq. 9 integrated on its own (``reference.eq9_task_rk4``, within 1 mm), and settles at eq. 14's static
+    balance inside the sphere, K_e x = K_o (X_r − r) with X_r = 0.15 − x: x = −0.15 K_o / (K_e + K_o)."""
+    case = preset.load("fig5").cases[2]
+    assert compiled_run.why_not(build_simulation(case)) is None
+    result = runner.run_case(case)
+    dx = np.stack([result.column("x") - result.column("x")[0], result.column("y") - result.column("y")[0]], axis=1)
+    obj = lambda t: ((0.15, 0.0), (0.0, 0.0), (0.0, 0.0))  # noqa: E731
+    t_ref, x_ref = reference.eq9_task_rk4(
+        3.0,
+        obj,
+        (1.0, 1.0),
+        (20.0, 20.0),
+        (100.0, 100.0),
+        0.3,
+        reference.constant((0.5, 0.5), (10.0, 10.0), (50.0, 50.0)),
+    )
+    t = result.column("t")
+    expected = np.stack([np.interp(t, t_ref, x_ref[:, i]) for i in range(2)], axis=1)
+    assert np.max(np.abs(dx - expected)) < 1e-3
+    assert dx[-1, 0] == pytest.approx(-0.15 * 50.0 / (100.0 + 50.0), abs=1e-4)
+    assert abs(dx[-1, 1]) < 1e-9
