@@ -6,9 +6,10 @@ per step compiled (``physics.planar_kernel``, the Panda ``physics.arm_kernel``; 
 compiled step's Pinocchio calls alone; then the CPU time to run every preset's
 every case headless in this process (split: the compiled loop's cases, ``run.compiled_run``, and
 those stepped one at a time); `vbic-demo run fig4` from outside (whole processes, --duration 20
-minus --duration 0.01, per step, against a bare planar4 ``pin.aba``); and as its last line ``ratio_to_aba R`` (the worst robot's
-step cost / bare ABA, for the step the app runs: compiled when numba is there; the planar arms:
-the 3-D Panda's is ``ratio_to_aba_3d``; without its package the Panda is skipped with one line).
+minus --duration 0.01, per step, against a bare planar4 ``pin.aba``); and as its last line
+``ratio_to_aba R`` (the worst robot's step cost / bare ABA, for the step the app runs: compiled when
+numba is there; the planar arms: the 3-D Panda's is ``ratio_to_aba_3d``; without its package the
+Panda is skipped with one line).
 """
 
 from __future__ import annotations
