@@ -19,7 +19,8 @@ from vbic_demo.scenario.resources import preset_names
 
 import reference
 
-COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "panda_rotated", "panda_side", "panda_z")
+COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9")
+COVERED += ("panda_rotated", "panda_side", "panda_z")
 
 
 def _covered_cases():
@@ -53,7 +54,6 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
         assert reasons[name] == {None}, (name, reasons[name])
     assert reasons["camera_latency"] == {"sensor VisionSensor"}
     assert reasons["contact"] == {"contact"}
-    assert "[law] kind = 'apf'" in reasons["compare-fig4"]
     assert "link spheres (whole_arm)" in reasons["whole-arm"]
     assert "several objects" in reasons["two-objects"]
 

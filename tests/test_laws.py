@@ -250,3 +250,38 @@ def test_the_planar_scalar_path_equals_the_numpy_one(kind):
         assert a.contact.inside == b.contact.inside and a.contact.dx_o == pytest.approx(b.contact.dx_o, abs=1e-12)
         met.add(a.contact.inside)
     assert met == {True, False}  # the law acted on some states and not on others
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("kind", ["apf", "cbf"])
+def test_the_compiled_form_equals_the_numpy_one_on_random_states(kind, d):
+    """``avoid_kernel`` (the whole-run loop's APF and CBF, any d) against ``apf_acceleration_nd`` /
+    ``cbf_acceleration_nd``: the same Ẍ, F, dX_o, depth and activity to 1e-12, with F_ext and full
+    (non-symmetric) M_e, B_e, K_e."""
+    from vbic_demo.physics import avoid_kernel
+    from vbic_demo.scenario.law import Law
+    from vbic_demo.scenario.objects import ObjectState
+    from vbic_demo.scenario.params import ControlParams, EndpointImpedance, NullSpace, VirtualImpedance
+
+    numpy_form = apf.apf_acceleration_nd if kind == "apf" else cbf.cbf_acceleration_nd
+    rng = np.random.default_rng(7 * d + len(kind))
+    met = set()
+    for _ in range(200):
+        a = rng.normal(size=(d, d))
+        m, b, k = a @ a.T + 0.5 * np.eye(d), rng.normal(20.0, 5.0, (d, d)), rng.normal(100.0, 30.0, (d, d))
+        law = Law(kind=kind, eta=rng.uniform(0.1, 3.0), rho0=rng.uniform(0.1, 0.4), r_min=rng.uniform(0.1, 0.3),
+                  alpha1=rng.uniform(1.0, 30.0), alpha2=rng.uniform(1.0, 30.0))  # fmt: skip
+        virtual = VirtualImpedance(0.3, np.eye(d), 10.0 * np.eye(d), 50.0 * np.eye(d))
+        params = ControlParams(EndpointImpedance(m, b, k, np.zeros(d)), virtual, NullSpace(), law=law)
+        x, xdot, x_d, f_ext = rng.normal(0, 0.3, d), rng.normal(0, 0.5, d), rng.normal(0, 0.3, d), rng.normal(0, 2, d)
+        obj = ObjectState(tuple(x + rng.normal(0, 0.2, d)), tuple(rng.normal(0, 0.5, d)), tuple(rng.normal(0, 2, d)))
+        expected = numpy_form(x, xdot, x_d, obj, params, f_ext)
+        got = avoid_kernel.acceleration(x, xdot, x_d, obj, params, f_ext)
+        scale = 1.0 + np.abs(np.r_[expected.xddot, expected.f_virtual]).max()
+        np.testing.assert_allclose(got.xddot, expected.xddot, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(got.f_virtual, expected.f_virtual, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(got.contact.dx_o, expected.contact.dx_o, rtol=0, atol=1e-12)
+        assert got.contact.depth == pytest.approx(expected.contact.depth, abs=1e-12)
+        assert got.contact.inside == expected.contact.inside
+        met.add(expected.contact.inside)
+    assert met == {True, False}  # the law acted on some states and not on others

@@ -1,8 +1,9 @@
 """A whole run's steps in one compiled loop: control (eqs. 3-5, 10), plant (eq. 1) and X_v, no Pinocchio.
 
 Each step k (t = k dt) does what ``Simulation.step`` does on its pure path, for the paper's law under
-every reading (``law_kernel.law``), a perfect sensor, one object and no contact or link spheres, any
-arm ``chain_kernel`` packs (planar or spatial, with friction and gravity), any number of plant substeps:
+every reading (``law_kernel.law``) or the APF and CBF beside it (``avoid_kernel``), a perfect sensor,
+one object and no contact or link spheres, any arm ``chain_kernel`` packs (planar or spatial, with
+friction and gravity), any number of plant substeps:
 
     Λ = (J M⁻¹ Jᵀ)⁻¹ (damped near a singular posture),   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
     τ = g + τ₀ + Jᵀ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)),   h = C θ̇ + D_f θ̇           (``controller``)
@@ -20,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import chain_kernel, law_kernel
+from . import avoid_kernel, chain_kernel, law_kernel
 from .controller import SINGULAR_RATIO
 from .planar_kernel import DAMPING, DT, FRICTION, STIFFNESS, R
 
@@ -42,10 +43,30 @@ def _inverse_into(a, out, col, e, scratch, y):
     return det
 
 
-def run(chain, obj, xd, prm, mats, gains, exact, adaptive, literal, substeps, limits, state, data, status, k0, k1):
+def run(
+    chain,
+    obj,
+    xd,
+    prm,
+    mats,
+    gains,
+    exact,
+    adaptive,
+    literal,
+    kind,
+    other,
+    substeps,
+    limits,
+    state,
+    data,
+    status,
+    k0,
+    k1,
+):
     """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; obj (N, 3, d): X_o, Ẋ_o, Ẍ_o at
     each step; xd (d,): X_d; prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive:
-    ``law_kernel.Packed``'s; literal: eq. 10 as printed; substeps: the plant's per step; limits: (max task
+    ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the
+    paper's, APF or CBF, and the latter's parameters); substeps: the plant's per step; limits: (max task
     speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status
     (3,) ← [OK or STOPPED, the next step, steps near a singular posture (added)]."""
     geo, axis, body, tip, gravity, gravity_on = chain
@@ -120,9 +141,12 @@ def run(chain, obj, xd, prm, mats, gains, exact, adaptive, literal, substeps, li
             for a in range(d):
                 for b in range(d):
                     law_mats[7, a, b] = lam[a, b]
-        law_kernel.law_into(
-            x, xdot, xd, zero_d, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
-        )
+        if kind == avoid_kernel.VBIC:
+            law_kernel.law_into(
+                x, xdot, xd, zero_d, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
+            )
+        else:
+            avoid_kernel.avoid(kind, x, xdot, xd, zero_d, p, ov, oa, mats, other, res, info)
         if info[0] == law_kernel.SINGULAR:
             status[0], status[1] = STOPPED, k
             return
@@ -155,9 +179,12 @@ def run(chain, obj, xd, prm, mats, gains, exact, adaptive, literal, substeps, li
         for i in range(d):
             xi2[i], xv2[i] = xi[i], xv[i]
         for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
-            law_kernel.law_into(
-                xi2, xv2, xd, zero_d, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
-            )
+            if kind == avoid_kernel.VBIC:
+                law_kernel.law_into(
+                    xi2, xv2, xd, zero_d, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
+                )
+            else:
+                avoid_kernel.avoid(kind, xi2, xv2, xd, zero_d, p, ov, oa, mats, other, res, info)
             if info[0] == law_kernel.SINGULAR:  # (before the plant moves: the pure path retakes the step)
                 status[0], status[1] = STOPPED, k
                 return
@@ -211,7 +238,7 @@ NAME = "run_kernel"  # its stamp in the compile cache
 
 def sources() -> list[str]:
     """The files the compiled loop is built from (its compile-cache stamp)."""
-    return [__file__, chain_kernel.__file__, law_kernel.__file__]
+    return [__file__, chain_kernel.__file__, law_kernel.__file__, avoid_kernel.__file__]
 
 
 def kernel():
@@ -223,5 +250,6 @@ def kernel():
         law_kernel.kernel()
         chain_kernel.kernel()
         globals()["_inverse_into"] = numba.njit(cache=True)(_inverse_into)
+        avoid_kernel.kernel()
         _compiled = numba.njit(cache=True)(run)
     return _compiled

@@ -1,14 +1,14 @@
 """A headless run's steps in one compiled call (``physics.run_kernel``), where the case allows it.
 
 ``run``, ``figure``, Reproduce and the Python API all run a case through ``runner.run_case``, which
-hands its steps here first. The compiled loop covers the paper's law (``[law] kind = "vbic"``) under
-every ``[virtual]`` reading, with a perfect sensor, one object, no contact and no link spheres, for
-every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant substeps, the Panda
-with gravity), and no per-step observer (the course kit's recorder). Everything else falls back, by
-name, to ``Simulation.step`` per step (``why_not`` says which): a camera or other sensor (its state
-and noise are Python objects), contact (its substeps and load), several objects or occlusion, the
-link spheres, APF/CBF, ``VBIC_DEMO_PURE`` set. A step the loop stops before (a blow-up, a singular
-M_e + M_o Q) is the stepped path's too, which raises the error naming it.
+hands its steps here first. The compiled loop covers the paper's law under every ``[virtual]``
+reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor, one object, no contact
+and no link spheres, for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3
+plant substeps, the Panda with gravity), and no per-step observer (the course kit's recorder).
+Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
+camera or other sensor (its state and noise are Python objects), contact (its substeps and load),
+several objects or occlusion, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop stops before
+(a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error naming it.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import weakref
 
 import numpy as np
 
-from ..physics import chain_kernel, compile_cache, law_kernel, run_kernel
+from ..physics import avoid_kernel, chain_kernel, compile_cache, law_kernel, run_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -37,7 +37,6 @@ def why_not(sim) -> str | None:
     reasons = (
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
-        (params.law.kind != "vbic", f"[law] kind = {params.law.kind!r}"),
         (params.whole_arm.enabled, "link spheres (whole_arm)"),
         (sim.sensor.__class__ is not PerfectSensor, f"sensor {type(sim.sensor).__name__}"),
         (sim.contact.enabled, "contact"),
@@ -75,7 +74,8 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     if first:
         compile_cache.announce()
     law = law_kernel.Packed(params)
-    literal = params.virtual.injection != "eq9"
+    literal = params.law.kind == "vbic" and params.virtual.injection != "eq9"
+    kind, other = avoid_kernel.pack(params)
     prm = pk.pack_params(params, robot, sim.q0, sim.dt)
     obj = states(sim.motion, np.arange(rows) * sim.dt, d)
     xd = np.array(sim.x_desired_world, dtype=float)
@@ -87,8 +87,8 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, obj, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, sim.substeps, limits, state,
-             data, status, k, end)  # fmt: skip
+        loop(chain, obj, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
+             sim.substeps, limits, state, data, status, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break
