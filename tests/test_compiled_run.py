@@ -20,7 +20,7 @@ from vbic_demo.scenario.resources import preset_names
 import reference
 
 COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9")
-COVERED += ("panda_rotated", "panda_side", "panda_z")
+COVERED += ("fig9_camera", "panda_rotated", "panda_side", "panda_z")
 
 
 def _covered_cases():
@@ -52,7 +52,7 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
             reasons.setdefault(name, set()).add(compiled_run.why_not(build_simulation(case)))
     for name in COVERED:
         assert reasons[name] == {None}, (name, reasons[name])
-    assert reasons["camera_latency"] == {"sensor VisionSensor"}
+    assert reasons["camera_latency"] == {"a camera that sees X_r (measures = 'relative')"}
     assert reasons["contact"] == {"contact"}
     assert "link spheres (whole_arm)" in reasons["whole-arm"]
     assert "several objects" in reasons["two-objects"]

@@ -1,9 +1,10 @@
 """A whole run's steps in one compiled loop: control (eqs. 3-5, 10), plant (eq. 1) and X_v, no Pinocchio.
 
 Each step k (t = k dt) does what ``Simulation.step`` does on its pure path, for the paper's law under
-every reading (``law_kernel.law``) or the APF and CBF beside it (``avoid_kernel``), a perfect sensor,
-one object and no contact or link spheres, any arm ``chain_kernel`` packs (planar or spatial, with
-friction and gravity), any number of plant substeps:
+every reading (``law_kernel.law``) or the APF and CBF beside it (``avoid_kernel``), the object as a
+perfect sensor or an object camera saw it (its frames given), one object and no contact or link
+spheres, any arm ``chain_kernel`` packs (planar or spatial, with friction and gravity), any number of
+plant substeps:
 
     Λ = (J M⁻¹ Jᵀ)⁻¹ (damped near a singular posture),   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
     τ = g + τ₀ + Jᵀ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)),   h = C θ̇ + D_f θ̇           (``controller``)
@@ -46,6 +47,7 @@ def _inverse_into(a, out, col, e, scratch, y):
 def run(
     chain,
     obj,
+    seen,
     xd,
     prm,
     mats,
@@ -64,11 +66,13 @@ def run(
     k1,
 ):
     """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; obj (N, 3, d): X_o, Ẋ_o, Ẍ_o at
-    each step; xd (d,): X_d; prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive:
-    ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the
-    paper's, APF or CBF, and the latter's parameters); substeps: the plant's per step; limits: (max task
-    speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status
-    (3,) ← [OK or STOPPED, the next step, steps near a singular posture (added)]."""
+    each step (X_v's, the CSV's X_o); seen (N, 3, d): the same as the controller's law sees them (an
+    object camera's frames, or ``obj`` itself); xd (d,): X_d; prm: ``planar_kernel.pack_params``; mats,
+    gains, exact, adaptive: ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law
+    (``avoid_kernel.pack``: the paper's, APF or CBF, and the latter's parameters); substeps: the plant's
+    per step; limits: (max task speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in
+    place; data: the rows; status (3,) ← [OK or STOPPED, the next step, steps near a singular posture
+    (added)]."""
     geo, axis, body, tip, gravity, gravity_on = chain
     n, d = axis.shape[0], xd.shape[0]
     dt, r = prm[DT], prm[R]
@@ -103,7 +107,7 @@ def run(
     at_q = at_inside + 1
     at_seen = at_q + n
     for k in range(k0, k1):
-        p, ov, oa = obj[k, 0], obj[k, 1], obj[k, 2]
+        p, ov, oa = seen[k, 0], seen[k, 1], seen[k, 2]
         chain_kernel.terms(
             geo, axis, body, tip, gravity, gravity_on, q, v, rot, org, zax, com, iw, kin, m, minv, h, g, jac, xs, tmp
         )
@@ -153,7 +157,7 @@ def run(
         row = data[k]
         row[0] = k * dt
         for i in range(d):
-            row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], p[i], xi[i], res[1, i]
+            row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], obj[k, 0, i], xi[i], res[1, i]
             row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
             row[at_seen + i] = p[i]
         row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
@@ -178,6 +182,7 @@ def run(
             tau[i] = s + tau0[i] + g[i]
         for i in range(d):
             xi2[i], xv2[i] = xi[i], xv[i]
+        p, ov, oa = obj[k, 0], obj[k, 1], obj[k, 2]
         for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
             if kind == avoid_kernel.VBIC:
                 law_kernel.law_into(

@@ -2,11 +2,13 @@
 
 ``run``, ``figure``, Reproduce and the Python API all run a case through ``runner.run_case``, which
 hands its steps here first. The compiled loop covers the paper's law under every ``[virtual]``
-reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor, one object, no contact
-and no link spheres, for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3
-plant substeps, the Panda with gravity), and no per-step observer (the course kit's recorder).
+reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees
+X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
+Python, and the loop reads them), one object, no contact and no link spheres, for every arm
+``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant substeps, the Panda with
+gravity), and no per-step observer (the course kit's recorder).
 Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
-camera or other sensor (its state and noise are Python objects), contact (its substeps and load),
+camera that sees X_r (its frames depend on the arm's motion), contact (its substeps and load),
 several objects or occlusion, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop stops before
 (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error naming it.
 """
@@ -22,8 +24,9 @@ from ..physics import avoid_kernel, chain_kernel, compile_cache, law_kernel, run
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
-from ..scenario.objects import states
+from ..scenario.objects import ObjectState, states
 from ..scenario.sensor import PerfectSensor
+from ..scenario.vision import VisionSensor
 from .compiled_step import KERNEL_ENV
 
 __all__ = ["CHUNK", "advance", "why_not"]
@@ -38,7 +41,7 @@ def why_not(sim) -> str | None:
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
         (params.whole_arm.enabled, "link spheres (whole_arm)"),
-        (sim.sensor.__class__ is not PerfectSensor, f"sensor {type(sim.sensor).__name__}"),
+        (not _frames_first(sim.sensor), "a camera that sees X_r (measures = 'relative')"),
         (sim.contact.enabled, "contact"),
         (bool(sim.objects), "several objects"),
         (sim.sight is not None, "a line of sight (occlusion)"),
@@ -50,6 +53,33 @@ def why_not(sim) -> str | None:
     if _chain(sim.robot) is None:
         return f"robot '{sim.robot.name}' is not a serial chain of revolute joints"
     return None
+
+
+def _frames_first(sensor) -> bool:
+    """Whether the sensor's frames depend on the object alone (a perfect sensor, an object camera)."""
+    if sensor.__class__ is PerfectSensor:
+        return True
+    return sensor.__class__ is VisionSensor and sensor.spec.measures == "object"
+
+
+def _seen(sim, obj: np.ndarray, rows: int) -> np.ndarray:
+    """What the controller's law sees at each step: ``obj`` itself (a perfect sensor), else the object
+    camera's frames, measured here step by step from a reset sensor (as ``Simulation.step`` does)."""
+    if sim.sensor.__class__ is PerfectSensor:
+        return obj
+    seen = np.empty_like(obj)
+    measure, dt = sim.sensor.measure, sim.dt
+    sim.sensor.reset()
+    for k in range(rows):
+        true = ObjectState(*(tuple(a) for a in obj[k].tolist()))
+        seen[k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
+    return seen
+
+
+def _replay(sim, obj: np.ndarray, rows: int) -> None:
+    """The sensor as ``Simulation.step`` leaves it after ``rows`` steps (the stepped path goes on from there)."""
+    if sim.sensor.__class__ is not PerfectSensor:
+        _seen(sim, obj, rows)
 
 
 _CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
@@ -78,6 +108,7 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     kind, other = avoid_kernel.pack(params)
     prm = pk.pack_params(params, robot, sim.q0, sim.dt)
     obj = states(sim.motion, np.arange(rows) * sim.dt, d)
+    seen = _seen(sim, obj, rows)
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
     state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
@@ -87,13 +118,15 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, obj, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
+        loop(chain, obj, seen, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
              sim.substeps, limits, state, data, status, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break
         if progress is not None and rows > 1:
             progress(k / (rows - 1))
+    if k < rows:
+        _replay(sim, obj, k)
     if first:
         compile_cache.mark_compiled(run_kernel.NAME, run_kernel.sources())
     sim.joints = JointState(state[:n].copy(), state[n : 2 * n].copy())
