@@ -5,9 +5,12 @@ The case is simulated headless (``capture``) and its frames are drawn by the app
 tab, whose scene serializer keeps every message with its time: one ``insert_sleep(Δ)`` per frame, Δ
 of simulated time, so the replay runs at the simulation's pace. ``draw`` sends only what changed
 since the last frame (a link's rotation, the LED), the trails at the app's rate, the plot's growing
-curve in pieces (``plot_nodes``). Not recorded, as viser records scene nodes only: the GUI, the
-charts (hence the plot drawn in the scene beside the arm), the LED's drag handle (a replay cannot be
-dragged: it is hidden).
+curve in pieces (``plot_nodes``). Every object is drawn as the live page draws it
+(``web.scene.objects_view``): objects 1 … n (``[[objects]]``) in their colours with their F_o,k
+arrows, and with a ``[sensor] camera`` the camera, its lines of sight and a hidden object veiled and
+labelled *hidden*. Not recorded, as viser records scene nodes only: the GUI, the charts (hence the
+plot drawn in the scene beside the arm), the drag handles (a replay cannot be dragged: the LED's is
+hidden, the other objects' are not made).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import viser
 
 from ..exceptions import ParameterError
 from ..physics.robot import Robot
+from ..run.factory import build_simulation
 from ..scenario import preset as preset_io
 from ..scenario.cases import case_index
 from ..scenario.params import VirtualImpedance
@@ -32,6 +36,7 @@ from ..scenario.whole_arm import check_robot
 from ..web.panel import whole_arm_panel
 from ..web.scene.contact_view import add_contact_nodes, draw_contact
 from ..web.scene.draw import draw
+from ..web.scene.objects_view import ObjectsLayout, build_objects, draw_objects
 from ..web.scene.scene import SceneFrame, build_scene
 from ..web.session.frame_claims import impedance_acts
 from ..web.viser_ext.player_page import iframe, player_html
@@ -119,6 +124,7 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
     handles.gizmo.visible = False
     contact = add_contact_nodes(server.scene)
     spheres = whole_arm_panel.build_spheres(server.scene, len(check_robot(case.robot, case.params.whole_arm)))
+    objects = build_objects(server.scene, None, ObjectsLayout.of(build_simulation(case, robot)), True)
     size = robot.reach * (PLOT_3D_SCALE if three_d else 1.0)  # (seen in perspective, from further away)
     layout = lay_out(frames.panel, frames.rows, frames.colour_index, size, float(frames.times[-1]))
     placement = place_plot(frames, layout)
@@ -135,6 +141,7 @@ def _record_into(server: viser.ViserServer, frames: Capture) -> bytes:
             draw(handles, scene_frame(robot, sample, x_d, case.params.virtual, trails, case.params.law))
             whole_arm_panel.draw_spheres(spheres, sample.links, case.params.whole_arm.r)
             draw_contact(contact, case.table("contact"), sample.x_ee_world[:2], sample.f_contact[:2])
+            draw_objects(objects, sample, sample.x_ee_world, sample.x_obj_world)
             grow(plot, f)
         serializer.insert_sleep(frames.period)
     return serializer.serialize()
@@ -173,11 +180,16 @@ def _trails(frames: Capture, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _extent(frames: Capture) -> tuple[np.ndarray, np.ndarray]:
-    """The box (lo, hi) (3,) of what moves: every link, the end-point and the LED over the recording."""
+    """The box (lo, hi) (3,) of what moves: every link, the end-point and every object over the recording,
+    and the camera of a ``[sensor] camera``."""
     points = [np.asarray(p.position, float)[:3] for s in frames.samples[:: max(1, len(frames.rows) // 40)]
               for p in frames.robot.body_poses(np.asarray(s.q))]  # fmt: skip
     run = frames.run
-    for suffix in ("", "o"):
+    camera = getattr(frames.case.sensor, "camera", None)
+    if camera is not None:
+        x0 = frames.robot.tip_position(frames.case.q0)
+        points.append(np.append(np.add(x0, camera), np.zeros(3 - len(camera)))[:3])
+    for suffix in ("", "o", *(f"o_{k}" for k in range(1, len(frames.case.objects) + 1))):
         cols = [run.column(a + suffix)[frames.rows] for a in "xyz"[: frames.dim]]
         if frames.dim == 2:
             cols.append(np.zeros(len(frames.rows)))

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import viser
@@ -24,11 +25,55 @@ from ... import colours
 from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
 from .scene import FLOOR_REACHES, FORCE_SCALE, GIZMO_SCALE, Grabs, scene_point
 
-__all__ = ["COLOURS", "MAX_SHOWN", "ObjectsView", "build_objects", "draw_objects", "handle_dragged", "place_handle"]
+__all__ = ["COLOURS", "MAX_SHOWN", "ObjectShape", "ObjectsFrame", "ObjectsLayout", "ObjectsView", "build_objects",
+           "draw_objects", "handle_dragged", "place_handle"]  # fmt: skip
 
 COLOURS = (colours.OBJECT_1, colours.OBJECT_2, colours.OBJECT_3)  # objects 1, 2, 3
 MAX_SHOWN = len(COLOURS)  # extra objects drawn (four objects in all)
 _Z = 0.0  # a planar scene's objects lie on the floor, as the LED
+
+
+@dataclass(frozen=True)
+class ObjectShape:
+    """What an extra object looks like: its radius, m, and its name."""
+
+    radius: float
+    name: str
+
+
+@dataclass(frozen=True)
+class CameraAt:
+    """Where the camera is (world, m): all a replay draws of a ``line_of_sight.Sight``."""
+
+    camera: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ObjectsLayout:
+    """The objects 1 … n and the camera a scene draws, without their motions (a replay's ``build_objects``
+    takes it in place of a simulation: small and picklable)."""
+
+    objects: tuple[ObjectShape, ...]
+    sight: CameraAt | None
+
+    @classmethod
+    def of(cls, sim) -> ObjectsLayout:
+        """``sim``'s (a ``Simulation`` or ``LinkedSimulation``) objects and camera as they are now."""
+        shapes = tuple(ObjectShape(float(o.radius), o.name) for o in sim.objects)
+        return cls(shapes, None if sim.sight is None else CameraAt(tuple(float(c) for c in sim.sight.camera)))
+
+
+class ObjectsFrame(NamedTuple):
+    """What ``draw_objects`` reads of a step sample: objects 1 … n (``ObjectSample``), object 0 seen, the
+    total F_o (a replay keeps only this of a tab's sample)."""
+
+    objects: tuple
+    seen: bool
+    f_virtual: tuple[float, ...]
+
+    @classmethod
+    def of(cls, sample) -> ObjectsFrame | None:
+        return None if sample is None else cls(tuple(sample.objects), bool(sample.seen), tuple(sample.f_virtual))
 
 
 @dataclass
@@ -53,7 +98,8 @@ def build_objects(
 ) -> ObjectsView:
     """The nodes for ``sim``'s objects (``ObjectTrack``s, at most MAX_SHOWN drawn) and its camera
     (``sim.sight``, or None); ``old``'s nodes are removed unless the scene is ``fresh`` (reset).
-    ``on_drag(k, point, grab)``: object k's handle dragged to ``point`` (world, the task's d floats)."""
+    ``on_drag(k, point, grab)``: object k's handle dragged to ``point`` (world, the task's d floats);
+    without it (a replay) no handles, and ``sim`` may be an ``ObjectsLayout``."""
     objects, sight = sim.objects, sim.sight
     gone: list[str] = []  # (removing a node removes its children: those are not removed again)
     for node in old.nodes if old is not None and not fresh else ():
@@ -188,9 +234,10 @@ def _put(view: ObjectsView, node, attribute: str, value, make=None) -> None:
 
 
 def draw_objects(view: ObjectsView, sample, x_ee, x_obj, follows=()) -> None:
-    """The extra objects where ``sample`` (a ``StepSample``; None: nothing yet) has them, each object's
-    force arrow, veils and *hidden* labels, and the lines of sight from the camera; object k's handle
-    moves onto it where ``follows[k - 1]`` (its motion is not a drag: where the user left it, else)."""
+    """The extra objects where ``sample`` (a ``StepSample`` or ``ObjectsFrame``; None: nothing yet) has
+    them, each object's force arrow, veils and *hidden* labels, and the lines of sight from the camera;
+    object k's handle moves onto it where ``follows[k - 1]`` (its motion is not a drag: else it stays
+    where the user left it)."""
     if sample is None:
         return
     extra = sample.objects[: len(view.balls)]

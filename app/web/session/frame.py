@@ -20,7 +20,7 @@ from ..panel.motion_modes import DRAG
 from ..panel.readout_text import analysis_markdown, status_markdown
 from ..scene.contact_view import draw_contact
 from ..scene.draw import draw
-from ..scene.objects_view import build_objects, draw_objects
+from ..scene.objects_view import ObjectsFrame, ObjectsLayout, build_objects, draw_objects
 from ..scene.scene import SceneFrame
 from ..viser_ext.pose_wire import send_markdown
 from .frame_claims import Claims, claims_of
@@ -141,7 +141,9 @@ class Publishing:
                     follows = tuple(e.mode != DRAG for e in self.objects.entries)  # (a dragged one's stays put)
                     draw_objects(self.objects_view, self.last_sample, scene_frame.x_ee, scene_frame.x_obj, follows)
                 r_spheres = self.sim.params.whole_arm.r
-                self.recording.keep(now, scene_frame, links, r_spheres, self.sim.contact, f_contact)  # (if recording)
+                if self.recording.keeping:  # (objects 1 … n and the camera as they are now)
+                    seen = ObjectsFrame.of(self.last_sample), ObjectsLayout.of(self.sim)
+                    self.recording.keep(now, scene_frame, links, r_spheres, self.sim.contact, f_contact, *seen)
             if problem is None and self._plots_stale and gates.due("plots", now, plot_period):
                 self._plots_stale = False  # (the last change too, though nothing else changed since)
                 self.gui.plots.publish(self.history, self.sim.x_desired_world)

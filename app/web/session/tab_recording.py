@@ -1,11 +1,12 @@
 """A tab's *Record*: the next N s of its 3-D scene as a page that plays offline (N from 2 to 30).
 
 While a recording runs, the session hands ``RecordJob.keep`` each frame it draws (the ``SceneFrame``,
-the link spheres, the contact force), and keeps one at most every 1/FPS s of wall-clock time with the
-time it showed, so the page replays what the tab showed at the pace it showed it. After N s the frames
-go to the figure pool's process (``live/figure_pool.py``: niced, the live tabs come first), which draws
-them with the app's own scene code into a viser server no browser is connected to, serializes them
-(viser's scene serializer) and puts the recording into viser's player page
+the link spheres, the contact force, objects 1 … n and the camera: ``objects_view.ObjectsFrame`` and
+``ObjectsLayout``, drawn anew where the Objects folder changed it), and keeps one at most every 1/FPS
+s of wall-clock time with the time it showed, so the page replays what the tab showed at the pace it
+showed it. After N s the frames go to the figure pool's process (``live/figure_pool.py``: niced, the
+live tabs come first), which draws them with the app's own scene code into a viser server no browser
+is connected to, serializes them (viser's scene serializer) and puts the recording into viser's player page
 (``viser_ext/player_page.py``, as ``vbic-demo record`` does). The page comes back to the tab that asked
 as a download. Only this session's frames are kept: no other tab's scene or frame is touched, and the
 drawing is not done on the loop that publishes them (its cost: docs/performance.md).
@@ -14,6 +15,7 @@ drawing is not done on the loop that publishes them (its cost: docs/performance.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 from concurrent.futures import Future
 from dataclasses import dataclass
@@ -29,6 +31,7 @@ from ..panel import whole_arm_panel
 from ..panel.record_panel import RecordHandles
 from ..scene.contact_view import add_contact_nodes, draw_contact
 from ..scene.draw import draw
+from ..scene.objects_view import ObjectsFrame, ObjectsLayout, build_objects, draw_objects
 from ..scene.scene import SceneFrame, build_scene
 from ..viser_ext.player_page import player_html
 
@@ -52,7 +55,7 @@ class TabScene:
 @dataclass(frozen=True)
 class TabFrame:
     """One kept frame, shown for ``shown`` s; what ``Publishing.publish`` drew (the link spheres of radius
-    ``sphere_r`` m, the contact ball and force)."""
+    ``sphere_r`` m, the contact ball and force, objects 1 … n and the camera as ``layout`` has them)."""
 
     shown: float
     scene: SceneFrame
@@ -60,6 +63,8 @@ class TabFrame:
     sphere_r: float
     contact: ContactParams
     f_contact: tuple[float, float]
+    objects: ObjectsFrame | None = None
+    layout: ObjectsLayout | None = None
 
 
 def render_page(spec: TabScene, frames: tuple[TabFrame, ...]) -> bytes:
@@ -79,11 +84,16 @@ def render_page(spec: TabScene, frames: tuple[TabFrame, ...]) -> bytes:
             server.initial_camera.fov, server.initial_camera.up = fov, up
             server.initial_camera.position, server.initial_camera.look_at = position, look_at
         serializer = server.get_scene_serializer()
+        view, layout = None, None
         for f in frames:
             with server.atomic():
+                if f.layout is not None and f.layout != layout:  # (an object added or removed meanwhile)
+                    view, layout = build_objects(server.scene, view, f.layout, view is None), f.layout
                 draw(handles, f.scene)
                 whole_arm_panel.draw_spheres(spheres, f.links, f.sphere_r)
                 draw_contact(contact, f.contact, f.scene.x_ee[:2], f.f_contact)
+                if view is not None:
+                    draw_objects(view, f.objects, f.scene.x_ee, f.scene.x_obj)
             serializer.insert_sleep(f.shown)
         return player_html(serializer.serialize(), spec.title).encode()
     finally:
@@ -121,7 +131,10 @@ class RecordJob:
         self.handles.button.disabled = True
         self.handles.status.content = f"Recording the next {seconds:g} s …"
 
-    def keep(self, now: float, frame: SceneFrame, links, sphere_r: float, contact: ContactParams, f_contact) -> None:
+    def keep(
+        self, now: float, frame: SceneFrame, links, sphere_r: float, contact: ContactParams, f_contact,
+        objects: ObjectsFrame | None = None, layout: ObjectsLayout | None = None,
+    ) -> None:  # fmt: skip
         """A frame the session drew at ``now`` (s, the scheduler's clock): kept if 1/FPS s since the last."""
         if not self.keeping or now > self._end:
             return
@@ -130,7 +143,7 @@ class RecordJob:
         if self._frames:  # the previous frame showed until this one (the first: from the press on)
             self._frames[-1] = _shown(self._frames[-1], now - self._last)
         f_contact = (float(f_contact[0]), float(f_contact[1]))
-        self._frames.append(TabFrame(0.0, frame, links, float(sphere_r), contact, f_contact))
+        self._frames.append(TabFrame(0.0, frame, links, float(sphere_r), contact, f_contact, objects, layout))
         self._last = now if len(self._frames) > 1 else self._start
 
     def poll(self, now: float) -> None:
@@ -172,4 +185,4 @@ class RecordJob:
 
 
 def _shown(frame: TabFrame, seconds: float) -> TabFrame:
-    return TabFrame(seconds, frame.scene, frame.links, frame.sphere_r, frame.contact, frame.f_contact)
+    return dataclasses.replace(frame, shown=seconds)
