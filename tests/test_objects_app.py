@@ -30,10 +30,15 @@ SETTLE_S = 5.0  # s of simulated time after the drag (ζ ≈ 0.7, ω ≈ 5 rad/s
 SLOW_S = 90.0  # s for one outcome on a loaded machine
 
 
-def _rest_after(session, t0: float):
-    """The newest sample once SETTLE_S s have passed since ``t0`` (None before)."""
-    s = session.last_sample
-    return s if s is not None and s.t >= t0 + SETTLE_S else None
+async def _rest_after(tab, session, applied):
+    """The newest sample SETTLE_S s of simulated time after the first for which ``applied(sample)`` holds
+    (the worker has taken the change in: its command reaches it after the session's own copy)."""
+    first = lambda: (s := session.last_sample) is not None and applied(s)  # noqa: E731
+    assert await read_until(tab, first, SLOW_S)
+    t0 = session.last_sample.t
+    rest = lambda: (s := session.last_sample) is not None and s.t >= t0 + SETTLE_S  # noqa: E731
+    assert await read_until(tab, rest, SLOW_S)
+    return session.last_sample
 
 
 def test_an_added_object_dragged_into_the_sphere_moves_the_arm_to_the_two_object_balance():
@@ -56,9 +61,8 @@ def test_an_added_object_dragged_into_the_sphere_moves_the_arm_to_the_two_object
             assert await read_until(
                 tab, lambda: np.allclose(session.sim.objects[0].motion.target, x0 + DRAGGED_TO), SLOW_S
             )
-            t_drag = session.sim.t
-            assert await read_until(tab, lambda: _rest_after(session, t_drag), SLOW_S)
-            two = _rest_after(session, t_drag)
+            there = lambda s: len(s.objects) == 1 and np.allclose(s.objects[0].position, x0 + DRAGGED_TO, atol=1e-3)  # noqa: E731
+            two = await _rest_after(tab, session, there)
 
             # the limit: two more, then a fifth object refused with a notice; nothing else changes
             for n in (2, 3):
@@ -80,9 +84,7 @@ def test_an_added_object_dragged_into_the_sphere_moves_the_arm_to_the_two_object
                 assert await read_until(tab, lambda k=k: session.objects.chosen == k, SLOW_S)
                 await tab.set_control("Remove object", True)
                 assert await read_until(tab, lambda k=k: len(session.sim.objects) == k - 1, SLOW_S)
-            t_removed = session.sim.t
-            assert await read_until(tab, lambda: _rest_after(session, t_removed), SLOW_S)
-            alone = _rest_after(session, t_removed)
+            alone = await _rest_after(tab, session, lambda s: s.objects == ())
         return x0, two, alone
 
     try:

@@ -88,6 +88,7 @@ class HeadlessClient:
         self.values: dict[str, object] = {}  # uuid → the control's last value sent by the server
         self.positions: dict[str, tuple[tuple, float]] = {}  # scene node → (last position, time received)
         self.owner = ""
+        self.gizmos: dict[str, str] = {}  # transform control in the scene now → its owner (scene scope)
         self.frames = 0
         self.bytes = 0
         self.ws = None
@@ -142,7 +143,9 @@ class HeadlessClient:
                 if message["type"] == "GuiUpdateMessage" and "value" in message.get("updates", {}):
                     self.values[message["uuid"]] = message["updates"]["value"]
                 if message["type"] == "TransformControlsMessage":
-                    self.owner = message.get("owner", "")
+                    self.owner = self.gizmos[message["name"]] = message.get("owner", "")
+                if message["type"] == "RemoveSceneNodeMessage":
+                    self.gizmos.pop(message["name"], None)
 
     def value(self, label: str):
         """The value the server last gave the control labelled ``label``."""
@@ -159,22 +162,24 @@ class HeadlessClient:
         await self.send({"type": "GuiUpdateMessage", "uuid": self.controls[label], "updates": {"value": value}})
 
     async def drag(self, name: str, x: float, y: float, z: float = 0.0) -> None:
-        """Drag a transform control to (x, y, z) as a mouse drag would: start, update, end. The
-        messages name the control's owner (its scene's scope), which viser checks: a tab that has
-        not received the control yet (the panel can arrive first) reads until it has."""
+        """Drag the transform control ``name`` to (x, y, z) as a mouse drag would: start, update, end.
+        The messages name the control's owner (its scene's scope), which viser checks; a tab that has
+        not received the control yet (the panel can arrive first, an added object's handle after the
+        session counts the object) reads until it has: viser drops a drag of a control it has not made."""
         end = time.perf_counter() + 30.0
-        while not self.owner and time.perf_counter() < end:
+        while name not in self.gizmos and time.perf_counter() < end:
             await self.read_for(0.05)
-        if not self.owner:
+        if name not in self.gizmos:
             raise TimeoutError(f"the tab never received the transform control {name}")
-        await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": self.owner})
+        owner = self.gizmos[name]
+        await self.send({"type": "TransformControlsDragStartMessage", "name": name, "owner": owner})
         await self.send(
             {
                 "type": "TransformControlsUpdateMessage",
                 "name": name,
                 "wxyz": [1.0, 0.0, 0.0, 0.0],
                 "position": [float(x), float(y), float(z)],
-                "owner": self.owner,
+                "owner": owner,
             }
         )
-        await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": self.owner})
+        await self.send({"type": "TransformControlsDragEndMessage", "name": name, "owner": owner})
