@@ -22,6 +22,10 @@ PRESET = "fig4"  # served once for the module (conftest: app, page, session)
 VIEWPORT = {"width": 1280, "height": 720}
 SLOW_S = 60.0  # s for the loaded page to show one action's outcome
 INPUTS_JS = "() => Array.from(document.querySelectorAll('input')).map(i => i.value)"
+# the value of each input labelled exactly ``label`` (the LED's "Motion", not the Objects folder's "Its motion")
+LABELLED_JS = """label => Array.from(document.querySelectorAll("label[for]"))
+    .filter(l => l.textContent.trim() === label)
+    .map(l => document.getElementById(l.htmlFor)?.value ?? null)"""
 
 
 def choose_preset(session, name: str) -> None:
@@ -56,15 +60,17 @@ def test_reset_restores_the_presets_motion_and_case(page, session, tmp_path):
     box = page.evaluate(BOX_JS, SCENE_CANVAS)
     page.mouse.click(box["x"] + 0.25 * box["width"], box["y"] + 0.85 * box["height"])  # the floor, off the arm
     wait_until(lambda: session.motion_mode == "drag", SLOW_S, "the click to park the LED (drag)")
-    wait_until(lambda: "drag" in page.evaluate(INPUTS_JS), SLOW_S, "the Motion dropdown to say drag")
+    wait_until(lambda: page.evaluate(LABELLED_JS, "Motion") == ["drag"], SLOW_S, "the Motion dropdown to say drag")
     parked = led_positions(page, 1.0)
     assert np.ptp(parked, axis=0).max() < 1e-6, "a parked LED moved"
     page.evaluate(CLOSE_TOASTS_JS)
     page.get_by_role("button", name="Reset to preset").click(timeout=120_000)
     wait_until(lambda: session.motion_mode == "oscillate", SLOW_S, "Reset to bring back the preset's motion")
-    wait_until(lambda: "oscillate" in page.evaluate(INPUTS_JS), SLOW_S, "the Motion dropdown to say oscillate")
+    wait_until(
+        lambda: page.evaluate(LABELLED_JS, "Motion") == ["oscillate"], SLOW_S, "the Motion dropdown to say oscillate"
+    )
     inputs = page.evaluate(INPUTS_JS)
-    assert "drag" not in inputs and "K_o = 0 N/m" in inputs, inputs
+    assert "K_o = 0 N/m" in inputs, inputs
     assert session.case.label == "K_o = 0 N/m" and session.gui.pairs["ko"][0].value == 0.0
     x0 = np.array(session.sim.x0_world)
     # the page draws the LED moving (for as long as a loaded machine takes to show it sweep 0.15 m)
