@@ -18,6 +18,8 @@ from vbic_demo.web.server.hosts import ServerNames
 from vbic_demo.web.server.origin import parse_allowed
 from vbic_demo.web.server.server import DemoServer
 
+from tabs import read_until
+
 PANEL = {"Preset", "Reset to preset", "K_n (N m/rad)"}
 ALLOWED = ("https://demo.example.org",)
 
@@ -63,10 +65,7 @@ def _get(port: int, host: str) -> tuple[int, str]:
 
 async def _panel(port: int, host_name: str, origin: str | None) -> set[str]:
     async with HeadlessClient(port, host_name=host_name, origin=origin) as tab:
-        for _ in range(100):
-            await tab.read_for(0.1)
-            if PANEL <= set(tab.controls):
-                break
+        await read_until(tab, lambda: PANEL <= set(tab.controls), 10.0)  # (at least polling.HANG_S)
         return set(tab.controls)
 
 
