@@ -19,7 +19,7 @@ from vbic_demo.scenario.resources import preset_names
 
 import reference
 
-COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9")
+COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9", "two-objects")
 COVERED += ("fig9_camera", "panda_rotated", "panda_side", "panda_z")
 
 
@@ -55,7 +55,7 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
     assert reasons["camera_latency"] == {"a camera that sees X_r (measures = 'relative')"}
     assert reasons["contact"] == {"contact"}
     assert "link spheres (whole_arm)" in reasons["whole-arm"]
-    assert "several objects" in reasons["two-objects"]
+    assert reasons["occlusion"] == {"a line of sight (occlusion)"}
 
 
 def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step():
@@ -94,3 +94,28 @@ def test_a_compiled_step_response_follows_eq9_and_settles_where_eq14_says():
     assert np.max(np.abs(dx - expected)) < 1e-3
     assert dx[-1, 0] == pytest.approx(-0.15 * 50.0 / (100.0 + 50.0), abs=1e-4)
     assert abs(dx[-1, 1]) < 1e-9
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {"virtual.combine": "nearest"},
+        {"virtual.kinematics": "exact", "virtual.injection": "literal"},
+        {"virtual.adaptive": {"zeta": [1.0, 1.0], "omega_n": [10.0, 10.0], "M_max": [1.0, 1.0]}},
+        {"virtual.phi_deg": 40.0, "virtual.M": [[0.6, 0.1], [0.1, 0.4]]},
+    ],
+    ids=["nearest", "exact-literal", "adaptive", "rotated"],
+)
+def test_two_objects_run_compiled_as_stepped_under_each_reading(overrides):
+    """Both LEDs inside the sphere at once (``several_kernel``'s summed loop) under the readings the preset
+    does not choose: the compiled run equals the stepped one (``several``'s numpy form) to 1e-12."""
+    case = preset.load("two-objects", overrides).cases[0]
+    assert compiled_run.why_not(build_simulation(case)) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case)
+        stepped = runner.run_case(case, compiled=False)
+    both = (stepped.column("inside") > 0) & (stepped.column("inside_1") > 0)
+    assert both.sum() > 1000  # (the summed loop ran)
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)

@@ -20,7 +20,7 @@ from . import compile_cache
 from .impedance import VirtualContact
 from .task_law import SINGULAR_INERTIA, TaskAcceleration
 
-__all__ = ["Packed", "acceleration", "law", "law_into", "pack"]
+__all__ = ["Packed", "acceleration", "law", "law_into", "pack", "terms_into"]
 
 OUTSIDE, INSIDE, SINGULAR = 0, 1, 2  # info[0]; info[1]: the depth r − |X_r| inside
 
@@ -60,48 +60,11 @@ def _solve(a, b, out, m, y):
     return det
 
 
-def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
-    """``law_into`` with its scratch allocated (module docstring)."""
-    d = x.shape[0]
-    vec, mat = np.empty((12, d)), np.empty((6, d, d))
-    law_into(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat)
-
-
-def law_into(
-    x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat
-):
-    """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
-    (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
-    T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
-    Writes out (6, d): Ẍ, F_o, dX_o and the diagonals of the impedance used (M_o, B_o, K_o: zero
-    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]. vec (12, d), mat (6, d, d): scratch (rows of
-    each), no other temporaries."""
-    d = x.shape[0]
-    me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
-    x_r, v_r, rest, free, dx_o, c, f_known, rhs, xddot, y, qv, tv = (
-        vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], vec[7], vec[8], vec[9], vec[10], vec[11]
-    )  # fmt: skip
-    dist2 = 0.0
-    for i in range(d):
-        x_r[i] = seen_x[i] if relative else seen_x[i] - x[i]
-        v_r[i] = seen_v[i] if relative else seen_v[i] - xdot[i]
-        dist2 += x_r[i] * x_r[i]
-        s = f_ext[i]  # R = F_ext − B_e Ẋ − K_e (X − X_d)
-        for j in range(d):
-            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
-        rest[i] = s
-    for i in range(d):
-        s = 0.0
-        for j in range(d):
-            s += me_inv[i, j] * rest[j]
-        free[i] = s
-        out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
-        out[3, i] = out[4, i] = out[5, i] = 0.0
-    info[0], info[1] = OUTSIDE, 0.0
-    dist = math.sqrt(dist2)
-    if dist >= r:
-        return
-    mo, bo, ko, q, mq, scratch = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5]
+def terms_into(x_r, v_r, dist, dist2, r, mats, exact, adaptive, gains, dx_o, c, mo, bo, ko, q, qv, tv, y):
+    """One object inside the sphere (0 ≤ |X_r| = dist < r, dist2 = |X_r|²): dX_o (eq. 7), M_o, B_o, K_o
+    (R(φ)-turned, or eqs. 21-23 from the depth), and eq. 8's dẊ_o = Q Ẋ_r, dẌ_o = Q Ẍ_r + c (Q = I, c = 0
+    for a constant a); qv, tv, y: scratch. Returns the depth r − dist."""
+    d = x_r.shape[0]
     scale = 1.0 - r / dist if dist > 0.0 else 0.0
     for i in range(d):
         dx_o[i] = x_r[i] * scale
@@ -149,6 +112,52 @@ def law_into(
             for j in range(d):
                 q[i, j] = (1.0 if i == j else 0.0) - kk * ((1.0 if i == j else 0.0) - x_r[i] * x_r[j] / dist2)
             c[i] = kk * (2.0 * qv[i] * rho_dot + x_r[i] / dist * ad_v)
+    return depth
+
+
+def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
+    """``law_into`` with its scratch allocated (module docstring)."""
+    d = x.shape[0]
+    vec, mat = np.empty((12, d)), np.empty((6, d, d))
+    law_into(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat)
+
+
+def law_into(
+    x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info, vec, mat
+):
+    """Eqs. 6-9 (module docstring). seen_*: the object's X_o, Ẋ_o, Ẍ_o (object camera) or X_r, Ẋ_r, Ẍ_r
+    (``relative``); mats (11, d, d): M_e, M_e⁻¹, B_e, K_e, R(φ)M_o, R(φ)B_o, R(φ)K_o, A (M_e or Λ), R(φ),
+    T, and spare; gains (6, d): M̃_e, B̃_e, K̃_e (diagonals in T's basis), M_max, ω_n, ζ (adaptive).
+    Writes out (6, d): Ẍ, F_o, dX_o and the diagonals of the impedance used (M_o, B_o, K_o: zero
+    outside), and info: [OUTSIDE/INSIDE/SINGULAR, depth]. vec (12, d), mat (6, d, d): scratch (rows of
+    each), no other temporaries."""
+    d = x.shape[0]
+    me_inv, be, ke, a_mat = mats[1], mats[2], mats[3], mats[7]
+    x_r, v_r, rest, free, dx_o, c, f_known, rhs, xddot, y, qv, tv = (
+        vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], vec[7], vec[8], vec[9], vec[10], vec[11]
+    )  # fmt: skip
+    dist2 = 0.0
+    for i in range(d):
+        x_r[i] = seen_x[i] if relative else seen_x[i] - x[i]
+        v_r[i] = seen_v[i] if relative else seen_v[i] - xdot[i]
+        dist2 += x_r[i] * x_r[i]
+        s = f_ext[i]  # R = F_ext − B_e Ẋ − K_e (X − X_d)
+        for j in range(d):
+            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
+        rest[i] = s
+    for i in range(d):
+        s = 0.0
+        for j in range(d):
+            s += me_inv[i, j] * rest[j]
+        free[i] = s
+        out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
+        out[3, i] = out[4, i] = out[5, i] = 0.0
+    info[0], info[1] = OUTSIDE, 0.0
+    dist = math.sqrt(dist2)
+    if dist >= r:
+        return
+    mo, bo, ko, q, mq, scratch = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5]
+    depth = terms_into(x_r, v_r, dist, dist2, r, mats, exact, adaptive, gains, dx_o, c, mo, bo, ko, q, qv, tv, y)
     for i in range(d):  # M_o Q; Q Ẋ_r
         s = 0.0
         for j in range(d):
@@ -211,6 +220,7 @@ def kernel():
         import numba
 
         globals()["_solve"] = numba.njit(cache=True)(_solve)
+        globals()["terms_into"] = numba.njit(cache=True)(terms_into)
         globals()["law_into"] = numba.njit(cache=True)(law_into)
         _compiled = numba.njit(cache=True)(law)
         globals()["law"] = _compiled  # (what a compiled caller, ``planar_kernel``, resolves it to)

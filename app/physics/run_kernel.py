@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import avoid_kernel, chain_kernel, law_kernel
+from . import avoid_kernel, chain_kernel, law_kernel, several_kernel
 from .controller import SINGULAR_RATIO
 from .planar_kernel import DAMPING, DT, FRICTION, STIFFNESS, R
 
@@ -46,8 +46,9 @@ def _inverse_into(a, out, col, e, scratch, y):
 
 def run(
     chain,
-    obj,
-    seen,
+    objs,
+    seens,
+    nearest,
     xd,
     prm,
     mats,
@@ -65,14 +66,15 @@ def run(
     k0,
     k1,
 ):
-    """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; obj (N, 3, d): X_o, Ẋ_o, Ẍ_o at
-    each step (X_v's, the CSV's X_o); seen (N, 3, d): the same as the controller's law sees them (an
-    object camera's frames, or ``obj`` itself); xd (d,): X_d; prm: ``planar_kernel.pack_params``; mats,
-    gains, exact, adaptive: ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law
-    (``avoid_kernel.pack``: the paper's, APF or CBF, and the latter's parameters); substeps: the plant's
-    per step; limits: (max task speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in
-    place; data: the rows; status (3,) ← [OK or STOPPED, the next step, steps near a singular posture
-    (added)]."""
+    """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; objs (K, N, 3, d): X_o, Ẋ_o,
+    Ẍ_o of objects 0 … K − 1 at each step (X_v's, the CSV's X_o); seens (K, N, 3, d): the same as the
+    controller's law sees them (object 0 by an object camera's frames, or ``objs`` itself); nearest:
+    ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); xd (d,): X_d;
+    prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive: ``law_kernel.Packed``'s; literal:
+    eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
+    latter's parameters); substeps: the plant's per step; limits: (max task speed, max joint speed);
+    state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status (3,) ← [OK or STOPPED,
+    the next step, steps near a singular posture (added)]."""
     geo, axis, body, tip, gravity, gravity_on = chain
     n, d = axis.shape[0], xd.shape[0]
     dt, r = prm[DT], prm[R]
@@ -106,8 +108,11 @@ def run(
     at_inside = 1 + 7 * d
     at_q = at_inside + 1
     at_seen = at_q + n
+    nk = objs.shape[0]
+    dists, dists_seen = np.empty(nk), np.empty(nk)
+    at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (K > 1)
     for k in range(k0, k1):
-        p, ov, oa = seen[k, 0], seen[k, 1], seen[k, 2]
+        p, ov, oa = seens[0, k, 0], seens[0, k, 1], seens[0, k, 2]
         chain_kernel.terms(
             geo, axis, body, tip, gravity, gravity_on, q, v, rot, org, zax, com, iw, kin, m, minv, h, g, jac, xs, tmp
         )
@@ -145,7 +150,12 @@ def run(
             for a in range(d):
                 for b in range(d):
                     law_mats[7, a, b] = lam[a, b]
-        if kind == avoid_kernel.VBIC:
+        if nk > 1:
+            several_kernel.combined_into(
+                x, xdot, xd, zero_d, seens, k, nearest, law_mats, r, exact, adaptive, gains, res, info, vec, mat,
+                dists_seen,
+            )  # fmt: skip
+        elif kind == avoid_kernel.VBIC:
             law_kernel.law_into(
                 x, xdot, xd, zero_d, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
             )
@@ -157,13 +167,22 @@ def run(
         row = data[k]
         row[0] = k * dt
         for i in range(d):
-            row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], obj[k, 0, i], xi[i], res[1, i]
+            row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], objs[0, k, 0, i], xi[i], res[1, i]
             row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
             row[at_seen + i] = p[i]
         row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
         for i in range(n):
             row[at_q + i] = q[i]
         row[at_seen + d] = 0.0
+        if nk > 1:  # (every object seen: no line of sight)
+            row[at_inside] = 1.0 if dists_seen[0] < r else 0.0
+            row[at_obj] = 1.0
+            for j in range(1, nk):
+                at = at_obj + 1 + (j - 1) * (d + 2)
+                for i in range(d):
+                    row[at + i] = objs[j, k, 0, i]
+                row[at + d] = 1.0 if dists_seen[j] < r else 0.0
+                row[at + d + 1] = 1.0
         for i in range(n):  # τ₀ and h − τ₀
             tau0[i] = -prm[DAMPING] * v[i] - prm[STIFFNESS] * (q[i] - prm[rest + i])
             w[i] = h[i] + prm[fr + i] * v[i] - tau0[i]
@@ -182,9 +201,14 @@ def run(
             tau[i] = s + tau0[i] + g[i]
         for i in range(d):
             xi2[i], xv2[i] = xi[i], xv[i]
-        p, ov, oa = obj[k, 0], obj[k, 1], obj[k, 2]
+        p, ov, oa = objs[0, k, 0], objs[0, k, 1], objs[0, k, 2]
         for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
-            if kind == avoid_kernel.VBIC:
+            if nk > 1:
+                several_kernel.combined_into(
+                    xi2, xv2, xd, zero_d, objs, k, nearest, mats, r, exact, adaptive, gains, res, info, vec, mat,
+                    dists,
+                )  # fmt: skip
+            elif kind == avoid_kernel.VBIC:
                 law_kernel.law_into(
                     xi2, xv2, xd, zero_d, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
                 )
@@ -243,7 +267,7 @@ NAME = "run_kernel"  # its stamp in the compile cache
 
 def sources() -> list[str]:
     """The files the compiled loop is built from (its compile-cache stamp)."""
-    return [__file__, chain_kernel.__file__, law_kernel.__file__, avoid_kernel.__file__]
+    return [__file__, chain_kernel.__file__, law_kernel.__file__, avoid_kernel.__file__, several_kernel.__file__]
 
 
 def kernel():
@@ -256,5 +280,6 @@ def kernel():
         chain_kernel.kernel()
         globals()["_inverse_into"] = numba.njit(cache=True)(_inverse_into)
         avoid_kernel.kernel()
+        several_kernel.kernel()
         _compiled = numba.njit(cache=True)(run)
     return _compiled

@@ -4,12 +4,13 @@
 hands its steps here first. The compiled loop covers the paper's law under every ``[virtual]``
 reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees
 X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
-Python, and the loop reads them), one object, no contact and no link spheres, for every arm
+Python, and the loop reads them), one object or several (``[[objects]]``, each seen perfectly, joined
+by ``[virtual] combine``), no contact and no link spheres, for every arm
 ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant substeps, the Panda with
 gravity), and no per-step observer (the course kit's recorder).
 Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
 camera that sees X_r (its frames depend on the arm's motion), contact (its substeps and load),
-several objects or occlusion, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop stops before
+objects 1 … n seen by a camera, occlusion, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop stops before
 (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error naming it.
 """
 
@@ -43,7 +44,7 @@ def why_not(sim) -> str | None:
         (params.whole_arm.enabled, "link spheres (whole_arm)"),
         (not _frames_first(sim.sensor), "a camera that sees X_r (measures = 'relative')"),
         (sim.contact.enabled, "contact"),
-        (bool(sim.objects), "several objects"),
+        (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
         (sim.sight is not None, "a line of sight (occlusion)"),
         (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
     )
@@ -106,9 +107,15 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     law = law_kernel.Packed(params)
     literal = params.law.kind == "vbic" and params.virtual.injection != "eq9"
     kind, other = avoid_kernel.pack(params)
+    if sim.objects:  # several objects: the paper's law joined over them (``several``), whatever [law] says
+        literal, kind = params.virtual.injection != "eq9", avoid_kernel.VBIC
     prm = pk.pack_params(params, robot, sim.q0, sim.dt)
-    obj = states(sim.motion, np.arange(rows) * sim.dt, d)
+    times = np.arange(rows) * sim.dt
+    obj = states(sim.motion, times, d)
+    objs = np.stack([obj] + [states(track.motion, times, d) for track in sim.objects])
     seen = _seen(sim, obj, rows)
+    seens = objs if seen is obj else np.concatenate((seen[None], objs[1:]))
+    nearest = params.virtual.combine == "nearest"
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
     state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
@@ -118,7 +125,7 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, obj, seen, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
+        loop(chain, objs, seens, nearest, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
              sim.substeps, limits, state, data, status, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:

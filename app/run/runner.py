@@ -116,7 +116,7 @@ def run_case(
     g = [1 + i * d for i in range(8)]  # where each task-space group of d columns starts
     inside, q_end = g[7], len(base) + nq
     start = 0
-    if compiled and observe is None and not per_object and compiled_run.why_not(sim) is None:
+    if compiled and observe is None and compiled_run.why_not(sim) is None:
         start = compiled_run.advance(sim, data, n_steps + 1, progress)
     for k in range(start, n_steps + 1):
         s = sim.step()
