@@ -47,7 +47,11 @@ def _inverse_into(a, out, col, e, scratch, y):
 def run(
     chain,
     objs,
+    ideal,
     seens,
+    shown,
+    flags,
+    cells,
     nearest,
     xd,
     prm,
@@ -67,8 +71,10 @@ def run(
     k1,
 ):
     """Steps k0 … k1 − 1 (module docstring). chain: ``chain_kernel.Chain``; objs (K, N, 3, d): X_o, Ẋ_o,
-    Ẍ_o of objects 0 … K − 1 at each step (X_v's, the CSV's X_o); seens (K, N, 3, d): the same as the
-    controller's law sees them (object 0 by an object camera's frames, or ``objs`` itself); nearest:
+    Ẍ_o of objects 0 … K − 1 at each step (the CSV's X_o); ideal, seens (K, N, 3, d): the same as X_v
+    and the controller's law take them (an object camera's frames; a hidden object far away; or ``objs``
+    itself); shown (N, d): where the controller believes object 0 is; flags (K, N): each object seen
+    (1) or hidden (0); cells: write the per-object columns (several objects or a line of sight); nearest:
     ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); xd (d,): X_d;
     prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive: ``law_kernel.Packed``'s; literal:
     eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
@@ -110,7 +116,7 @@ def run(
     at_seen = at_q + n
     nk = objs.shape[0]
     dists, dists_seen = np.empty(nk), np.empty(nk)
-    at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (K > 1)
+    at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (``cells``)
     for k in range(k0, k1):
         p, ov, oa = seens[0, k, 0], seens[0, k, 1], seens[0, k, 2]
         chain_kernel.terms(
@@ -169,20 +175,21 @@ def run(
         for i in range(d):
             row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], objs[0, k, 0, i], xi[i], res[1, i]
             row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
-            row[at_seen + i] = p[i]
+            row[at_seen + i] = shown[k, i]
         row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
         for i in range(n):
             row[at_q + i] = q[i]
         row[at_seen + d] = 0.0
-        if nk > 1:  # (every object seen: no line of sight)
+        if nk > 1:
             row[at_inside] = 1.0 if dists_seen[0] < r else 0.0
-            row[at_obj] = 1.0
+        if cells:
+            row[at_obj] = flags[0, k]
             for j in range(1, nk):
                 at = at_obj + 1 + (j - 1) * (d + 2)
                 for i in range(d):
                     row[at + i] = objs[j, k, 0, i]
                 row[at + d] = 1.0 if dists_seen[j] < r else 0.0
-                row[at + d + 1] = 1.0
+                row[at + d + 1] = flags[j, k]
         for i in range(n):  # τ₀ and h − τ₀
             tau0[i] = -prm[DAMPING] * v[i] - prm[STIFFNESS] * (q[i] - prm[rest + i])
             w[i] = h[i] + prm[fr + i] * v[i] - tau0[i]
@@ -201,11 +208,11 @@ def run(
             tau[i] = s + tau0[i] + g[i]
         for i in range(d):
             xi2[i], xv2[i] = xi[i], xv[i]
-        p, ov, oa = objs[0, k, 0], objs[0, k, 1], objs[0, k, 2]
+        p, ov, oa = ideal[0, k, 0], ideal[0, k, 1], ideal[0, k, 2]
         for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
             if nk > 1:
                 several_kernel.combined_into(
-                    xi2, xv2, xd, zero_d, objs, k, nearest, mats, r, exact, adaptive, gains, res, info, vec, mat,
+                    xi2, xv2, xd, zero_d, ideal, k, nearest, mats, r, exact, adaptive, gains, res, info, vec, mat,
                     dists,
                 )  # fmt: skip
             elif kind == avoid_kernel.VBIC:

@@ -5,13 +5,14 @@ hands its steps here first. The compiled loop covers the paper's law under every
 reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees
 X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
 Python, and the loop reads them), one object or several (``[[objects]]``, each seen perfectly, joined
-by ``[virtual] combine``), no contact and no link spheres, for every arm
-``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant substeps, the Panda with
-gravity), and no per-step observer (the course kit's recorder).
-Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
-camera that sees X_r (its frames depend on the arm's motion), contact (its substeps and load),
-objects 1 … n seen by a camera, occlusion, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop stops before
-(a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error naming it.
+by ``[virtual] combine``), a line of sight that objects block (taken first too), no contact and no
+link spheres, for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant
+substeps, the Panda with gravity), and no per-step observer (the course kit's recorder). Everything
+else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a camera that
+sees X_r (its frames depend on the arm's motion), contact (its substeps and load), objects 1 … n
+seen by a camera, the arm as an occluder, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop
+stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error
+naming it.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ def why_not(sim) -> str | None:
         (not _frames_first(sim.sensor), "a camera that sees X_r (measures = 'relative')"),
         (sim.contact.enabled, "contact"),
         (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
-        (sim.sight is not None, "a line of sight (occlusion)"),
+        (sim.sight is not None and sim.sight.arm, "the arm as an occluder (a line of sight by the links)"),
         (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
     )
     for failed, reason in reasons:
@@ -63,24 +64,43 @@ def _frames_first(sensor) -> bool:
     return sensor.__class__ is VisionSensor and sensor.spec.measures == "object"
 
 
-def _seen(sim, obj: np.ndarray, rows: int) -> np.ndarray:
-    """What the controller's law sees at each step: ``obj`` itself (a perfect sensor), else the object
-    camera's frames, measured here step by step from a reset sensor (as ``Simulation.step`` does)."""
-    if sim.sensor.__class__ is PerfectSensor:
-        return obj
-    seen = np.empty_like(obj)
-    measure, dt = sim.sensor.measure, sim.dt
-    sim.sensor.reset()
+FAR = 1.0e6  # m: where a hidden object is put (outside every sphere: it adds nothing, as in ``Simulation.step``)
+
+
+def _frames(sim, objs: np.ndarray, rows: int):
+    """(ideal, seens, shown, flags) for ``run_kernel.run`` over ``rows`` steps: the object camera's frames
+    (object 0's; objects 1 … n are seen perfectly) and the line of sight's verdicts, taken here step by
+    step from a reset sensor and sight as ``Simulation.step`` takes them (both depend on the objects
+    alone), leaving them as that step would."""
+    sensor, sight = sim.sensor, sim.sight
+    seens = objs
+    if sensor.__class__ is not PerfectSensor:
+        seens = objs.copy()
+        measure, dt = sensor.measure, sim.dt
+        sensor.reset()
+        for k in range(rows):
+            true = ObjectState(*(tuple(a) for a in objs[0, k].tolist()))
+            seens[0, k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
+    shown = np.ascontiguousarray(seens[0, :, 0])  # (one array layout: one compiled form)
+    flags = np.ones(objs.shape[:2])
+    if sight is None:
+        return objs, seens, shown, flags
+    ideal, law = objs.copy(), seens.copy()
+    far = np.zeros((3, objs.shape[-1]))
+    far[0, 0] = FAR
+    sight.reset()
     for k in range(rows):
-        true = ObjectState(*(tuple(a) for a in obj[k].tolist()))
-        seen[k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
-    return seen
-
-
-def _replay(sim, obj: np.ndarray, rows: int) -> None:
-    """The sensor as ``Simulation.step`` leaves it after ``rows`` steps (the stepped path goes on from there)."""
-    if sim.sensor.__class__ is not PerfectSensor:
-        _seen(sim, obj, rows)
+        seen = sight.flags(sim.robot, None, [tuple(p) for p in objs[:, k, 0].tolist()])
+        measured = [ObjectState(*(tuple(a) for a in state)) for state in seens[:, k].tolist()]
+        kept = sight.keep(k * sim.dt, seen, measured)
+        if kept[0] is not None:
+            shown[k] = kept[0].position
+        for j, (flag, state) in enumerate(zip(seen, kept)):
+            flags[j, k] = flag
+            law[j, k] = far if state is None else state
+            if not flag:
+                ideal[j, k] = far
+    return ideal, law, shown, flags
 
 
 _CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
@@ -111,10 +131,9 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
         literal, kind = params.virtual.injection != "eq9", avoid_kernel.VBIC
     prm = pk.pack_params(params, robot, sim.q0, sim.dt)
     times = np.arange(rows) * sim.dt
-    obj = states(sim.motion, times, d)
-    objs = np.stack([obj] + [states(track.motion, times, d) for track in sim.objects])
-    seen = _seen(sim, obj, rows)
-    seens = objs if seen is obj else np.concatenate((seen[None], objs[1:]))
+    objs = np.stack([states(sim.motion, times, d)] + [states(track.motion, times, d) for track in sim.objects])
+    ideal, seens, shown, flags = _frames(sim, objs, rows)
+    cells = bool(sim.objects) or sim.sight is not None
     nearest = params.virtual.combine == "nearest"
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
@@ -125,15 +144,15 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, objs, seens, nearest, xd, prm, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other,
-             sim.substeps, limits, state, data, status, k, end)  # fmt: skip
+        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, xd, prm, law.mats, law.gains, law.exact,
+             law.adaptive, literal, kind, other, sim.substeps, limits, state, data, status, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break
         if progress is not None and rows > 1:
             progress(k / (rows - 1))
-    if k < rows:
-        _replay(sim, obj, k)
+    if k < rows:  # (the sensor and sight as the stepped path takes them up at step k)
+        _frames(sim, objs, k)
     if first:
         compile_cache.mark_compiled(run_kernel.NAME, run_kernel.sources())
     sim.joints = JointState(state[:n].copy(), state[n : 2 * n].copy())
