@@ -96,7 +96,6 @@ def test_a_3_vector_for_a_planar_robot_is_one_line_naming_the_key():
     [
         ("virtual.kinematics", "exact"),
         ("virtual.injection", "literal"),
-        ("sensor.noise", 0.003),
         ("contact.enabled", True),
         ("whole_arm.enabled", True),
     ],
@@ -104,8 +103,7 @@ def test_a_3_vector_for_a_planar_robot_is_one_line_naming_the_key():
 def test_what_the_3d_law_does_not_do_yet_is_refused_naming_the_key(key, value):
     with pytest.raises(PresetError) as err:
         preset.from_dict(_raw(**{key: value}), "panda_side.toml")
-    named = key.split(".")[0] if key.startswith("sensor") else key
-    assert str(err.value).startswith(f"panda_side.toml: {named}: ") and "planar only" in str(err.value)
+    assert str(err.value).startswith(f"panda_side.toml: {key}: ") and "planar only" in str(err.value)
 
 
 def test_a_3d_run_writes_the_z_columns_after_their_y_siblings(panda):

@@ -2,14 +2,14 @@
 
 Each estimator is fed the received frames (exposure instant t_k, measured
 position p_k), in order, and answers the velocity and acceleration estimates
-at t_k. Both work per axis on ``mat2.Vec2`` floats.
+at t_k. Both work per axis, on tuples of the task space's d floats (2 planar, 3 in space).
 """
 
 from __future__ import annotations
 
 import math
 
-from ..mat2 import ZERO2, Vec2
+Vec = tuple[float, ...]  # a position, velocity or acceleration: the task space's d floats
 
 
 class DifferenceEstimator:
@@ -32,16 +32,17 @@ class DifferenceEstimator:
 
     def reset(self) -> None:
         self._t: float | None = None
-        self._p: Vec2 = ZERO2
-        self._v: Vec2 = ZERO2  # the object at rest before the first frame
+        self._p: Vec = ()
+        self._v: Vec = ()  # the object at rest before the first frame (zeros once the first frame says d)
 
-    def update(self, t: float, p: Vec2) -> tuple[Vec2, Vec2]:
+    def update(self, t: float, p: Vec) -> tuple[Vec, Vec]:
         if self._t is None or t <= self._t:
             self._t, self._p = t, p
-            return ZERO2, ZERO2
+            self._v = self._v or (0.0,) * len(p)
+            return (0.0,) * len(p), (0.0,) * len(p)
         dt_frame = t - self._t
-        v = ((p[0] - self._p[0]) / dt_frame, (p[1] - self._p[1]) / dt_frame)
-        a = ((v[0] - self._v[0]) / dt_frame, (v[1] - self._v[1]) / dt_frame)
+        v = tuple((p[i] - self._p[i]) / dt_frame for i in range(len(p)))
+        a = tuple((v[i] - self._v[i]) / dt_frame for i in range(len(p)))
         self._t, self._p, self._v = t, p, v
         return v, a
 
@@ -65,19 +66,19 @@ class FilterEstimator:
 
     def reset(self) -> None:
         self._t: float | None = None
-        self._p: Vec2 = ZERO2  # the previous frame's position
-        self._ph: list[float] = [0.0, 0.0]  # p̂
-        self._vh: list[float] = [0.0, 0.0]  # p̂'
+        self._p: Vec = ()  # the previous frame's position
+        self._ph: list[float] = []  # p̂
+        self._vh: list[float] = []  # p̂'
 
-    def update(self, t: float, p: Vec2) -> tuple[Vec2, Vec2]:
+    def update(self, t: float, p: Vec) -> tuple[Vec, Vec]:
         w = self.omega
         if self._t is None or t <= self._t:
-            self._t, self._p, self._ph, self._vh = t, p, [p[0], p[1]], [0.0, 0.0]
-            return ZERO2, ZERO2
+            self._t, self._p, self._ph, self._vh = t, p, list(p), [0.0] * len(p)
+            return (0.0,) * len(p), (0.0,) * len(p)
         dt_frame = t - self._t
         decay = math.exp(-w * dt_frame)
-        acc = [0.0, 0.0]
-        for i in range(2):
+        acc = [0.0] * len(p)
+        for i in range(len(p)):
             g = (p[i] - self._p[i]) / dt_frame
             e, v = self._ph[i] - self._p[i] + 2.0 * g / w, self._vh[i] - g
             e, v = (
@@ -88,4 +89,4 @@ class FilterEstimator:
             self._ph[i], self._vh[i] = p[i] + e, v
             acc[i] = -w * w * e - 2.0 * w * v
         self._t, self._p = t, p
-        return (self._vh[0], self._vh[1]), (acc[0], acc[1])
+        return tuple(self._vh), tuple(acc)

@@ -258,12 +258,12 @@ def _control(top: Table, source: str) -> ControlParams:
         raise PresetError(source, err.key, err.problem) from None
 
 
-# What the 3-D law does not do yet (eq. 8 "exact", eq. 10 literal, a camera, contact, link spheres):
-# (key, the value that is fine, read from the case) — any other value is refused for d = 3, naming the key.
+# What the 3-D law does not do yet (eq. 8 "exact", eq. 10 literal, contact, link spheres; an imperfect
+# sensor it does: ``vision`` works on the task's d axes): (key, the value that is fine, read from the
+# case) — any other value is refused for d = 3, naming the key.
 PLANAR_ONLY = (
     ("virtual.kinematics", "constant_a", lambda p, sensor, tables: p.virtual.kinematics),
     ("virtual.injection", "eq9", lambda p, sensor, tables: p.virtual.injection),
-    ("sensor", True, lambda p, sensor, tables: bool(getattr(sensor, "perfect", True))),
     ("contact.enabled", False, lambda p, sensor, tables: tables["contact"].enabled),
     ("whole_arm.enabled", False, lambda p, sensor, tables: p.whole_arm.enabled),
 )
@@ -272,8 +272,7 @@ PLANAR_ONLY = (
 def _refuse_planar_only(top: Table, robot: str, params: ControlParams, sensor: Any, tables: dict) -> None:
     for key, fine, read in PLANAR_ONLY:
         if read(params, sensor, tables) != fine:
-            shown = "an imperfect sensor" if key == "sensor" else f"{read(params, sensor, tables)!r}"
-            top.fail(key, f"{shown} is planar only for now (robot '{robot}' has a 3-D task)")
+            top.fail(key, f"{read(params, sensor, tables)!r} is planar only for now (robot '{robot}' has a 3-D task)")
 
 
 def _whole_arm(top: Table, robot: str, params: ControlParams) -> ControlParams:

@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
-from ..mat2 import Vec2
+from .estimators import Vec
 from .objects import ObjectState
 from .registry import Registry
 
@@ -34,16 +34,16 @@ SENSORS = Registry("sensor", "model", absent="vision", default="vision")
 class RelativeState(NamedTuple):
     """X_r = X_o − X (m), Ẋ_r (m/s), Ẍ_r (m/s²) as measured by a camera that sees X_r."""
 
-    x_r: Vec2
-    xdot_r: Vec2
-    xddot_r: Vec2
+    x_r: Vec
+    xdot_r: Vec
+    xddot_r: Vec
 
 
 Seen = ObjectState | RelativeState
 
 
 class ObjectSensor(Protocol):
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen: ...
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec, xdot_ee: Vec) -> Seen: ...
 
     def reset(self) -> None: ...
 
@@ -55,17 +55,17 @@ class PerfectSensor:
     def build(self, dt: float) -> ObjectSensor:
         return self
 
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec, xdot_ee: Vec) -> Seen:
         return true_state
 
     def reset(self) -> None:
         pass
 
 
-def seen_position(seen: Seen, x_ee: Vec2) -> Vec2:
+def seen_position(seen: Seen, x_ee: Vec) -> Vec:
     """Where the controller believes the object is, world frame, m (the CSV's xo_meas, yo_meas)."""
     if seen.__class__ is RelativeState:
-        return (x_ee[0] + seen.x_r[0], x_ee[1] + seen.x_r[1])
+        return tuple(x + c for x, c in zip(x_ee, seen.x_r))
     return seen.position
 
 

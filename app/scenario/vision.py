@@ -35,8 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..mat2 import Vec2
-from .estimators import DifferenceEstimator, FilterEstimator
+from .estimators import DifferenceEstimator, FilterEstimator, Vec
 from .keys import Dropdown, IntSlider, Slider, key
 from .objects import ObjectState
 from .sensor import SENSORS, ObjectSensor, PerfectSensor, RelativeState, Seen
@@ -138,7 +137,7 @@ class VisionSensor:
 
     def __init__(self, spec: SensorSpec, dt: float) -> None:
         self.spec, self.dt = spec, dt
-        self.origin: Vec2 | None = None  # the sensor's place S, world (``place``): the range |X_o − S|
+        self.origin: Vec | None = None  # the sensor's place S, world (``place``): the range |X_o − S|
         self._eps = 1e-6 * dt
         self._relative = spec.measures == "relative"
         self._estimator = {
@@ -157,16 +156,15 @@ class VisionSensor:
         self._in_flight: deque[list] = deque()  # frames in flight: [arrival, exposure, p, v, a]
         self._k = 0  # index of the next frame (rate set)
         self._frame: list | None = None  # the newest received frame
-        self._derivs: tuple[Vec2, Vec2] | None = None  # estimator output for it
-        self._pending: tuple[list, Vec2] | None = None  # relative "true": (frame, Ẋ at exposure)
+        self._derivs: tuple[Vec, Vec] | None = None  # estimator output for it
+        self._pending: tuple[list, Vec] | None = None  # relative "true": (frame, Ẋ at exposure)
         if self._estimator is not None:
             self._estimator.reset()
 
-    def measure(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
+    def measure(self, true_state: ObjectState, t: float, x_ee: Vec, xdot_ee: Vec) -> Seen:
         if self._pending is not None:  # Ẍ_r(t_e) = Ẍ_o(t_e) − Ẍ(t_e), Ẍ(t_e) = (Ẋ(t_e + dt) − Ẋ(t_e)) / dt
             frame, xdot_then = self._pending
-            ao = frame[4]
-            frame[4] = (ao[0] - (xdot_ee[0] - xdot_then[0]) / self.dt, ao[1] - (xdot_ee[1] - xdot_then[1]) / self.dt)
+            frame[4] = tuple(a - (x1 - x0) / self.dt for a, x1, x0 in zip(frame[4], xdot_ee, xdot_then))
             self._pending = None
         rate = self.spec.rate
         if rate is None or t >= self._k / rate - self._eps:
@@ -180,22 +178,21 @@ class VisionSensor:
             self._frame, self._derivs = self._before_the_run(queue[0]), None
         return self._output(true_state, t, x_ee, xdot_ee)
 
-    def _expose(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> None:
-        (px, py), (vx, vy) = true_state.position, true_state.velocity
+    def _expose(self, true_state: ObjectState, t: float, x_ee: Vec, xdot_ee: Vec) -> None:
+        p, v = tuple(true_state.position), tuple(true_state.velocity)
         if self._relative:
-            px, py, vx, vy = px - x_ee[0], py - x_ee[1], vx - xdot_ee[0], vy - xdot_ee[1]
+            p, v = tuple(a - b for a, b in zip(p, x_ee)), tuple(a - b for a, b in zip(v, xdot_ee))
         noise, late = self.spec.noise, self.spec.latency
         if self.origin is not None and (self.spec.noise_per_m or self.spec.time_of_flight):
             reach = math.dist(true_state.position, self.origin)  # the range from the sensor, m
             noise += self.spec.noise_per_m * reach
             late += reach / SOUND_SPEED if self.spec.time_of_flight else 0.0
-        if noise:
-            ex, ey = self._rng.uniform(-noise, noise, 2).tolist()
-            px, py = px + ex, py + ey
+        if noise:  # (one draw per axis)
+            p = tuple(a + e for a, e in zip(p, self._rng.uniform(-noise, noise, len(p)).tolist()))
         lost = self.spec.dropout and self._rng.random() < self.spec.dropout and (self._in_flight or self._frame)
         if lost:
             return
-        frame = [t + late, t, (px, py), (vx, vy), true_state.acceleration]
+        frame = [t + late, t, p, v, tuple(true_state.acceleration)]
         if self._relative and self._estimator is None:
             self._pending = (frame, xdot_ee)
         self._in_flight.append(frame)
@@ -211,12 +208,12 @@ class VisionSensor:
         self._frame = frame
         self._derivs = None if self._estimator is None else self._estimator.update(frame[1], frame[2])
 
-    def _output(self, true_state: ObjectState, t: float, x_ee: Vec2, xdot_ee: Vec2) -> Seen:
+    def _output(self, true_state: ObjectState, t: float, x_ee: Vec, xdot_ee: Vec) -> Seen:
         _, exposure, p, v, a = self._frame
         if self._estimator is not None:
-            v, a = self._derivs or ((0.0, 0.0), (0.0, 0.0))
+            v, a = self._derivs or ((0.0,) * len(p), (0.0,) * len(p))
         elif self._relative and t - exposure < self._eps:  # used at its own exposure: close the loop now
-            return ObjectState((x_ee[0] + p[0], x_ee[1] + p[1]), (xdot_ee[0] + v[0], xdot_ee[1] + v[1]), a)
+            return ObjectState(tuple(x + c for x, c in zip(x_ee, p)), tuple(x + c for x, c in zip(xdot_ee, v)), a)
         if self._relative:
             return RelativeState(p, v, a)
         return ObjectState(p, v, a)

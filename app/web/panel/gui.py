@@ -316,9 +316,9 @@ def show_preset(
 
 def show_dim(h: GuiHandles, dim: int, own_motion: str) -> None:
     """A 3-D task: the axis shown; the LED dragged or in the preset's own motion (the others' shipped
-    examples are planar), without its planar-only controls; what is planar only (eq. 8/10 readings, a
-    camera model, contact, link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it
-    from the page too."""
+    examples are planar), without its planar-only controls; what is planar only (eq. 8/10 readings,
+    contact, link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it from the page
+    too; and the sensor's controls (a 3-D preset's own ``[sensor]`` runs as it says)."""
     h.dim = dim
     h.axis.visible = dim == 3
     h.axis.disabled = dim != 3
