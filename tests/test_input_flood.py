@@ -22,7 +22,8 @@ from vbic_demo.bench.ws_client import HeadlessClient
 
 from tabs import close, open_tab, read_until, tab_and_session
 
-WINDOW_S = 3.0  # s of frames counted, quiet and flooded
+WINDOW_S = 3.0  # s of frames counted, quiet and flooded (longer while the quiet tab gets under QUIET_FRAMES)
+QUIET_FRAMES = 9  # the least the quiet window counts: on a loaded machine 3 s held 2, too few to compare
 FLOOD_MESSAGES = 20_000
 BATCH = 100  # frames written at once
 KEPT = 1 / 3  # the share of its quiet frames the other tab keeps at least: a frozen tab kept under a tenth
@@ -49,11 +50,12 @@ class PoseFrames:
 
 class Flooder(threading.Thread):
     """A tab of its own (its own thread and event loop) that sets ``control`` to each of ``values`` in turn,
-    as fast as its socket takes them, from ``go`` for WINDOW_S (at most FLOOD_MESSAGES), then leaves."""
+    as fast as its socket takes them, from ``go`` for ``seconds`` (at most FLOOD_MESSAGES), then leaves."""
 
     def __init__(self, port: int, control: str, values: list) -> None:
         super().__init__(daemon=True)
         self.port, self.control, self.values = port, control, values
+        self.seconds = WINDOW_S  # how long it floods (set before ``go``)
         self.ready, self.go = threading.Event(), threading.Event()
         self.sent = 0
         self.error: BaseException | None = None
@@ -75,7 +77,7 @@ class Flooder(threading.Thread):
         while not self.go.is_set():
             await tab.read_for(0.05)
         frames = [_masked(msgspec.msgpack.encode(_update(uuid, v))) for v in self.values]
-        end = time.perf_counter() + WINDOW_S
+        end = time.perf_counter() + self.seconds
         while self.sent < FLOOD_MESSAGES and time.perf_counter() < end:
             batch = min(BATCH, FLOOD_MESSAGES - self.sent)
             tab.ws.transport.write(b"".join(frames[(self.sent + i) % len(frames)] for i in range(batch)))
@@ -120,9 +122,15 @@ def _flooded(srv, control: str, values: list) -> tuple[int, int, int]:
                 await victim.read_for(0.05)
             assert flooder.error is None, flooder.error
             await victim.read_for(1.0)
-            quiet = await poses.count(WINDOW_S)
+            # the quiet window: WINDOW_S, or as long as the quiet tab takes to get QUIET_FRAMES (a loaded machine)
+            start, first = time.perf_counter(), len(poses.seen)
+            assert await read_until(victim, lambda: len(poses.seen) - first >= QUIET_FRAMES, 20), "no quiet frames"
+            await victim.read_for(WINDOW_S - (time.perf_counter() - start))
+            window = time.perf_counter() - start
+            quiet = len(poses.seen) - first
+            flooder.seconds = window
             flooder.go.set()
-            flooded = await poses.count(WINDOW_S)
+            flooded = await poses.count(window)
             while flooder.is_alive():
                 await victim.read_for(0.05)
             assert flooder.error is None, flooder.error
@@ -131,8 +139,8 @@ def _flooded(srv, control: str, values: list) -> tuple[int, int, int]:
             assert await _until(lambda: set(srv.sessions) == before, 20), "the flooder's session stayed"
             assert await _until(lambda: all(s.events.empty() for s in srv.sessions.values()), 20), "inputs pending"
             assert await _until(lambda: len(srv.server.get_clients()) == 1, 20), "the flooder's client stayed"
-            after = await poses.count(1.0)
-            assert after > 0, "the other tab got no frame once the flooder had left"
+            after = len(poses.seen)
+            assert await read_until(victim, lambda: len(poses.seen) > after, 20), "no frame once the flooder left"
             return quiet, flooded, flooder.sent
         finally:
             await close(victim)
