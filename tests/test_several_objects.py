@@ -8,9 +8,14 @@ from vbic_demo.exceptions import PresetError
 from vbic_demo.physics import several
 from vbic_demo.physics.task_law import task_acceleration
 from vbic_demo.run import runner
-from vbic_demo.run.factory import build_simulation
+from vbic_demo.run.factory import build_simulation, object_track
 from vbic_demo.scenario import preset
+from vbic_demo.scenario.motions import Step
+from vbic_demo.scenario.object_set import ExtraObject
 from vbic_demo.scenario.objects import ObjectState
+from vbic_demo.scenario.vision import SensorSpec
+from vbic_demo.web.live.commands import AddObject, SetSensor
+from vbic_demo.web.live.live_physics import LivePhysics
 
 import reference as ref
 
@@ -148,3 +153,21 @@ def test_each_object_has_its_own_sensor_state():
     err0 = [s.x_obj_seen_world[0] - s.x_obj_world[0] for s in samples]
     err1 = [s.objects[0].seen_position[0] - s.objects[0].position[0] for s in samples]
     assert max(map(abs, err0 + err1)) <= 0.003 + 1e-12 and err0 != err1  # same device, independent noise
+
+
+def test_a_sensor_swapped_live_measures_every_object_and_one_added_after_it():
+    # the app's Vision sensor folder sends one sensor (``SetSensor``): each object gets its own of that
+    # device (seed + k); an object added later too. 50 Hz frames, ±3 mm: a frame held 1/50 s, noisy.
+    case = preset.load("fig9", TWO).cases[0]
+    live = LivePhysics(build_simulation(case))
+    spec = SensorSpec(rate=50.0, noise=0.003, seed=4)
+    live.apply(SetSensor(spec.build(case.dt)))
+    x0 = live.sim.x0_world
+    live.apply(AddObject(object_track(case, x0, 2, ExtraObject(Step(position=(-0.2, 0.1))))))
+    assert [t.sensor.spec.seed for t in live.sim.objects] == [5, 6]  # the swapped device's, seed + k
+    samples = [live.sim.step() for _ in range(200)]  # 0.52 s: 26 frames of each object
+    for k in range(2):
+        errors = [np.subtract(s.objects[k].seen_position, s.objects[k].position) for s in samples]
+        assert np.max(np.abs(errors)) <= 0.003 + 1e-12 and np.max(np.abs(errors)) > 0.0015
+        changes = sum(not np.array_equal(a, b) for a, b in zip(errors, errors[1:]))
+        assert changes <= 26  # one new reading per frame (the object is at rest): held in between

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 from ..physics.robot import Robot
 from ..scenario.object_set import ExtraObject
 from ..scenario.preset import Preset
 from .line_of_sight import LED_RADIUS, sight_for
-from .object_tracks import ObjectTrack
+from .object_tracks import ObjectTrack, object_sensor
 from .simulation import Simulation
 
 __all__ = ["build_simulation", "object_track", "sensor_origin"]
@@ -42,13 +40,5 @@ def sensor_origin(case: Preset, x0) -> tuple[float, ...]:
 def object_track(case: Preset, x0, k: int, extra: ExtraObject) -> ObjectTrack:
     """Object ``k`` ≥ 1 of ``case`` (``extra``: an ``[[objects]]`` entry, or one the app added) with X(0)
     = ``x0``: its motion, and its own sensor of the case's kind, placed where the case's sensor is."""
-    sensor = _own_seed(case.sensor, k).build(case.dt)
-    if hasattr(sensor, "place"):
-        sensor.place(sensor_origin(case, x0))
+    sensor = object_sensor(case.sensor, k, case.dt, sensor_origin(case, x0))
     return ObjectTrack(extra.build(x0), sensor, extra.radius, extra.name)
-
-
-def _own_seed(sensor, k: int):
-    """Object k's sensor: the same device, its noise and dropouts drawn from seed + k (independent)."""
-    seed = getattr(sensor, "seed", None)
-    return sensor if seed is None else dataclasses.replace(sensor, seed=seed + k)

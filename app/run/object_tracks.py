@@ -8,6 +8,7 @@ contact body see every object: their forces add (τ_links = Σ_objects Σ_points
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +17,15 @@ from ..physics.whole_arm import LinkSpheres
 from ..scenario.objects import Motion
 from ..scenario.sensor import ObjectSensor
 
-__all__ = ["ObjectTrack", "SummedLoad", "add_object", "join_link_spheres", "remove_object"]
+__all__ = [
+    "ObjectTrack",
+    "SummedLoad",
+    "add_object",
+    "join_link_spheres",
+    "object_sensor",
+    "remove_object",
+    "set_sensor",
+]
 
 
 @dataclass
@@ -36,6 +45,26 @@ def add_object(sim, track: ObjectTrack) -> None:
     sim.objects = (*sim.objects, track)
     if sim.sight is not None:
         sim.sight = sim.sight.resized((*sim.sight.radii, float(track.radius)))
+
+
+def object_sensor(spec, k: int, dt: float, origin) -> ObjectSensor:
+    """Object k's own sensor: the device ``spec`` says (a ``[sensor]`` table's, or the spec of a built
+    sensor), its noise and dropouts drawn from seed + k (independent of the others'), fresh, placed at
+    ``origin`` (world m: its ranges; None: unplaced)."""
+    seed = getattr(spec, "seed", None)
+    sensor = (spec if seed is None else dataclasses.replace(spec, seed=seed + k)).build(dt)
+    if origin is not None and hasattr(sensor, "place"):
+        sensor.place(origin)
+    return sensor
+
+
+def set_sensor(sim, sensor: ObjectSensor) -> None:
+    """``sensor`` for object 0 of ``sim`` and, from the next step on, a fresh one of the same device for
+    each object 1 … n (``object_sensor``): rate, latency, noise and estimator apply to every object."""
+    sim.sensor = sensor
+    spec = getattr(sensor, "spec", sensor)  # (a perfect sensor is its own spec)
+    for k, track in enumerate(sim.objects, start=1):
+        track.sensor = object_sensor(spec, k, sim.dt, sim.sensor_origin)
 
 
 def remove_object(sim, k: int) -> None:

@@ -18,7 +18,7 @@ import time
 from ...exceptions import DivergenceError
 from ...physics.plant import JointState
 from ...physics.robot import Robot
-from ...run.object_tracks import add_object, remove_object
+from ...run.object_tracks import add_object, object_sensor, remove_object, set_sensor
 from ...run.simulation import Simulation, StepSample
 from ...scenario.objects import DraggedObject
 from .commands import (
@@ -73,7 +73,7 @@ class LivePhysics:
             case SetSensor(sensor):
                 if sim.sensor_origin is not None and hasattr(sensor, "place"):  # its ranges (``[sensor] kind``)
                     sensor.place(sim.sensor_origin)
-                sim.sensor = sensor
+                set_sensor(sim, sensor)  # (and each object's own of the same device)
             case SetContact(contact):
                 sim.contact = contact
             case Drag(point) | Place(point):
@@ -86,7 +86,10 @@ class LivePhysics:
                     sim.motion.target = point
                 else:
                     sim.motion.place(point)
-            case AddObject(track):
+            case AddObject(track):  # its own sensor of the device the others have now (the folder's)
+                track.sensor = object_sensor(
+                    getattr(sim.sensor, "spec", sim.sensor), len(sim.objects) + 1, sim.dt, sim.sensor_origin
+                )
                 add_object(sim, track)
             case RemoveObject(index):
                 remove_object(sim, int(index))
