@@ -20,7 +20,7 @@ from vbic_demo.scenario.resources import preset_names
 import reference
 
 COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9", "two-objects")
-COVERED += ("fig9_camera", "occlusion", "sensors", "panda_rotated", "panda_side", "panda_z")
+COVERED += ("fig9_camera", "occlusion", "sensors", "whole-arm", "panda_rotated", "panda_side", "panda_z")
 
 
 def _covered_cases():
@@ -54,7 +54,6 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
         assert reasons[name] == {None}, (name, reasons[name])
     assert reasons["camera_latency"] == {"a camera that sees X_r (measures = 'relative')"}
     assert reasons["contact"] == {"contact"}
-    assert "link spheres (whole_arm)" in reasons["whole-arm"]
 
 
 def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step():

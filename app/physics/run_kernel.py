@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import avoid_kernel, chain_kernel, law_kernel, several_kernel
+from . import avoid_kernel, chain_kernel, law_kernel, links_kernel, several_kernel
 from .controller import SINGULAR_RATIO
 from .planar_kernel import DAMPING, DT, FRICTION, STIFFNESS, R
 
@@ -53,6 +53,8 @@ def run(
     flags,
     cells,
     nearest,
+    points,
+    lprm,
     xd,
     prm,
     mats,
@@ -75,7 +77,8 @@ def run(
     and the controller's law take them (an object camera's frames; a hidden object far away; or ``objs``
     itself); shown (N, d): where the controller believes object 0 is; flags (K, N): each object seen
     (1) or hidden (0); cells: write the per-object columns (several objects or a line of sight); nearest:
-    ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); xd (d,): X_d;
+    ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); points, lprm: the
+    link spheres (``links_kernel.pack``; no points: none); xd (d,): X_d;
     prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive: ``law_kernel.Packed``'s; literal:
     eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
     latter's parameters); substeps: the plant's per step; limits: (max task speed, max joint speed);
@@ -115,6 +118,8 @@ def run(
     at_q = at_inside + 1
     at_seen = at_q + n
     nk = objs.shape[0]
+    tau_links, col = np.zeros(n), np.empty(3)
+    link_sum = lprm[links_kernel.SUM] != 0.0
     dists, dists_seen = np.empty(nk), np.empty(nk)
     at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (``cells``)
     for k in range(k0, k1):
@@ -190,8 +195,13 @@ def run(
                     row[at + i] = objs[j, k, 0, i]
                 row[at + d] = 1.0 if dists_seen[j] < r else 0.0
                 row[at + d + 1] = flags[j, k]
-        for i in range(n):  # τ₀ and h − τ₀
+        links = points.shape[0] > 0 and links_kernel.links_into(
+            points, lprm, rot, org, zax, seens, k, v, tau_links, col
+        )
+        for i in range(n):  # τ₀ (with τ_links under "nullspace") and h − τ₀
             tau0[i] = -prm[DAMPING] * v[i] - prm[STIFFNESS] * (q[i] - prm[rest + i])
+            if links and not link_sum:
+                tau0[i] += tau_links[i]
             w[i] = h[i] + prm[fr + i] * v[i] - tau0[i]
         for a in range(d):  # Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)
             s = res[0, a] - jdqd[a]
@@ -206,6 +216,8 @@ def run(
                     f += lam[a, b] * c[b]
                 s += f * jac[a, i]
             tau[i] = s + tau0[i] + g[i]
+            if links and link_sum:
+                tau[i] += tau_links[i]
         for i in range(d):
             xi2[i], xv2[i] = xi[i], xv[i]
         p, ov, oa = ideal[0, k, 0], ideal[0, k, 1], ideal[0, k, 2]
@@ -274,7 +286,14 @@ NAME = "run_kernel"  # its stamp in the compile cache
 
 def sources() -> list[str]:
     """The files the compiled loop is built from (its compile-cache stamp)."""
-    return [__file__, chain_kernel.__file__, law_kernel.__file__, avoid_kernel.__file__, several_kernel.__file__]
+    return [
+        __file__,
+        chain_kernel.__file__,
+        law_kernel.__file__,
+        avoid_kernel.__file__,
+        several_kernel.__file__,
+        links_kernel.__file__,
+    ]
 
 
 def kernel():
@@ -288,5 +307,6 @@ def kernel():
         globals()["_inverse_into"] = numba.njit(cache=True)(_inverse_into)
         avoid_kernel.kernel()
         several_kernel.kernel()
+        links_kernel.kernel()
         _compiled = numba.njit(cache=True)(run)
     return _compiled

@@ -5,12 +5,12 @@ hands its steps here first. The compiled loop covers the paper's law under every
 reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees
 X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
 Python, and the loop reads them), one object or several (``[[objects]]``, each seen perfectly, joined
-by ``[virtual] combine``), a line of sight that objects block (taken first too), no contact and no
-link spheres, for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3 plant
-substeps, the Panda with gravity), and no per-step observer (the course kit's recorder). Everything
-else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a camera that
-sees X_r (its frames depend on the arm's motion), contact (its substeps and load), objects 1 … n
-seen by a camera, the arm as an occluder, the link spheres, ``VBIC_DEMO_PURE`` set. A step the loop
+by ``[virtual] combine``), a line of sight that objects block (taken first too), the link spheres
+(``links_kernel``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3
+plant substeps, the Panda with gravity), and no per-step observer (the course kit's recorder).
+Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
+camera that sees X_r (its frames depend on the arm's motion), contact (its substeps and load),
+objects 1 … n seen by a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set. A step the loop
 stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error
 naming it.
 """
@@ -22,7 +22,7 @@ import weakref
 
 import numpy as np
 
-from ..physics import avoid_kernel, chain_kernel, compile_cache, law_kernel, run_kernel
+from ..physics import avoid_kernel, chain_kernel, compile_cache, law_kernel, links_kernel, run_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -42,7 +42,6 @@ def why_not(sim) -> str | None:
     reasons = (
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
-        (params.whole_arm.enabled, "link spheres (whole_arm)"),
         (not _frames_first(sim.sensor), "a camera that sees X_r (measures = 'relative')"),
         (sim.contact.enabled, "contact"),
         (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
@@ -54,6 +53,8 @@ def why_not(sim) -> str | None:
             return reason
     if _chain(sim.robot) is None:
         return f"robot '{sim.robot.name}' is not a serial chain of revolute joints"
+    if params.whole_arm.enabled and links_kernel.pack(sim.robot, params.whole_arm) is None:
+        return "link spheres on links that are not the chain's joints 1 … n"
     return None
 
 
@@ -135,6 +136,9 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     ideal, seens, shown, flags = _frames(sim, objs, rows)
     cells = bool(sim.objects) or sim.sight is not None
     nearest = params.virtual.combine == "nearest"
+    points, lprm = np.zeros((0, 4)), np.zeros(10)
+    if params.whole_arm.enabled:
+        points, lprm = links_kernel.pack(robot, params.whole_arm)
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
     state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
@@ -144,8 +148,9 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, xd, prm, law.mats, law.gains, law.exact,
-             law.adaptive, literal, kind, other, sim.substeps, limits, state, data, status, k, end)  # fmt: skip
+        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, xd, prm, law.mats, law.gains,
+             law.exact, law.adaptive, literal, kind, other, sim.substeps, limits, state, data, status, k,
+             end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break
