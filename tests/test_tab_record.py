@@ -60,11 +60,19 @@ def test_record_downloads_this_tabs_next_seconds_and_leaves_the_other_tab_alone(
         await b.set_control("Preset", "Panda: an LED oscillating through the sphere along z")
         turned_b: list[str] = []
         b.on_message.append(lambda m: m["type"] == "SetOrientationMessage" and turned_b.append(m["name"]))
+        first_link = f"/{_links('planar4')[0]}"
+        turned_a: list[str] = []  # (a frame sends a link's turn only when it changed)
+        a.on_message.append(lambda m: m["type"] == "SetOrientationMessage" and turned_a.append(m["name"]))
         got_a, got_b = _downloads(a), _downloads(b)
         await both(a, b, lambda: any("panda_link" in n for n in turned_b), "tab B's Panda to move", 60.0)
         frames0, t0 = b.frames, time.perf_counter()  # the baseline: tab B's frames over as long, just before
         await asyncio.gather(a.read_for(SECONDS), b.read_for(SECONDS))
         await a.set_control("Record seconds", SECONDS)
+        # press while tab A's arm gives way: it stands still for ~0.9 s of each 2 s period of Fig. 4 (the LED
+        # outside the sphere), and on a loaded machine the tab's 2 s can hold less simulated time than that
+        turning = len(turned_a)
+        moving = lambda: sum(n.endswith(first_link) for n in turned_a[turning:]) >= 2  # noqa: E731
+        await both(a, b, moving, "tab A's arm to turn", 60.0)
         await a.set_control("Record", True)
         frames1, t1 = b.frames, time.perf_counter()
         await both(a, b, lambda: _complete(got_a), "tab A's download", 120.0)
