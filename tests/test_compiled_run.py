@@ -20,7 +20,8 @@ from vbic_demo.scenario.resources import preset_names
 import reference
 
 COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9", "two-objects")
-COVERED += ("fig9_camera", "occlusion", "sensors", "whole-arm", "panda_rotated", "panda_side", "panda_z")
+COVERED += ("fig9_camera", "camera_latency", "occlusion", "sensors", "whole-arm")
+COVERED += ("panda_rotated", "panda_side", "panda_z")
 
 
 def _covered_cases():
@@ -52,7 +53,8 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
             reasons.setdefault(name, set()).add(compiled_run.why_not(build_simulation(case)))
     for name in COVERED:
         assert reasons[name] == {None}, (name, reasons[name])
-    assert reasons["camera_latency"] == {"a camera that sees X_r (measures = 'relative')"}
+    noisy = preset.load("camera_latency", {"sensor.noise": 0.001}).cases[1]  # (its frames: not exact)
+    assert compiled_run.why_not(build_simulation(noisy)) == "a camera that sees X_r (measures = 'relative')"
     assert reasons["contact"] == {"contact"}
 
 

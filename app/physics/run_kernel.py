@@ -44,6 +44,23 @@ def _inverse_into(a, out, col, e, scratch, y):
     return det
 
 
+def _relative_frame(objs, hist, k, delay, x, xdot, dt, rel):
+    """The frame a camera that sees X_r delivers at step k, exposed ``delay`` ≥ 1 steps before
+    (``vision.VisionSensor``, "true" rates): X_r, Ẋ_r then and Ẍ_r = Ẍ_o − (Ẋ(t_e + dt) − Ẋ(t_e)) / dt;
+    before the first arrives, the one exposed before the run (X_r(0), Ẋ_r(0), Ẍ_o(0)); hist: X, Ẋ so far."""
+    d = x.shape[0]
+    j = k - delay
+    for i in range(d):
+        if j >= 0:
+            rel[0, i] = objs[0, j, 0, i] - hist[j, 0, i]
+            rel[1, i] = objs[0, j, 1, i] - hist[j, 1, i]
+            rel[2, i] = objs[0, j, 2, i] - (hist[j + 1, 1, i] - hist[j, 1, i]) / dt
+        else:
+            rel[0, i] = objs[0, 0, 0, i] - hist[0, 0, i]
+            rel[1, i] = objs[0, 0, 1, i] - hist[0, 1, i]
+            rel[2, i] = objs[0, 0, 2, i]
+
+
 def run(
     chain,
     objs,
@@ -55,6 +72,8 @@ def run(
     nearest,
     points,
     lprm,
+    delay,
+    hist,
     xd,
     prm,
     mats,
@@ -78,7 +97,9 @@ def run(
     itself); shown (N, d): where the controller believes object 0 is; flags (K, N): each object seen
     (1) or hidden (0); cells: write the per-object columns (several objects or a line of sight); nearest:
     ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); points, lprm: the
-    link spheres (``links_kernel.pack``; no points: none); xd (d,): X_d;
+    link spheres (``links_kernel.pack``; no points: none); delay: −1, or a camera that sees X_r with a
+    frame every step, ``delay`` steps late (``compiled_run``: its frame computed here, from hist (N, 2,
+    d) ← X, Ẋ at each step); xd (d,): X_d;
     prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive: ``law_kernel.Packed``'s; literal:
     eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
     latter's parameters); substeps: the plant's per step; limits: (max task speed, max joint speed);
@@ -118,7 +139,8 @@ def run(
     at_q = at_inside + 1
     at_seen = at_q + n
     nk = objs.shape[0]
-    tau_links, col = np.zeros(n), np.empty(3)
+    tau_links, lcol = np.zeros(n), np.empty(3)
+    rel = np.empty((3, d))  # a relative camera's frame: X_r, Ẋ_r, Ẍ_r
     link_sum = lprm[links_kernel.SUM] != 0.0
     dists, dists_seen = np.empty(nk), np.empty(nk)
     at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (``cells``)
@@ -161,10 +183,19 @@ def run(
             for a in range(d):
                 for b in range(d):
                     law_mats[7, a, b] = lam[a, b]
+        if delay >= 0:  # (X, Ẋ kept: the frames' and, if the loop stops, the sensor's replay)
+            for i in range(d):
+                hist[k, 0, i], hist[k, 1, i] = x[i], xdot[i]
         if nk > 1:
             several_kernel.combined_into(
                 x, xdot, xd, zero_d, seens, k, nearest, law_mats, r, exact, adaptive, gains, res, info, vec, mat,
                 dists_seen,
+            )  # fmt: skip
+        elif delay > 0:
+            _relative_frame(objs, hist, k, delay, x, xdot, dt, rel)
+            law_kernel.law_into(
+                x, xdot, xd, zero_d, rel[0], rel[1], rel[2], True, law_mats, r, exact, adaptive, gains, res, info,
+                vec, mat,
             )  # fmt: skip
         elif kind == avoid_kernel.VBIC:
             law_kernel.law_into(
@@ -180,7 +211,7 @@ def run(
         for i in range(d):
             row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], objs[0, k, 0, i], xi[i], res[1, i]
             row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
-            row[at_seen + i] = shown[k, i]
+            row[at_seen + i] = x[i] + rel[0, i] if delay > 0 else shown[k, i]
         row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
         for i in range(n):
             row[at_q + i] = q[i]
@@ -196,7 +227,7 @@ def run(
                 row[at + d] = 1.0 if dists_seen[j] < r else 0.0
                 row[at + d + 1] = flags[j, k]
         links = points.shape[0] > 0 and links_kernel.links_into(
-            points, lprm, rot, org, zax, seens, k, v, tau_links, col
+            points, lprm, rot, org, zax, seens, k, v, tau_links, lcol
         )
         for i in range(n):  # τ₀ (with τ_links under "nullspace") and h − τ₀
             tau0[i] = -prm[DAMPING] * v[i] - prm[STIFFNESS] * (q[i] - prm[rest + i])
@@ -305,6 +336,7 @@ def kernel():
         law_kernel.kernel()
         chain_kernel.kernel()
         globals()["_inverse_into"] = numba.njit(cache=True)(_inverse_into)
+        globals()["_relative_frame"] = numba.njit(cache=True)(_relative_frame)
         avoid_kernel.kernel()
         several_kernel.kernel()
         links_kernel.kernel()

@@ -17,6 +17,7 @@ naming it.
 
 from __future__ import annotations
 
+import math
 import os
 import weakref
 
@@ -42,7 +43,7 @@ def why_not(sim) -> str | None:
     reasons = (
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
-        (not _frames_first(sim.sensor), "a camera that sees X_r (measures = 'relative')"),
+        (not _frames_first(sim.sensor) and _delay(sim) is None, "a camera that sees X_r (measures = 'relative')"),
         (sim.contact.enabled, "contact"),
         (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
         (sim.sight is not None and sim.sight.arm, "the arm as an occluder (a line of sight by the links)"),
@@ -68,6 +69,21 @@ def _frames_first(sensor) -> bool:
 FAR = 1.0e6  # m: where a hidden object is put (outside every sphere: it adds nothing, as in ``Simulation.step``)
 
 
+def _delay(sim) -> int | None:
+    """A camera that sees X_r the loop takes in (a frame every step, exact and late by whole steps, the
+    paper's law, one object, no link spheres): its delay in steps; else None."""
+    sensor, params = sim.sensor, sim.params
+    if sensor.__class__ is not VisionSensor or sensor.spec.measures != "relative":
+        return None
+    spec = sensor.spec
+    exact = spec.rate is None and spec.noise == 0.0 and spec.dropout == 0.0 and spec.estimator == "true"
+    plain = spec.noise_per_m == 0.0 and not spec.time_of_flight
+    alone = params.law.kind == "vbic" and not sim.objects and sim.sight is None and not params.whole_arm.enabled
+    if not (exact and plain and alone):
+        return None
+    return max(0, math.ceil(spec.latency / sim.dt - 1e-6))  # (the sensor's arrival test, to its 1e-6 dt)
+
+
 def _frames(sim, objs: np.ndarray, rows: int):
     """(ideal, seens, shown, flags) for ``run_kernel.run`` over ``rows`` steps: the object camera's frames
     (object 0's; objects 1 … n are seen perfectly) and the line of sight's verdicts, taken here step by
@@ -75,7 +91,7 @@ def _frames(sim, objs: np.ndarray, rows: int):
     alone), leaving them as that step would."""
     sensor, sight = sim.sensor, sim.sight
     seens = objs
-    if sensor.__class__ is not PerfectSensor:
+    if sensor.__class__ is not PerfectSensor and _delay(sim) is None:
         seens = objs.copy()
         measure, dt = sensor.measure, sim.dt
         sensor.reset()
@@ -102,6 +118,14 @@ def _frames(sim, objs: np.ndarray, rows: int):
             if not flag:
                 ideal[j, k] = far
     return ideal, law, shown, flags
+
+
+def _replay_relative(sim, objs: np.ndarray, hist: np.ndarray, rows: int) -> None:
+    """A camera that sees X_r as ``Simulation.step`` leaves it after ``rows`` steps (from X, Ẋ at each)."""
+    sim.sensor.reset()
+    for k in range(rows):
+        true = ObjectState(*(tuple(a) for a in objs[0, k].tolist()))
+        sim.sensor.measure(true, k * sim.dt, tuple(hist[k, 0].tolist()), tuple(hist[k, 1].tolist()))
 
 
 _CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
@@ -136,6 +160,9 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     ideal, seens, shown, flags = _frames(sim, objs, rows)
     cells = bool(sim.objects) or sim.sight is not None
     nearest = params.virtual.combine == "nearest"
+    delay = _delay(sim)
+    delay = -1 if delay is None else delay
+    hist = np.empty((rows if delay >= 0 else 0, 2, d))
     points, lprm = np.zeros((0, 4)), np.zeros(10)
     if params.whole_arm.enabled:
         points, lprm = links_kernel.pack(robot, params.whole_arm)
@@ -148,9 +175,9 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, xd, prm, law.mats, law.gains,
-             law.exact, law.adaptive, literal, kind, other, sim.substeps, limits, state, data, status, k,
-             end)  # fmt: skip
+        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, delay, hist, xd, prm,
+             law.mats, law.gains, law.exact, law.adaptive, literal, kind, other, sim.substeps, limits, state,
+             data, status, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break
@@ -158,6 +185,8 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
             progress(k / (rows - 1))
     if k < rows:  # (the sensor and sight as the stepped path takes them up at step k)
         _frames(sim, objs, k)
+        if delay >= 0:
+            _replay_relative(sim, objs, hist, k)
     if first:
         compile_cache.mark_compiled(run_kernel.NAME, run_kernel.sources())
     sim.joints = JointState(state[:n].copy(), state[n : 2 * n].copy())
