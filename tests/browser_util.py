@@ -90,6 +90,17 @@ CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}
 })"""
 
 
+def switched(session, before) -> bool:
+    """The session's loop has finished replacing the simulation ``before`` (another preset or case) and
+    holds a sample of the new one. The loop sets the new preset's name and case first, its simulation next,
+    drops the old sample, and takes a new one from the new simulation's snapshots only: a preset's name with
+    a sample, or a new simulation with a sample, can still be a moment of the old run (the old sample's t
+    is then past the new simulation's clock, which starts at 0)."""
+    sim = session.sim
+    sample = session.last_sample
+    return sim is not before and sample is not None and sample.t <= sim.t
+
+
 def chromium_available() -> bool:
     return bool(shutil.which("chromium")) or os.path.exists("/usr/bin/chromium")
 

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS
+from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS, switched
 from page_scene import scene_nodes, sphere_and_status
 from polling import wait_for, wait_until
 
@@ -35,7 +35,7 @@ def choose_preset(session, name: str) -> None:
     before = session.sim
     session.gui.preset.value = session.titles[session.names.index(name)]
     wait_until(
-        lambda: session.preset_file.name == name and session.sim is not before and session.last_sample,
+        lambda: session.preset_file.name == name and switched(session, before),
         SLOW_S,
         f"preset {name} loaded and stepping",
     )

@@ -18,6 +18,7 @@ import pytest
 from vbic_demo.scenario.preset import load
 
 import reference as ref
+from browser_util import switched
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
@@ -69,8 +70,9 @@ def reproduce(page, session, name: str) -> list[tuple[float, str]]:
     """Preset ``name`` on the page and its Reproduce pressed: what the progress bar and its label said
     while it ran, (bar %, label) as often as the page could be read."""
     if session.preset_file.name != name:
+        before = session.sim
         session.gui.preset.value = session.titles[session.names.index(name)]
-        wait_until(lambda: session.preset_file.name == name and session.last_sample, SLOW_S, f"{name} loaded")
+        wait_until(lambda: session.preset_file.name == name and switched(session, before), SLOW_S, f"{name} loaded")
     page.evaluate(CLICK_JS, "Reproduce figure")  # (a locator's click waits for a still page: minutes when loaded)
     seen, end = [], time.monotonic() + 300.0
     while (session.figure is None or session.figure.preset != name) and time.monotonic() < end:

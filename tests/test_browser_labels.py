@@ -17,7 +17,7 @@ import pytest
 
 from vbic_demo.web.panel import events as ev
 
-from browser_util import FRAMES_JS
+from browser_util import FRAMES_JS, switched
 from page_scene import scene_nodes
 from polling import wait_until
 
@@ -80,8 +80,9 @@ def test_x_d_label_moves_off_the_led_parked_beside_x_d(page, session, tmp_path):
 
 
 def test_fig10_scale_bar_label_clear_of_the_led_path(page, session, screenshot_path):
+    before = session.sim
     session.gui.preset.value = next(t for t in session.titles if t.startswith("Fig. 10"))
-    wait_until(lambda: session.preset_file.name == "fig10" and session.last_sample, SLOW_S, "Fig. 10 stepping")
+    wait_until(lambda: session.preset_file.name == "fig10" and switched(session, before), SLOW_S, "Fig. 10 stepping")
     motion = session.sim.motion
     path = np.array([motion.state(t).position for t in np.linspace(0.0, session.case.duration, 400)])
     t0 = session.sim.t

@@ -63,16 +63,17 @@ def test_an_object_added_and_dragged_in_the_page_moves_the_arm_to_the_two_object
     page.mouse.move(VIEWPORT["width"] // 2, VIEWPORT["height"] - 5)  # off the handle
     target = lambda: np.array(session.sim.objects[0].motion.target)  # noqa: E731
     wait_until(lambda: target()[0] > start[0] + DRAG_M - 0.05, SLOW_S, "the drag to reach the server")
-    t_drag, dragged = session.sim.t, target()
-    assert abs(dragged[1] - start[1]) < 0.01  # along x only (the x arrow)
+    last = {"target": target(), "t": session.sim.t}  # the object's newest target and when it came
+    assert abs(last["target"][1] - start[1]) < 0.01  # along x only (the x arrow)
 
-    def settled():
-        s = session.last_sample
-        moving = s is None or s.t < t_drag + SETTLE_S or not np.allclose(target(), dragged)
-        return None if moving else s
+    def settled():  # SETTLE_S of simulated time since the drag's last update reached the server
+        s, now = session.last_sample, target()
+        if not np.allclose(now, last["target"]):  # (a loaded page's last moves can come late)
+            last.update(target=now, t=session.sim.t)
+        return s if s is not None and s.t >= last["t"] + SETTLE_S else None
 
     sample = wait_until(settled, SLOW_S * 2, f"{SETTLE_S} s after the drag")
-    dragged = target()
+    dragged = last["target"]  # where the object has stood for SETTLE_S
     expected = ref.several_static_balance((400.0,) * 2, (400.0,) * 2, 0.3, [(0.0, 0.2), dragged - x0], "sum")
     assert expected[0] > 0.02  # the second object pushes the arm along +x (alone, the LED: along −y only)
     np.testing.assert_allclose(np.array(sample.x_ee_world) - x0, expected, atol=1e-3)

@@ -17,7 +17,7 @@ from vbic_demo.web.panel import events as ev
 from vbic_demo.web.panel.events import PlayPressed, ResetPressed
 from vbic_demo.web.panel.plots import LIVE_SPAN_S, PANELS, panel_columns
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, switched
 from polling import wait_until
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
@@ -142,7 +142,7 @@ def _preset(session, prefix: str) -> None:
     before = session.sim
     session.gui.preset.value = next(t for t in session.titles if t.startswith(prefix))
     wait_until(
-        lambda: session.preset_file.base.title.startswith(prefix) and session.sim is not before and session.last_sample,
+        lambda: session.preset_file.base.title.startswith(prefix) and switched(session, before),
         20,
         f"preset {prefix} loaded and stepping",
     )
