@@ -19,7 +19,7 @@ from vbic_demo.web.panel import events as ev
 
 from browser_util import FRAMES_JS, switched
 from page_scene import scene_nodes
-from polling import wait_until
+from polling import deadline, wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -85,15 +85,16 @@ def test_fig10_scale_bar_label_clear_of_the_led_path(page, session, screenshot_p
     wait_until(lambda: session.preset_file.name == "fig10" and switched(session, before), SLOW_S, "Fig. 10 stepping")
     motion = session.sim.motion
     path = np.array([motion.state(t).position for t in np.linspace(0.0, session.case.duration, 400)])
-    t0 = session.sim.t
-    seen = []
-    while session.sim.t < t0 + 6.0:  # the page's labels and LED as the path goes round
-        nodes = scene_nodes(page)
-        seen.append(nodes)
-        time.sleep(0.5)
     # the page's frames of Fig. 10 only: the first reads can still show the switch's old LED (parked at X_d)
     on_path = lambda nodes: np.linalg.norm(path[:, :2] - nodes["/led"]["position"][:2], axis=1).min() < 0.02  # noqa: E731
-    seen = [nodes for nodes in seen if on_path(nodes)]
+    t0, seen, end = session.sim.t, [], deadline(SLOW_S)
+    # the page's labels and LED as the path goes round: 6 s of it, and 4 reads of it at least (a loaded
+    # page can take seconds per read)
+    while (session.sim.t < t0 + 6.0 or len(seen) < 4) and time.perf_counter() < end:
+        nodes = scene_nodes(page)
+        if on_path(nodes):
+            seen.append(nodes)
+        time.sleep(0.5)
     assert len(seen) >= 4, f"the page showed Fig. 10's LED on its path in {len(seen)} reads"
     for nodes in seen:
         for name in ("/scale_bar/label", "/desired/label"):
