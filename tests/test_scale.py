@@ -222,15 +222,16 @@ def test_a_load_proportional_to_the_frame_rate_settles_at_the_target(ms_per_seco
 
 
 def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(serve):
-    """``vbic-demo bench``: the LATENCY_PROBES tabs that time a drag have a client process at the
-    server's priority (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is
-    counted once, the probes' first (they opened the first sessions), and each of a probe's drags, to and
-    fro, moves the LED."""
-    from vbic_demo.bench.sessions import DRAGS, LATENCY_PROBES, PROBES_NICE, TABS_NICE, Tabs
+    """``vbic-demo bench``: the probe tabs that time a drag have a client process at the server's priority
+    (a browser has a CPU of its own), the others one at nice TABS_NICE; every tab is counted once, the
+    probes' first (they opened the first sessions), and each of a probe's drags, to and fro, moves the LED.
+    (Two probes, not the bench's LATENCY_PROBES: each probe's drags take DRAGS x SETTLE_S, one after another.)"""
+    from vbic_demo.bench.sessions import DRAGS, PROBES_NICE, TABS_NICE, Tabs
 
     server = serve("fig4")
-    n = LATENCY_PROBES + 2
-    tabs = Tabs(server.port, n)
+    n_probes = 2
+    n = n_probes + 2
+    tabs = Tabs(server.port, n, n_probes)
     try:
         assert wait_for(lambda: len(server.sessions) == n, 60), "a tab got no session"
         probes, bulk = tabs.pids
@@ -241,7 +242,7 @@ def test_the_bench_measures_latency_from_probes_of_their_own_at_normal_priority(
         assert len(first) == len(second) == n
         latencies = tabs.ask("latency")
         # each drag's move was seen (NaN: the bench gave up on it); how long it took is the bench's to report
-        assert len(latencies) == LATENCY_PROBES * DRAGS and all(0.0 < s < math.inf for s in latencies), latencies
+        assert len(latencies) == n_probes * DRAGS and all(0.0 < s < math.inf for s in latencies), latencies
     finally:
         tabs.close()
     assert not any(os.path.exists(f"/proc/{pid}") for pid in (probes, bulk))

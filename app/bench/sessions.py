@@ -197,12 +197,13 @@ def _tabs_process(port: int, n: int, conn, nice: int = TABS_NICE) -> None:
 
 class Tabs:
     """The bench's tabs: the latency probes' process (started first: its tabs are the first sessions)
-    and, for the others, the bulk's; each command goes to the process that has the tabs it names."""
+    and, for the others, the bulk's; each command goes to the process that has the tabs it names.
+    ``probes``: how many of the n are probes (the bench's LATENCY_PROBES; a test times fewer drags)."""
 
-    def __init__(self, port: int, n: int) -> None:
+    def __init__(self, port: int, n: int, probes: int = LATENCY_PROBES) -> None:
         context = multiprocessing.get_context("spawn")
         self.groups = []  # (process, our end of its pipe): probes, then bulk
-        probes = min(LATENCY_PROBES, n)
+        probes = min(probes, n)
         try:
             for count, nice in ((probes, PROBES_NICE), (n - probes, TABS_NICE)):
                 if count == 0:
