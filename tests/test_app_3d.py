@@ -13,6 +13,8 @@ import pytest
 from polling import until
 from tabs import close, led_target, read_until, tab_and_session
 
+pytestmark = pytest.mark.xdist_group("app_3d")  # one process: the module's server starts once
+
 LABELS = ("K_o z (N/m)", "R(phi) axis", "Eq. 8 kinematics", "K_n (N m/rad)")
 
 

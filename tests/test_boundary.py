@@ -16,6 +16,8 @@ from vbic_demo.web.server.boundary import check_frame, conformance
 from polling import wait_for
 from tabs import close, led_target, read_until, tab_and_session
 
+pytestmark = pytest.mark.xdist_group("boundary")  # one process: the module's server starts once
+
 NAN, INF = float("nan"), float("inf")
 CONTROLS = ("Reset to preset", "Speed (x real time)", "K_n (N m/rad)")  # the panel has come when these have
 

@@ -22,6 +22,8 @@ import recordings
 PRESETS = ("fig4", "fig9")
 MB = 1_000_000
 
+pytestmark = pytest.mark.xdist_group("site")  # one process: the site is built once, not once per process
+
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
