@@ -284,7 +284,7 @@ def _folder(path):
 @pytest.mark.parametrize("command", ["run", "figure"])
 def test_a_preset_path_that_is_not_a_file_says_what_it_is(tmp_path, make, said, command):
     make(tmp_path / "p.toml")
-    done = vbic_process(tmp_path, command, "p.toml", "--out", "X.png" if command == "figure" else "X.csv")
+    done = vbic(tmp_path, command, "p.toml", "--out", "X.png" if command == "figure" else "X.csv")
     assert done.returncode == 2
     assert done.stderr.splitlines() == [f"vbic-demo: error: p.toml: {said}"]
     assert sorted(os.listdir(tmp_path)) == ["p.toml"]

@@ -10,12 +10,13 @@ import signal
 import subprocess
 import sys
 import time
+import types
 
 import pytest
 from terminal import ctrl_c_reaches_it
 
 from vbic_demo.cli import main
-from vbic_demo.run import atomic_file, runner
+from vbic_demo.run import atomic_file, figure_data, runner
 
 from polling import HANG_S, wait_for
 
@@ -34,6 +35,8 @@ def no_simulation(monkeypatch):
         raise AssertionError("the run started although --out is unusable")
 
     monkeypatch.setattr(runner, "run_case", refuse)
+    # (and figure's own name for it: imported while patched, it would keep the refusal for this process's later tests)
+    monkeypatch.setattr(figure_data, "run_case", refuse)
 
 
 def vbic(cwd, *args, **popen):
@@ -170,29 +173,29 @@ def test_a_figure_past_the_file_size_limit_names_out_and_leaves_the_old_file(tmp
 
 
 # The hidden file the output is written to, opened on /dev/full: every write meets a full disk (ENOSPC).
-DISK_FULL = """
-import os, sys, tempfile
-from vbic_demo import cli
-from vbic_demo.run import atomic_file
-made = tempfile.mkstemp
-def on_a_full_disk(*args, **kwargs):
-    fd, path = made(*args, **kwargs)
-    os.dup2(os.open("/dev/full", os.O_WRONLY), fd)
-    return fd, path
-atomic_file.tempfile.mkstemp = on_a_full_disk
-sys.exit(cli.main(sys.argv[1:]))
-"""
+@pytest.fixture
+def full_disk(monkeypatch):
+    made = atomic_file.tempfile.mkstemp
+
+    def on_a_full_disk(*args, **kwargs):
+        fd, path = made(*args, **kwargs)
+        full = os.open("/dev/full", os.O_WRONLY)
+        os.dup2(full, fd)
+        os.close(full)
+        return fd, path
+
+    # (atomic_file's own view of the module: nothing else in this process writes to /dev/full)
+    monkeypatch.setattr(atomic_file, "tempfile", types.SimpleNamespace(mkstemp=on_a_full_disk))
 
 
 @pytest.mark.parametrize("command, out", [("run", "X.csv"), ("figure", "X.png")])
-def test_a_full_disk_names_out_and_leaves_the_old_file(tmp_path, command, out):
-    (tmp_path / out).write_text(OLD)
-    args = [sys.executable, "-c", DISK_FULL, command, "fig9", "--out", out]
-    done = subprocess.run(args + (["--duration", "0.5"] if command == "run" else []), cwd=tmp_path,
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
-    assert done.returncode == 2, done.stderr
-    assert done.stderr.splitlines() == [
+def test_a_full_disk_names_out_and_leaves_the_old_file(folder, full_disk, capsys, command, out):
+    (folder / out).write_text(OLD)
+    status = main([command, "fig9", "--out", out] + (["--duration", "0.5"] if command == "run" else []))
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.splitlines() == [
         f"vbic-demo: error: --out: '{out}' could not be written (No space left on device); nothing was replaced"
     ]
-    assert (tmp_path / out).read_text() == OLD
-    assert os.listdir(tmp_path) == [out]
+    assert (folder / out).read_text() == OLD
+    assert os.listdir(folder) == [out]
