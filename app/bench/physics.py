@@ -139,10 +139,12 @@ def _bench_presets() -> None:
             cases = preset.load(name).cases
         except RobotError:  # a Panda preset without the Panda's package (said above)
             continue
+        robot = None  # (one per preset, loaded within the timing, as ``runner.run_cases`` loads it)
         for case in cases:
             compiled = compiled_run.why_not(build_simulation(case)) is None
             t0, c0 = time.perf_counter(), time.process_time()
-            steps = len(runner.run_case(case).data)
+            robot = robot if robot is not None and robot.name == case.robot else Robot(case.robot)
+            steps = len(runner.run_case(case, robot=robot).data)
             entry = walls[compiled]
             entry[0], entry[1] = entry[0] + 1, entry[1] + steps
             entry[2] += time.process_time() - c0

@@ -15,6 +15,7 @@ recompile (a changed source file); the stamp only decides the message.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import sys
@@ -55,15 +56,21 @@ def announce() -> None:
         _announced = True
 
 
-def _key(sources: list[str]) -> str:
-    """The sources' paths, sizes and modification times, numba's and Python's versions, hashed."""
+@functools.cache
+def _numba_version() -> str:
+    """numba's version, read once per process (the package metadata search costs ~10 ms a time: a
+    headless preset's run asks before each case)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
-        numba_version = version("numba")
+        return version("numba")
     except PackageNotFoundError:
-        numba_version = "none"
-    parts = [numba_version, sys.version]
+        return "none"
+
+
+def _key(sources: list[str]) -> str:
+    """The sources' paths, sizes and modification times, numba's and Python's versions, hashed."""
+    parts = [_numba_version(), sys.version]
     for source in sorted(sources):
         st = os.stat(source)
         parts.append(f"{os.path.abspath(source)} {st.st_size} {st.st_mtime_ns}")
