@@ -58,10 +58,11 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
     assert reasons["contact"] == {"contact"}
 
 
-def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step():
+@pytest.mark.parametrize(("name", "number"), [("fig4", 0), ("camera_latency", 2), ("two-objects", 0)])
+def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step(name, number):
     """B_o = −200 N s/m makes B_e + B_o < 0 inside the sphere (eq. 14: a negative damping): both paths
-    raise the same DivergenceError at the same time."""
-    case = preset.load("fig4", {"virtual.B": [[-200.0, 0.0], [0.0, -200.0]]}).cases[0]
+    raise the same DivergenceError at the same time (a late camera's frames, two objects' summed law)."""
+    case = preset.load(name, {"virtual.B": [[-200.0, 0.0], [0.0, -200.0]]}).cases[number]
     errors = []
     for compiled in (True, False):
         with warnings.catch_warnings(), pytest.raises(DivergenceError) as caught:
