@@ -171,3 +171,35 @@ def test_a_sensor_swapped_live_measures_every_object_and_one_added_after_it():
         assert np.max(np.abs(errors)) <= 0.003 + 1e-12 and np.max(np.abs(errors)) > 0.0015
         changes = sum(not np.array_equal(a, b) for a, b in zip(errors, errors[1:]))
         assert changes <= 26  # one new reading per frame (the object is at rest): held in between
+
+
+def test_adaptive_mode_gives_each_object_the_impedance_of_its_own_depth(simulate):
+    # Fig. 6's adaptive law (M_e = 1 kg, K_e = 100 N/m, ζ = 1, ω_n = 10 rad/s, M_max = 1.5 kg, r = 0.3 m),
+    # two fixed objects at different depths: eqs. 22-23 per object, K_o,k = ω_n² (M_e + depth_k / r M_max)
+    # − K_e = 500 N/m² · depth_k, and at rest K_e dX = Σ_k K_o,k dX_o,k (eq. 9 with every rate zero)
+    leds = [np.array((0.0, 0.15)), np.array((0.2, 0.0))]
+    overrides = {
+        "object": {"motion": "step", "position": list(leds[0])},
+        "objects": [{"motion": "step", "position": list(leds[1])}],
+        "virtual.adaptive.M_max": [1.5, 1.5],
+        "duration": 3.0,
+    }
+    run = simulate("fig6", overrides)
+
+    def balance(depth_of):
+        def g(dx):
+            push = np.zeros(2)
+            for k, led in enumerate(leds):
+                x_r = led - dx
+                rho = float(np.linalg.norm(x_r))
+                push += 500.0 * depth_of(k, rho) * (x_r - 0.3 * x_r / rho)
+            return 100.0 * dx - push
+
+        return ref.newton(g, np.zeros(2), 80)
+
+    own = balance(lambda k, rho: 0.3 - rho)
+    assert np.max(np.abs(_rest(run) - own)) < 2e-4  # m
+    shared = balance(lambda k, rho: 0.3 - float(np.linalg.norm(leds[0] - own)))  # object 0's depth for both
+    assert np.max(np.abs(shared - own)) > 2e-3  # (the depths matter: the test tells them apart)
+    depths = [0.3 - float(np.linalg.norm(led - own)) for led in leds]
+    assert run.column("ko_x")[-1] == pytest.approx(500.0 * sum(depths), rel=1e-3)  # the superposed K_o,k
