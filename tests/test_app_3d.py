@@ -80,18 +80,37 @@ def test_a_drag_moves_the_led_in_3d_within_the_handles_box(server):
 
 def test_planar_only_controls_take_nothing_for_a_3d_robot(server):
     async def steps(tab, session):
-        for label, value in (
-            ("Eq. 8 kinematics", "exact"),
-            ("Eq. 10 injection", "literal"),
-            ("Sensor model", "camera"),
-        ):
+        for label, value in (("Eq. 8 kinematics", "exact"), ("Eq. 10 injection", "literal")):
             await tab.set_control(label, value)
-        await tab.read_for(0.5)
+        await read_until(tab, lambda: len(tab.notifications) >= 2, 30)
         return session.sim.params.virtual, list(tab.notifications)
 
     virtual, notes = _scenario(server, steps)
     assert (virtual.kinematics, virtual.injection) == ("constant_a", "eq9")
-    assert len(notes) == 3 and all("disabled" in n for n in notes)
+    assert len(notes) == 2 and all("disabled" in n for n in notes)
+
+
+def test_the_vision_sensor_folder_sets_a_noisy_3d_sensor(server):
+    # panda_side: the LED comes in along y; ±3 mm of noise from the folder, on each of x, y, z
+    async def steps(tab, session):
+        await tab.set_control("noise (m, +-)", 0.003)
+        noisy = lambda: getattr(session.sim.sensor, "spec", None) is not None  # noqa: E731
+        assert await read_until(tab, noisy, 60)
+        t0, errors = session.sim.t, []
+
+        def gathered():
+            s = session.last_sample
+            if s is not None and s.t > t0 + 0.1 and (not errors or s.t != errors[-1][0]):
+                errors.append((s.t, np.subtract(s.x_obj_seen_world, s.x_obj_world)))
+            return len(errors) >= 20
+
+        assert await read_until(tab, gathered, 90)
+        return session.sim.sensor.spec.noise, np.array([e for _, e in errors]), list(tab.notifications)
+
+    noise, errors, notes = _scenario(server, steps)
+    assert noise == 0.003 and not notes
+    assert errors.shape[1] == 3 and np.max(np.abs(errors)) <= 0.003 + 1e-12
+    assert (np.abs(errors) > 0.0).any(axis=0).all()  # noise on every axis (z too): the 3-D sensor in force
 
 
 def test_switching_between_3d_and_planar_presets(server):

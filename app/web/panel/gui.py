@@ -318,7 +318,7 @@ def show_dim(h: GuiHandles, dim: int, own_motion: str) -> None:
     """A 3-D task: the axis shown; the LED dragged or in the preset's own motion (the others' shipped
     examples are planar), without its planar-only controls; what is planar only (eq. 8/10 readings,
     contact, link spheres: ``preset.PLANAR_ONLY``) disabled, so the boundary refuses it from the page
-    too; and the sensor's controls (a 3-D preset's own ``[sensor]`` runs as it says)."""
+    too."""
     h.dim = dim
     h.axis.visible = dim == 3
     h.axis.disabled = dim != 3
@@ -326,8 +326,7 @@ def show_dim(h: GuiHandles, dim: int, own_motion: str) -> None:
     options = motion_modes.modes() if dim == 2 else (DRAG, own_motion)
     if tuple(h.motion.dropdown.options) != options:
         h.motion.dropdown.options = options
-    sensor = [handle for handles in h.sensor.controls.values() for handle in handles.values()]
-    planar_only = [h.kinematics, h.injection, h.sensor.dropdown, *sensor, h.contact["enabled"]]
+    planar_only = [h.kinematics, h.injection, h.contact["enabled"]]  # (the sensor's controls work in 3-D)
     for handle in (*planar_only, h.whole_arm.controls["enabled"]):
         if handle.disabled != (dim == 3):
             handle.disabled = dim == 3
