@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pytest
 from matplotlib.image import imread
+from test_cli import vbic
 
 from vbic_demo.run.figure import draw, render_png
 from vbic_demo.run.figure_data import MAX_CASES, FigureRun, Line, PanelData, run_figure
@@ -97,6 +98,7 @@ def _sweep_preset(tmp_path, n: int):
 
 
 def _figure(tmp_path, *args):
+    """The figure command in a process of its own: a library's warning reaches its stderr."""
     return subprocess.run(
         [sys.executable, "-m", "vbic_demo", "figure", *args], cwd=tmp_path, capture_output=True, text=True, timeout=300
     )
@@ -105,9 +107,9 @@ def _figure(tmp_path, *args):
 @pytest.mark.parametrize("n", [100, 10_000])
 def test_figure_refuses_more_cases_than_it_draws_in_one_line(tmp_path, n):
     """10,000 cases: a legal preset file (~0.5 MB), as the hostile client sent; refused before any
-    case is read or run (it used to run past 120 s and 883 MB)."""
+    case is read or run (it used to run past 120 s and 883 MB). The CLI in this process (``cli.main``)."""
     name = _sweep_preset(tmp_path, n)
-    done = _figure(tmp_path, name, "--out", "F.png")
+    done = vbic(tmp_path, "figure", name, "--out", "F.png")
     assert done.returncode == 2
     assert done.stderr.splitlines() == [
         f"vbic-demo: error: {name}: sweep: {n} cases; a figure draws at most {MAX_CASES} "
