@@ -21,6 +21,7 @@ __all__ = [
     "DownloadPressed",
     "Event",
     "FigureStyleEdited",
+    "FigureViewEdited",
     "FloorClicked",
     "LedDragged",
     "MotionEdited",
@@ -197,6 +198,15 @@ class ObjectDragged:
     grab: int | None = None
 
 
+@event
+class FigureViewEdited:
+    """The large figure view opened (``open`` True) or closed (False) by ``client``, or (None) the text size
+    chosen."""
+
+    client: Any
+    open: bool | None = None
+
+
 EVENT_TYPES: tuple[type, ...] = (
     ValuesEdited,
     PresetChosen,
@@ -220,6 +230,7 @@ EVENT_TYPES: tuple[type, ...] = (
     ObjectChosen,
     ObjectMotionEdited,
     ObjectDragged,
+    FigureViewEdited,
 )
 Event = Union[EVENT_TYPES]  # noqa: UP007 (a Union of the classes above, for annotations)
 Post = Callable[[Event], None]

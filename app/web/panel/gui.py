@@ -22,6 +22,7 @@ from . import law_panel, motion_modes, whole_arm_panel
 from .contact_panel import ContactControls, build_contact_folder
 from .controls import ADAPTIVE_SLIDERS, ENDPOINT_SLIDERS, PAIRED, VIRTUAL_SLIDERS, Slider
 from .events import Post
+from .figure_view import FigureView, build_figure_view
 from .motion_modes import DRAG
 from .objects_folder import ObjectsGui, build_objects_folder
 from .plots import LivePlots
@@ -56,6 +57,7 @@ class FigureHandles:
     plots: list[viser.GuiUplotHandle]
     analytic: viser.GuiCheckboxHandle
     download_png: viser.GuiButtonHandle
+    view: FigureView | None = None  # the large view and the text size (figure_view)
 
 
 @dataclass
@@ -138,11 +140,8 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         reproduce = gui.add_button(
             "Reproduce figure", icon=viser.Icon.PLAYER_PLAY, hint="Run every sweep case headless and overlay the curves"
         )
-        reproduce_mine = gui.add_button(
-            "Reproduce with my settings",
-            icon=viser.Icon.USER,
-            hint="The preset's cases plus one more: the sliders as they are now",
-        )
+        mine_hint = "The preset's cases plus one more: the sliders as they are now"
+        reproduce_mine = gui.add_button("Reproduce with my settings", icon=viser.Icon.USER, hint=mine_hint)
         progress = gui.add_progress_bar(0.0, visible=False, animated=True, color=colours.PROGRESS)  # (labelled below)
         caption = gui.add_markdown("")
         plots = [
@@ -161,7 +160,8 @@ def build_gui(gui: viser.GuiApi, preset_titles: list[str], post: Post, title: st
         )
         download = gui.add_button("Download CSV", icon=viser.Icon.DOWNLOAD, disabled=True)
         download_png = gui.add_button("Download PNG", icon=viser.Icon.PHOTO, disabled=True)
-    figure = FigureHandles(try_this, reproduce_mine, caption, plots, analytic, download_png)
+        view = build_figure_view(gui, post, MAX_PANELS)  # (a larger view of it, and the text size)
+    figure = FigureHandles(try_this, reproduce_mine, caption, plots, analytic, download_png, view)
     reproduce_mine.on_click(lambda _: post(ev.ReproducePressed(mine=True)))
     analytic.on_update(lambda _: post(ev.FigureStyleEdited()))
     download_png.on_click(lambda e: post(ev.DownloadPressed(e.client, "png")))

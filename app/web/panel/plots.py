@@ -35,6 +35,7 @@ import viser
 from ... import colours
 from ...run.simulation import StepSample
 from ..viser_ext.pose_wire import send_chart_data
+from .figure_view import axis_font
 
 __all__ = ["COLUMNS", "History", "LIVE_SPAN_S", "LivePlots", "PANELS", "Panel", "panel_columns", "soft_range"]
 
@@ -223,6 +224,13 @@ class LivePlots:
                 )
             )
         return cls(handles)
+
+    def set_text_scale(self, scale: float) -> None:
+        """Every chart's axes with the fonts and room of text at ``scale`` (``figure_view.axis_font``);
+        viser re-creates each chart once for it."""
+        x_axis, y_axis = axis_font(scale, "x"), axis_font(scale, "y")
+        for handle, p in zip(self.handles, PANELS):
+            handle.axes = ({"label": "t - now (s)", **x_axis},) + tuple({**a, **y_axis} for a in p.axes[1:])
 
     def show_dim(self, dim: int) -> None:
         """The z chart only for a 3-D arm."""

@@ -19,6 +19,7 @@ import viser
 
 from ...colours import ANALYTIC_LINE, LED, OBJECT_LINE, PALETTE, PALETTE_NAMES
 from ...run.figure_data import FigureRun, PanelData
+from .figure_view import axis_font, x_room
 
 __all__ = [
     "EMPTY_TITLE",
@@ -28,6 +29,9 @@ __all__ = [
     "XY_POINTS",
     "FigureRun",
     "clear_figure",
+    "key_entries",
+    "key_line",
+    "key_markdown",
     "legend_markdown",
     "progress_markdown",
     "show_figure",
@@ -93,35 +97,67 @@ def xy_series(panel: PanelData) -> tuple[list[dict], list[np.ndarray], tuple[flo
     return series, data, (cx - half, cx + half, cy - half, cy + half)
 
 
-def _show_xy(plot: viser.GuiUplotHandle, run: FigureRun, panel: PanelData) -> None:
+def _show_xy(plot: viser.GuiUplotHandle, run: FigureRun, panel: PanelData, scale: float, box) -> None:
+    """An x-y panel; in a ``box`` (width, height px) the x range widened to keep equal scales."""
     series, data, (x0, x1, y0, y1) = xy_series(panel)
+    x_axis, y_axis = axis_font(scale, "x"), axis_font(scale, "y")
+    if box is not None:  # (the large view: as wide as the view, as high as its share; 1 mm as long on x as on y)
+        width = box[0] - y_axis["size"] - y_axis["labelSize"] - 60 * scale  # px: the plot area, about
+        height = box[1] - x_room(scale)
+        wider = 0.5 * (x1 - x0) * (max(1.0, width / max(1.0, height)) - 1.0)
+        x0, x1 = x0 - wider, x1 + wider
     plot.series = tuple(series)
     plot.scales = {"x": {"time": False, "range": (x0, x1)}, "y": {"range": (y0, y1)}}
-    plot.axes = ({"label": panel.x_label}, {"label": panel.y_label})
+    plot.axes = ({"label": panel.x_label, **x_axis}, {"label": panel.y_label, **y_axis})
     plot.aspect = 1.0  # equal scales
+    _frame(plot, run, panel, box)
     plot.data = tuple(data)
-    plot.title = f"{run.title}  {panel.title}"
     plot.visible = True
 
 
-def show_figure(plots: list[viser.GuiUplotHandle], run: FigureRun, analytic: bool) -> None:
-    """Fill ``plots`` with the run's panels (call inside one atomic batch); hide the rest."""
-    panels = list(run.panels)[: len(plots)]
-    for plot, panel in zip(plots, panels):
+def _frame(plot: viser.GuiUplotHandle, run: FigureRun, panel: PanelData, box) -> None:
+    """The chart's title, height and legend: in the panel, the figure's title and the panel's, at the
+    panel's aspect, uPlot's legend under it; in the large view (``box``), the panel's title alone, ``box``'s
+    height and no legend (the view's caption holds the figure's title and key: ``key_markdown``)."""
+    plot.title = f"{run.title}  {panel.title}" if box is None else panel.title
+    plot.height = None if box is None else int(box[1])
+    plot.legend = None if box is None else {"show": False}
+
+
+def show_figure(
+    plots: list[viser.GuiUplotHandle],
+    run: FigureRun,
+    analytic: bool,
+    scale: float = 1.0,
+    boxes: list[tuple[int, int, bool]] | None = None,
+    which: list[int] | None = None,
+) -> None:
+    """Fill ``plots`` with the run's panels (call inside one atomic batch); hide the rest. ``scale``: the
+    text size (the axes' fonts, ``figure_view.axis_font``); ``boxes``: each chart's (width, height px,
+    x axis drawn) in the large view (None: the panel's width, at the panel's aspect, every axis); ``which``:
+    the run's panels to show, by index (None: the first ``len(plots)``)."""
+    panels = list(run.panels)[: len(plots)] if which is None else [run.panels[i] for i in which]
+    for i, (plot, panel) in enumerate(zip(plots, panels)):
+        box = None if boxes is None else boxes[i][:2]
         if panel.xy:
-            _show_xy(plot, run, panel)
+            _show_xy(plot, run, panel, scale, box)
             continue
         series, data = _series(panel, analytic)
         right = any(s.get("scale") == "obj" for s in series)
         t = data[0]
+        x_axis, y_axis = axis_font(scale, "x"), axis_font(scale, "y")
+        if boxes is not None and not boxes[i][2]:  # (a time chart above another: the t axis below serves both)
+            x_axis = {**x_axis, "show": False}
         plot.series = tuple(series)
         plot.scales = {"x": {"time": False, "range": (float(t[0]), float(t[-1]))}}  # the whole run, pinned
-        plot.axes = ({"label": panel.x_label}, {"label": panel.y_label}) + (
-            ({"scale": "obj", "side": 1, "label": panel.right_label, "grid": {"show": False}},) if right else ()
+        plot.axes = ({"label": panel.x_label, **x_axis}, {"label": panel.y_label, **y_axis}) + (
+            ({"scale": "obj", "side": 1, "label": panel.right_label, "grid": {"show": False}, **y_axis},)
+            if right
+            else ()
         )
         plot.data = tuple(data)
-        plot.title = f"{run.title}  {panel.title}"
         plot.aspect = TIME_ASPECT
+        _frame(plot, run, panel, box)
         plot.visible = True
     for plot in plots[len(panels) :]:
         plot.visible = False
@@ -130,6 +166,30 @@ def show_figure(plots: list[viser.GuiUplotHandle], run: FigureRun, analytic: boo
 def clear_figure(plots: list[viser.GuiUplotHandle]) -> None:
     for plot in plots:
         plot.visible = False
+
+
+def key_entries(run: FigureRun, analytic: bool) -> list[tuple[str, str]]:
+    """The figure's key, (colour, text) per entry: each case's label in its colour, and the dashed eq. 14
+    and the object's line or the LED's dot where the figure draws them."""
+    roles = {line.role for panel in run.panels for line in panel.lines}
+    key = [(PALETTE[i % len(PALETTE)], f"\u25ac {label}") for i, label in enumerate(run.labels)]
+    if analytic and "analytic" in roles:
+        key.append((ANALYTIC_LINE, "- - eq. 14"))
+    if "object" in roles:
+        key.append((OBJECT_LINE, "- - the object"))
+    if "marker" in roles:
+        key.append((LED_HEX, "\u25cf the LED"))
+    return key
+
+
+def key_line(key: list[tuple[str, str]]) -> str:
+    """``key_entries`` as one line of markdown, each entry in its colour."""
+    return " &nbsp; ".join(f'<span style="color:{c}">{text}</span>' for c, text in key)
+
+
+def key_markdown(run: FigureRun, analytic: bool) -> str:
+    """The large view's caption: the figure's title, then one key for all its charts (``key_entries``)."""
+    return f"**{run.title}**  \n{key_line(key_entries(run, analytic))}"
 
 
 def progress_markdown(preset_title: str, labels: list[str], fraction: float) -> str:

@@ -17,7 +17,6 @@ from ..live.commands import Play, Speed, Step
 from ..panel import events as ev
 from ..panel.motion_modes import DRAG
 from ..panel.record_panel import MAX_SECONDS, MIN_SECONDS
-from ..panel.reproduce import show_figure
 from ..scene.draw import gizmo_dragged, place_gizmo
 from ..scene.scene import scene_point
 from ..scene.view import is_top_down
@@ -151,9 +150,11 @@ class Handlers(ObjectHandlers):
         self.recording.start(e.client, seconds, scene, name, time.perf_counter())  # (the scheduler's clock)
 
     def _on_figure_style(self, _: ev.FigureStyleEdited) -> None:
-        if self.figure is not None:
-            with self.view.atomic():
-                show_figure(self.gui.figure.plots, self.figure, self.gui.figure.analytic.value)
+        with self.view.atomic():
+            self.figures.redraw()
+
+    def _on_figure_view(self, e: ev.FigureViewEdited) -> None:
+        self.figures.view_edited(e.client, e.open)
 
     def _on_camera(self, e: ev.CameraMoved) -> None:
         if self.dim == 2 and not self.gui.orbit.value and not is_top_down(e.client):
@@ -185,6 +186,7 @@ class Handlers(ObjectHandlers):
             ev.ObjectChosen: ObjectHandlers._on_object_chosen,
             ev.ObjectMotionEdited: ObjectHandlers._on_object_motion,
             ev.ObjectDragged: ObjectHandlers._on_object_drag,
+            ev.FigureViewEdited: _on_figure_view,
         }
     )
 
