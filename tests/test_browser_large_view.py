@@ -21,6 +21,9 @@ pytestmark = pytest.mark.browser
 
 PRESET = "fig9"
 SLOW_S = 180.0
+# s for a Reproduce figure: its first run in the pool may compile the headless loop first (numba), minutes
+# on a loaded 2-core machine (155 s measured at load 20)
+FIGURE_S = 600.0
 SIZES = ({"width": 1280, "height": 720}, {"width": 1600, "height": 1000})
 PHONE = {"width": 393, "height": 727}
 VIEWPORT = SIZES[0]
@@ -102,7 +105,7 @@ def _reproduce(page, session, name: str) -> None:
         session.gui.preset.value = session.titles[session.names.index(name)]
         wait_until(lambda: session.preset_file.name == name and session.last_sample, SLOW_S, f"{name} loaded")
     wait_until(lambda: page.evaluate(CLICK_JS, "Reproduce figure"), SLOW_S, "Reproduce clicked")
-    wait_until(lambda: session.figure is not None and session.figure.preset == name, SLOW_S, f"{name}'s figure")
+    wait_until(lambda: session.figure is not None and session.figure.preset == name, FIGURE_S, f"{name}'s figure")
 
 
 def _large_charts(page, size: dict, n: int, font_px: int) -> list[dict]:
