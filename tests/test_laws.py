@@ -159,12 +159,31 @@ def test_the_arm_realizes_each_law_as_x_v_integrates_it(simulate, kind):
     assert np.max(error) < 5e-4  # eq. 3-5 realize the law's Ẍ*: arm and task-space X_v agree
 
 
-@pytest.mark.parametrize("kind, compiled", [("vbic", True), ("apf", False), ("cbf", False)])
-def test_only_the_papers_law_is_compiled_the_others_fall_back_to_python(kind, compiled):
+@pytest.mark.parametrize("kind", ["vbic", "apf", "cbf"])
+def test_every_law_takes_the_planar_compiled_step(kind):
     case = preset.load("fig4", {"law.kind": kind}).cases[0]
     sim = build_simulation(case)
     runs_compiled = sim.compiled is not None and sim.compiled.fits(sim)
-    assert runs_compiled is (compiled and planar_kernel.available())  # without numba: Python for every law
+    assert runs_compiled is planar_kernel.available()  # without numba: Python for every law
+
+
+@pytest.mark.parametrize("kind", ["vbic", "apf", "cbf"])
+def test_the_live_compiled_step_equals_the_python_step_under_each_law(kind):
+    """The app's step (``compiled_step`` → ``planar_kernel``, the law in ``law_kernel`` or ``avoid_kernel``)
+    against the pure Python step (the law in scalars), step by step, through the object's passes."""
+    case = preset.load("fig4", {"law.kind": kind, "law.eta": 0.2, "law.r_min": 0.2}).cases[2]
+    fast, pure = build_simulation(case), build_simulation(case)
+    pure.compiled = None
+    assert fast.compiled is not None and fast.compiled.fits(fast)
+    met = set()
+    for _ in range(2500):
+        a, b = fast.step(), pure.step()
+        assert a.x_ee_world == pytest.approx(b.x_ee_world, abs=1e-12)
+        assert a.f_virtual == pytest.approx(b.f_virtual, abs=1e-9)
+        assert a.x_ideal_world == pytest.approx(b.x_ideal_world, abs=1e-12)
+        assert a.inside == b.inside
+        met.add(bool(b.inside))
+    assert met == {True, False}  # the law acted on some steps and not on others
 
 
 def test_compiled_and_python_steps_agree_on_the_papers_law(monkeypatch):

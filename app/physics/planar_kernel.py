@@ -5,8 +5,8 @@ The pure path (``Robot.task_dynamics`` → ``controller.control_torque`` → ``p
 named results) around ~4 µs of Pinocchio. For the paper's law under any of its readings (constant
 a or eq. 8 literal, eq. 9 or eq. 10 literal injection, constant or adaptive impedance) with a
 perfect sensor, no contact, no link spheres, one plant substep and g ≡ 0, this module does the same
-algebra in one compiled call, the law through the one compiled form (``law_kernel.law``), fed by the
-Pinocchio calls at the step's state (θ, θ̇):
+algebra in one compiled call, the law through the one compiled form (``law_kernel.law``; the APF and
+CBF beside it through ``avoid_kernel``), fed by the Pinocchio calls at the step's state (θ, θ̇):
 
     θ̈_h = ABA(θ, θ̇, 0) = −M⁻¹ n(θ, θ̇)             (n: Coriolis/centrifugal, g ≡ 0)
     a_h = J θ̈_h + J̇ θ̇                              (the tip's classical acceleration then)
@@ -29,7 +29,7 @@ import importlib.util
 
 import numpy as np
 
-from . import compile_cache, law_kernel
+from . import avoid_kernel, compile_cache, law_kernel
 from .controller import SINGULAR_RATIO
 
 # Layout of the parameter vector ``pack_params`` builds (the law's matrices: ``law_kernel.Packed``).
@@ -56,16 +56,23 @@ def pack_params(params, robot, q_rest: np.ndarray, dt: float) -> np.ndarray:
     return prm
 
 
-def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, k, buf, res, info):
-    """Eqs. 6-9 through the one compiled law (``law_kernel.law``, F_ext = 0, an object camera) for the
-    state (X, Ẋ); writes F_o, inside and the impedance diagonals at ``out[k:]`` when k >= 0, and a
-    singular effective inertia at ``out[SINGULAR]``; returns Ẍ. buf (7, 2), res (6, 2), info (2): scratch."""
+def _law(
+    x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, kind, other, out, k, buf,
+    res, info,
+):  # fmt: skip
+    """Eqs. 6-9 through the one compiled law (``law_kernel.law``, F_ext = 0, an object camera), or the APF
+    or CBF beside it (``avoid_kernel``: kind, other), for the state (X, Ẋ); writes F_o, inside and the
+    impedance diagonals at ``out[k:]`` when k >= 0, and a singular effective inertia at
+    ``out[SINGULAR]``; returns Ẍ. buf (7, 2), res (6, 2), info (2): scratch."""
     buf[0, 0], buf[0, 1], buf[1, 0], buf[1, 1], buf[2, 0], buf[2, 1] = x0, x1, v0, v1, xd0, xd1
     buf[3, 0] = buf[3, 1] = 0.0
     buf[4, 0], buf[4, 1], buf[5, 0], buf[5, 1], buf[6, 0], buf[6, 1] = p0, p1, ov0, ov1, oa0, oa1
-    law_kernel.law(
-        buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6], False, mats, r, exact, adaptive, gains, res, info
-    )
+    if kind == avoid_kernel.VBIC:
+        law_kernel.law(
+            buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6], False, mats, r, exact, adaptive, gains, res, info
+        )
+    else:
+        avoid_kernel.avoid(kind, buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6], mats, other, res, info)
     if info[0] == law_kernel.SINGULAR:
         out[SINGULAR] = 1.0
     if k >= 0:
@@ -79,10 +86,11 @@ def _law(x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, a
 
 def step(
     q, v, qdd_h, minv, jac, acc_h, x_tip, p0, p1, ov0, ov1, oa0, oa1, i0, i1, j0, j1, xd0, xd1, prm, out, q_new, v_new,
-    mats, gains, exact, adaptive, literal,
+    mats, gains, exact, adaptive, literal, kind, other,
 ):  # fmt: skip
-    """One step (module docstring). p, ov, oa: X_o, Ẋ_o, Ẍ_o; i, j: X_v, Ẋ_v before the step; xd: X_d.
-    Writes ``out`` (OUT_SIZE, layout above) and θ, θ̇ after the step into ``q_new``, ``v_new``."""
+    """One step (module docstring); kind, other: the law (``avoid_kernel.pack``). p, ov, oa: X_o, Ẋ_o,
+    Ẍ_o; i, j: X_v, Ẋ_v before the step; xd: X_d. Writes ``out`` (OUT_SIZE, layout above) and θ, θ̇
+    after the step into ``q_new``, ``v_new``."""
     n = q.shape[0]
     dt = prm[DT]
     fr, rest = FRICTION, FRICTION + n
@@ -127,8 +135,8 @@ def step(
     r = prm[R]
     buf, res, info = np.empty((7, 2)), np.empty((6, 2)), np.empty(2)
     a0, a1 = _law(
-        x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, law_mats, r, exact, adaptive, gains, out, F_VIRTUAL,
-        buf, res, info,
+        x0, x1, v0, v1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, law_mats, r, exact, adaptive, gains, kind, other, out,
+        F_VIRTUAL, buf, res, info,
     )  # fmt: skip
     cx = a0 - acc_h[0] + b0
     cy = a1 - acc_h[1] + b1
@@ -139,7 +147,8 @@ def step(
         q_new[i] = q[i] + vi * dt
     # X_v: eq. 9 against the true object, semi-implicit Euler
     e0, e1 = _law(
-        i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, out, -1, buf, res, info
+        i0, i1, j0, j1, xd0, xd1, p0, p1, ov0, ov1, oa0, oa1, mats, r, exact, adaptive, gains, kind, other, out, -1,
+        buf, res, info,
     )  # fmt: skip
     j0, j1 = j0 + e0 * dt, j1 + e1 * dt
     out[X], out[X + 1], out[XDOT], out[XDOT + 1] = x0, x1, v0, v1
@@ -161,7 +170,12 @@ NAME = "planar_kernel"  # its stamp in the compile cache
 
 def compiled() -> bool:
     """The kernel is in the compile cache, from this very source (a launch then only loads it)."""
-    return compile_cache.is_compiled(NAME, [__file__, law_kernel.__file__])
+    return compile_cache.is_compiled(NAME, _sources())
+
+
+def _sources() -> list[str]:
+    """The files the step is built from (its compile-cache stamp)."""
+    return [__file__, law_kernel.__file__, avoid_kernel.__file__]
 
 
 def kernel():
@@ -173,6 +187,7 @@ def kernel():
         import numba
 
         law_kernel.kernel()
+        avoid_kernel.kernel()
         _law = numba.njit(cache=True)(_law)
         dispatcher = numba.njit(cache=True)(step)
         if not compiled():
@@ -184,8 +199,9 @@ def kernel():
                 numba.float64,
                 numba.boolean,
             )
-            dispatcher.compile((a1, a1, a1, a2, a2, a1, a1) + (f,) * 12 + (a1,) * 4 + (a3, a2, b, b, b))  # the app's
-            compile_cache.mark_compiled(NAME, [__file__, law_kernel.__file__])
+            signature = (a1, a1, a1, a2, a2, a1, a1) + (f,) * 12 + (a1,) * 4 + (a3, a2, b, b, b, numba.int64, a1)
+            dispatcher.compile(signature)  # the app's
+            compile_cache.mark_compiled(NAME, _sources())
         _compiled = dispatcher
     return _compiled
 

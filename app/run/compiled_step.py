@@ -1,9 +1,10 @@
 """``Simulation.step`` through ``physics.planar_kernel`` where the reading allows it.
 
 The compiled kernel covers the paper's law under every reading of ``[virtual]`` (its module
-docstring), with a perfect sensor and no contact, link spheres or further objects; every step checks,
-by identity, that the simulation's parameters, sensor and contact are still the ones it was
-packed for, and repacks (or falls back to the pure path) when the app swapped one.
+docstring) and, for a planar arm, the APF and CBF beside it, with a perfect sensor and no contact,
+link spheres or further objects; every step checks, by identity, that the simulation's parameters,
+sensor and contact are still the ones it was packed for, and repacks (or falls back to the pure
+path) when the app swapped one.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import os
 import numpy as np
 import pinocchio as pin
 
-from ..physics import law_kernel
+from ..physics import avoid_kernel, law_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -45,6 +46,7 @@ class CompiledStep:
         self.out = np.zeros(pk.OUT_SIZE)
         self.law: law_kernel.Packed | None = None
         self.literal = False
+        self.kind, self.other = avoid_kernel.VBIC, np.zeros(3)  # the law (``avoid_kernel.pack``)
 
     def fits(self, sim) -> bool:
         """True when the kernel computes this simulation's step (cheap: identity checks)."""
@@ -56,7 +58,7 @@ class CompiledStep:
         params = sim.params
         self._for = (params, sim.sensor, sim.contact, sim.dt)
         self._fits = (
-            params.law.kind == "vbic"  # apf, cbf: not compiled, the pure path (``physics.laws``)
+            self._takes(params.law.kind)
             and not params.whole_arm.enabled
             and sim.sensor.__class__ is PerfectSensor
             and not sim.contact.enabled
@@ -66,9 +68,14 @@ class CompiledStep:
             self.kernel = self._kernel()
             self.prm = pk.pack_params(params, sim.robot, sim.q0, sim.dt)
             self.law = law_kernel.Packed(params)
-            self.literal = params.virtual.injection != "eq9"
+            self.literal = params.law.kind == "vbic" and params.virtual.injection != "eq9"
+            self.kind, self.other = avoid_kernel.pack(params)
             self.x_desired = sim.x_desired_world
         return self._fits
+
+    def _takes(self, kind: str) -> bool:
+        """The laws this step compiles: the paper's and the APF and CBF beside it (``avoid_kernel``)."""
+        return kind in ("vbic", "apf", "cbf")
 
     def _kernel(self):
         return pk.kernel()
@@ -89,7 +96,8 @@ class CompiledStep:
         self.kernel(
             q, v, qdd, m_inv, jac, acc.linear, tip.translation,
             p0, p1, ov0, ov1, oa0, oa1, ideal_x[0], ideal_x[1], ideal_xdot[0], ideal_xdot[1], xd0, xd1,
-            self.prm, out, q_new, v_new, law.mats, law.gains, law.exact, law.adaptive, self.literal,
+            self.prm, out, q_new, v_new, law.mats, law.gains, law.exact, law.adaptive, self.literal, self.kind,
+            self.other,
         )  # fmt: skip
         x0, x1, u0, u1, f0, f1, inside, m0, m1, b0, b1, k0, k1, near, i0, i1, j0, j1, singular = out.tolist()
         if singular:
@@ -118,6 +126,9 @@ class SpatialStep(CompiledStep):
         self.rows = np.zeros((9, d))
         self.zero_g = np.zeros(n)
         self.x_desired = (0.0,) * d
+
+    def _takes(self, kind: str) -> bool:
+        return kind == "vbic"  # (APF, CBF in 3-D: the pure path, ``physics.laws``)
 
     def _kernel(self):
         from ..physics import arm_kernel
