@@ -2,9 +2,9 @@
 
 ``"vbic"`` (the paper's eqs. 6-9) stays in ``task_law`` / ``task_law_nd`` on its lean path; the laws
 beside it (``apf``, ``cbf``) are written in scalars for d = 2 and in numpy for any d (equal to
-round-off, ``tests/test_laws.py``) and run on the pure Python step only: ``run/compiled_step.py``
-does not compile them (``CompiledStep.fits`` is False), so a run under them falls back to
-``Simulation.step``'s Python path, planar or 3-D.
+round-off, ``tests/test_laws.py``) for the pure Python step; their compiled form (``avoid_kernel``)
+runs in the planar compiled step (``run/compiled_step.py``) and in a headless run's loop
+(``run/compiled_run.py``). A 3-D tab under them takes the Python path.
 
 A relative camera (``RelativeState``: X_r, Ẋ_r, Ẍ_r) is read as X_o = X + X_r, Ẋ_o = Ẋ + Ẋ_r and
 Ẍ_o ≈ Ẍ_r (the arm's own Ẍ at this instant is what is being computed); presets refuse that
