@@ -203,3 +203,17 @@ def test_adaptive_mode_gives_each_object_the_impedance_of_its_own_depth(simulate
     assert np.max(np.abs(shared - own)) > 2e-3  # (the depths matter: the test tells them apart)
     depths = [0.3 - float(np.linalg.norm(led - own)) for led in leds]
     assert run.column("ko_x")[-1] == pytest.approx(500.0 * sum(depths), rel=1e-3)  # the superposed K_o,k
+
+
+def test_nearest_without_a_smooth_balance_holds_the_arm_equidistant_from_both(simulate):
+    # two-objects (K_e = K_o = 100 N/m, r = 0.3 m), LEDs at +0.15 and −0.2 m along y. LED 0 alone would
+    # hold the arm at K_o (0.15 − 0.3) / (K_e + K_o) = −75 mm, where LED 1 is the nearer; LED 1 alone
+    # at +50 mm, where LED 0 is: neither balance stands. Each pushes the arm towards the other's side,
+    # so it slides onto |X − X_o,0| = |X − X_o,1|, dy = (0.15 − 0.2) / 2, and F_o switches between them.
+    run = simulate("two-objects", {"virtual.combine": "nearest"})
+    late = run.column("t") > 4.0
+    dy = run.column("y")[late] - run.column("y")[0]
+    assert np.max(np.abs(dy - (0.15 - 0.2) / 2.0)) < 3e-4  # m
+    fo = run.column("fo_y")[late]
+    assert fo.min() < -5.0 and fo.max() > 5.0  # each LED by turns, pushing its own way
+    assert float(np.mean(fo)) == pytest.approx(100.0 * float(np.mean(dy)), abs=0.1)  # on average K_e dX
