@@ -12,10 +12,11 @@ import os
 import shutil
 import signal
 import threading
+import time
 
 import numpy as np
 
-from polling import HANG_S
+from polling import HANG_S, wait_until
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -89,6 +90,16 @@ CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}
             series: chart.series.slice(1).map(s => s.label)};
 })"""
 
+# the panel's enabled button whose text is ``text``, scrolled into view: its centre in page pixels, or null
+# while there is none or something else (a toast, a folder still opening) is drawn over that point
+BUTTON_JS = """text => {
+    const b = [...document.querySelectorAll("button")].find(e => (e.innerText || "").trim() === text);
+    if (!b || b.disabled) return null;
+    b.scrollIntoView({block: "nearest"});
+    const r = b.getBoundingClientRect(), x = r.x + r.width / 2, y = r.y + r.height / 2;
+    return r.width > 0 && b.contains(document.elementFromPoint(x, y)) ? [x, y] : null;
+}"""
+
 
 def switched(session, before) -> bool:
     """The session's loop has finished replacing the simulation ``before`` (another preset or case) and
@@ -99,6 +110,20 @@ def switched(session, before) -> bool:
     sim = session.sim
     sample = session.last_sample
     return sim is not before and sample is not None and sample.t <= sim.t
+
+
+def click_button(page, text: str, timeout: float = 60.0) -> None:
+    """The mouse clicks the panel's button ``text``, as a user does, once it is shown, enabled, uncovered
+    and holding still (its centre the same on two reads 0.25 s apart). A locator's click waits for the
+    same over animation frames, at the tests' capped frame rate and on a loaded machine 20-70 s a click."""
+
+    def still():
+        first = page.evaluate(BUTTON_JS, text)
+        time.sleep(0.25)
+        again = page.evaluate(BUTTON_JS, text)
+        return again if first and again and max(abs(a - b) for a, b in zip(first, again)) < 0.5 else None
+
+    page.mouse.click(*wait_until(still, timeout, f"the {text!r} button shown and still"))
 
 
 def chromium_available() -> bool:

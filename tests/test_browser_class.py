@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS, switched
+from browser_util import BOX_JS, CLOSE_TOASTS_JS, SCENE_CANVAS, click_button, switched
 from page_scene import scene_nodes, sphere_and_status
 from polling import wait_for, wait_until
 
@@ -64,7 +64,7 @@ def test_reset_restores_the_presets_motion_and_case(page, session, tmp_path):
     parked = led_positions(page, 1.0)
     assert np.ptp(parked, axis=0).max() < 1e-6, "a parked LED moved"
     page.evaluate(CLOSE_TOASTS_JS)
-    page.get_by_role("button", name="Reset to preset").click(timeout=120_000)
+    click_button(page, "Reset to preset", SLOW_S)
     wait_until(lambda: session.motion_mode == "oscillate", SLOW_S, "Reset to bring back the preset's motion")
     wait_until(
         lambda: page.evaluate(LABELLED_JS, "Motion") == ["oscillate"], SLOW_S, "the Motion dropdown to say oscillate"

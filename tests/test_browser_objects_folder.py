@@ -15,7 +15,7 @@ import pytest
 from vbic_demo.web.scene.scene import GIZMO_SCALE
 
 import reference as ref
-from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, PAGE_TIMEOUT_MS
+from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, PAGE_TIMEOUT_MS, click_button
 from page_camera import Projector
 from page_scene import scene_nodes
 from polling import wait_until
@@ -33,7 +33,7 @@ OPEN_FOLDER_JS = """title => [...document.querySelectorAll("body *")]
 
 
 def _press(page, label: str) -> None:
-    page.get_by_role("button", name=label, exact=True).click(timeout=PAGE_TIMEOUT_MS)
+    click_button(page, label, SLOW_S)
 
 
 def test_an_object_added_and_dragged_in_the_page_moves_the_arm_to_the_two_object_balance(

@@ -14,7 +14,7 @@ import pytest
 from vbic_demo.scenario.resources import robot
 
 import recordings
-from browser_util import CLOSE_TOASTS_JS, FRAME_CAP_JS, FRAME_HZ, PAGE_TIMEOUT_MS, SCENE_CANVAS, pixels
+from browser_util import CLOSE_TOASTS_JS, FRAME_CAP_JS, FRAME_HZ, PAGE_TIMEOUT_MS, SCENE_CANVAS, click_button, pixels
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
@@ -35,9 +35,8 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         page.evaluate(CLOSE_TOASTS_JS)
         page.evaluate(OPEN_FOLDER_JS, "Record")  # a click on the folder's title: it opens
         session.gui.record.seconds.value = SECONDS  # (the slider, as the page shows it)
-        button = page.get_by_role("button", name="Record", exact=True)
         with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
-            button.click(timeout=PAGE_TIMEOUT_MS)  # (a loaded machine: Playwright waits for frames first)
+            click_button(page, "Record")
         path = tmp_path / download.value.suggested_filename
         download.value.save_as(path)
         wait_until(lambda: session.gui.record.status.content.startswith("Record done"), 30, "the status line")

@@ -17,7 +17,7 @@ from vbic_demo.web.panel import events as ev
 from vbic_demo.web.panel.events import PlayPressed, ResetPressed
 from vbic_demo.web.panel.plots import LIVE_SPAN_S, PANELS, panel_columns
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, switched
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, click_button, switched
 from polling import wait_until
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
@@ -229,7 +229,7 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
     _preset(session, "Fig. 9:")
     page.evaluate(CLOSE_TOASTS_JS)
     wait_until(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
-    page.get_by_role("button", name="Reproduce figure").click(timeout=60_000)
+    click_button(page, "Reproduce figure")
     wait_until(lambda: session.figures.running, 20, "the run to start")
     assert session.gui.reproduce.disabled  # one run per tab: the button is off while it runs
     session.post(ev.ReproducePressed())  # a click that still got through is refused
@@ -241,12 +241,12 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
         "Fig. 9 (a) and (b) in the panel",
     )
     with page.expect_download(timeout=60_000) as download:
-        page.get_by_role("button", name="Download CSV").click(timeout=60_000)  # one click
+        click_button(page, "Download CSV")  # one click
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(path)
     assert path.name == "fig9.csv" and path.read_text().startswith("case,label,t,x,y,")
     with page.expect_download(timeout=60_000) as download:
-        page.get_by_role("button", name="Download PNG").click(timeout=60_000)
+        click_button(page, "Download PNG")
     png = tmp_path / download.value.suggested_filename
     download.value.save_as(png)
     assert png.name == "fig9.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
