@@ -157,7 +157,11 @@ def pytest_runtest_teardown(item, nextitem):
 
 def pytest_sessionstart(session) -> None:
     """Compile the physics into the tests' cache before any test (a server a test starts then never
-    compiles it first, and says nothing of it on its stderr): a no-op while the cache is current."""
-    from vbic_demo.physics import planar_kernel
+    compiles it first, and says nothing of it on its stderr): a no-op while the cache is current. The
+    whole-run loop too, which a figure or a headless run steps in: compiled by the first Reproduce, it
+    took more than the figure tests' 120 s on a loaded machine (load 40 on 2 cores)."""
+    from vbic_demo.physics import compile_cache, planar_kernel, run_kernel
 
     planar_kernel.prepare()
+    if not compile_cache.is_compiled(run_kernel.NAME, run_kernel.sources()):
+        runner.run_case(preset.load("fig4").cases[0], 0.05)  # (a few steps: the loop compiled, then cached)
