@@ -13,6 +13,7 @@ import ast
 import asyncio
 import importlib
 import pkgutil
+import socket
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,7 @@ import viser
 
 from vbic_demo.bench.sessions import free_port
 from vbic_demo.web import viser_ext
+from vbic_demo.web.server.hosts import is_loopback
 from vbic_demo.web.viser_ext import contract, frame_channel
 
 from tabs import close, open_tab, read_until
@@ -119,3 +121,41 @@ def test_without_the_contract_the_app_says_so_and_serves_frames_through_viser_s_
     moved, private = asyncio.run(scenario())
     assert moved, "no node of the arm moved on the public path"
     assert private == 0, "a frame went out on the private channel with the contract broken"
+
+
+def test_without_the_contract_the_app_refuses_to_serve_other_machines(monkeypatch):
+    """With viser's contract broken no Origin check or input gate runs: a --host other than the loopback
+    is refused in one line naming --host (the CLI's exit 2), and no server is left listening."""
+    from vbic_demo.exceptions import UsageError
+    from vbic_demo.web.server.server import DemoServer
+
+    def gone(probe) -> None:
+        raise contract.ContractBroken("_impl: gone in this viser")
+
+    monkeypatch.setattr(contract, "CLAUSES", (*contract.CLAUSES, contract.Clause("_impl", gone)))
+    monkeypatch.setattr(contract, "FAST", True)
+    port = free_port()
+    with pytest.raises(UsageError, match=r"^--host 0\.0\.0\.0: .*this machine only") as refused:
+        DemoServer(host="0.0.0.0", port=port, preset="fig4")
+    assert "\n" not in str(refused.value)
+    with socket.socket() as again:  # the refused server closed its port
+        again.bind(("0.0.0.0", port))
+
+
+@pytest.mark.parametrize(
+    "host, loopback",
+    [
+        ("127.0.0.1", True),
+        ("localhost", True),
+        ("::1", True),
+        ("[::1]", True),
+        ("127.0.0.2", True),
+        ("0.0.0.0", False),
+        ("::", False),
+        ("", False),
+        ("192.168.1.5", False),
+        ("example.org", False),
+    ],
+)
+def test_loopback_hosts_are_this_machine_s_only(host, loopback):
+    assert is_loopback(host) is loopback

@@ -27,7 +27,7 @@ import socket
 
 from .origin import DEFAULT_PORTS, host_port
 
-__all__ = ["LOOPBACK", "ServerNames"]
+__all__ = ["LOOPBACK", "ServerNames", "is_loopback"]
 
 LOOPBACK = frozenset({"localhost", "127.0.0.1", "::1"})
 EVERY_INTERFACE = ("", "0.0.0.0", "::")
@@ -35,6 +35,17 @@ EVERY_INTERFACE = ("", "0.0.0.0", "::")
 
 def _bare(name: str) -> str:
     return name.strip().lower().removesuffix(".").removeprefix("[").removesuffix("]")
+
+
+def is_loopback(host: str) -> bool:
+    """True if a server bound to ``host`` can be reached from this machine only."""
+    name = _bare(host)
+    if name == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(name).is_loopback
+    except ValueError:
+        return False
 
 
 def _is_own_address(literal: str) -> bool:

@@ -24,7 +24,7 @@ from ..scene.view import View
 from ..session.session import Session
 from ..viser_ext import contract, gate
 from ..viser_ext.pose_wire import wake_on_loop_only
-from .hosts import ServerNames
+from .hosts import ServerNames, is_loopback
 from .origin import parse_allowed
 from .wire import ClientGate, quiet_handshake_failures
 
@@ -122,6 +122,12 @@ class DemoServer:
     def _set_up(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
         """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         contract.settle(self.server)  # viser's internals as tested, or its public API only (one line says so)
+        if not contract.fast() and not is_loopback(host):
+            # without the gate no Origin check runs and any page a student has open could drive the app
+            raise UsageError(
+                f"--host {host}: with this viser (see the line above) the app has no origin check or input "
+                "gate, so it serves this machine only: leave --host out (127.0.0.1)"
+            )
         # foreign Hosts refused, foreign origins closed, every client message checked
         self.gate = ClientGate(self.server, allowed, self.host_names)
         if self.server.get_port() != port:

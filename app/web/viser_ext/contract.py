@@ -269,7 +269,8 @@ def settle(server: viser.ViserServer) -> list[str]:
     if problems:
         print(
             f"vbic-demo: viser {viser.__version__} differs from the tested {TESTED} ({problems[0]}): serving through "
-            "viser's public API only (slower; no origin check or input gate)",
+            "viser's public API only (slower; no origin check or input gate: this machine only, a --host "
+            "other than the loopback is refused)",
             file=sys.stderr,
         )
     return problems
