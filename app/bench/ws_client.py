@@ -3,7 +3,8 @@
 For the session benchmark and the server tests: it connects, announces a camera
 (which makes viser call ``on_client_connect``), reads every frame, remembers
 GUI controls by label, and can move a slider or drag a transform control as
-the page would. No rendering.
+the page would. No rendering: a render request (the session's wait for a new arm's scene) is
+answered at once with no picture, as a page that cannot capture answers it.
 """
 
 from __future__ import annotations
@@ -146,6 +147,9 @@ class HeadlessClient:
                     self.owner = self.gizmos[message["name"]] = message.get("owner", "")
                 if message["type"] == "RemoveSceneNodeMessage":
                     self.gizmos.pop(message["name"], None)
+                if message["type"] == "GetRenderRequestMessage":  # (no picture: "cannot capture", as a page may)
+                    answer = {"type": "GetRenderResponseMessage", "payload": b"", "render_uuid": message["render_uuid"]}
+                    await self.send(answer)
 
     def value(self, label: str):
         """The value the server last gave the control labelled ``label``."""

@@ -50,6 +50,7 @@ ACCEPTED = (
     vm.GuiUpdateMessage,
     vm.GuiButtonHoldMessage,
     vm.SceneNodeClickMessage,
+    vm.GetRenderResponseMessage,  # (a page's answer to a new scene's wait: viser drops one it did not ask for)
 )
 _BY_NAME = {cls.__name__: cls for cls in ACCEPTED}
 

@@ -154,6 +154,8 @@ class Publishing:
             if problem is None and (entered_or_left or due):
                 self._update_readout()
                 self._readout_inside = scene_frame.inside
+        if changed:
+            self.scene_wait.drawn()  # (a new arm's run plays once its tabs have drawn its first frames)
 
     def _withhold(self, problem: str) -> None:
         """A frame that is not finite is never drawn: pause, say what, until Reset (or new values)."""

@@ -13,6 +13,7 @@ import time
 
 import viser
 
+from ...run.my_settings import with_my_settings
 from ..live.commands import Play, Speed, Step
 from ..panel import events as ev
 from ..panel.motion_modes import DRAG
@@ -31,7 +32,10 @@ class Handlers(ObjectHandlers):
     folder's in ``ObjectHandlers``)."""
 
     def _drain(self) -> None:
-        """Handle the inputs pending: the newest of each control, a flood's rest later (``inbox.py``)."""
+        """Handle the inputs pending: the newest of each control, a flood's rest later (``inbox.py``); and
+        play a run held for its scene once the tabs have drawn it (``scene_wait``: not an input)."""
+        if self.scene_wait.answered() and self.pacing.playing:
+            self.sim.pace(Play(True))
         if self.events.drain(self._handle):  # the frame after an input shows its effect: ask for a
             self.fresh = self.link.request(fresh=True)  # snapshot after the commands
 
@@ -98,12 +102,19 @@ class Handlers(ObjectHandlers):
     def _on_play(self, _: ev.PlayPressed | None = None) -> None:
         g = self.gui
         playing = not self.pacing.playing
-        self.sim.pace(Play(playing))
+        if not (playing and self.scene_wait.held):  # (a run held for its scene plays when the page has it)
+            self.sim.pace(Play(playing))
         if not playing:  # the samples the worker took before pausing are shown before we say paused
             self._sync()
         self.pacing.playing = playing
         g.play.label = "Pause" if self.pacing.playing else "Play"
         g.play.icon = viser.Icon.PLAYER_PAUSE if self.pacing.playing else viser.Icon.PLAYER_PLAY
+
+    def _hold_run(self, first: bool = False) -> None:
+        """Hold the new arm's run at t = 0 until every tab has drawn its scene (``scene_wait``; not the
+        page's ``first``); before its reset."""
+        if not first and self.scene_wait.hold(self.view.clients()):
+            self.sim.pace(Play(False))
 
     def _on_single_step(self, _: ev.SingleStepPressed) -> None:
         self._set_playing(False)
@@ -127,6 +138,12 @@ class Handlers(ObjectHandlers):
 
     def _on_reproduce(self, e: ev.ReproducePressed) -> None:
         self._start_figure(mine=e.mine)
+
+    def _start_figure(self, mine: bool = False) -> None:
+        """The preset's figure (``figure_job``); ``mine`` adds the sliders as they are now as one more case
+        (the preset's object, the current parameters), named by what differs from the case on show."""
+        mine = mine and not self.figures.running
+        self.figures.start(with_my_settings(self.preset_file, self.case, self.sim.params) if mine else self.preset_file)
 
     def _on_download(self, e: ev.DownloadPressed) -> None:
         """The shown figure's CSV or PNG, saved at once (one click: not a toast with a link)."""

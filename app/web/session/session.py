@@ -16,7 +16,6 @@ from ...exceptions import ParameterError, VbicError
 from ...physics.robot import Robot
 from ...physics.whole_arm import measured_links
 from ...run.factory import build_simulation
-from ...run.my_settings import with_my_settings
 from ...run.simulation import Simulation, StepSample
 from ...scenario import preset as preset_io
 from ...scenario.preset import Preset, PresetFile
@@ -47,6 +46,7 @@ from .frame import HISTORY_HZ, HISTORY_SECONDS, Publishing
 from .handlers import Handlers
 from .inbox import Inbox
 from .object_handlers import Objects
+from .scene_wait import SceneWait
 from .tab_recording import RecordJob
 
 __all__ = ["Session"]
@@ -68,6 +68,7 @@ class Session(Handlers, Publishing):
         self.view = view.waking_later(self.scheduler.later)
         self.names, self.titles = preset_names, titles
         self.events = Inbox()  # the tab's inputs since the last tick, coalesced (see inbox)
+        self.scene_wait = SceneWait(lambda: self.scheduler.hurry(self))  # another arm's run: held until drawn
         self._stop = threading.Event()
         self.link = (workers or physics_link.pool()).link()  # the worker process that steps our simulation
         self.sim: LinkedSimulation | None = None
@@ -141,6 +142,7 @@ class Session(Handlers, Publishing):
         self._stop.set()
         self.scheduler.remove(self, timeout)
         self.figures.cancel()
+        self.scene_wait.cancel()
         self.link.close()
 
     @property
@@ -171,6 +173,7 @@ class Session(Handlers, Publishing):
         if robot_changed:
             self.recording.cancel("the arm's scene was rebuilt for another robot")
             self._build_scene()
+            self._hold_run(first=previous is None)  # (the run starts when the page has drawn the new arm)
         points = check_robot(self.case.robot, self.case.params.whole_arm)
         self._preset_nodes(len(points), robot_changed)  # its link spheres, objects 1 … n, camera
         self._clearance_links = measured_links(self.robot.nq, points)
@@ -387,12 +390,6 @@ class Session(Handlers, Publishing):
     def figure(self) -> FigureRun | None:
         """The shown figure (always of the shown preset)."""
         return self.figures.figure
-
-    def _start_figure(self, mine: bool = False) -> None:
-        """The preset's figure (``figure_job``); ``mine`` adds the sliders as they are now as one more case
-        (the preset's object, the current parameters), named by what differs from the case on show."""
-        mine = mine and not self.figures.running
-        self.figures.start(with_my_settings(self.preset_file, self.case, self.sim.params) if mine else self.preset_file)
 
     @property
     def snapshot(self) -> Snapshot | None:

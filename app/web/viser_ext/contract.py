@@ -89,6 +89,7 @@ def _messages(p: Probe) -> None:
         "TransformControlsDragEndMessage",
         "GuiButtonHoldMessage",
         "SceneNodeClickMessage",
+        "GetRenderResponseMessage",
         "RunJavascriptMessage",
     ):
         _need(name, isinstance(getattr(vm, cls, None), type), f"no message class {cls}")
