@@ -211,11 +211,17 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
     g.orbit.value = True
     wait_until(session.events.empty, 5, "the loop to take the earlier camera reports")
     tilt = (look[0] + 1.0, look[1], 0.5)
+    reported: list[float] = []  # the height of each camera the page reports from here on
 
-    def tilted_in_place() -> bool:  # a report the page sent before it had the tilt can still land once
-        if abs(client.camera.position[2] - tilt[2]) < 0.05:
+    async def report(camera) -> None:  # (async: run as the report lands, before a later one replaces it)
+        reported.append(float(camera.position[2]))
+
+    client.camera.on_update(report)
+
+    def tilted_in_place() -> bool:  # the page's own report (a set position is the server's copy at once)
+        if any(abs(z - tilt[2]) < 0.05 for z in reported):
             return True
-        client.camera.position = tilt
+        client.camera.position = tilt  # a report the page sent before it had the tilt can still land once
         return False
 
     client.camera.position = tilt
