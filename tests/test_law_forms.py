@@ -6,6 +6,8 @@ also equals the planar scalar law (``task_law``) it replaces."""
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -18,6 +20,12 @@ from vbic_demo.scenario.params import AdaptiveGains, ControlParams, EndpointImpe
 from vbic_demo.scenario.sensor import RelativeState
 
 import reference as ref
+
+
+def _seed(*case) -> int:
+    """The same random states for a case in every process (``hash`` of a str changes per process)."""
+    return zlib.crc32(repr(case).encode())
+
 
 TOL = 1e-12
 READINGS = [
@@ -89,7 +97,7 @@ def _close(a, b, scale):
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize(("kinematics", "camera", "injection", "adaptive"), READINGS)
 def test_the_compiled_law_equals_the_numpy_law_on_random_states(d, kinematics, camera, injection, adaptive):
-    rng = np.random.default_rng(abs(hash((d, kinematics, camera, injection, adaptive))) % 2**32)
+    rng = np.random.default_rng(_seed(d, kinematics, camera, injection, adaptive))
     compared = inside_seen = 0
     for trial in range(60):
         params = _params(rng, d, kinematics, injection, adaptive)
@@ -117,7 +125,7 @@ def test_the_compiled_law_equals_the_numpy_law_on_random_states(d, kinematics, c
 
 @pytest.mark.parametrize(("kinematics", "camera", "injection", "adaptive"), READINGS)
 def test_the_numpy_law_equals_the_planar_scalar_law_it_replaces(kinematics, camera, injection, adaptive):
-    rng = np.random.default_rng(abs(hash((kinematics, camera, injection, adaptive, "planar"))) % 2**32)
+    rng = np.random.default_rng(_seed(kinematics, camera, injection, adaptive, "planar"))
     compared = 0
     for trial in range(60):
         params = _params(rng, 2, kinematics, injection, adaptive)
