@@ -9,9 +9,10 @@ constant over a step (docs/design.md §2), X_r = X_o − X, a = X_r / |X_r|, dX_
     outside:             M_e Ẍ = M_e Ẍ_d + F_ext − B_e dẊ − K_e dX,   F_o = 0
 
 with X_d at rest, M_o, B_o, K_o each multiplied by R(φ) (about ``[virtual] axis`` in 3-D), or
-eqs. 21-23 in adaptive mode. Vectors are tuples of d floats, matrices (d, d) arrays. Only the
-default reading (constant a, eq. 9 injection, an object camera): presets refuse the others for
-d = 3. Equal to ``task_law`` for d = 2 (``tests/test_task_law_nd.py``).
+eqs. 21-23 in adaptive mode. Vectors are tuples of d floats, matrices (d, d) arrays. The lean
+path is the default reading (constant a, eq. 9 injection, an object camera); a relative camera
+(``RelativeState``: X_r, Ẋ_r, Ẍ_r measured) takes ``general_acceleration_nd``, as the planar path
+takes ``general_acceleration``. Equal to ``task_law`` for d = 2 (``tests/test_task_law_nd.py``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 from ..mat2 import frozen
 from ..scenario.objects import ObjectState
 from ..scenario.params import ControlParams
+from ..scenario.sensor import RelativeState
 from .impedance import VirtualContact
 from .task_law import TaskAcceleration
 
@@ -68,6 +70,8 @@ def adaptive_impedance_nd(depth: float, params: ControlParams) -> tuple[np.ndarr
 
 def task_acceleration_nd(x, xdot, x_desired, obj: ObjectState, params: ControlParams, f_ext=None) -> TaskAcceleration:
     """Ẍ and F_o from eqs. 8-9 for the end-point state (X, Ẋ), X_d and the measured object (module doc)."""
+    if obj.__class__ is RelativeState:
+        return general_acceleration_nd(x, xdot, x_desired, obj, params, f_ext)
     x, xdot = np.array(x, dtype=float), np.array(xdot, dtype=float)
     rest = np.dot(square(params, "be"), -xdot) - np.dot(square(params, "ke"), x - x_desired)
     if f_ext is not None and any(f_ext):
@@ -116,7 +120,6 @@ def general_acceleration_nd(x, xdot, x_desired, obj, params: ControlParams, f_ex
     Relative camera (``RelativeState``): X_r, Ẋ_r, Ẍ_r are measured, F_o is known, no loop.
     """
     from ..exceptions import SingularInertiaError
-    from ..scenario.sensor import RelativeState
     from .task_law import SINGULAR_INERTIA
 
     x, xdot = np.array(x, dtype=float), np.array(xdot, dtype=float)
