@@ -113,6 +113,24 @@ def test_the_vision_sensor_folder_sets_a_noisy_3d_sensor(server):
     assert (np.abs(errors) > 0.0).any(axis=0).all()  # noise on every axis (z too): the 3-D sensor in force
 
 
+def test_the_vision_sensor_folder_runs_a_late_relative_camera_on_the_panda(server):
+    # measures = "relative", 20 ms late: the law reads X_r, Ẋ_r, Ẍ_r as measured on all three axes (the
+    # pure step); the session keeps stepping, says nothing, and shows where it believes the LED is
+    async def steps(tab, session):
+        await tab.set_control("latency (s)", 0.02)
+        await tab.set_control("measures", "relative")
+        relative = lambda: getattr(getattr(session.sim.sensor, "spec", None), "measures", None) == "relative"  # noqa: E731
+        assert await read_until(tab, relative, 60)
+        t0 = session.sim.t
+        assert await read_until(tab, lambda: session.last_sample is not None and session.last_sample.t > t0 + 0.3, 90)
+        s = session.last_sample
+        return session.sim.sensor.spec, np.subtract(s.x_obj_seen_world, s.x_obj_world), list(tab.notifications)
+
+    spec, error, notes = _scenario(server, steps)
+    assert (spec.measures, spec.latency) == ("relative", 0.02) and not notes
+    assert error.shape == (3,) and np.isfinite(error).all()
+
+
 def test_switching_between_3d_and_planar_presets(server):
     """panda_z's LED oscillates along z as the preset says (its 3-D direction survives the panel's
     motion controls: X_o − X(0) = (0, 0, −0.25 + 0.2 sin(2π t/2 − π/2)) m); then a planar preset
