@@ -143,12 +143,13 @@ class LivePhysics:
                 if len(self.pending) > MAX_PENDING:
                     del self.pending[: len(self.pending) - MAX_PENDING]
         except DivergenceError as err:
-            self._fail(str(err))
+            self.fail(str(err))
         except Exception as err:  # a bug must not take the other sessions of the worker down
-            self._fail(f"internal error: {type(err).__name__}: {err}")
+            self.fail(f"internal error: {type(err).__name__}: {err}")
         return done
 
-    def _fail(self, message: str) -> None:
+    def fail(self, message: str) -> None:
+        """Pause with ``message``: the next snapshot carries it (and a new error count) to the tab."""
         self.error, self.error_count = message, self.error_count + 1
         self.pacing.playing = False
         self.pending.clear()

@@ -31,6 +31,7 @@ import time
 from ...physics.robot import Robot
 from .commands import Answers, Close, Do, FrameRequest, FrameRequests, Open, ToWorker
 from .live_physics import LivePhysics, restore
+from .snapshot import Snapshot
 
 __all__ = ["Lateness", "Worker", "due", "warm", "worker_main"]
 
@@ -147,18 +148,29 @@ class Worker:
                 continue
             try:
                 live.advance(now)
-                if sid in self.wanted:
-                    answers.append((sid, self.wanted.pop(sid), live.snapshot(self.lateness.value)))
-            except Exception as err:  # a bug in one session: drop it, not the worker and its other sessions
-                print(f"vbic-demo physics worker: session {sid} dropped: {type(err).__name__}: {err}", file=sys.stderr)
-                self.physics.pop(sid, None)
-                self.wanted.pop(sid, None)
-                continue
+                snap = live.snapshot(self.lateness.value) if sid in self.wanted else None
+            except Exception as err:  # a bug in one session: pause it and say why, not stop the worker
+                if (snap := self._paused(sid, live, err)) is None:
+                    continue
+            if snap is not None and sid in self.wanted:
+                answers.append((sid, self.wanted.pop(sid), snap))
             # next at QUANTUM after this advance ends, expected QUANTUM after it began: a stall during
             # the advance (the process preempted, or stopped) counts as lateness too
             heapq.heappush(self.heap, (max(now, time.perf_counter()) + QUANTUM, next(self.order), sid, now + QUANTUM))
         if answers:
             self.conn.send(Answers(tuple(answers)))
+
+    def _paused(self, sid: int, live: LivePhysics, err: Exception) -> Snapshot | None:
+        """A session whose step, snapshot or command raised: paused with the reason, which its next
+        snapshot carries to the tab ("internal error: …"); dropped (None) if it cannot even give one."""
+        live.fail(f"internal error: {type(err).__name__}: {err}")
+        try:
+            return live.snapshot(self.lateness.value)
+        except Exception as again:
+            print(f"vbic-demo physics worker: session {sid} dropped: {type(again).__name__}: {again}", file=sys.stderr)
+            self.physics.pop(sid, None)
+            self.wanted.pop(sid, None)
+            return None
 
     def _handle(self, message: ToWorker) -> None:
         try:
@@ -167,6 +179,9 @@ class Worker:
             raise
         except Exception as err:  # one session's bad command must not stop the worker's other sessions
             print(f"vbic-demo physics worker: {message!r} failed: {type(err).__name__}: {err}", file=sys.stderr)
+            sid = getattr(message, "sid", None)
+            if (live := self.physics.get(sid)) is not None:
+                self._paused(sid, live, err)
 
     def dispatch(self, message: ToWorker) -> None:
         """Act on one message from the viser process (a ``TypeError`` if it is none of ``ToWorker``)."""
