@@ -23,7 +23,7 @@ import viser
 
 from ... import colours
 from ..viser_ext.pose_wire import send_pose, send_prop, show_pose
-from .scene import FLOOR_REACHES, FORCE_SCALE, GIZMO_SCALE, Grabs, scene_point
+from .scene import FLOOR_REACHES, FORCE_SCALE, Grabs, drag_gizmo, scene_point
 
 __all__ = ["COLOURS", "MAX_SHOWN", "ObjectShape", "ObjectsFrame", "ObjectsLayout", "ObjectsView", "build_objects",
            "draw_objects", "handle_dragged", "place_handle"]  # fmt: skip
@@ -162,17 +162,7 @@ def _handle(scene: viser.SceneApi, k: int, sim, start, on_drag, grabs: Grabs) ->
     """Object k's drag handle at ``start``: the LED's kind (``scene._led_handle``), the same box."""
     three_d = len(start) == 3
     floor = FLOOR_REACHES * sim.robot.reach
-    gizmo = scene.add_transform_controls(
-        f"/object_gizmo/{k}",
-        scale=GIZMO_SCALE,
-        line_width=1.5,
-        opacity=0.55,
-        disable_rotations=True,
-        active_axes=(True, True, three_d),
-        depth_test=False,
-        position=scene_point(start),
-        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
-    )
+    gizmo = drag_gizmo(scene, f"/object_gizmo/{k}", start, floor, three_d)
     dim = len(start)
 
     @gizmo.on_update

@@ -35,6 +35,7 @@ __all__ = [
     "SceneFrame",
     "SceneHandles",
     "build_scene",
+    "drag_gizmo",
     "scene_point",
     "segments",
     "show_paths",
@@ -259,6 +260,22 @@ def _virtual_sphere(scene: viser.SceneApi, name: str, rgb, flatness: float, thre
     return sphere, ring
 
 
+def drag_gizmo(scene: viser.SceneApi, name: str, start, floor: float, three_d: bool) -> viser.TransformControlsHandle:
+    """A drag handle at ``start`` (the LED's and every object's): small, thin, see-through, moving in the
+    floor's plane (and up and down in 3-D) within ±``floor`` of where a drag starts."""
+    return scene.add_transform_controls(
+        name,
+        scale=GIZMO_SCALE,
+        line_width=1.5,
+        opacity=0.55,
+        disable_rotations=True,
+        active_axes=(True, True, three_d),
+        depth_test=False,
+        position=scene_point(start),
+        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
+    )
+
+
 def _led_handle(
     scene: viser.SceneApi, x_ee, floor: float, three_d: bool, on_drag, grabs: Grabs
 ) -> viser.TransformControlsHandle:
@@ -266,17 +283,7 @@ def _led_handle(
     translation limits are also the boundary's range for a drag (a box in world coordinates): the
     floor's half width in x, y and, in 3-D, z. The page applies them to the offset from where a
     drag starts, so they are symmetric (an asymmetric z range would stop a drag downwards)."""
-    gizmo = scene.add_transform_controls(
-        "/led_gizmo",
-        scale=GIZMO_SCALE,
-        line_width=1.5,
-        opacity=0.55,
-        disable_rotations=True,
-        active_axes=(True, True, three_d),
-        depth_test=False,
-        position=scene_point(x_ee),
-        translation_limits=((-floor, floor), (-floor, floor), (-floor, floor) if three_d else (-0.1, 0.1)),
-    )
+    gizmo = drag_gizmo(scene, "/led_gizmo", x_ee, floor, three_d)
     dim = 3 if three_d else 2
 
     @gizmo.on_update
