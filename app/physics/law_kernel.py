@@ -20,7 +20,7 @@ from . import compile_cache
 from .impedance import VirtualContact
 from .task_law import SINGULAR_INERTIA, TaskAcceleration
 
-__all__ = ["Packed", "acceleration", "law", "law_into", "pack", "terms_into"]
+__all__ = ["Packed", "acceleration", "free_into", "law", "law_into", "pack", "terms_into"]
 
 OUTSIDE, INSIDE, SINGULAR = 0, 1, 2  # info[0]; info[1]: the depth r − |X_r| inside
 
@@ -115,6 +115,22 @@ def terms_into(x_r, v_r, dist, dist2, r, mats, exact, adaptive, gains, dx_o, c, 
     return depth
 
 
+def free_into(x, xdot, xd, f_ext, me_inv, be, ke, rest, free):
+    """The end-point's own impedance without an object: rest ← R = F_ext − B_e Ẋ − K_e (X − X_d) and
+    free ← M_e⁻¹ R (eq. 9 with F_o = 0)."""
+    d = x.shape[0]
+    for i in range(d):
+        s = f_ext[i]
+        for j in range(d):
+            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
+        rest[i] = s
+    for i in range(d):
+        s = 0.0
+        for j in range(d):
+            s += me_inv[i, j] * rest[j]
+        free[i] = s
+
+
 def law(x, xdot, xd, f_ext, seen_x, seen_v, seen_a, relative, mats, r, exact, adaptive, gains, out, info):
     """``law_into`` with its scratch allocated (module docstring)."""
     d = x.shape[0]
@@ -141,15 +157,8 @@ def law_into(
         x_r[i] = seen_x[i] if relative else seen_x[i] - x[i]
         v_r[i] = seen_v[i] if relative else seen_v[i] - xdot[i]
         dist2 += x_r[i] * x_r[i]
-        s = f_ext[i]  # R = F_ext − B_e Ẋ − K_e (X − X_d)
-        for j in range(d):
-            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
-        rest[i] = s
+    free_into(x, xdot, xd, f_ext, me_inv, be, ke, rest, free)
     for i in range(d):
-        s = 0.0
-        for j in range(d):
-            s += me_inv[i, j] * rest[j]
-        free[i] = s
         out[0, i], out[1, i], out[2, i] = free[i], 0.0, x_r[i]
         out[3, i] = out[4, i] = out[5, i] = 0.0
     info[0], info[1] = OUTSIDE, 0.0
@@ -221,6 +230,7 @@ def kernel():
 
         globals()["_solve"] = numba.njit(cache=True)(_solve)
         globals()["terms_into"] = numba.njit(cache=True)(terms_into)
+        globals()["free_into"] = numba.njit(cache=True)(free_into)
         globals()["law_into"] = numba.njit(cache=True)(law_into)
         _compiled = numba.njit(cache=True)(law)
         globals()["law"] = _compiled  # (what a compiled caller, ``planar_kernel``, resolves it to)

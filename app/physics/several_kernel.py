@@ -55,16 +55,7 @@ def combined_into(x, xdot, xd, f_ext, objs, k, nearest, mats, r, exact, adaptive
         vec[0], vec[1], vec[2], vec[3], vec[4], vec[5], vec[6], vec[7], vec[8], vec[9], vec[10], vec[11]
     )  # fmt: skip
     mo, bo, ko, q, lhs, scratch = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5]
-    for i in range(d):
-        s = f_ext[i]  # R = F_ext − B_e Ẋ − K_e (X − X_d)
-        for j in range(d):
-            s -= be[i, j] * xdot[j] + ke[i, j] * (x[j] - xd[j])
-        rest[i] = s
-    for i in range(d):
-        s = 0.0
-        for j in range(d):
-            s += me_inv[i, j] * rest[j]
-        free[i] = s
+    law_kernel.free_into(x, xdot, xd, f_ext, me_inv, be, ke, rest, free)
     for i in range(d):
         s = 0.0
         for j in range(d):
