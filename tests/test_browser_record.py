@@ -20,6 +20,9 @@ from polling import wait_until
 pytestmark = pytest.mark.browser
 
 SECONDS = 2.0
+# ms for the page to come back: it is made in the figure pool's niced process, whose first job may compile
+# the physics (numba) at a tenth of a core's share while other programs keep the cores busy: minutes
+PAGE_MADE_MS = 600_000
 # a click on the folder's title bar: the element whose own text is the title (viser puts an icon beside it)
 OPEN_FOLDER_JS = """title => [...document.querySelectorAll("body *")]
     .find(el => [...el.childNodes].some(n => n.nodeType === 3 && n.textContent.trim() === title))
@@ -35,7 +38,7 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         page.evaluate(CLOSE_TOASTS_JS)
         page.evaluate(OPEN_FOLDER_JS, "Record")  # a click on the folder's title: it opens
         session.gui.record.seconds.value = SECONDS  # (the slider, as the page shows it)
-        with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
+        with page.expect_download(timeout=PAGE_MADE_MS) as download:
             click_button(page, "Record")
         path = tmp_path / download.value.suggested_filename
         download.value.save_as(path)
