@@ -89,6 +89,8 @@ def test_an_object_added_and_dragged_in_the_page_moves_the_arm_to_the_two_object
     for n in (1, 2, 3):  # three more (four in all), then one too many
         _press(page, "Add object")
         wait_until(lambda n=n: len(session.sim.objects) == n, SLOW_S, f"object {n} added")
+        # as a user does: the next press once the page shows this object (the panel is rebuilt for it)
+        wait_until(lambda n=n: f"/object_gizmo/{n}" in scene_nodes(page), SLOW_S, f"object {n}'s handle shown")
     page.evaluate(CLOSE_TOASTS_JS)
     _press(page, "Add object")
     page.get_by_text("at most 4 objects in all", exact=False).first.wait_for(timeout=PAGE_TIMEOUT_MS)

@@ -29,6 +29,9 @@ OPEN_FOLDER_JS = """title => [...document.querySelectorAll("body *")]
     .click()"""
 
 
+SHOWS_JS = """text => [...document.querySelectorAll("input")].some(e => e.value === text)"""
+
+
 def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium, tmp_path):
     app = serve("fig4")
     with chromium.page(app.url, {"width": 1280, "height": 800}) as page:
@@ -38,6 +41,8 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         page.evaluate(CLOSE_TOASTS_JS)
         page.evaluate(OPEN_FOLDER_JS, "Record")  # a click on the folder's title: it opens
         session.gui.record.seconds.value = SECONDS  # (the slider, as the page shows it)
+        # the slider's new value on the page first (its row is redrawn), then the press, as a user does
+        wait_until(lambda: page.evaluate(SHOWS_JS, f"{SECONDS:g}"), 60, "the 2 s on the Record slider")
         with page.expect_download(timeout=PAGE_MADE_MS) as download:
             click_button(page, "Record")
         path = tmp_path / download.value.suggested_filename
