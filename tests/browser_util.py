@@ -126,6 +126,38 @@ def click_button(page, text: str, timeout: float = 60.0) -> None:
     page.mouse.click(*wait_until(still, timeout, f"the {text!r} button shown and still"))
 
 
+def download_by_click(page, client, text: str, filename: str, retry_s: float = 30.0):
+    """Click the button ``text`` as a user does and return the page's download named ``filename``.
+
+    The server's side is watched (``client.send_file_download``, the tab's handle): a click the page
+    drew but the server never heard of in ``retry_s`` s is made again, as a user clicks again when
+    nothing happens; a file the server sent that the page never saved fails naming which side it was.
+    Only a download named ``filename`` counts, so a late second one is not taken for the next button's."""
+    sent: list[str] = []
+    send = client.send_file_download
+
+    def spy(name, content, *args, **kwargs):
+        sent.append(name)
+        return send(name, content, *args, **kwargs)
+
+    client.send_file_download = spy
+    try:
+        with page.expect_download(
+            predicate=lambda d: d.suggested_filename == filename, timeout=PAGE_TIMEOUT_MS
+        ) as download:
+            for _ in range(3):
+                click_button(page, text)
+                end = time.monotonic() + retry_s
+                while filename not in sent and time.monotonic() < end:
+                    time.sleep(0.05)
+                if filename in sent:
+                    break
+            assert filename in sent, f"the server never heard the {text!r} clicks (3 clicks, {retry_s:.0f} s each)"
+        return download.value
+    finally:
+        del client.send_file_download  # (the instance's attribute: the class's method again)
+
+
 def chromium_available() -> bool:
     return bool(shutil.which("chromium")) or os.path.exists("/usr/bin/chromium")
 

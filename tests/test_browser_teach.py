@@ -17,7 +17,7 @@ from vbic_demo.web.panel import events as ev
 from vbic_demo.web.panel.events import PlayPressed, ResetPressed
 from vbic_demo.web.panel.plots import LIVE_SPAN_S, PANELS, panel_columns
 
-from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, click_button, switched
+from browser_util import CHARTS_JS, CLOSE_TOASTS_JS, FRAMES_JS, click_button, download_by_click, switched
 from polling import wait_until
 
 pytestmark = pytest.mark.browser  # each test here drives Chromium
@@ -231,7 +231,7 @@ def test_paused_clock_readout_and_camera_lock(page, app, session):
     g.orbit.value = False
 
 
-def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
+def test_reproduce_figure_downloads_and_clears(page, app, session, tmp_path):
     _preset(session, "Fig. 9:")
     page.evaluate(CLOSE_TOASTS_JS)
     wait_until(lambda: "Reproduce figure" in _texts(page), 60, "the panel")
@@ -246,16 +246,14 @@ def test_reproduce_figure_downloads_and_clears(page, session, tmp_path):
         30,
         "Fig. 9 (a) and (b) in the panel",
     )
-    with page.expect_download(timeout=60_000) as download:
-        click_button(page, "Download CSV")  # one click
-    path = tmp_path / download.value.suggested_filename
-    download.value.save_as(path)
-    assert path.name == "fig9.csv" and path.read_text().startswith("case,label,t,x,y,")
-    with page.expect_download(timeout=60_000) as download:
-        click_button(page, "Download PNG")
-    png = tmp_path / download.value.suggested_filename
-    download.value.save_as(png)
-    assert png.name == "fig9.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    client = app.server.get_clients()[next(iter(app.sessions))]
+    csv = download_by_click(page, client, "Download CSV", "fig9.csv")  # one click (a second if unheard)
+    path = tmp_path / csv.suggested_filename
+    csv.save_as(path)
+    assert path.read_text().startswith("case,label,t,x,y,")
+    png = tmp_path / "fig9.png"
+    download_by_click(page, client, "Download PNG", png.name).save_as(png)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     page.screenshot(path=str(tmp_path / "figure.png"), full_page=True, timeout=120_000)
     _preset(session, "Fig. 4")  # the figure belongs to Fig. 9: gone
     wait_until(lambda: not any("(a) dy(t)" in t for t in titles()), 30, "the Fig. 9 figure to clear")
