@@ -104,3 +104,33 @@ def test_a_planar_arms_yaw_only_poses_compose_back_to_the_world_poses():
         truth = _se3(*relative_pose(None, yaw_only[name]))
         assert np.allclose(placed.translation, truth.translation, atol=1e-8), name
         assert np.allclose(placed.rotation, truth.rotation, atol=4 * ROTATION_QUANTUM), name
+
+
+@pytest.mark.parametrize("name", ["planar4", "panda"])
+def test_a_new_arm_is_made_at_its_initial_posture_before_any_frame(name):
+    """A page draws a new arm as its nodes come, before the first frame poses them: each link's frame is
+    made at q0, so the end-point's marker, composed along the tree, is at X(0) = Pinocchio's tip placement
+    (not at the origin: the Panda's first frame once showed its hand 575 mm from X(0))."""
+    import viser
+
+    from vbic_demo.bench.sessions import free_port
+    from vbic_demo.web.scene.scene import build_scene
+
+    robot = Robot(name)
+    q0 = robot.q0 + 0.3  # (not the preset's: any posture the arm is built at)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        handles = build_scene(server.scene, robot, q0, lambda *a: None, lambda p: None, three_d=robot.task_dim == 3)
+        placement, link = pin.SE3.Identity(), robot.tip_frame_name
+        while link is not None:  # the tip's frame up to the root, each frame's own (relative) pose
+            body = handles.bodies[link]
+            placement = _se3(body.position, body.wxyz) * placement
+            link = handles.body_parent.get(link)
+        marker = placement * np.asarray(handles.end_point.position, float)
+        pin.framesForwardKinematics(robot.model, robot.data, q0)
+        tip = robot.data.oMf[robot.model.getFrameId(robot.tip_frame_name)].translation
+        assert np.allclose(marker[:2], tip[:2], atol=1e-6), f"end-point drawn at {marker}, X(q0) = {tip}"
+        if robot.task_dim == 3:
+            assert abs(marker[2] - tip[2]) < 1e-6
+    finally:
+        server.stop()

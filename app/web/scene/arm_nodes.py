@@ -11,6 +11,7 @@ message per frame instead of a position and an orientation (the 30-tab publishin
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -52,18 +53,25 @@ def _node_path(link: str, parent: dict[str, str | None]) -> str:
 
 
 def add_arm(
-    scene: viser.SceneApi, urdf_path: Path, package_dirs: tuple[Path, ...] = ()
+    scene: viser.SceneApi, urdf_path: Path, package_dirs: tuple[Path, ...] = (), poses: Sequence[LinkPose] = ()
 ) -> tuple[dict[str, viser.FrameHandle], dict[str, str | None]]:
     """A frame per link with its visuals (primitives from the URDF, meshes from their files), nested as
-    the URDF's tree; returns the frames and each one's parent link (``body_parents``)."""
+    the URDF's tree; returns the frames and each one's parent link (``body_parents``). Each frame is made
+    at its link's pose in ``poses`` (world poses, e.g. ``Robot.body_poses(q0)``), relative to its parent:
+    a page that draws the new arm before the first frame has posed it shows it at q0, never folded up."""
     visuals = link_visuals(urdf_path, package_dirs)
     parent = body_parents(visuals, link_parents(urdf_path))
+    world = {pose.name: pose for pose in poses}
     has_mesh = any(v.shape == "mesh" for entries in visuals.values() for v in entries)
     meshes = link_meshes(urdf_path, package_dirs) if has_mesh else {}
     bodies = {}
     for link, entries in sorted(visuals.items(), key=lambda kv: _node_path(kv[0], parent).count("/")):
         path = _node_path(link, parent)  # (parents first: viser makes missing parents as empty frames)
-        bodies[link] = scene.add_frame(path, show_axes=False)
+        at = {}
+        if link in world:
+            position, wxyz = relative_pose(world.get(parent[link]), world[link])
+            at = {"position": position, "wxyz": wxyz}
+        bodies[link] = scene.add_frame(path, show_axes=False, **at)
         for k, vis in enumerate(v for v in entries if v.shape != "mesh"):
             name, wxyz = f"{path}/visual{k}", _wxyz_of(rpy_matrix(vis.origin_rpy))
             if vis.shape == "box":

@@ -153,7 +153,7 @@ def build_scene(
         section_size=0.5,
         position=(0.0, 0.0, -0.002 if three_d else -0.031),
     )
-    bodies, body_parent = add_arm(scene, robot.urdf_path, robot.package_dirs)
+    bodies, body_parent = add_arm(scene, robot.urdf_path, robot.package_dirs, robot.body_poses(q))
     x_ee = robot.tip_position(q)
     # The end-point's marker and the virtual sphere ride on the tip's frame (both are round about the
     # tip's z axis, which is the world's for a planar arm): no message of their own per frame.
