@@ -3,8 +3,10 @@ and with ``--shared``; once the flooder leaves, nothing of its flood is still be
 
 The other tab's frames are counted while the flooder is quiet (the baseline) and while it floods, in the
 same run and for the same time: a flood that took the loop (as 20,000 K_o values once did, for 12 s) leaves
-it none. The flooder runs in a thread of its own, with its own event loop, sending as fast as its socket
-takes the messages (bounded: at most FLOOD_MESSAGES, for WINDOW_S).
+it none. Quiet and flooded windows alternate (ROUNDS of each, a settling gap after each flood): other
+programs that load the machine in bursts then thin both counts alike, as an A/B comparison's alternation
+does. The flooder runs in a thread of its own, with its own event loop, sending as fast as its socket
+takes the messages (bounded: at most FLOOD_MESSAGES in all).
 """
 
 from __future__ import annotations
@@ -22,8 +24,10 @@ from vbic_demo.bench.ws_client import HeadlessClient
 
 from tabs import close, open_tab, read_until, tab_and_session
 
-WINDOW_S = 3.0  # s of frames counted, quiet and flooded (longer while the quiet tab gets under QUIET_FRAMES)
-QUIET_FRAMES = 9  # the least the quiet window counts: on a loaded machine 3 s held 2, too few to compare
+WINDOW_S = 1.5  # s of frames counted per window, quiet and flooded (longer while a quiet one gets under QUIET_FRAMES)
+ROUNDS = 3  # quiet and flooded windows, alternating
+SETTLE_S = 0.5  # s after a flood before the next quiet window (a switch still debounced is applied then)
+QUIET_FRAMES = 3  # the least a quiet window counts: on a loaded machine 1.5 s can hold 1, too few to compare
 FLOOD_MESSAGES = 20_000
 BATCH = 100  # frames written at once
 KEPT = 1 / 3  # the share of its quiet frames the other tab keeps at least: a frozen tab kept under a tenth
@@ -50,13 +54,13 @@ class PoseFrames:
 
 class Flooder(threading.Thread):
     """A tab of its own (its own thread and event loop) that sets ``control`` to each of ``values`` in turn,
-    as fast as its socket takes them, from ``go`` for ``seconds`` (at most FLOOD_MESSAGES), then leaves."""
+    as fast as its socket takes them, while ``go`` is set (at most FLOOD_MESSAGES in all); it leaves at
+    ``done``."""
 
     def __init__(self, port: int, control: str, values: list) -> None:
         super().__init__(daemon=True)
         self.port, self.control, self.values = port, control, values
-        self.seconds = WINDOW_S  # how long it floods (set before ``go``)
-        self.ready, self.go = threading.Event(), threading.Event()
+        self.ready, self.go, self.done = threading.Event(), threading.Event(), threading.Event()
         self.sent = 0
         self.error: BaseException | None = None
 
@@ -73,12 +77,12 @@ class Flooder(threading.Thread):
         assert await read_until(tab, lambda: self.control in tab.controls, 30), "the flooder got no panel"
         uuid = tab.controls[self.control]
         await tab.read_for(0.5)
-        self.ready.set()
-        while not self.go.is_set():
-            await tab.read_for(0.05)
         frames = [_masked(msgspec.msgpack.encode(_update(uuid, v))) for v in self.values]
-        end = time.perf_counter() + self.seconds
-        while self.sent < FLOOD_MESSAGES and time.perf_counter() < end:
+        self.ready.set()
+        while not self.done.is_set():
+            if not self.go.is_set() or self.sent >= FLOOD_MESSAGES:
+                await tab.read_for(0.02)  # (quiet: it reads what the server sends it, as a tab does)
+                continue
             batch = min(BATCH, FLOOD_MESSAGES - self.sent)
             tab.ws.transport.write(b"".join(frames[(self.sent + i) % len(frames)] for i in range(batch)))
             self.sent += batch
@@ -120,20 +124,26 @@ def _flooded(srv, control: str, values: list) -> tuple[int, int, int]:
             flooder.start()
             while not flooder.ready.is_set():
                 await victim.read_for(0.05)
-            assert flooder.error is None, flooder.error
+            assert flooder.error is None, f"the flooder failed: {flooder.error!r}"
             await victim.read_for(1.0)
-            # the quiet window: WINDOW_S, or as long as the quiet tab takes to get QUIET_FRAMES (a loaded machine)
-            start, first = time.perf_counter(), len(poses.seen)
-            assert await read_until(victim, lambda: len(poses.seen) - first >= QUIET_FRAMES, 20), "no quiet frames"
-            await victim.read_for(WINDOW_S - (time.perf_counter() - start))
-            window = time.perf_counter() - start
-            quiet = len(poses.seen) - first
-            flooder.seconds = window
-            flooder.go.set()
-            flooded = await poses.count(window)
+            quiet = flooded = 0
+            for _ in range(ROUNDS):
+                # a quiet window: WINDOW_S, or as long as the quiet tab takes to get QUIET_FRAMES (a loaded
+                # machine); then a flooded one as long
+                start, first = time.perf_counter(), len(poses.seen)
+                enough = lambda first=first: len(poses.seen) - first >= QUIET_FRAMES  # noqa: E731
+                assert await read_until(victim, enough, 20), "no frames in a quiet window"
+                await victim.read_for(WINDOW_S - (time.perf_counter() - start))
+                window = time.perf_counter() - start
+                quiet += len(poses.seen) - first
+                flooder.go.set()
+                flooded += await poses.count(window)
+                flooder.go.clear()
+                await victim.read_for(SETTLE_S)
+            flooder.done.set()
             while flooder.is_alive():
                 await victim.read_for(0.05)
-            assert flooder.error is None, flooder.error
+            assert flooder.error is None, f"the flooder failed: {flooder.error!r}"
             # gone: its session stopped, nothing of its flood left to work off (a generous bound: it fails
             # only when the flood is still being handled long after the flooder left)
             assert await _until(lambda: set(srv.sessions) == before, 20), "the flooder's session stayed"
