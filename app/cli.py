@@ -273,12 +273,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as err:  # the environment refused (a file, a port): the user's to fix
         return _say(f"error: {err}", 2)
     except Exception as err:  # noqa: BLE001 - the last resort: one line naming the bug, no traceback
+        if _interrupted(err):  # a library that wrapped the Ctrl-C in an error of its own (a compiler's)
+            return _say("interrupted (nothing written)", 130)
         return _say(f"internal error (a bug, please report it): {_describe(err)}", 1)
 
 
 def _say(line: str, status: int) -> int:
     print(f"{PROG}: {line.splitlines()[0] if line else line}"[:400], file=sys.stderr)
     return status
+
+
+def _interrupted(err: BaseException) -> bool:
+    """A KeyboardInterrupt is the error or caused it (``__cause__``/``__context__``, each error once)."""
+    seen: set[int] = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return False
 
 
 def _describe(err: BaseException) -> str:

@@ -16,6 +16,7 @@ import pytest
 from terminal import ctrl_c_reaches_it
 
 from vbic_demo.cli import main
+from vbic_demo.physics.compile_cache import COMPILING
 from vbic_demo.run import atomic_file, figure_data, runner
 
 from polling import HANG_S, wait_for
@@ -115,13 +116,26 @@ def test_ctrl_c_mid_run_leaves_the_old_file(tmp_path):
     time.sleep(0.5)  # (mid-run: a 600 s run)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
-    assert err.splitlines() == ["vbic-demo: interrupted (nothing written)"]
+    assert proc.returncode == 130, err
+    # (a run that compiled the physics first said so on its first line)
+    assert [line for line in err.splitlines() if line != COMPILING] == ["vbic-demo: interrupted (nothing written)"]
     assert (tmp_path / "X.csv").read_text() == OLD
     assert os.listdir(tmp_path) == ["X.csv"]
 
 
-@pytest.mark.parametrize("failure", [KeyboardInterrupt, OSError(28, "No space left on device")])
+def _wrapped_interrupt() -> Exception:
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as ctrl_c:
+        try:
+            raise RuntimeError("compilation interrupted") from ctrl_c  # (as a library may wrap it)
+        except RuntimeError as err:
+            return err
+
+
+@pytest.mark.parametrize(
+    "failure", [KeyboardInterrupt, _wrapped_interrupt(), OSError(28, "No space left on device")], ids=str
+)
 def test_interrupted_while_writing_leaves_the_old_file(folder, monkeypatch, capsys, failure):
     # Half the rows are written to the hidden file, then Ctrl-C (or a full disk): X.csv is untouched.
     write_csv = runner.write_csv
@@ -135,7 +149,9 @@ def test_interrupted_while_writing_leaves_the_old_file(folder, monkeypatch, caps
     status = main(["run", "fig9", "--duration", "0.1", "--out", "X.csv"])
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1, err
-    assert status == (130 if failure is KeyboardInterrupt else 2)
+    assert status == (2 if isinstance(failure, OSError) else 130)
+    if not isinstance(failure, OSError):
+        assert err == "vbic-demo: interrupted (nothing written)\n"
     assert (folder / "X.csv").read_text() == OLD
     assert os.listdir(folder) == ["X.csv"]
 
