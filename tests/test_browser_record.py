@@ -15,7 +15,7 @@ from vbic_demo.scenario.resources import robot
 
 import recordings
 from browser_util import CLOSE_TOASTS_JS, FRAME_CAP_JS, FRAME_HZ, PAGE_TIMEOUT_MS, SCENE_CANVAS, click_button, pixels
-from polling import wait_until
+from polling import wait_for, wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -43,12 +43,19 @@ def test_record_in_the_page_downloads_a_page_that_plays_offline(serve, chromium,
         session.gui.record.seconds.value = SECONDS  # (the slider, as the page shows it)
         # the slider's new value on the page first (its row is redrawn), then the press, as a user does
         wait_until(lambda: page.evaluate(SHOWS_JS, f"{SECONDS:g}"), 60, "the 2 s on the Record slider")
-        with page.expect_download(timeout=PAGE_MADE_MS) as download:
-            click_button(page, "Record")
+        status = lambda: session.gui.record.status.content  # noqa: E731
+        name = "fig4-recording.html"
+        with page.expect_download(predicate=lambda d: d.suggested_filename == name, timeout=PAGE_MADE_MS) as download:
+            for _ in range(3):  # a press the server never heard (its status unchanged) is pressed again
+                click_button(page, "Record")
+                if wait_for(lambda: status() != "" or session.recording.busy, 30):
+                    break
+            # the server's side first: its status says how the recording ended (a hang names where it stood)
+            wait_for(lambda: status().startswith("Record ") and not session.recording.busy, PAGE_MADE_MS / 1000)
+            assert status().startswith("Record done"), f"the recording did not end with its page: {status()!r}"
         path = tmp_path / download.value.suggested_filename
         download.value.save_as(path)
-        wait_until(lambda: session.gui.record.status.content.startswith("Record done"), 30, "the status line")
-    assert path.name == "fig4-recording.html"
+    assert path.name == name
     data = recordings.read(recordings.embedded(path.read_text()))
     assert data["durationSeconds"] == pytest.approx(SECONDS, abs=1e-3)  # from the press on, 2 s
     turns = recordings.by_node(data, "SetOrientationMessage")
