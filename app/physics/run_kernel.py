@@ -88,6 +88,7 @@ def run(
     state,
     data,
     status,
+    nears,
     k0,
     k1,
 ):
@@ -104,7 +105,8 @@ def run(
     eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
     latter's parameters); substeps: the plant's per step; limits: (max task speed, max joint speed);
     state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status (3,) ← [OK or STOPPED,
-    the next step, steps near a singular posture (added)]."""
+    the next step, steps near a singular posture (added)]; nears: each step k's near-singular flag (1 or
+    0) where k < its length (a live tab's samples carry it; a whole run's count is status[2])."""
     geo, axis, body, tip, gravity, gravity_on = chain
     n, d = axis.shape[0], xd.shape[0]
     dt, r = prm[DT], prm[R]
@@ -308,6 +310,8 @@ def run(
         for i in range(d):
             xi[i], xv[i] = xi2[i], xv2[i]
         status[2] += 1 if near else 0
+        if k < nears.shape[0]:
+            nears[k] = 1.0 if near else 0.0
     status[0], status[1] = OK, k1
 
 

@@ -32,7 +32,7 @@ from ..scenario.sensor import PerfectSensor
 from ..scenario.vision import VisionSensor
 from .compiled_step import KERNEL_ENV
 
-__all__ = ["CHUNK", "advance", "why_not"]
+__all__ = ["CHUNK", "advance", "chain_of", "why_not"]
 
 CHUNK = 500  # steps per compiled call: the progress callback's granularity (a call costs ~10 µs)
 
@@ -52,7 +52,7 @@ def why_not(sim) -> str | None:
     for failed, reason in reasons:
         if failed:
             return reason
-    if _chain(sim.robot) is None:
+    if chain_of(sim.robot) is None:
         return f"robot '{sim.robot.name}' is not a serial chain of revolute joints"
     if params.whole_arm.enabled and links_kernel.pack(sim.robot, params.whole_arm) is None:
         return "link spheres on links that are not the chain's joints 1 … n"
@@ -131,7 +131,7 @@ def _replay_relative(sim, objs: np.ndarray, hist: np.ndarray, rows: int) -> None
 _CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
 
 
-def _chain(robot):
+def chain_of(robot):
     """The robot's packed chain, once per Robot (``chain_kernel.pack``: None if it has none)."""
     if robot not in _CHAINS:
         _CHAINS[robot] = chain_kernel.pack(robot)
@@ -169,15 +169,15 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
     state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
-    status = np.zeros(3, dtype=np.int64)
+    status, nears = np.zeros(3, dtype=np.int64), np.zeros(0)
     limits = np.array((MAX_TASK_SPEED, MAX_JOINT_SPEED))
-    chain = _chain(robot)
+    chain = chain_of(robot)
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
         loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, delay, hist, xd, prm,
              law.mats, law.gains, law.exact, law.adaptive, literal, kind, other, sim.substeps, limits, state,
-             data, status, k, end)  # fmt: skip
+             data, status, nears, k, end)  # fmt: skip
         k = int(status[1])
         if status[0] != run_kernel.OK:
             break

@@ -18,6 +18,7 @@ import time
 from ...exceptions import DivergenceError
 from ...physics.plant import JointState
 from ...physics.robot import Robot
+from ...run.compiled_window import CompiledWindow
 from ...run.object_tracks import add_object, object_sensor, remove_object, set_sensor
 from ...run.simulation import Simulation, StepSample
 from ...scenario.objects import DraggedObject
@@ -60,6 +61,7 @@ class LivePhysics:
         self.error: str | None = None
         self.error_count = 0
         self._last_advance = time.perf_counter()
+        self.window = CompiledWindow()  # the steps' compiled loop (where the simulation fits it)
 
     # ----- commands -----
     def apply(self, command: PhysicsCommand) -> None:
@@ -130,9 +132,16 @@ class LivePhysics:
         self.pacing.measure(wall, done * self.sim.dt)
 
     def _run(self, n: int) -> int:
-        sim, every, done = self.sim, self.every, 0
+        """n steps: in compiled calls where the simulation ``fits`` the window (``compiled_window``), else
+        (and for a step the window stops before) one ``Simulation.step`` each."""
+        sim, every, done, window, sample = self.sim, self.every, 0, self.window, None
         try:
-            for _ in range(n):
+            while done < n:
+                if window.fits(sim):
+                    ran, last = window.advance(sim, n - done, every, self.pending)
+                    if ran:
+                        done, sample = done + ran, last
+                        continue
                 sample = sim.step()
                 done += 1
                 if sim.steps % every == 0:

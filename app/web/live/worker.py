@@ -44,9 +44,11 @@ POLL_EVERY = 0.001  # s: a long wake-up reads its pipe this often between sessio
 
 def warm() -> None:
     """One step of a planar simulation, so the compiled kernel (``run/compiled_step``) is built, or
-    loaded from numba's cache, when the worker starts: on a tab's first step it stalled 0.5-2 s.
+    loaded from numba's cache, when the worker starts: on a tab's first step it stalled 0.5-2 s; and
+    the live steps' compiled loop loaded if it is in the cache (``compiled_window.ready``).
     Best effort: a robot file refused at load (its presets are left out of the app) warms nothing."""
     from ...exceptions import VbicError
+    from ...run import compiled_window
     from ...run.factory import build_simulation
     from ...scenario.preset import load
 
@@ -54,6 +56,7 @@ def warm() -> None:
         build_simulation(load("fig4").cases[0]).step()
     except VbicError:
         pass
+    compiled_window.ready()
 
 
 class Lateness:
