@@ -15,7 +15,9 @@ from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
 from vbic_demo.scenario.objects import DraggedObject
 from vbic_demo.scenario.sensor import PerfectSensor
+from vbic_demo.scenario.motions import Oscillate
 from vbic_demo.web.live.live_physics import LivePhysics
+from vbic_demo.web.panel.motion_modes import Delayed, make_motion
 
 pytestmark = pytest.mark.skipif(not compiled_window.ready(), reason="never: conftest compiles the loop")
 
@@ -86,9 +88,10 @@ def test_the_window_steps_a_live_tab_as_simulation_step_does(name, number, overr
         assert _run_both(fast, slow, 80) == 8 * sum(SIZES)
 
 
-def test_drags_and_new_parameters_between_calls_reach_both_paths_alike():
-    """The LED dragged (its filter stepped by the window's object states as by each step) and the
-    parameters swapped between calls: the window repacks them, and both paths stay equal."""
+def test_drags_new_parameters_and_motions_between_calls_reach_both_paths_alike():
+    """The LED dragged (its filter stepped by the window's object states as by each step), the parameters
+    swapped between calls (the window repacks them), then the panel's oscillation started mid-run (a
+    ``Delayed`` motion, its states computed ahead): both paths stay equal."""
     case = preset.load("fig4").cases[0]
     fast, slow = _pair(case)
     stiffer = preset.load("fig4", {"virtual.K": [[90.0, 0.0], [0.0, 70.0]]}).cases[0].params
@@ -97,13 +100,16 @@ def test_drags_and_new_parameters_between_calls_reach_both_paths_alike():
     def between(k, live):
         if k == 0:
             live.sim.motion = DraggedObject((x0[0] + 0.3, x0[1]))
-        elif k % 5 == 0:
+        elif k % 5 == 0 and k < 45:
             live.sim.motion.target = (x0[0] + 0.05 * (k % 3), x0[1] + 0.02 * (k % 4))
         if k == 30:
             live.sim.params = stiffer
+        if k == 45:
+            swing = Oscillate(center=np.array([0.1, 0.0]), amplitude=0.2, period=1.5, direction=np.array([1.0, 0.3]))
+            live.sim.motion = make_motion("oscillate", swing, x0, live.sim.t)
 
-    _run_both(fast, slow, 60, between)
-    assert fast.window.packed[2] is not None and fast.sim.params is stiffer
+    _run_both(fast, slow, 90, between)
+    assert fast.sim.params is stiffer and isinstance(fast.sim.motion, Delayed)
 
 
 def test_a_blow_up_pauses_both_paths_at_the_same_step_with_the_same_reason():

@@ -30,7 +30,9 @@ from . import compiled_run
 from .simulation import MAX_JOINT_SPEED, MAX_TASK_SPEED
 from .step_sample import StepSample
 
-__all__ = ["CompiledWindow", "ready"]
+__all__ = ["BLOCK", "CompiledWindow", "ready"]
+
+BLOCK = 512  # steps of a timed motion's states computed at once (0.5 s): one numpy pass, not one per quantum
 
 _ready: bool | None = None  # this process's answer of ``ready``
 
@@ -60,6 +62,9 @@ class CompiledWindow:
         self.data = np.zeros((0, 0))
         self.nears = np.zeros(0)
         self.flags = np.zeros((1, 0))
+        self.x_desired = np.zeros(0)  # X_d, for the packed parameters
+        self._motion = None  # the motion whose states ``_objs`` holds, from step ``_base`` on
+        self._objs, self._shown, self._base = np.zeros((1, 0, 3, 0)), np.zeros((0, 0)), 0
 
     def fits(self, sim) -> bool:
         """True when the loop steps this simulation live (cheap while nothing was swapped: identity checks)."""
@@ -84,7 +89,25 @@ class CompiledWindow:
             prm = pk.pack_params(params, sim.robot, sim.q0, sim.dt)
             nearest = params.virtual.combine == "nearest"
             self.packed = (compiled_run.chain_of(sim.robot), nearest, prm, law, literal, kind, other)
+            self.x_desired = np.array(sim.x_desired_world, dtype=float)
         return self._fits
+
+    def _objects(self, sim, first: int, n: int, d: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """(objs, shown, base): X_o, Ẋ_o, Ẍ_o (1, rows, 3, d) and X_o (rows, d) at steps base, base + 1, …
+        through first + n − 1, base the multiple of 64 at or before ``first``. A motion given by its time
+        (``states``: frozen, the same at the same t) is computed BLOCK steps at a time and kept; a dragged
+        LED's filter steps to each time it is asked, in order: only the n steps it is asked for now."""
+        motion, dt, base = sim.motion, sim.dt, first & ~63
+        if getattr(motion, "states", None) is None:
+            objs = np.empty((1, first - base + n, 3, d))
+            objs[0, first - base :] = states(motion, (first + np.arange(n)) * dt, d)
+            return objs, np.ascontiguousarray(objs[0, :, 0]), base
+        held = self._objs
+        if motion is not self._motion or first < self._base or first + n > self._base + held.shape[1]:
+            rows = max(BLOCK, first - base + n)
+            held = np.ascontiguousarray(states(motion, (base + np.arange(rows)) * dt, d)[None])
+            self._objs, self._shown, self._motion, self._base = held, np.ascontiguousarray(held[0, :, 0]), motion, base
+        return held, self._shown, self._base
 
     def advance(self, sim, n: int, every: int, samples: list) -> tuple[int, StepSample | None]:
         """Up to ``n`` steps of ``sim`` (which ``fits``); the sample of each step after which ``sim.steps``
@@ -93,21 +116,20 @@ class CompiledWindow:
         d, nq, dt = sim.robot.task_dim, sim.robot.nq, sim.dt
         chain, nearest, prm, law, literal, kind, other = self.packed
         first = sim.steps
-        off = first & 63  # the loop checks the joint speeds at its rows k with k & 63 == 0: at steps % 64 == 0,
-        end = off + n  # as ``Simulation.check_speeds``, so rows off … off + n − 1 are steps first … first + n − 1
+        objs, shown, base = self._objects(sim, first, n, d)
+        off = first - base  # (base: a multiple of 64, so row k checks the joint speeds where the step does)
+        end = off + n
         width = 1 + 7 * d + 1 + nq + d + 1  # the loop's row: t, 7 d-vectors, inside, θ, X_o seen, |F_c|
         if self.data.shape[0] < end or self.data.shape[1] != width:  # (buffers of at least `end` rows, kept)
-            self.data, self.nears, self.flags = np.empty((end, width)), np.empty(end), np.ones((1, end))
-        objs = np.empty((1, end, 3, d))
-        objs[0, off:] = states(sim.motion, (first + np.arange(n)) * dt, d)
-        shown = np.ascontiguousarray(objs[0, :, 0])
+            rows = max(end, BLOCK + 64)
+            self.data, self.nears, self.flags = np.empty((rows, width)), np.empty(rows), np.ones((1, rows))
         q, v = sim.joints
         state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
         status = self.status
         status[:] = 0
         self.loop(
             chain, objs, objs, objs, shown, self.flags, False, nearest, _NO_POINTS, _NO_LPRM, -1, _no_hist(d),
-            np.array(sim.x_desired_world, dtype=float), prm, law.mats, law.gains, law.exact, law.adaptive, literal,
+            self.x_desired, prm, law.mats, law.gains, law.exact, law.adaptive, literal,
             kind, other, sim.substeps, _LIMITS, state, self.data, status, self.nears, off, end,
         )  # fmt: skip
         done = int(status[1]) - off
