@@ -13,9 +13,9 @@ import pytest
 from vbic_demo.run import compiled_window
 from vbic_demo.run.factory import build_simulation
 from vbic_demo.scenario import preset
+from vbic_demo.scenario.motions import Oscillate
 from vbic_demo.scenario.objects import DraggedObject
 from vbic_demo.scenario.sensor import PerfectSensor
-from vbic_demo.scenario.motions import Oscillate
 from vbic_demo.web.live.live_physics import LivePhysics
 from vbic_demo.web.panel.motion_modes import Delayed, make_motion
 
