@@ -21,7 +21,7 @@ import reference
 
 COVERED = ("fig4", "fig5", "fig5_exact", "fig6", "fig9", "fig10", "compare-fig4", "compare-fig9", "two-objects")
 COVERED += ("fig9_camera", "camera_latency", "occlusion", "sensors", "whole-arm")
-COVERED += ("panda_rotated", "panda_side", "panda_z")
+COVERED += ("panda_rotated", "panda_side", "panda_z", "contact")
 
 
 def _covered_cases():
@@ -53,9 +53,8 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
             reasons.setdefault(name, set()).add(compiled_run.why_not(build_simulation(case)))
     for name in COVERED:
         assert reasons[name] == {None}, (name, reasons[name])
-    noisy = preset.load("camera_latency", {"sensor.noise": 0.001}).cases[1]  # (its frames: not exact)
-    assert compiled_run.why_not(build_simulation(noisy)) == "a camera that sees X_r (measures = 'relative')"
-    assert reasons["contact"] == {"contact"}
+    sparse = preset.load("camera_latency", {"sensor.rate": 100.0}).cases[1]  # (a frame every 10th step)
+    assert compiled_run.why_not(build_simulation(sparse)) == "a camera that sees X_r (measures = 'relative')"
 
 
 @pytest.mark.parametrize(("name", "number"), [("fig4", 0), ("camera_latency", 2), ("two-objects", 0)])
@@ -120,3 +119,53 @@ def test_two_objects_run_compiled_as_stepped_under_each_reading(overrides):
     assert both.sum() > 1000  # (the summed loop ran)
     scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
     np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "number"),
+    [
+        ({"sensor.noise": 0.003}, 0),
+        ({"sensor.noise": 0.003, "sensor.seed": 11}, 2),
+        ({"sensor.noise": 0.001, "sensor.noise_per_m": 0.01}, 1),
+    ],
+    ids=["noisy-0ms", "noisy-50ms", "noise-per-m-20ms"],
+)
+def test_a_noisy_relative_camera_runs_compiled_as_stepped(overrides, number):
+    """A hand-eye camera with a seeded uniform error on X_r (its draws made before the loop, from the same
+    Generator in the same order as the sensor's, the half-width growing with the range under noise_per_m):
+    the compiled run equals the stepped one to 1e-12; at 0 ms the controller saw X_o off by at most the
+    half-width, and by nearly all of it somewhere."""
+    case = preset.load("camera_latency", overrides).cases[number]
+    sim = build_simulation(case)
+    assert compiled_run.why_not(sim) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case)
+        stepped = runner.run_case(case, compiled=False)
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    if number == 0:  # (at 0 ms the column shows the frame of this step: X_o + its error)
+        error = np.stack([fast.column(f"{a}o_meas") - fast.column(f"{a}o") for a in "xy"], axis=1)
+        assert np.all(np.abs(error) <= sim.sensor.spec.noise + 1e-12)
+        assert np.abs(error).max() > 0.9 * sim.sensor.spec.noise  # (3000 uniform draws reach the edge)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [{}, {"dt": 0.002, "contact.damping": 0.0}, {"contact.stiffness": 5.0e3, "endpoint.M": [0.3, 0.3]}],
+    ids=["shipped", "two-plant-substeps-undamped", "soft-light"],
+)
+def test_a_contact_bump_runs_compiled_as_stepped(overrides):
+    """Plain impedance against the ball (the contact preset's first case): the penalty contact's substeps,
+    F_ext in eq. 9 and X_v, and Jᵀ F_c at each plant substep, compiled, equal the stepped run to 1e-12;
+    the bump happens (|F_c| > 0) and F_c ≤ 2 k_c δ_max with δ_max ≤ the ball's 0.05 m travel past touch."""
+    case = preset.load("contact", overrides).cases[0]
+    assert compiled_run.why_not(build_simulation(case)) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case)
+        stepped = runner.run_case(case, compiled=False)
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    peak = fast.column("f_contact").max()
+    assert 0.0 < peak <= 2.0 * case.table("contact").stiffness * 0.05

@@ -2,33 +2,36 @@
 
 Each step k (t = k dt) does what ``Simulation.step`` does on its pure path, for the paper's law under
 every reading (``law_kernel.law``) or the APF and CBF beside it (``avoid_kernel``), the object as a
-perfect sensor or an object camera saw it (its frames given), one object and no contact or link
-spheres, any arm ``chain_kernel`` packs (planar or spatial, with friction and gravity), any number of
-plant substeps:
+perfect sensor or an object camera saw it (its frames given), any arm ``chain_kernel`` packs (planar
+or spatial, with friction and gravity), any number of plant substeps, and contact (``contact_kernel``):
 
     Λ = (J M⁻¹ Jᵀ)⁻¹ (damped near a singular posture),   τ₀ = −D_n θ̇ − K_n (θ − θ₀)
-    τ = g + τ₀ + Jᵀ Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)),   h = C θ̇ + D_f θ̇           (``controller``)
-    θ̈ = M⁻¹ (τ − C θ̇ − D_f θ̇ − g) per substep h_s = dt / s, θ̇ += θ̈ h_s, θ += θ̇ h_s   (``plant``)
-    X_v: eq. 9 against the true object, the same substeps                              (``ideal``)
+    τ = g + τ₀ + Jᵀ (Λ (Ẍ* − J̇θ̇ + J M⁻¹ (h − τ₀)) − F_ext),   h = C θ̇ + D_f θ̇    (``controller``)
+    θ̈ = M⁻¹ (τ + Jᵀ F_c − C θ̇ − D_f θ̇ − g) per substep h_s = dt / s, θ̇ += θ̈ h_s, θ += θ̇ h_s  (``plant``)
+    X_v: eq. 9 against the true object and F_ext, the step's own substeps               (``ideal``)
 
-writing the CSV's row k (``runner`` layout: t, X, X_o, X_v, F_o, diag M_o, B_o, K_o, inside, θ, X_o as
-seen, |F_c| = 0) into a preallocated array: nothing is allocated per step beyond the law's scratch.
-The loop stops before a step the pure path must take (a speed over ``Simulation.check_speeds``'
-bounds, or a singular M_e + M_o Q): the caller hands that step to ``Simulation.step``, which raises
-the error naming it. ``tests/test_compiled_run.py`` holds a run equal to the stepped one to 1e-12.
+F_ext = F_c at the step's start (an ideal force sensor); near contact the plant takes the contact's
+substeps with F_c re-evaluated at each, against the objects where they are then: the loop stops
+before such a step (``SUBSTEPS``) for the caller to give it those states. It writes the CSV's row k
+(``runner`` layout: t, X, X_o, X_v, F_o, diag M_o, B_o, K_o, inside, θ, X_o as seen, |F_ext|) into a
+preallocated array: nothing is allocated per step beyond the law's scratch. The loop stops before a
+step the pure path must take (a speed over ``Simulation.check_speeds``' bounds, or a singular
+M_e + M_o Q): the caller hands that step to ``Simulation.step``, which raises the error naming it.
+``tests/test_compiled_run.py`` holds a run equal to the stepped one to 1e-12.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import avoid_kernel, chain_kernel, law_kernel, links_kernel, several_kernel
+from . import avoid_kernel, chain_kernel, contact_kernel, law_kernel, links_kernel, several_kernel
 from .controller import SINGULAR_RATIO
 from .planar_kernel import DAMPING, DT, FRICTION, STIFFNESS, R
 
-__all__ = ["NAME", "OK", "STOPPED", "kernel", "run", "sources"]
+__all__ = ["NAME", "OK", "STOPPED", "SUBSTEPS", "kernel", "run", "sources"]
 
-OK, STOPPED = 0, 1  # status[0]: every step done; stopped before step status[1] (the pure path takes it)
+OK, STOPPED, SUBSTEPS = 0, 1, 2  # status[0]: every step done; stopped before step status[1] (the pure path
+# takes it); or stopped before step status[1] for the objects at its status[3] contact substeps' instants
 
 
 def _inverse_into(a, out, col, e, scratch, y):
@@ -46,7 +49,8 @@ def _inverse_into(a, out, col, e, scratch, y):
 
 def _relative_frame(objs, hist, k, delay, x, xdot, dt, rel):
     """The frame a camera that sees X_r delivers at step k, exposed ``delay`` ≥ 1 steps before
-    (``vision.VisionSensor``, "true" rates): X_r, Ẋ_r then and Ẍ_r = Ẍ_o − (Ẋ(t_e + dt) − Ẋ(t_e)) / dt;
+    (``vision.VisionSensor``, "true" rates; objs: X_o with the camera's noise on the position): X_r, Ẋ_r
+    then and Ẍ_r = Ẍ_o − (Ẋ(t_e + dt) − Ẋ(t_e)) / dt;
     before the first arrives, the one exposed before the run (X_r(0), Ẋ_r(0), Ẍ_o(0)); hist: X, Ẋ so far."""
     d = x.shape[0]
     j = k - delay
@@ -76,6 +80,9 @@ def run(
     hist,
     xd,
     prm,
+    cprm,
+    subs,
+    sub_at,
     mats,
     gains,
     exact,
@@ -101,16 +108,18 @@ def run(
     link spheres (``links_kernel.pack``; no points: none); delay: −1, or a camera that sees X_r with a
     frame every step, ``delay`` steps late (``compiled_run``: its frame computed here, from hist (N, 2,
     d) ← X, Ẋ at each step); xd (d,): X_d;
-    prm: ``planar_kernel.pack_params``; mats, gains, exact, adaptive: ``law_kernel.Packed``'s; literal:
-    eq. 10 as printed; kind, other: the law (``avoid_kernel.pack``: the paper's, APF or CBF, and the
-    latter's parameters); substeps: the plant's per step; limits: (max task speed, max joint speed);
-    state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data: the rows; status (3,) ← [OK or STOPPED,
-    the next step, steps near a singular posture (added)]; nears: each step k's near-singular flag (1 or
-    0) where k < its length (a live tab's samples carry it; a whole run's count is status[2])."""
+    prm: ``planar_kernel.pack_params``; cprm: ``contact_kernel.pack``; subs (K, S, 2, d): X_o, Ẋ_o of each
+    object at the contact substeps' instants of step sub_at (the caller's, after ``SUBSTEPS``); mats, gains,
+    exact, adaptive: ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law
+    (``avoid_kernel.pack``: the paper's, APF or CBF, and the latter's parameters); substeps: the plant's per
+    step; limits: (max task speed, max joint speed); state (2n + 2d,): θ, θ̇, X_v, Ẋ_v, updated in place; data:
+    the rows; status (4,) ← [OK, STOPPED or SUBSTEPS, the next step, steps near a singular posture (added), the
+    contact substeps wanted]; nears: each step k's near-singular flag (1 or 0) where k < its length (a live
+    tab's samples carry it; a whole run's count is status[2])."""
     geo, axis, body, tip, gravity, gravity_on = chain
     n, d = axis.shape[0], xd.shape[0]
     dt, r = prm[DT], prm[R]
-    h_sub = dt / substeps
+    h_ideal = dt / substeps
     rot, org, zax, com, iw = (
         np.empty((n, 3, 3)),
         np.empty((n, 3)),
@@ -131,7 +140,7 @@ def run(
         np.empty(d),
     )
     law_mats = mats.copy()
-    res, info, zero_d = np.empty((6, d)), np.empty(2), np.zeros(d)
+    res, info, f_ext, f_sub = np.empty((6, d)), np.empty(2), np.zeros(d), np.empty(d)
     vec, mat = np.empty((12, d)), np.empty((6, d, d))  # the law's scratch
     mjt, w, tau, tau0, c, qdd = np.empty((n, d)), np.empty(n), np.empty(n), np.empty(n), np.empty(d), np.empty(n)
     xi2, xv2 = np.empty(d), np.empty(d)
@@ -155,6 +164,7 @@ def run(
         speed = 0.0  # Simulation.check_speeds
         for i in range(d):
             speed += abs(xdot[i]) + abs(xv[i])
+        plant_n, h_sub, loaded = substeps, dt / substeps, False
         vv = 0.0
         for i in range(n):
             vv += v[i] * v[i]
@@ -175,6 +185,12 @@ def run(
                     s += jac[a, i] * mjt[i, b]
                 lam_inv[a, b] = s
             trace += lam_inv[a, a]
+        if cprm[contact_kernel.ON] != 0.0 and contact_kernel.force_into(x, xdot, objs, k, cprm, f_ext):
+            plant_n = contact_kernel.substeps(lam_inv, cprm, dt, substeps)
+            if sub_at != k:  # the objects at the substeps' instants: the caller's (``compiled_run``)
+                status[0], status[1], status[3] = SUBSTEPS, k, plant_n
+                return
+            h_sub, loaded = dt / plant_n, True
         det = _inverse_into(lam_inv, lam, col, e, sq, y)
         near = det < SINGULAR_RATIO * trace**d
         if near:
@@ -190,21 +206,21 @@ def run(
                 hist[k, 0, i], hist[k, 1, i] = x[i], xdot[i]
         if nk > 1:
             several_kernel.combined_into(
-                x, xdot, xd, zero_d, seens, k, nearest, law_mats, r, exact, adaptive, gains, res, info, vec, mat,
+                x, xdot, xd, f_ext, seens, k, nearest, law_mats, r, exact, adaptive, gains, res, info, vec, mat,
                 dists_seen,
             )  # fmt: skip
         elif delay > 0:
-            _relative_frame(objs, hist, k, delay, x, xdot, dt, rel)
+            _relative_frame(seens, hist, k, delay, x, xdot, dt, rel)
             law_kernel.law_into(
-                x, xdot, xd, zero_d, rel[0], rel[1], rel[2], True, law_mats, r, exact, adaptive, gains, res, info,
+                x, xdot, xd, f_ext, rel[0], rel[1], rel[2], True, law_mats, r, exact, adaptive, gains, res, info,
                 vec, mat,
             )  # fmt: skip
         elif kind == avoid_kernel.VBIC:
             law_kernel.law_into(
-                x, xdot, xd, zero_d, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
+                x, xdot, xd, f_ext, p, ov, oa, False, law_mats, r, exact, adaptive, gains, res, info, vec, mat
             )
         else:
-            avoid_kernel.avoid(kind, x, xdot, xd, zero_d, p, ov, oa, mats, other, res, info)
+            avoid_kernel.avoid(kind, x, xdot, xd, f_ext, p, ov, oa, mats, other, res, info)
         if info[0] == law_kernel.SINGULAR:
             status[0], status[1] = STOPPED, k
             return
@@ -218,6 +234,9 @@ def run(
         for i in range(n):
             row[at_q + i] = q[i]
         row[at_seen + d] = 0.0
+        for i in range(d):
+            row[at_seen + d] += f_ext[i] * f_ext[i]
+        row[at_seen + d] = np.sqrt(row[at_seen + d])
         if nk > 1:
             row[at_inside] = 1.0 if dists_seen[0] < r else 0.0
         if cells:
@@ -247,7 +266,7 @@ def run(
                 f = 0.0
                 for b in range(d):
                     f += lam[a, b] * c[b]
-                s += f * jac[a, i]
+                s += (f - f_ext[a]) * jac[a, i]
             tau[i] = s + tau0[i] + g[i]
             if links and link_sum:
                 tau[i] += tau_links[i]
@@ -257,48 +276,34 @@ def run(
         for _ in range(substeps):  # X_v: eq. 9 (A = M_e) against the true object, held
             if nk > 1:
                 several_kernel.combined_into(
-                    xi2, xv2, xd, zero_d, ideal, k, nearest, mats, r, exact, adaptive, gains, res, info, vec, mat,
+                    xi2, xv2, xd, f_ext, ideal, k, nearest, mats, r, exact, adaptive, gains, res, info, vec, mat,
                     dists,
                 )  # fmt: skip
             elif kind == avoid_kernel.VBIC:
                 law_kernel.law_into(
-                    xi2, xv2, xd, zero_d, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
+                    xi2, xv2, xd, f_ext, p, ov, oa, False, mats, r, exact, adaptive, gains, res, info, vec, mat
                 )
             else:
-                avoid_kernel.avoid(kind, xi2, xv2, xd, zero_d, p, ov, oa, mats, other, res, info)
+                avoid_kernel.avoid(kind, xi2, xv2, xd, f_ext, p, ov, oa, mats, other, res, info)
             if info[0] == law_kernel.SINGULAR:  # (before the plant moves: the pure path retakes the step)
                 status[0], status[1] = STOPPED, k
                 return
             for i in range(d):
-                xv2[i] += res[0, i] * h_sub
-                xi2[i] += xv2[i] * h_sub
-        for sub in range(substeps):  # the plant, τ held
+                xv2[i] += res[0, i] * h_ideal
+                xi2[i] += xv2[i] * h_ideal
+        for sub in range(plant_n):  # the plant, τ held
             if sub > 0:
                 chain_kernel.terms(
-                    geo,
-                    axis,
-                    body,
-                    tip,
-                    gravity,
-                    gravity_on,
-                    q,
-                    v,
-                    rot,
-                    org,
-                    zax,
-                    com,
-                    iw,
-                    kin,
-                    m,
-                    minv,
-                    h,
-                    g,
-                    jac,
-                    xs,
-                    tmp,
-                )
+                    geo, axis, body, tip, gravity, gravity_on, q, v, rot, org, zax, com, iw, kin, m, minv, h, g, jac,
+                    xs, tmp,
+                )  # fmt: skip
             for i in range(n):
                 w[i] = tau[i] - h[i] - prm[fr + i] * v[i] - g[i]
+            if loaded:  # the contact's load Jᵀ F_c at the substep (the objects at t + sub h_sub)
+                contact_kernel.force_into(x, xdot, subs, sub, cprm, f_sub)
+                for i in range(n):
+                    for a in range(d):
+                        w[i] += f_sub[a] * jac[a, i]
             for i in range(n):
                 s = 0.0
                 for j in range(n):
@@ -328,6 +333,7 @@ def sources() -> list[str]:
         avoid_kernel.__file__,
         several_kernel.__file__,
         links_kernel.__file__,
+        contact_kernel.__file__,
     ]
 
 
@@ -344,5 +350,6 @@ def kernel():
         avoid_kernel.kernel()
         several_kernel.kernel()
         links_kernel.kernel()
+        contact_kernel.kernel()
         _compiled = numba.njit(cache=True)(run)
     return _compiled

@@ -6,11 +6,14 @@ reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or
 X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
 Python, and the loop reads them), one object or several (``[[objects]]``, each seen perfectly, joined
 by ``[virtual] combine``), a line of sight that objects block (taken first too), the link spheres
-(``links_kernel``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and 3
-plant substeps, the Panda with gravity), and no per-step observer (the course kit's recorder).
-Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a
-camera that sees X_r (its frames depend on the arm's motion), contact (its substeps and load),
-objects 1 … n seen by a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set. A step the loop
+(``links_kernel``), a camera that sees X_r with a frame every step, late by whole steps, its seeded
+noise drawn here first (``_noise``: the sensor's Generator, the same draws in the same order),
+contact (``contact_kernel``: near contact the loop stops before the step for the objects' states at
+its plant substeps, ``_substates``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its
+friction and 3 plant substeps, the Panda with gravity), and no per-step observer (the course kit's
+recorder). Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says
+which): a camera that sees X_r at its own rate, losing frames or estimating rates (its frames depend
+on the arm's motion), objects 1 … n seen by a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set. A step the loop
 stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error
 naming it.
 """
@@ -23,7 +26,7 @@ import weakref
 
 import numpy as np
 
-from ..physics import avoid_kernel, chain_kernel, compile_cache, law_kernel, links_kernel, run_kernel
+from ..physics import avoid_kernel, chain_kernel, compile_cache, contact_kernel, law_kernel, links_kernel, run_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -44,7 +47,6 @@ def why_not(sim) -> str | None:
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
         (not _frames_first(sim.sensor) and _delay(sim) is None, "a camera that sees X_r (measures = 'relative')"),
-        (sim.contact.enabled, "contact"),
         (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
         (sim.sight is not None and sim.sight.arm, "the arm as an occluder (a line of sight by the links)"),
         (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
@@ -70,14 +72,14 @@ FAR = 1.0e6  # m: where a hidden object is put (outside every sphere: it adds no
 
 
 def _delay(sim) -> int | None:
-    """A camera that sees X_r the loop takes in (a frame every step, exact and late by whole steps, the
-    paper's law, one object, no link spheres): its delay in steps; else None."""
+    """A camera that sees X_r the loop takes in (a frame every step, late by whole steps, its "true"
+    rates, no frame lost, the paper's law, one object, no link spheres): its delay in steps; else None."""
     sensor, params = sim.sensor, sim.params
     if sensor.__class__ is not VisionSensor or sensor.spec.measures != "relative":
         return None
     spec = sensor.spec
-    exact = spec.rate is None and spec.noise == 0.0 and spec.dropout == 0.0 and spec.estimator == "true"
-    plain = spec.noise_per_m == 0.0 and not spec.time_of_flight
+    exact = spec.rate is None and spec.dropout == 0.0 and spec.estimator == "true"
+    plain = not spec.time_of_flight
     alone = params.law.kind == "vbic" and not sim.objects and sim.sight is None and not params.whole_arm.enabled
     if not (exact and plain and alone):
         return None
@@ -98,6 +100,9 @@ def _frames(sim, objs: np.ndarray, rows: int):
         for k in range(rows):
             true = ObjectState(*(tuple(a) for a in objs[0, k].tolist()))
             seens[0, k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
+    elif sensor.__class__ is VisionSensor:  # a camera that sees X_r: X_o + its noise (``_noise``)
+        seens = objs.copy()
+        seens[0, :, 0] += _noise(sensor, objs[0, :, 0])
     shown = np.ascontiguousarray(seens[0, :, 0])  # (one array layout: one compiled form)
     flags = np.ones(objs.shape[:2])
     if sight is None:
@@ -120,12 +125,31 @@ def _frames(sim, objs: np.ndarray, rows: int):
     return ideal, law, shown, flags
 
 
+def _noise(sensor, positions: np.ndarray) -> np.ndarray:
+    """The position error of the frame exposed at each step (``VisionSensor._expose``: one uniform draw per
+    axis in [−w, w], w = noise + noise_per_m · |X_o − S|, from the sensor's seeded Generator, in order)."""
+    spec, origin = sensor.spec, sensor.origin
+    width = np.full(len(positions), spec.noise)
+    if origin is not None and spec.noise_per_m:
+        width = width + spec.noise_per_m * np.sqrt(((positions - np.asarray(origin)) ** 2).sum(axis=1))
+    if not width.any():
+        return np.zeros_like(positions)
+    rng = np.random.default_rng(spec.seed)
+    return rng.uniform(-width[:, None], width[:, None], positions.shape)
+
+
 def _replay_relative(sim, objs: np.ndarray, hist: np.ndarray, rows: int) -> None:
     """A camera that sees X_r as ``Simulation.step`` leaves it after ``rows`` steps (from X, Ẋ at each)."""
     sim.sensor.reset()
     for k in range(rows):
         true = ObjectState(*(tuple(a) for a in objs[0, k].tolist()))
         sim.sensor.measure(true, k * sim.dt, tuple(hist[k, 0].tolist()), tuple(hist[k, 1].tolist()))
+
+
+def _substates(motions, t0: float, h: float, count: int, d: int) -> np.ndarray:
+    """X_o, Ẋ_o of each object at t0 + i h, i = 0 … count − 1 (``ContactLoad``'s instants), (K, count, 2, d)."""
+    times = np.array([t0 + i * h for i in range(count)])
+    return np.ascontiguousarray(np.stack([states(motion, times, d)[:, :2] for motion in motions]))
 
 
 _CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Robot → its packed chain (or None)
@@ -169,16 +193,21 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     xd = np.array(sim.x_desired_world, dtype=float)
     q, v = sim.joints
     state = np.concatenate((q, v, sim.ideal.x, sim.ideal.xdot)).astype(float)
-    status, nears = np.zeros(3, dtype=np.int64), np.zeros(0)
+    status, nears = np.zeros(4, dtype=np.int64), np.zeros(0)
+    motions = [sim.motion] + [track.motion for track in sim.objects]
+    cprm, subs, sub_at = contact_kernel.pack(sim.contact, params, sim.dt), np.zeros((len(motions), 0, 2, d)), -1
     limits = np.array((MAX_TASK_SPEED, MAX_JOINT_SPEED))
     chain = chain_of(robot)
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, delay, hist, xd, prm,
-             law.mats, law.gains, law.exact, law.adaptive, literal, kind, other, sim.substeps, limits, state,
-             data, status, nears, k, end)  # fmt: skip
+        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, delay, hist, xd, prm, cprm,
+             subs, sub_at, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other, sim.substeps, limits,
+             state, data, status, nears, k, end)  # fmt: skip
         k = int(status[1])
+        if status[0] == run_kernel.SUBSTEPS:  # near contact: the objects at step k's plant substeps
+            subs, sub_at = _substates(motions, k * sim.dt, sim.dt / int(status[3]), int(status[3]), d), k
+            continue
         if status[0] != run_kernel.OK:
             break
         if progress is not None and rows > 1:

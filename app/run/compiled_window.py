@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..physics import avoid_kernel, compile_cache, law_kernel, run_kernel
+from ..physics import avoid_kernel, compile_cache, contact_kernel, law_kernel, run_kernel
 from ..physics import planar_kernel as pk
 from ..physics.ideal import TaskState
 from ..physics.plant import JointState
@@ -58,7 +58,7 @@ class CompiledWindow:
         self._fits = False
         self.loop = None
         self.packed: tuple = ()  # the loop's arguments that depend on the parameters alone
-        self.status = np.zeros(3, dtype=np.int64)
+        self.status = np.zeros(4, dtype=np.int64)
         self.data = np.zeros((0, 0))
         self.nears = np.zeros(0)
         self.flags = np.zeros((1, 0))
@@ -79,6 +79,7 @@ class CompiledWindow:
             and not sim.objects
             and sim.sight is None
             and not params.whole_arm.enabled
+            and not sim.contact.enabled  # (its peaks the panel shows: ``Simulation.step`` keeps them)
             and compiled_run.why_not(sim) is None
         )
         if self._fits:
@@ -129,7 +130,7 @@ class CompiledWindow:
         status[:] = 0
         self.loop(
             chain, objs, objs, objs, shown, self.flags, False, nearest, _NO_POINTS, _NO_LPRM, -1, _no_hist(d),
-            self.x_desired, prm, law.mats, law.gains, law.exact, law.adaptive, literal,
+            self.x_desired, prm, _NO_CONTACT, _NO_SUBS, -1, law.mats, law.gains, law.exact, law.adaptive, literal,
             kind, other, sim.substeps, _LIMITS, state, self.data, status, self.nears, off, end,
         )  # fmt: skip
         done = int(status[1]) - off
@@ -164,4 +165,5 @@ def _no_hist(d: int) -> np.ndarray:
 
 _HISTS: dict[int, np.ndarray] = {}  # d → an empty (0, 2, d) array: no camera that sees X_r
 _NO_POINTS, _NO_LPRM = np.zeros((0, 4)), np.zeros(10)  # no link spheres (``links_kernel.pack``'s arrays)
+_NO_CONTACT, _NO_SUBS = np.zeros(contact_kernel.SIZE), np.zeros((1, 0, 2, 1))  # contact off (``contact_kernel``)
 _LIMITS = np.array((MAX_TASK_SPEED, MAX_JOINT_SPEED))  # Simulation.check_speeds' bounds
