@@ -104,6 +104,7 @@ class HeadlessClient:
             max_size=None,
             max_queue=None,  # never pause reading: a closing handshake is not stuck behind unread frames
             open_timeout=10,
+            ping_interval=None,  # a browser never pings (it answers the server's): nor does this tab
             origin=self.origin,
             **({"sock": sock} if sock else {"local_addr": self.local_addr}),
         )

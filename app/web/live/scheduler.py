@@ -112,6 +112,7 @@ class Scheduler:
         self._thread: threading.Thread | None = None
         self._later: dict = {}  # jobs deferred by ticks (``later``), run at _later_at or before a wait
         self._later_at = math.inf
+        self._later_from: set[int] = set()  # id() of the sessions whose ticks deferred them (run before theirs)
 
     def __len__(self) -> int:
         return len(self._members)
@@ -169,7 +170,8 @@ class Scheduler:
 
     def later(self, job) -> None:
         """Run ``job()`` on the ticking thread LATER_S after the first job deferred since the last run (the
-        ticks due meanwhile go first), once however often the ticks asked meanwhile: one wake-up of
+        ticks due meanwhile go first, but never the deferring session's own next tick: its frame goes out
+        before its next one is drawn), once however often the ticks asked meanwhile: one wake-up of
         viser's loop for several tabs' frames (``pose_wire.LoopWakeups``). From any other thread, now."""
         if threading.current_thread() is not self._thread:
             job()
@@ -177,6 +179,7 @@ class Scheduler:
         if not self._later:
             self._later_at = time.perf_counter() + LATER_S
         self._later[job] = None
+        self._later_from.add(id(self._ticking))
 
     def _run_later_unlocked(self) -> None:
         """Run the deferred jobs with the lock released (held on entry and on return)."""
@@ -188,6 +191,7 @@ class Scheduler:
 
     def _run_later(self) -> None:
         jobs, self._later, self._later_at = list(self._later), {}, math.inf
+        self._later_from.clear()
         for job in jobs:
             try:
                 job()
@@ -212,7 +216,8 @@ class Scheduler:
                 due, _, session = self._heap[0]
                 now = time.perf_counter()
                 wait = due - now
-                if now >= self._later_at:  # (math.inf while nothing is deferred)
+                # (math.inf while nothing is deferred; a late session due again before its own deferred job ran)
+                if now >= self._later_at or (wait <= 0 and id(session) in self._later_from):
                     self._run_later_unlocked()
                     continue
                 if wait <= 0:
