@@ -169,3 +169,27 @@ def test_a_contact_bump_runs_compiled_as_stepped(overrides):
     np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
     peak = fast.column("f_contact").max()
     assert 0.0 < peak <= 2.0 * case.table("contact").stiffness * 0.05
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides"),
+    [
+        ("two-objects", {"sensor.noise": 0.003}),
+        ("two-objects", {"sensor.latency": 0.02, "sensor.rate": 100.0, "sensor.estimator": "filter"}),
+        ("occlusion", {"sensor.noise": 0.002, "sensor.dropout": 0.1}),
+    ],
+    ids=["two-noisy", "two-late-filtered", "occlusion-lossy"],
+)
+def test_objects_each_seen_by_its_own_camera_run_compiled_as_stepped(name, overrides):
+    """Objects 1 … n each behind its own object camera (its own seed: ``object_tracks.object_sensor``),
+    frames taken before the loop as for object 0: the compiled run equals the stepped one to 1e-12, with
+    object 1 inside the sphere (its camera's frames reached the law) for over 1000 steps."""
+    case = preset.load(name, overrides).cases[0 if name == "two-objects" else 1]
+    assert compiled_run.why_not(build_simulation(case)) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case)
+        stepped = runner.run_case(case, compiled=False)
+    assert stepped.column("inside_1").sum() > 1000
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)

@@ -1,21 +1,21 @@
 """A headless run's steps in one compiled call (``physics.run_kernel``), where the case allows it.
 
 ``run``, ``figure``, Reproduce and the Python API all run a case through ``runner.run_case``, which
-hands its steps here first. The compiled loop covers the paper's law under every ``[virtual]``
-reading and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees
-X_o (``measures = "object"``: its frames depend on the object alone, so they are taken first, in
-Python, and the loop reads them), one object or several (``[[objects]]``, each seen perfectly, joined
-by ``[virtual] combine``), a line of sight that objects block (taken first too), the link spheres
-(``links_kernel``), a camera that sees X_r with a frame every step, late by whole steps, its seeded
-noise drawn here first (``_noise``: the sensor's Generator, the same draws in the same order),
-contact (``contact_kernel``: near contact the loop stops before the step for the objects' states at
-its plant substeps, ``_substates``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its
+hands its steps here first. The compiled loop covers the paper's law under every ``[virtual]`` reading
+and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camera that sees X_o
+(``measures = "object"``: its frames depend on the object alone, so they are taken first, in Python, and
+the loop reads them), one object or several (``[[objects]]``, each seen perfectly or by its own object
+camera, joined by ``[virtual] combine``), a line of sight that objects block (taken first too), the link
+spheres (``links_kernel``), a camera that sees X_r with a frame every step, late by whole steps, its
+seeded noise drawn here first (``_noise``: the sensor's Generator, the same draws in the same order),
+contact (``contact_kernel``: near contact the loop stops before the step for the objects' states at its
+plant substeps, ``_substates``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its
 friction and 3 plant substeps, the Panda with gravity), and no per-step observer (the course kit's
 recorder). Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says
-which): a camera that sees X_r at its own rate, losing frames or estimating rates (its frames depend
-on the arm's motion), objects 1 … n seen by a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set. A step the loop
-stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error
-naming it.
+which): a camera that sees X_r at its own rate, losing frames or estimating rates (its frames depend on
+the arm's motion), objects 1 … n seen by such a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set.
+A step the loop stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises
+the error naming it.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def why_not(sim) -> str | None:
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
         (not _frames_first(sim.sensor) and _delay(sim) is None, "a camera that sees X_r (measures = 'relative')"),
-        (any(t.sensor.__class__ is not PerfectSensor for t in sim.objects), "objects 1 … n seen by a camera"),
+        (not all(_frames_first(t.sensor) for t in sim.objects), "objects 1 … n seen by a camera that sees X_r"),
         (sim.sight is not None and sim.sight.arm, "the arm as an occluder (a line of sight by the links)"),
         (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
     )
@@ -87,20 +87,24 @@ def _delay(sim) -> int | None:
 
 
 def _frames(sim, objs: np.ndarray, rows: int):
-    """(ideal, seens, shown, flags) for ``run_kernel.run`` over ``rows`` steps: the object camera's frames
-    (object 0's; objects 1 … n are seen perfectly) and the line of sight's verdicts, taken here step by
+    """(ideal, seens, shown, flags) for ``run_kernel.run`` over ``rows`` steps: each object camera's frames
+    (object 0's and each of objects 1 … n's own) and the line of sight's verdicts, taken here step by
     step from a reset sensor and sight as ``Simulation.step`` takes them (both depend on the objects
     alone), leaving them as that step would."""
     sensor, sight = sim.sensor, sim.sight
     seens = objs
+    cameras = [(j + 1, t.sensor) for j, t in enumerate(sim.objects) if t.sensor.__class__ is not PerfectSensor]
     if sensor.__class__ is not PerfectSensor and _delay(sim) is None:
+        cameras.insert(0, (0, sensor))
+    if cameras:
         seens = objs.copy()
-        measure, dt = sensor.measure, sim.dt
-        sensor.reset()
+    for j, camera in cameras:
+        measure, dt = camera.measure, sim.dt
+        camera.reset()
         for k in range(rows):
-            true = ObjectState(*(tuple(a) for a in objs[0, k].tolist()))
-            seens[0, k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
-    elif sensor.__class__ is VisionSensor:  # a camera that sees X_r: X_o + its noise (``_noise``)
+            true = ObjectState(*(tuple(a) for a in objs[j, k].tolist()))
+            seens[j, k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
+    if sensor.__class__ is VisionSensor and _delay(sim) is not None:  # sees X_r: X_o + its noise (``_noise``)
         seens = objs.copy()
         seens[0, :, 0] += _noise(sensor, objs[0, :, 0])
     shown = np.ascontiguousarray(seens[0, :, 0])  # (one array layout: one compiled form)
