@@ -5,6 +5,7 @@ a live sample needs and the loop cannot give; and the physics it runs (eq. 14's 
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import numpy as np
@@ -151,3 +152,19 @@ def test_a_live_step_response_settles_at_eq14s_static_balance():
     x = np.array(live.last.x_ee_world) - live.sim.x0_world
     assert x[0] == pytest.approx(-0.15 * 50.0 / (100.0 + 50.0), abs=1e-4)
     assert abs(x[1]) < 1e-9
+
+
+def test_without_the_loop_in_the_cache_a_tab_steps_one_at_a_time_until_it_is_there(monkeypatch, tmp_path):
+    """A first launch (the loop not compiled yet): the window does not fit and ``Simulation.step`` runs the
+    tab; once the cache has the loop (the figure pool compiles it), the next look finds it and it fits."""
+    monkeypatch.setattr(compiled_window, "_READY", compiled_window._Ready())
+    tests_cache = os.environ["NUMBA_CACHE_DIR"]  # (conftest's, which has it)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # (an empty cache: no stamp)
+    live = LivePhysics(build_simulation(preset.load("fig4").cases[0]))
+    assert not compiled_window.compiled() and not live.window.fits(live.sim)
+    live._run(10)
+    assert live.sim.steps == 10 and live.last is not None
+    monkeypatch.setenv("NUMBA_CACHE_DIR", tests_cache)
+    assert not live.window.fits(live.sim), "looked again before READY_EVERY"
+    compiled_window._READY.looked -= compiled_window.READY_EVERY
+    assert live.window.fits(live.sim)

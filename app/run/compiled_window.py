@@ -18,6 +18,9 @@ naming it. ``tests/test_compiled_window.py`` holds both paths equal to 1e-12.
 
 from __future__ import annotations
 
+import math
+import time
+
 import numpy as np
 
 from ..physics import avoid_kernel, compile_cache, contact_kernel, law_kernel, run_kernel
@@ -30,31 +33,60 @@ from . import compiled_run
 from .simulation import MAX_JOINT_SPEED, MAX_TASK_SPEED
 from .step_sample import StepSample
 
-__all__ = ["BLOCK", "CompiledWindow", "ready"]
+__all__ = ["BLOCK", "READY_EVERY", "CompiledWindow", "compile_loop", "compiled", "ready"]
 
 BLOCK = 512  # steps of a timed motion's states computed at once (0.5 s): one numpy pass, not one per quantum
 
-_ready: bool | None = None  # this process's answer of ``ready``
+READY_EVERY = 5.0  # s between two looks at the compile cache while the loop is not there: a stat of 6 files
+
+
+class _Ready:
+    """This process's answer of ``ready``: False until the loop is in the cache (looked at every READY_EVERY)."""
+
+    def __init__(self) -> None:
+        self.value = False
+        self.looked = -math.inf  # when the cache was last looked at (time.monotonic)
+
+
+_READY = _Ready()
 
 
 def ready() -> bool:
     """Whether the loop runs live steps in this process: it is in the compile cache (``compile_cache``'s
-    stamp; loading it takes ~1 s, once, the first time this is asked: a physics worker asks as it starts).
-    Never compiled here: that takes 15-45 s, which a worker's tabs would stall for; until a run, a figure
-    or the tests' start has compiled it, the live steps are ``Simulation.step``'s (the next launch has it)."""
-    global _ready
-    if _ready is None:
-        _ready = pk.available() and compile_cache.is_compiled(run_kernel.NAME, run_kernel.sources())
-        if _ready:
+    stamp; loading it then takes ~1 s, once: a physics worker asks as it starts). Never compiled here: that
+    takes 15-45 s, which a worker's tabs would stall for. While it is not there (a first launch, a changed
+    source), the live steps are ``Simulation.step``'s, the server has the figure pool compile it
+    (``compile_in_background``), and this looks again every READY_EVERY."""
+    if _READY.value:
+        return True
+    now = time.monotonic()
+    if now - _READY.looked >= READY_EVERY:
+        _READY.looked = now
+        if compiled():
             run_kernel.kernel()
-    return _ready
+            _READY.value = True
+    return _READY.value
+
+
+def compiled() -> bool:
+    """The loop is in the compile cache, from these very sources (and numba is installed)."""
+    return pk.available() and compile_cache.is_compiled(run_kernel.NAME, run_kernel.sources())
+
+
+def compile_loop() -> None:
+    """Compile the loop into the cache (a few steps of a headless run: ``compiled_run`` marks it compiled);
+    for the figure pool's niced process, while the server serves (``compile_in_background``)."""
+    from ..scenario.preset import load
+    from .runner import run_case
+
+    run_case(load("fig4").cases[0], duration=0.01)
 
 
 class CompiledWindow:
     """One simulation's packed parameters for the loop (repacked when the app swaps them), and its buffers."""
 
     def __init__(self) -> None:
-        self._for: tuple = ()  # (params, sensor, contact, objects, sight, robot): what ``_fits`` was found for
+        self._for: tuple = ()  # (params, sensor, contact, objects, sight, robot, ready()): what ``_fits`` is for
         self._fits = False
         self.loop = None
         self.packed: tuple = ()  # the loop's arguments that depend on the parameters alone
@@ -68,13 +100,13 @@ class CompiledWindow:
 
     def fits(self, sim) -> bool:
         """True when the loop steps this simulation live (cheap while nothing was swapped: identity checks)."""
-        key = (sim.params, sim.sensor, sim.contact, sim.objects, sim.sight, sim.robot)
+        key = (sim.params, sim.sensor, sim.contact, sim.objects, sim.sight, sim.robot, ready())
         if len(key) == len(self._for) and all(a is b for a, b in zip(key, self._for)):
             return self._fits
         self._for = key
         params = sim.params
         self._fits = (
-            ready()
+            key[-1]
             and sim.sensor.__class__ is PerfectSensor
             and not sim.objects
             and sim.sight is None

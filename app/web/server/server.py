@@ -15,10 +15,12 @@ import viser
 
 from ...exceptions import UsageError, VbicError
 from ...physics import planar_kernel
+from ...run import compiled_window
 from ...scenario import preset as preset_io
 from ...scenario import resources
 from ...scenario.resources import preset_names
 from ..live import physics_link
+from ..live.figure_pool import POOL
 from ..scene import meshes
 from ..scene.view import View
 from ..session.session import Session
@@ -102,6 +104,8 @@ class DemoServer:
         check_port(host, port)
         planar_kernel.prepare()  # compiled once, here, on the first launch ("compiling the physics (once)")
         physics_link.pool()  # the physics worker processes: forked now, before the server's threads exist
+        if not compiled_window.compiled():  # the live steps' loop: compiled by the niced figure pool, not here
+            POOL.call(compiled_window.compile_loop)  # (the workers step one at a time until it is there)
         # A tab that closes mid-frame gets that frame's last updates queued after it left: expected.
         warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
         quiet_handshake_failures()  # a bare connect and close: one line, not websockets' traceback
