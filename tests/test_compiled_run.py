@@ -53,8 +53,8 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
             reasons.setdefault(name, set()).add(compiled_run.why_not(build_simulation(case)))
     for name in COVERED:
         assert reasons[name] == {None}, (name, reasons[name])
-    sparse = preset.load("camera_latency", {"sensor.rate": 100.0}).cases[1]  # (a frame every 10th step)
-    assert compiled_run.why_not(build_simulation(sparse)) == "a camera that sees X_r (measures = 'relative')"
+    filtered = preset.load("camera_latency", {"sensor.estimator": "filter"}).cases[1]  # (rates from X_r's frames)
+    assert compiled_run.why_not(build_simulation(filtered)) == "a camera that sees X_r (measures = 'relative')"
 
 
 @pytest.mark.parametrize(("name", "number"), [("fig4", 0), ("camera_latency", 2), ("two-objects", 0)])
@@ -127,14 +127,18 @@ def test_two_objects_run_compiled_as_stepped_under_each_reading(overrides):
         ({"sensor.noise": 0.003}, 0),
         ({"sensor.noise": 0.003, "sensor.seed": 11}, 2),
         ({"sensor.noise": 0.001, "sensor.noise_per_m": 0.01}, 1),
+        ({"sensor.rate": 60.0}, 2),
+        ({"sensor.rate": 30.0, "sensor.dropout": 0.2, "sensor.noise": 0.003, "sensor.seed": 3}, 1),
+        ({"sensor.time_of_flight": True, "sensor.rate": 50.0, "sensor.noise_per_m": 0.01}, 0),
     ],
-    ids=["noisy-0ms", "noisy-50ms", "noise-per-m-20ms"],
+    ids=["noisy-0ms", "noisy-50ms", "noise-per-m-20ms", "60Hz-50ms", "30Hz-lossy-noisy-20ms", "flight-50Hz"],
 )
 def test_a_noisy_relative_camera_runs_compiled_as_stepped(overrides, number):
-    """A hand-eye camera with a seeded uniform error on X_r (its draws made before the loop, from the same
-    Generator in the same order as the sensor's, the half-width growing with the range under noise_per_m):
-    the compiled run equals the stepped one to 1e-12; at 0 ms the controller saw X_o off by at most the
-    half-width, and by nearly all of it somewhere."""
+    """A hand-eye camera with a seeded uniform error on X_r, its own frame rate, lost frames, a range-borne
+    time of flight (which frame the law reads at each step, and each frame's error, worked out before the
+    loop from the same Generator in the same order as the sensor's): the compiled run equals the stepped
+    one to 1e-12; at 0 ms, a frame every step, the controller saw X_o off by at most the half-width, and
+    by nearly all of it somewhere."""
     case = preset.load("camera_latency", overrides).cases[number]
     sim = build_simulation(case)
     assert compiled_run.why_not(sim) is None
@@ -144,7 +148,7 @@ def test_a_noisy_relative_camera_runs_compiled_as_stepped(overrides, number):
         stepped = runner.run_case(case, compiled=False)
     scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
     np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
-    if number == 0:  # (at 0 ms the column shows the frame of this step: X_o + its error)
+    if number == 0 and len(overrides) == 1:  # (at 0 ms, every step, the column shows X_o + this step's error)
         error = np.stack([fast.column(f"{a}o_meas") - fast.column(f"{a}o") for a in "xy"], axis=1)
         assert np.all(np.abs(error) <= sim.sensor.spec.noise + 1e-12)
         assert np.abs(error).max() > 0.9 * sim.sensor.spec.noise  # (3000 uniform draws reach the edge)

@@ -47,13 +47,12 @@ def _inverse_into(a, out, col, e, scratch, y):
     return det
 
 
-def _relative_frame(objs, hist, k, delay, x, xdot, dt, rel):
-    """The frame a camera that sees X_r delivers at step k, exposed ``delay`` ≥ 1 steps before
-    (``vision.VisionSensor``, "true" rates; objs: X_o with the camera's noise on the position): X_r, Ẋ_r
+def _relative_frame(objs, hist, j, dt, rel):
+    """The frame a camera that sees X_r exposed at step j and delivers later (``vision.VisionSensor``,
+    "true" rates; objs: X_o with the camera's error on the position; ``relative_frames``): X_r, Ẋ_r
     then and Ẍ_r = Ẍ_o − (Ẋ(t_e + dt) − Ẋ(t_e)) / dt;
     before the first arrives, the one exposed before the run (X_r(0), Ẋ_r(0), Ẍ_o(0)); hist: X, Ẋ so far."""
-    d = x.shape[0]
-    j = k - delay
+    d = rel.shape[1]
     for i in range(d):
         if j >= 0:
             rel[0, i] = objs[0, j, 0, i] - hist[j, 0, i]
@@ -76,7 +75,7 @@ def run(
     nearest,
     points,
     lprm,
-    delay,
+    frames,
     hist,
     xd,
     prm,
@@ -105,9 +104,9 @@ def run(
     itself); shown (N, d): where the controller believes object 0 is; flags (K, N): each object seen
     (1) or hidden (0); cells: write the per-object columns (several objects or a line of sight); nearest:
     ``[virtual] combine = "nearest"`` (``several_kernel``; K = 1: the one object's law); points, lprm: the
-    link spheres (``links_kernel.pack``; no points: none); delay: −1, or a camera that sees X_r with a
-    frame every step, ``delay`` steps late (``compiled_run``: its frame computed here, from hist (N, 2,
-    d) ← X, Ẋ at each step); xd (d,): X_d;
+    link spheres (``links_kernel.pack``; no points: none); frames (N,) or empty: a camera that sees X_r,
+    the exposure step of the frame it hands the law at each step (``relative_frames.schedule``: its frame
+    formed here from hist (N, 2, d) ← X, Ẋ at each step, seens[0] carrying its errors); xd (d,): X_d;
     prm: ``planar_kernel.pack_params``; cprm: ``contact_kernel.pack``; subs (K, S, 2, d): X_o, Ẋ_o of each
     object at the contact substeps' instants of step sub_at (the caller's, after ``SUBSTEPS``); mats, gains,
     exact, adaptive: ``law_kernel.Packed``'s; literal: eq. 10 as printed; kind, other: the law
@@ -152,6 +151,7 @@ def run(
     nk = objs.shape[0]
     tau_links, lcol = np.zeros(n), np.empty(3)
     rel = np.empty((3, d))  # a relative camera's frame: X_r, Ẋ_r, Ẍ_r
+    relative = frames.shape[0] > 0
     link_sum = lprm[links_kernel.SUM] != 0.0
     dists, dists_seen = np.empty(nk), np.empty(nk)
     at_obj = at_seen + d + 2  # seen, then X_o,j, inside_j, seen_j of each object j ≥ 1 (``cells``)
@@ -165,6 +165,7 @@ def run(
         for i in range(d):
             speed += abs(xdot[i]) + abs(xv[i])
         plant_n, h_sub, loaded = substeps, dt / substeps, False
+        late = relative and frames[k] != k  # (a frame used at its own exposure closes the loop as X_o's would)
         vv = 0.0
         for i in range(n):
             vv += v[i] * v[i]
@@ -201,7 +202,7 @@ def run(
             for a in range(d):
                 for b in range(d):
                     law_mats[7, a, b] = lam[a, b]
-        if delay >= 0:  # (X, Ẋ kept: the frames' and, if the loop stops, the sensor's replay)
+        if relative:  # (X, Ẋ kept: the frames' and, if the loop stops, the sensor's replay)
             for i in range(d):
                 hist[k, 0, i], hist[k, 1, i] = x[i], xdot[i]
         if nk > 1:
@@ -209,8 +210,8 @@ def run(
                 x, xdot, xd, f_ext, seens, k, nearest, law_mats, r, exact, adaptive, gains, res, info, vec, mat,
                 dists_seen,
             )  # fmt: skip
-        elif delay > 0:
-            _relative_frame(seens, hist, k, delay, x, xdot, dt, rel)
+        elif late:
+            _relative_frame(seens, hist, frames[k], dt, rel)
             law_kernel.law_into(
                 x, xdot, xd, f_ext, rel[0], rel[1], rel[2], True, law_mats, r, exact, adaptive, gains, res, info,
                 vec, mat,
@@ -229,7 +230,7 @@ def run(
         for i in range(d):
             row[g_x + i], row[g_o + i], row[g_v + i], row[g_f + i] = x[i], objs[0, k, 0, i], xi[i], res[1, i]
             row[g_m + i], row[g_b + i], row[g_k + i] = res[3, i], res[4, i], res[5, i]
-            row[at_seen + i] = x[i] + rel[0, i] if delay > 0 else shown[k, i]
+            row[at_seen + i] = x[i] + rel[0, i] if late else shown[k, i]
         row[at_inside] = 1.0 if info[0] == law_kernel.INSIDE else 0.0
         for i in range(n):
             row[at_q + i] = q[i]

@@ -6,21 +6,21 @@ and the APF and CBF beside it (``[law] kind``), with a perfect sensor or a camer
 (``measures = "object"``: its frames depend on the object alone, so they are taken first, in Python, and
 the loop reads them), one object or several (``[[objects]]``, each seen perfectly or by its own object
 camera, joined by ``[virtual] combine``), a line of sight that objects block (taken first too), the link
-spheres (``links_kernel``), a camera that sees X_r with a frame every step, late by whole steps, its
-seeded noise drawn here first (``_noise``: the sensor's Generator, the same draws in the same order),
-contact (``contact_kernel``: near contact the loop stops before the step for the objects' states at its
-plant substeps, ``_substates``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its
-friction and 3 plant substeps, the Panda with gravity), and no per-step observer (the course kit's
-recorder). Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says
-which): a camera that sees X_r at its own rate, losing frames or estimating rates (its frames depend on
-the arm's motion), objects 1 … n seen by such a camera, the arm as an occluder, ``VBIC_DEMO_PURE`` set.
-A step the loop stops before (a blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises
-the error naming it.
+spheres (``links_kernel``), a camera that sees X_r with its "true" rates (its frame rate, latency,
+noise, losses and time of flight worked out first, ``relative_frames``: the sensor's Generator, the same
+draws in the same order; the frames themselves formed in the loop from the arm's X, Ẋ), contact
+(``contact_kernel``: near contact the loop stops before the step for the objects' states at its plant
+substeps, ``_substates``), for every arm ``chain_kernel`` packs (planar4, kobelco3 with its friction and
+3 plant substeps, the Panda with gravity), and no per-step observer (the course kit's recorder).
+Everything else falls back, by name, to ``Simulation.step`` per step (``why_not`` says which): a camera
+that sees X_r and estimates the rates from its frames ("difference", "filter": from positions that
+depend on the arm), or beside several objects, a line of sight, link spheres or another law; objects 1 …
+n seen by such a camera; the arm as an occluder; ``VBIC_DEMO_PURE`` set. A step the loop stops before (a
+blow-up, a singular M_e + M_o Q) is the stepped path's too, which raises the error naming it.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import weakref
 
@@ -33,6 +33,7 @@ from ..physics.plant import JointState
 from ..scenario.objects import ObjectState, states
 from ..scenario.sensor import PerfectSensor
 from ..scenario.vision import VisionSensor
+from . import relative_frames
 from .compiled_step import KERNEL_ENV
 
 __all__ = ["CHUNK", "advance", "chain_of", "why_not"]
@@ -46,7 +47,7 @@ def why_not(sim) -> str | None:
     reasons = (
         (os.environ.get(KERNEL_ENV), f"{KERNEL_ENV} set"),
         (not pk.available(), "numba is not installed"),
-        (not _frames_first(sim.sensor) and _delay(sim) is None, "a camera that sees X_r (measures = 'relative')"),
+        (not _frames_first(sim.sensor) and not _relative(sim), "a camera that sees X_r (measures = 'relative')"),
         (not all(_frames_first(t.sensor) for t in sim.objects), "objects 1 … n seen by a camera that sees X_r"),
         (sim.sight is not None and sim.sight.arm, "the arm as an occluder (a line of sight by the links)"),
         (params.dim != sim.robot.task_dim, "parameters of another task dimension"),
@@ -71,19 +72,14 @@ def _frames_first(sensor) -> bool:
 FAR = 1.0e6  # m: where a hidden object is put (outside every sphere: it adds nothing, as in ``Simulation.step``)
 
 
-def _delay(sim) -> int | None:
-    """A camera that sees X_r the loop takes in (a frame every step, late by whole steps, its "true"
-    rates, no frame lost, the paper's law, one object, no link spheres): its delay in steps; else None."""
+def _relative(sim) -> bool:
+    """Whether the loop takes in the camera that sees X_r (its "true" rates, the paper's law, one object,
+    no line of sight or link spheres): its frames' schedule is worked out first (``relative_frames``)."""
     sensor, params = sim.sensor, sim.params
     if sensor.__class__ is not VisionSensor or sensor.spec.measures != "relative":
-        return None
-    spec = sensor.spec
-    exact = spec.rate is None and spec.dropout == 0.0 and spec.estimator == "true"
-    plain = not spec.time_of_flight
+        return False
     alone = params.law.kind == "vbic" and not sim.objects and sim.sight is None and not params.whole_arm.enabled
-    if not (exact and plain and alone):
-        return None
-    return max(0, math.ceil(spec.latency / sim.dt - 1e-6))  # (the sensor's arrival test, to its 1e-6 dt)
+    return sensor.spec.estimator == "true" and alone
 
 
 def _frames(sim, objs: np.ndarray, rows: int):
@@ -94,7 +90,7 @@ def _frames(sim, objs: np.ndarray, rows: int):
     sensor, sight = sim.sensor, sim.sight
     seens = objs
     cameras = [(j + 1, t.sensor) for j, t in enumerate(sim.objects) if t.sensor.__class__ is not PerfectSensor]
-    if sensor.__class__ is not PerfectSensor and _delay(sim) is None:
+    if sensor.__class__ is not PerfectSensor and not _relative(sim):
         cameras.insert(0, (0, sensor))
     if cameras:
         seens = objs.copy()
@@ -104,9 +100,6 @@ def _frames(sim, objs: np.ndarray, rows: int):
         for k in range(rows):
             true = ObjectState(*(tuple(a) for a in objs[j, k].tolist()))
             seens[j, k] = measure(true, k * dt, None, None)  # (an object camera reads neither X nor Ẋ)
-    if sensor.__class__ is VisionSensor and _delay(sim) is not None:  # sees X_r: X_o + its noise (``_noise``)
-        seens = objs.copy()
-        seens[0, :, 0] += _noise(sensor, objs[0, :, 0])
     shown = np.ascontiguousarray(seens[0, :, 0])  # (one array layout: one compiled form)
     flags = np.ones(objs.shape[:2])
     if sight is None:
@@ -127,19 +120,6 @@ def _frames(sim, objs: np.ndarray, rows: int):
             if not flag:
                 ideal[j, k] = far
     return ideal, law, shown, flags
-
-
-def _noise(sensor, positions: np.ndarray) -> np.ndarray:
-    """The position error of the frame exposed at each step (``VisionSensor._expose``: one uniform draw per
-    axis in [−w, w], w = noise + noise_per_m · |X_o − S|, from the sensor's seeded Generator, in order)."""
-    spec, origin = sensor.spec, sensor.origin
-    width = np.full(len(positions), spec.noise)
-    if origin is not None and spec.noise_per_m:
-        width = width + spec.noise_per_m * np.sqrt(((positions - np.asarray(origin)) ** 2).sum(axis=1))
-    if not width.any():
-        return np.zeros_like(positions)
-    rng = np.random.default_rng(spec.seed)
-    return rng.uniform(-width[:, None], width[:, None], positions.shape)
 
 
 def _replay_relative(sim, objs: np.ndarray, hist: np.ndarray, rows: int) -> None:
@@ -188,9 +168,13 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     ideal, seens, shown, flags = _frames(sim, objs, rows)
     cells = bool(sim.objects) or sim.sight is not None
     nearest = params.virtual.combine == "nearest"
-    delay = _delay(sim)
-    delay = -1 if delay is None else delay
-    hist = np.empty((rows if delay >= 0 else 0, 2, d))
+    relative = _relative(sim)
+    frames, hist = np.zeros(0, dtype=np.int64), np.empty((rows if relative else 0, 2, d))
+    if relative:  # (one object, no sight: seens, shown are objs and its X_o until here)
+        frames, errors = relative_frames.schedule(sim.sensor, objs[0, :, 0], sim.dt)
+        seens = objs.copy()
+        seens[0, :, 0] += errors
+        shown = np.ascontiguousarray(seens[0, :, 0])
     points, lprm = np.zeros((0, 4)), np.zeros(10)
     if params.whole_arm.enabled:
         points, lprm = links_kernel.pack(robot, params.whole_arm)
@@ -205,7 +189,7 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
     k = 0
     while k < rows:
         end = min(rows, k + CHUNK)
-        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, delay, hist, xd, prm, cprm,
+        loop(chain, objs, ideal, seens, shown, flags, cells, nearest, points, lprm, frames, hist, xd, prm, cprm,
              subs, sub_at, law.mats, law.gains, law.exact, law.adaptive, literal, kind, other, sim.substeps, limits,
              state, data, status, nears, k, end)  # fmt: skip
         k = int(status[1])
@@ -218,7 +202,7 @@ def advance(sim, data: np.ndarray, rows: int, progress=None) -> int:
             progress(k / (rows - 1))
     if k < rows:  # (the sensor and sight as the stepped path takes them up at step k)
         _frames(sim, objs, k)
-        if delay >= 0:
+        if relative:
             _replay_relative(sim, objs, hist, k)
     if first:
         compile_cache.mark_compiled(run_kernel.NAME, run_kernel.sources())

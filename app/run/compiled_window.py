@@ -161,7 +161,7 @@ class CompiledWindow:
         status = self.status
         status[:] = 0
         self.loop(
-            chain, objs, objs, objs, shown, self.flags, False, nearest, _NO_POINTS, _NO_LPRM, -1, _no_hist(d),
+            chain, objs, objs, objs, shown, self.flags, False, nearest, _NO_POINTS, _NO_LPRM, _NO_FRAMES, _no_hist(d),
             self.x_desired, prm, _NO_CONTACT, _NO_SUBS, -1, law.mats, law.gains, law.exact, law.adaptive, literal,
             kind, other, sim.substeps, _LIMITS, state, self.data, status, self.nears, off, end,
         )  # fmt: skip
@@ -197,5 +197,6 @@ def _no_hist(d: int) -> np.ndarray:
 
 _HISTS: dict[int, np.ndarray] = {}  # d → an empty (0, 2, d) array: no camera that sees X_r
 _NO_POINTS, _NO_LPRM = np.zeros((0, 4)), np.zeros(10)  # no link spheres (``links_kernel.pack``'s arrays)
+_NO_FRAMES = np.zeros(0, dtype=np.int64)  # no camera that sees X_r (``relative_frames``)
 _NO_CONTACT, _NO_SUBS = np.zeros(contact_kernel.SIZE), np.zeros((1, 0, 2, 1))  # contact off (``contact_kernel``)
 _LIMITS = np.array((MAX_TASK_SPEED, MAX_JOINT_SPEED))  # Simulation.check_speeds' bounds
