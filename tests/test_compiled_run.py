@@ -57,11 +57,21 @@ def test_the_shipped_figures_run_compiled_and_the_rest_say_why_not():
     assert compiled_run.why_not(build_simulation(filtered)) == "a camera that sees X_r (measures = 'relative')"
 
 
-@pytest.mark.parametrize(("name", "number"), [("fig4", 0), ("camera_latency", 2), ("two-objects", 0)])
-def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step(name, number):
+@pytest.mark.parametrize(
+    ("name", "number", "more"),
+    [
+        ("fig4", 0, {}),
+        ("camera_latency", 2, {}),
+        ("camera_latency", 2, {"sensor.rate": 40.0, "sensor.dropout": 0.2, "sensor.noise": 0.002}),
+        ("two-objects", 0, {}),
+    ],
+    ids=["fig4", "late-camera", "late-lossy-40Hz-camera", "two-objects"],
+)
+def test_a_blow_up_stops_the_loop_at_the_stepped_runs_step(name, number, more):
     """B_o = −200 N s/m makes B_e + B_o < 0 inside the sphere (eq. 14: a negative damping): both paths
-    raise the same DivergenceError at the same time (a late camera's frames, two objects' summed law)."""
-    case = preset.load(name, {"virtual.B": [[-200.0, 0.0], [0.0, -200.0]]}).cases[number]
+    raise the same DivergenceError at the same time (a late camera's frames, a lossy camera at its own
+    rate, two objects' summed law)."""
+    case = preset.load(name, {"virtual.B": [[-200.0, 0.0], [0.0, -200.0]], **more}).cases[number]
     errors = []
     for compiled in (True, False):
         with warnings.catch_warnings(), pytest.raises(DivergenceError) as caught:
