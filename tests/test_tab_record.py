@@ -1,6 +1,6 @@
 """The app's *Record*: a tab asks for the next 2 s of its scene and gets, as a download, a player page whose
 recording turns its arm's URDF links and lasts the 2 s it asked for; another tab, on another preset (another
-robot), goes on receiving its frames while the first records (its arm keeps turning: the frame rate it
+robot), goes on receiving its frames while the first records (its LED keeps moving: the frame rate it
 keeps is the bench's "record under load" line), gets no download, and none of its nodes is in the first
 tab's recording (only that tab's scene)."""
 
@@ -60,6 +60,8 @@ def test_record_downloads_this_tabs_next_seconds_and_leaves_the_other_tab_alone(
         await b.set_control("Preset", "Panda: an LED oscillating through the sphere along z")
         turned_b: list[str] = []
         b.on_message.append(lambda m: m["type"] == "SetOrientationMessage" and turned_b.append(m["name"]))
+        led_b: list[int] = []  # tab B's frames that moved its LED (it oscillates: every frame moves it)
+        b.on_message.append(lambda m: m["type"] == "SetPositionMessage" and m["name"] == "/led" and led_b.append(1))
         first_link = f"/{_links('planar4')[0]}"
         turned_a: list[str] = []  # (a frame sends a link's turn only when it changed)
         a.on_message.append(lambda m: m["type"] == "SetOrientationMessage" and turned_a.append(m["name"]))
@@ -72,12 +74,12 @@ def test_record_downloads_this_tabs_next_seconds_and_leaves_the_other_tab_alone(
         moving = lambda: sum(n.endswith(first_link) for n in turned_a[turning:]) >= 2  # noqa: E731
         await both(a, b, moving, "tab A's arm to turn", 60.0)
         await a.set_control("Record", True)
-        b_from = len(turned_b)
+        b_from = len(led_b)
         await both(a, b, lambda: _complete(got_a), "tab A's download", 120.0)
         await asyncio.gather(close(a), close(b))
-        return got_a, got_b, [n for n in turned_b[b_from:] if "panda_link" in n]
+        return got_a, got_b, len(led_b) - b_from
 
-    got_a, got_b, b_turned = asyncio.run(scenario())
+    got_a, got_b, b_moved = asyncio.run(scenario())
     (download,) = got_a.values()
     assert download["name"] == "fig4-recording.html"
     page = b"".join(download["parts"][k] for k in sorted(download["parts"])).decode()
@@ -93,6 +95,6 @@ def test_record_downloads_this_tabs_next_seconds_and_leaves_the_other_tab_alone(
     names = {m["name"] for _, m in data["messages"] if "name" in m}
     assert not any("panda" in n for n in names)
     assert got_b == {}
-    # tab B's Panda went on moving while A recorded and its page was made (how many frames it got then is a
+    # tab B's frames went on moving its LED while A recorded and its page was made (how many it got then is a
     # rate: the bench's "record under load" line measures it)
-    assert len(b_turned) >= 2, f"tab B's Panda turned {len(b_turned)} links while tab A recorded"
+    assert b_moved >= 2, f"tab B got {b_moved} frames moving its LED while tab A recorded"

@@ -122,6 +122,7 @@ class Publishing:
         self._plots_stale |= changed
         status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES))
         if not changed and not status_due and not self._plots_stale:
+            self.scene_wait.drawn(False)  # (a tick after a held run's first frame: its scene stays still)
             return
         claims = self._claims()
         status_due |= claims.stated() != self._stated  # the scene changes what the status says: in this frame
@@ -154,8 +155,7 @@ class Publishing:
             if problem is None and (entered_or_left or due):
                 self._update_readout()
                 self._readout_inside = scene_frame.inside
-        if changed:
-            self.scene_wait.drawn()  # (a new arm's run plays once its tabs have drawn its first frames)
+        self.scene_wait.drawn(changed)  # (a new arm's run plays once its tabs have drawn its first frames)
 
     def _withhold(self, problem: str) -> None:
         """A frame that is not finite is never drawn: pause, say what, until Reset (or new values)."""

@@ -3,8 +3,9 @@
 A Panda's meshes reached the page 1.0-1.3 s after the pick while its run had started at the pick:
 its step responses were over before the arm was drawn. So a preset load that builds another arm's
 scene (not the page's first: the page is loading as a whole then) holds the run at t = 0
-(the session pauses its worker before the reset) and, once the session has drawn ``FRAMES_FIRST``
-frames of it (the arm posed at q0: a new scene's links are posed by the frames), asks each tab of the
+(the session pauses its worker before the reset) and, once the session has drawn its first frame and
+ticked again (``FRAMES_FIRST`` ticks from that frame on: a held run's scene is still, so later ticks
+draw nothing new; the links are made posed at q0 and the frame poses them too), asks each tab of the
 view for a tiny render (viser's ``get_render``, in a thread of its own). The page answers it only
 after it has applied every message queued before the request (the new scene, its meshes, the
 panel's description, those frames) and drawn a frame with them; when every tab has answered,
@@ -24,7 +25,7 @@ ASK_PX = 8  # px: the render asked for (its pixels are not looked at: only that 
 # s a tab may take to answer before its run starts anyway: a tab in the background draws no frame;
 # Chromium in software WebGL (3 frames/s, load 13-19 on 2 cores) drew a first Panda pick 4.2 s after it
 WAIT_S = 30.0
-# frames drawn before the request: the second is drawn a tick after the first went to the tab's buffer
+# ticks from the first frame drawn to the request: the second comes a tick after the first went to the tab's buffer
 # (a frame goes out on viser's loop: a request pushed from another thread could overtake a frame just drawn)
 FRAMES_FIRST = 2
 
@@ -57,9 +58,12 @@ class SceneWait:
         self.held = False
         self._ready.set()
 
-    def drawn(self) -> None:
-        """The session drew a frame (its loop, after the frame's batch)."""
-        self._frames += 1
+    def drawn(self, changed: bool = True) -> None:
+        """A tick of the session's loop, after its frame's batch (``changed``: the frame drew the scene).
+        The count starts at the first frame drawn since the hold; every tick after it counts, drawn or
+        not: a run held at t = 0 shows a still scene, and a still scene sends nothing more to draw."""
+        if changed or self._frames:
+            self._frames += 1
         if self.held and self._frames >= FRAMES_FIRST:
             self._ready.set()
 
