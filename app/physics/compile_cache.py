@@ -21,7 +21,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["COMPILING", "announce", "cache_dir", "configure", "is_compiled", "mark_compiled"]
+__all__ = ["COMPILING", "announce", "cache_dir", "configure", "hush", "is_compiled", "mark_compiled"]
 
 ENV = "NUMBA_CACHE_DIR"
 COMPILING = "vbic-demo: compiling the physics (once)"
@@ -54,6 +54,13 @@ def announce() -> None:
     if not _announced:
         print(COMPILING, file=sys.stderr, flush=True)
         _announced = True
+
+
+def hush() -> None:
+    """This process's compiles say nothing: the process that started it said the line, or serves already
+    (the server's figure pool compiling the live loop in the background)."""
+    global _announced
+    _announced = True
 
 
 @functools.cache

@@ -79,6 +79,7 @@ def compile_loop() -> None:
     from ..scenario.preset import load
     from .runner import run_case
 
+    compile_cache.hush()  # (the server said "compiling the physics (once)" if it compiled, and serves by now)
     run_case(load("fig4").cases[0], duration=0.01)
 
 
