@@ -243,7 +243,7 @@ def test_an_exception_in_a_tick_pauses_the_session_and_says_so(server):
         tab = await open_tab(server)
         session = await only_session(server)
 
-        def broken(now):
+        def broken(*_):
             raise RuntimeError("something else")
 
         session.publish = broken

@@ -112,15 +112,17 @@ class Publishing:
             keep_clear=self.led_path,
         )
 
-    def publish(self, now: float) -> None:
+    def publish(self, now: float, answered: bool = False) -> None:
         """One frame in one batch; only what changed (a paused, untouched session sends nothing but
-        its status); plots at PLOT_HZ, status and read-out at theirs, each thinning with the frames."""
+        its status); plots at PLOT_HZ, status and read-out at theirs, each thinning with the frames.
+        ``answered``: the frame shows the last input's effect, and its status with it (a Single step's
+        new t, a pause: not up to a status period later, 1-2.5 s while the frames are thinned)."""
         if self._stop.is_set():  # the tab is closing: its handles are gone
             return
         gates, load = self._gates, self.scheduler.load
         changed, self._changed = self._changed, False
         self._plots_stale |= changed
-        status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES))
+        status_due = gates.due("status", now, load.every(STATUS_PERIOD, STATUS_FRAMES)) or answered
         if not changed and not status_due and not self._plots_stale:
             self.scene_wait.drawn(False)  # (a tick after a held run's first frame: its scene stays still)
             return

@@ -329,7 +329,7 @@ class Session(Handlers, Publishing):
             self.figures.poll(self.preset_file.name)
             self.recording.poll(now)
             answered = self.receive()
-            self.publish(now)
+            self.publish(now, answered)
             if answered:  # the frame showing an input's effect goes out now, not in viser's next window
                 self.view.flush()
         except VbicError as err:  # a bad preset or input: say so, keep serving
