@@ -13,8 +13,11 @@ import pinocchio as pin
 import pytest
 
 from vbic_demo.exceptions import RobotError
+from vbic_demo.scenario import resources
 from vbic_demo.web.scene import meshes
 from vbic_demo.web.scene.urdf_visuals import link_visuals, mesh_file
+
+from polling import wait_for
 
 PANDA_DIR = "example-robot-data/robots/panda_description"
 
@@ -91,3 +94,14 @@ def test_each_link_mesh_surrounds_its_joint(panda_urdf, parts):
 
 def test_loaded_once_per_process(panda_urdf, parts):
     assert meshes.link_meshes(*panda_urdf) is parts
+
+
+def test_a_server_opening_on_a_planar_arm_loads_the_pandas_meshes_before_any_pick(serve):
+    """The catalogue's robots are loaded in the background at the server's start: a Panda picked later
+    is drawn from the cache, not loaded on the thread that ticks every tab (1-3 s without frames)."""
+    panda = resources.robot("panda")
+    with meshes._LOCK:  # (this process's cache emptied: whatever an earlier test loaded)
+        meshes._CACHE.clear()
+    assert not meshes.loaded(panda.urdf, panda.package_dirs)
+    serve("fig4")  # (the direct-drive arm: no meshes of its own)
+    assert wait_for(lambda: meshes.loaded(panda.urdf, panda.package_dirs), 60), "the Panda's meshes never loaded"

@@ -11,6 +11,7 @@ Panda's 11 MB of COLLADA once, and each tab's scene only sends the arrays.
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +20,17 @@ import numpy as np
 from ...exceptions import RobotError
 from .urdf_visuals import Visual, link_visuals
 
-__all__ = ["FACES_PER_PART", "MeshPart", "decimate", "link_meshes", "link_parts", "preload", "rpy_matrix", "weld"]
+__all__ = [
+    "FACES_PER_PART",
+    "MeshPart",
+    "decimate",
+    "link_meshes",
+    "link_parts",
+    "loaded",
+    "preload",
+    "rpy_matrix",
+    "weld",
+]
 
 FACES_PER_PART = 2000  # triangles per (link, colour) after decimation: ~40k for the whole Panda
 
@@ -123,19 +134,33 @@ _CACHE: dict[tuple, dict[str, tuple[MeshPart, ...]]] = {}
 _LOCK = threading.Lock()  # tabs connect on several threads: the first loads, the others wait for it
 
 
-def preload(urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> None:
-    """Start loading a robot's meshes in the background (the server's opening robot): the first
-    tab then finds them loaded, or waits on the same load. Nothing to do for a mesh-free URDF."""
-    visuals = link_visuals(Path(urdf_path), tuple(package_dirs))
-    if any(v.shape == "mesh" for entries in visuals.values() for v in entries):
-        threading.Thread(target=_preload, args=(urdf_path, package_dirs), daemon=True).start()
+def preload(robots: Iterable[tuple[Path, tuple[Path, ...]]]) -> None:
+    """Start loading robots' meshes (``(urdf_path, package_dirs)`` each, in this order) in one
+    background thread: the server's opening robot first, then every other robot its presets name.
+    A tab then finds them loaded, or waits on the same load; a pick of the Panda later does not load
+    its meshes on the thread that ticks every tab (1-3 s with each tab's frames stopped). Mesh-free
+    URDFs are skipped."""
+    todo = []
+    for urdf_path, package_dirs in robots:
+        visuals = link_visuals(Path(urdf_path), tuple(package_dirs))
+        if any(v.shape == "mesh" for entries in visuals.values() for v in entries):
+            todo.append((urdf_path, tuple(package_dirs)))
+    if todo:
+        threading.Thread(target=_preload, args=(todo,), daemon=True, name="mesh-preload").start()
 
 
-def _preload(urdf_path: Path, package_dirs: tuple[Path, ...]) -> None:
-    try:
-        link_meshes(urdf_path, package_dirs)
-    except Exception:  # noqa: BLE001 (nothing cached: the first tab that draws the arm loads again, and says why)
-        pass
+def _preload(robots: list[tuple[Path, tuple[Path, ...]]]) -> None:
+    for urdf_path, package_dirs in robots:
+        try:
+            link_meshes(urdf_path, package_dirs)
+        except Exception:  # noqa: BLE001 (nothing cached: the first tab that draws the arm loads again, and says why)
+            pass
+
+
+def loaded(urdf_path: Path, package_dirs: tuple[Path, ...] = (), budget: int = FACES_PER_PART) -> bool:
+    """The robot's meshes are in this process's cache (``link_meshes`` answers at once)."""
+    with _LOCK:
+        return (Path(urdf_path).resolve(), tuple(package_dirs), budget) in _CACHE
 
 
 def link_meshes(

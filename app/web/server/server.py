@@ -58,16 +58,31 @@ def check_port(host: str, port: int) -> None:
         probe.close()
 
 
-def preset_catalogue() -> tuple[list[str], list[str]]:
-    """Names and titles of every preset that loads (a broken user preset is left out, with a warning)."""
-    names, titles = [], []
+def preset_catalogue() -> tuple[list[str], list[str], list[str]]:
+    """Names, titles and robots of every preset that loads (a broken user preset is left out, with a warning)."""
+    names, titles, robots = [], [], []
     for name in preset_names():
         try:
-            titles.append(preset_io.load(name).base.title)
-            names.append(name)
+            base = preset_io.load(name).base
         except VbicError as err:
             print(f"warning: preset {name} left out: {err}")
-    return names, titles
+            continue
+        names.append(name)
+        titles.append(base.title)
+        robots.append(base.robot)
+    return names, titles, robots
+
+
+def _robot_files(robots: list[str]) -> list[tuple]:
+    """The URDFs and package folders of the catalogue's robots (one that does not load: its tab says why)."""
+    files = []
+    for name in dict.fromkeys(robots):
+        try:
+            robot = resources.robot(name)
+        except (VbicError, OSError):
+            continue
+        files.append((robot.urdf, robot.package_dirs))
+    return files
 
 
 # Tuning constants (what chose each value: docs/performance.md, "The tuning constants").
@@ -97,7 +112,7 @@ class DemoServer:
         young, middle, full = gc.get_threshold()
         gc.set_threshold(young, middle, max(full, GC_FULL_EVERY))
         allowed = parse_allowed(allow_origin)
-        self.names, self.titles = preset_catalogue()
+        self.names, self.titles, robots = preset_catalogue()
         if preset not in self.names:
             preset_io.load(preset)  # raises the precise PresetError
         self.preset, self.shared = preset, shared
@@ -118,12 +133,12 @@ class DemoServer:
         self._lock = threading.Lock()
         self.gate: ClientGate | None = None  # (set up in _set_up)
         try:
-            self._set_up(host, port, preset, shared, allowed)
+            self._set_up(host, port, preset, shared, allowed, robots)
         except BaseException:  # a busy port, or a stop signal (KeyboardInterrupt) during start-up
             self.close()
             raise
 
-    def _set_up(self, host: str, port: int, preset: str, shared: bool, allowed) -> None:
+    def _set_up(self, host: str, port: int, preset: str, shared: bool, allowed, robots: list[str]) -> None:
         """Everything after the viser server is up (which ``__init__`` closes if this raises)."""
         contract.settle(self.server)  # viser's internals as tested, or its public API only (one line says so)
         if not contract.fast() and not is_loopback(host):
@@ -147,7 +162,7 @@ class DemoServer:
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
         opening = resources.robot(preset_io.load(preset).base.robot)
-        meshes.preload(opening.urdf, opening.package_dirs)  # (the Panda's: ~1 s, in the background)
+        meshes.preload([(opening.urdf, opening.package_dirs), *_robot_files(robots)])  # (the Panda's: ~1 s)
 
     @property
     def url(self) -> str:
