@@ -32,7 +32,7 @@ from .slider_values import read_values, show_layout, write_values
 from .table_controls import RegistryPanel
 
 __all__ = ["EDITED", "FigureHandles", "GuiHandles", "SCENE_KEY", "build_gui", "mark_edited", "read_values",
-           "show_case", "show_dim", "show_layout", "show_preset", "write_values"]  # fmt: skip
+           "show_case", "show_description", "show_dim", "show_layout", "show_preset", "write_values"]  # fmt: skip
 
 SCENE_KEY = "  \n".join(
     (
@@ -300,7 +300,7 @@ def show_preset(
     """The preset's title, description, "try this" line, sweep cases and object motion (sliders: ``write_values``)."""
     h.preset.value = title
     show_dim(h, len(case.params.endpoint.M), case.obj.motion)
-    h.description.content = f"**{case.title}**\n\n{' '.join(case.description.split())}"
+    show_description(h, case)
     h.figure.try_this.content = f"**Try this:** {try_this}" if try_this else ""
     h.figure.try_this.visible = bool(try_this)
     h.case.options = case_labels
@@ -312,6 +312,13 @@ def show_preset(
     h.sensor.dropdown.value = case.sensor.model
     h.sensor.show_entry(case.sensor.model)
     h.sensor.show_values(case.sensor)
+
+
+def show_description(h: GuiHandles, case: Preset) -> None:
+    """The preset's title and description at the top of the panel."""
+    text = f"**{case.title}**\n\n{' '.join(case.description.split())}"
+    if h.description.content != text:
+        h.description.content = text
 
 
 def show_dim(h: GuiHandles, dim: int, own_motion: str) -> None:

@@ -162,6 +162,9 @@ class Session(Handlers, Publishing):
         if case_index is None:
             case_index = self.preset_file.opening.case_index
         self.case: Preset = self.preset_file.cases[case_index]
+        if previous is not None:  # the description first, on its own: not behind the new scene's messages
+            gui_mod.show_description(self.gui, self.case)
+            self.view.flush()
         robot_changed = self.robot is None or self.robot.name != self.case.robot
         if robot_changed:
             self.robot = Robot(self.case.robot)
