@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from vbic_demo.bench.ws_client import HeadlessClient
 from vbic_demo.exceptions import UsageError
 from vbic_demo.web.panel.events import PlayPressed
 from vbic_demo.web.server.server import check_port
@@ -304,3 +305,20 @@ def test_a_stalled_physics_worker_says_so_and_catches_up_with_the_wall_clock(ser
     # loaded one, whose frames the load thins, the second offset came out 0.11-0.12 s larger, after a 0.2 s
     # stall as after a 0.4 s one: not the stall's time.)
     assert abs(dropped) < 0.5 * STALL_S, f"{dropped:.3f} s of simulated time lost over a {STALL_S} s stall"
+
+
+def test_the_page_renders_no_shadow_maps(server):
+    """The default lights cast no shadow: the arm casts none, and the faint ones of the LED and the spheres
+    cost every page's frame its cascaded shadow renders (in software WebGL, more than the frame itself)."""
+
+    async def scenario():
+        tab = HeadlessClient(server.port)
+        lights: list[dict] = []
+        tab.on_message.append(lambda m: lights.append(m) if m["type"] == "EnableLightsMessage" else None)
+        async with tab:
+            await read_until(tab, lambda: lights)
+        return lights
+
+    lights = asyncio.run(scenario())
+    assert lights, "the page was never told how to light the scene"
+    assert lights[-1]["enabled"] and not lights[-1]["cast_shadow"]

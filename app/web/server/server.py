@@ -155,6 +155,10 @@ class DemoServer:
             control_width="large", dark_mode=False, show_logo=False, show_share_button=False
         )
         self.server.gui.main_panel.dock_right()
+        # No shadow maps: the arm casts none (its meshes are drawn without), and the LED's and the spheres'
+        # faint ones on the floor cost every page cascaded shadow renders each frame (software WebGL, Fig. 4
+        # at 1280x720: 190-320 ms of the GPU process per frame with them, 75-145 without)
+        self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
         wake_on_loop_only(self.server.scene, self.server.gui)  # we push from our threads (see pose_wire)
         if shared:
             self.sessions[-1] = Session(View.of_server(self.server), preset, self.names, self.titles)
