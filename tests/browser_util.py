@@ -90,6 +90,14 @@ CHARTS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}
             series: chart.series.slice(1).map(s => s.label)};
 })"""
 
+# the dropdown labelled ``label`` opened, as a user clicks it (false while it is not on the page)
+OPEN_DROPDOWN_JS = """label => {
+    const l = Array.from(document.querySelectorAll("label")).find(l => (l.innerText || "").trim() === label);
+    const input = l && document.getElementById(l.htmlFor);
+    if (!input) return false;
+    input.click();
+    return true;
+}"""
 # the panel's enabled button whose text is ``text``, scrolled into view: its centre in page pixels, or null
 # while there is none or something else (a toast, a folder still opening) is drawn over that point
 BUTTON_JS = """text => {

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pytest
 
-from browser_util import CLOSE_TOASTS_JS, FRAMES_JS
+from browser_util import CLOSE_TOASTS_JS, FRAMES_JS, OPEN_DROPDOWN_JS
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
@@ -33,14 +33,6 @@ CLICK_JS = """text => {
     const b = Array.from(document.querySelectorAll("button")).find(b => (b.innerText || "").trim() === text);
     if (!b || b.disabled) return false;
     b.click();
-    return true;
-}"""
-# the dropdown labelled ``label`` opened, as a user clicks it (false while it is not on the page)
-OPEN_DROPDOWN_JS = """label => {
-    const l = Array.from(document.querySelectorAll("label")).find(l => (l.innerText || "").trim() === label);
-    const input = l && document.getElementById(l.htmlFor);
-    if (!input) return false;
-    input.click();
     return true;
 }"""
 # a click on the open dropdown's option ``text`` (false while it is not shown)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from browser_util import OPEN_DROPDOWN_JS
 from page_scene import SCENE_JS
 from polling import wait_until
 
@@ -26,14 +27,6 @@ SLOW_S = 180.0
 PANDA = "panda_rotated"
 STILL_M = 1e-3  # m: "at X(0)" (the first frame's end-point; float32 poses are good to ~1e-6 m)
 GIVEN_WAY_M = 0.02  # m: the hand has given way (the static balance: 56 mm from X(0))
-# the dropdown labelled ``label`` opened, as a user clicks it (false while it is not on the page)
-OPEN_DROPDOWN_JS = """label => {
-    const l = Array.from(document.querySelectorAll("label")).find(l => (l.innerText || "").trim() === label);
-    const input = l && document.getElementById(l.htmlFor);
-    if (!input) return false;
-    input.click();
-    return true;
-}"""
 # from the next animation frame on, after each frame is drawn: the first frame whose scene holds a Panda
 # mesh, with its nodes, its status text and whether the panel shows ``title`` (the preset's description),
 # kept as window.__firstMesh (a promise); then a click on the open dropdown's option ``title``

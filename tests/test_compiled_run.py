@@ -24,6 +24,19 @@ COVERED += ("fig9_camera", "camera_latency", "occlusion", "sensors", "whole-arm"
 COVERED += ("panda_rotated", "panda_side", "panda_z", "contact")
 
 
+def _both_ways(case, robot=None):
+    """The case run compiled and stepped (``compiled=False``), equal to 1e-12 of each column's largest value
+    (forces reach ~100 N); (compiled, stepped)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fast = runner.run_case(case, robot=robot)
+        stepped = runner.run_case(case, robot=robot, compiled=False)
+    assert fast.columns == stepped.columns
+    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
+    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    return fast, stepped
+
+
 def _covered_cases():
     """Every shipped case the compiled loop runs (``why_not`` None), named preset-case."""
     for name in preset_names():
@@ -35,14 +48,8 @@ def _covered_cases():
 @pytest.mark.parametrize("case", list(_covered_cases()))
 def test_the_compiled_run_equals_the_stepped_run(case):
     robot = Robot(case.robot)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        fast = runner.run_case(case, robot=robot)
-        stepped = runner.run_case(case, robot=robot, compiled=False)
-    assert fast.columns == stepped.columns
+    fast, stepped = _both_ways(case, robot=robot)
     assert fast.near_singular_steps == stepped.near_singular_steps
-    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))  # forces reach ~100 N: 1e-12 of each column
-    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
     assert np.array_equal(fast.column("inside"), stepped.column("inside"))
 
 
@@ -121,14 +128,9 @@ def test_two_objects_run_compiled_as_stepped_under_each_reading(overrides):
     does not choose: the compiled run equals the stepped one (``several``'s numpy form) to 1e-12."""
     case = preset.load("two-objects", overrides).cases[0]
     assert compiled_run.why_not(build_simulation(case)) is None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        fast = runner.run_case(case)
-        stepped = runner.run_case(case, compiled=False)
+    fast, stepped = _both_ways(case)
     both = (stepped.column("inside") > 0) & (stepped.column("inside_1") > 0)
     assert both.sum() > 1000  # (the summed loop ran)
-    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
-    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -152,12 +154,7 @@ def test_a_noisy_relative_camera_runs_compiled_as_stepped(overrides, number):
     case = preset.load("camera_latency", overrides).cases[number]
     sim = build_simulation(case)
     assert compiled_run.why_not(sim) is None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        fast = runner.run_case(case)
-        stepped = runner.run_case(case, compiled=False)
-    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
-    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    fast, stepped = _both_ways(case)
     if number == 0 and len(overrides) == 1:  # (at 0 ms, every step, the column shows X_o + this step's error)
         error = np.stack([fast.column(f"{a}o_meas") - fast.column(f"{a}o") for a in "xy"], axis=1)
         assert np.all(np.abs(error) <= sim.sensor.spec.noise + 1e-12)
@@ -175,12 +172,7 @@ def test_a_contact_bump_runs_compiled_as_stepped(overrides):
     the bump happens (|F_c| > 0) and F_c ≤ 2 k_c δ_max with δ_max ≤ the ball's 0.05 m travel past touch."""
     case = preset.load("contact", overrides).cases[0]
     assert compiled_run.why_not(build_simulation(case)) is None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        fast = runner.run_case(case)
-        stepped = runner.run_case(case, compiled=False)
-    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
-    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
+    fast, stepped = _both_ways(case)
     peak = fast.column("f_contact").max()
     assert 0.0 < peak <= 2.0 * case.table("contact").stiffness * 0.05
 
@@ -200,10 +192,5 @@ def test_objects_each_seen_by_its_own_camera_run_compiled_as_stepped(name, overr
     object 1 inside the sphere (its camera's frames reached the law) for over 1000 steps."""
     case = preset.load(name, overrides).cases[0 if name == "two-objects" else 1]
     assert compiled_run.why_not(build_simulation(case)) is None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        fast = runner.run_case(case)
-        stepped = runner.run_case(case, compiled=False)
+    fast, stepped = _both_ways(case)
     assert stepped.column("inside_1").sum() > 1000
-    scale = np.maximum(1.0, np.abs(stepped.data).max(axis=0))
-    np.testing.assert_allclose(fast.data / scale, stepped.data / scale, rtol=0, atol=1e-12)
