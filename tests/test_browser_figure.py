@@ -10,21 +10,35 @@ from __future__ import annotations
 
 import math
 import re
-import time
 
 import numpy as np
 import pytest
 
+from vbic_demo.scenario import preset as preset_io
 from vbic_demo.scenario.preset import load
 
 import reference as ref
-from browser_util import switched
+from browser_util import FRAMES_JS, switched
 from polling import wait_until
 
 pytestmark = pytest.mark.browser
 
-PRESET = "fig4"  # served once for the module (conftest: app, page, session)
+PRESET = "fig4"  # served once for the module (conftest: page, session; ``app`` below)
+LONG_S = 30.0  # s of each Fig. 4 case the module's server runs: a figure that lasts long enough to follow
 VIEWPORT = {"width": 1280, "height": 720}
+
+
+@pytest.fixture(scope="module")
+def app(serve_module, tmp_path_factory):
+    """Fig. 4 with LONG_S s per case (the shipped 6 s run compiled is over in a fraction of a second, before
+    a page mid-frame has drawn its bar): the preset as a file of the same name, served from a folder of its own."""
+    folder = tmp_path_factory.mktemp("presets")
+    text = preset_io.resolve(PRESET).read_text()
+    assert "duration = 6.0" in text
+    (folder / f"{PRESET}.toml").write_text(text.replace("duration = 6.0", f"duration = {LONG_S}", 1))
+    return serve_module(str(folder / f"{PRESET}.toml"))
+
+
 SLOW_S = 120.0
 # the progress bar and the label under it, read in one evaluation of the page
 PROGRESS_JS = """() => {
@@ -33,6 +47,19 @@ PROGRESS_JS = """() => {
         .find(t => t.startsWith("Reproducing"));
     return {value: bar ? Number(bar.getAttribute("aria-valuenow")) : null, label: label ?? null};
 }"""
+# from now on, each state of the page that shows the bar with its label: kept in window.__progressSeen as
+# [bar %, label] (a MutationObserver: every state the DOM takes, however briefly, not what a poll catches)
+WATCH_PROGRESS_JS = """() => {
+    const read = READ;
+    window.__progressSeen = [];
+    const seen = () => {
+        const got = read(), last = window.__progressSeen[window.__progressSeen.length - 1];
+        if (got.value !== null && got.label !== null && !(last && last[0] === got.value && last[1] === got.label))
+            window.__progressSeen.push([got.value, got.label]);
+    };
+    const all = {subtree: true, childList: true, attributes: true, characterData: true};
+    new MutationObserver(seen).observe(document.body, all);
+}""".replace("READ", PROGRESS_JS)
 # a click on the panel's button labelled ``text`` (as a mouse's: the button's own click handler)
 CLICK_JS = """text => Array.from(document.querySelectorAll("button"))
     .find(b => (b.innerText || "").trim() === text).click()"""
@@ -73,15 +100,12 @@ def reproduce(page, session, name: str) -> list[tuple[float, str]]:
         before = session.sim
         session.gui.preset.value = session.titles[session.names.index(name)]
         wait_until(lambda: session.preset_file.name == name and switched(session, before), SLOW_S, f"{name} loaded")
+    page.evaluate(FRAMES_JS, 3)  # (the page drawing again after the switch: it reads its bar as it comes)
+    page.evaluate(WATCH_PROGRESS_JS)  # every state the page's DOM takes from here on (a fast run: a few)
     page.evaluate(CLICK_JS, "Reproduce figure")  # (a locator's click waits for a still page: minutes when loaded)
-    seen, end = [], time.monotonic() + 300.0
-    while (session.figure is None or session.figure.preset != name) and time.monotonic() < end:
-        got = page.evaluate(PROGRESS_JS)
-        if got["label"] is not None and got["value"] is not None:
-            seen.append((got["value"], got["label"]))
-        time.sleep(0.05)
-    assert session.figure is not None and session.figure.preset == name, f"{name}'s figure never came"
-    return seen
+    wait_until(lambda: session.figure is not None and session.figure.preset == name, 300, f"{name}'s figure")
+    wait_until(lambda: page.evaluate(PROGRESS_JS)["value"] is None, 60, "the bar to go once the figure is shown")
+    return [(value, label) for value, label in page.evaluate("() => window.__progressSeen")]
 
 
 def test_reproduce_shows_a_labelled_bar_with_the_case_being_run(page, session):

@@ -60,11 +60,12 @@ class FigureJob:
             return
         self._job = POOL.submit(presets)
         g = self.gui
-        g.reproduce.disabled = g.figure.reproduce_mine.disabled = True
-        g.progress.value = 0.0
-        g.progress.visible = True
         self._running = (presets.base.title, [c.label for c in presets.cases])
-        g.figure.caption.content = progress_markdown(*self._running, 0.0)
+        with self.view.atomic():
+            g.reproduce.disabled = g.figure.reproduce_mine.disabled = True
+            g.progress.value = 0.0
+            g.progress.visible = True
+            g.figure.caption.content = progress_markdown(*self._running, 0.0)
 
     def poll(self, preset_name: str) -> None:
         """The run's progress; the figure shown when done, if it is still of ``preset_name`` (each tick)."""
@@ -75,9 +76,10 @@ class FigureJob:
         if not future.done():
             fraction = POOL.progress(token)
             value = round(100.0 * fraction)
-            if value != g.progress.value:  # the bar and, under it, the case being run
-                g.progress.value = value
-                g.figure.caption.content = progress_markdown(*self._running, fraction)
+            if value != g.progress.value:  # the bar and, under it, the case being run (one batch: one state)
+                with self.view.atomic():
+                    g.progress.value = value
+                    g.figure.caption.content = progress_markdown(*self._running, fraction)
             return
         self._job = None
         POOL.forget(token)
