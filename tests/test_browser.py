@@ -24,7 +24,7 @@ from vbic_demo.web.panel import events as ev
 from vbic_demo.web.panel.events import ValuesEdited
 from vbic_demo.web.scene.scene import GIZMO_SCALE
 
-from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels
+from browser_util import BOX_JS, CLOSE_TOASTS_JS, FRAMES_JS, SCENE_CANVAS, pixels, switched
 from polling import wait_until
 from tabs import led_target
 
@@ -72,11 +72,18 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # read the state from the loop's last StepSample (immutable, swapped in whole): calling the
     # robot's kinematics from this thread would share its pinocchio data with the loop thread
     # fig4 opens with its LED oscillating: restart, and park it (drag mode) at its start, 0.75 m ahead
+    before = session.sim
     session.post(ev.ResetPressed())
     session.post(ev.MotionEdited("drag"))
-    wait_until(lambda: session.motion_mode == "drag" and session.sim.t < 1.0, SLOW_S, "the restart in drag mode")
+    # (the new run's own sample: until the loop has taken one, ``last_sample`` can be the old run's, its LED
+    # elsewhere along its oscillation)
+    wait_until(
+        lambda: session.motion_mode == "drag" and switched(session, before) and session.sim.t < 1.0,
+        SLOW_S,
+        "the restart in drag mode",
+    )
     sim = session.sim
-    first = wait_until(lambda: session.last_sample, SLOW_S, "the simulation to step")
+    first = session.last_sample
     x0 = np.array(sim.x0_world)
     aimed = np.array(session.camera_target.position)  # what Session.aim → view.aim_camera set
     wait_until(
@@ -108,6 +115,7 @@ def test_browser_drag_led_pushes_end_point(demo, browser_page, screenshot_path):
     # the canvas's pixels as shown (a clip of the page: an element screenshot also waits for the
     # element to keep one box over two animation frames, which a stalled page may not give in time)
     img = pixels(page.screenshot(clip=box))
+    led0 = np.array(session.last_sample.x_obj_world)  # where the parked LED is now (drawn in those frames)
     background = np.median(img.reshape(-1, 3), axis=0)
     non_background = np.mean(np.any(np.abs(img - background) > 12, axis=-1))
     colours = len(np.unique((img // 8).reshape(-1, 3), axis=0))
