@@ -20,7 +20,12 @@ from vbic_demo.scenario.sensor import PerfectSensor
 from vbic_demo.web.live.live_physics import LivePhysics
 from vbic_demo.web.panel.motion_modes import Delayed, make_motion
 
-pytestmark = pytest.mark.skipif(not compiled_window.ready(), reason="never: conftest compiles the loop")
+
+@pytest.fixture(autouse=True, scope="module")
+def _loop_ready():
+    """The loop is in the compile cache (conftest's session start compiles it): the window steps live, or the
+    module fails (a skip would hide a loop that did not compile)."""
+    assert compiled_window.ready(), "the whole-run loop is not in the compile cache"
 
 
 class _Stepped:

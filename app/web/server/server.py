@@ -165,8 +165,8 @@ class DemoServer:
             self.sessions[-1].start()
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
-        opening = resources.robot(preset_io.load(preset).base.robot)
-        meshes.preload([(opening.urdf, opening.package_dirs), *_robot_files(robots)])  # (the Panda's: ~1 s)
+        opening = preset_io.load(preset).base.robot
+        meshes.preload(_robot_files([opening, *robots]))  # (the opening robot's first; the Panda's: ~1 s)
 
     @property
     def url(self) -> str:
